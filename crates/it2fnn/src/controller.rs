@@ -1,0 +1,270 @@
+//! `Slit2fnn`: one joint's PD controller and IT2FNN in parallel (Fig. 6).
+
+use crate::config::Config;
+use crate::error::Error;
+use crate::firing::Layers;
+use crate::learning::{GuardStats, Kind, LearnInput, learn};
+use crate::network::Params;
+use crate::real::Real;
+
+/// What one control step produced, N·m.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Output<F> {
+    /// The torque to apply, `τ = τ_PD − τ_NN` (Eq. 30).
+    pub tau: F,
+    /// The PD term `τ_PD = K_P e + K_D ė` (Eq. 29).
+    pub tau_pd: F,
+    /// The network's output `τ_NN` (Eq. 28).
+    pub tau_nn: F,
+}
+
+/// Everything a controller learned and remembers, to save and restore a run
+/// exactly (with the `serde` feature it serializes losslessly, e.g. to JSON).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+pub struct Snapshot<F, const I: usize, const J: usize> {
+    /// Type-2 or type-1.
+    pub kind: Kind,
+    /// The learned parameters.
+    pub params: Params<F, I, J>,
+    /// `ė` of the last step (rad/s), used for the next `ë`.
+    pub prev_de: Option<F>,
+    /// Whether learning was frozen.
+    pub frozen: bool,
+    /// The guard counters.
+    pub stats: GuardStats,
+}
+
+/// One joint's self-learning controller: a PD controller and an IT2FNN in
+/// parallel, the network learning online with the sliding-mode laws of
+/// Eqs. (31)–(40) until it carries the load and `τ_PD → 0`.
+///
+/// `I` and `J` are the numbers of MFs of the error and of its rate (the
+/// defaults, 2 × 2 = 4 rules, are the paper's smallest network).
+///
+/// The error convention is `e = q_d − q`, `ė = q̇_d − q̇` (`NOTES.md` §3).
+///
+/// ```
+/// use it2fnn::{Config, Slit2fnn};
+///
+/// let mut ctl = Slit2fnn::<f64>::new(Config::default())?;
+/// let out = ctl.step(0.01, 0.0, 1e-3)?;
+/// assert_eq!(out.tau_pd, 80.0 * 0.01);      // K_P e, K_P = 80 N·m/rad
+/// assert_eq!(out.tau_nn, 0.0);              // all f = 0 at the start
+/// assert_eq!(out.tau, out.tau_pd - out.tau_nn);
+/// // The network learned from that step: τ_NN moved against τ_PD's sign
+/// // (it is subtracted), by about 2β·dt·sgn(τ_PD) (Eq. 60).
+/// let next = ctl.step(0.01, 0.0, 1e-3)?;
+/// assert!(next.tau_nn < 0.0);
+/// # Ok::<(), it2fnn::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slit2fnn<F, const I: usize = 2, const J: usize = 2> {
+    config: Config<F>,
+    kind: Kind,
+    params: Params<F, I, J>,
+    initial: Params<F, I, J>,
+    /// `ė` of the previous step, for `ẋ2 = ë` by backward difference.
+    prev_de: Option<F>,
+    frozen: bool,
+    stats: GuardStats,
+}
+
+fn input<F: Real>(name: &'static str, x: F, ok: bool, allowed: &'static str) -> Result<(), Error> {
+    if x.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(Error::InvalidInput {
+            input: name,
+            value: x.to_f64(),
+            allowed,
+        })
+    }
+}
+
+impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
+    /// A type-2 controller with the initial network of `config`.
+    pub fn new(config: Config<F>) -> Result<Self, Error> {
+        config.validate()?;
+        Self::with_params(config, Params::initial(&config))
+    }
+
+    /// The type-1 counterpart: the same network with the FOU collapsed
+    /// (`α = ᾱ = 0`, `c = c̄`, so `y_l = y_r` and `q` has no effect) and the
+    /// same laws on `c` and `f` (Eqs. 35–39).
+    pub fn new_type1(config: Config<F>) -> Result<Self, Error> {
+        config.validate()?;
+        let p = Params::initial_type1(&config);
+        let mut s = Self::with_params(config, p)?;
+        s.kind = Kind::Type1;
+        Ok(s)
+    }
+
+    /// A type-2 controller starting from (and resetting to) `params`, which
+    /// must satisfy [`Params::validate`].
+    pub fn with_params(config: Config<F>, params: Params<F, I, J>) -> Result<Self, Error> {
+        config.validate()?;
+        params.validate(&config)?;
+        Ok(Self {
+            config,
+            kind: Kind::Type2,
+            params,
+            initial: params,
+            prev_de: None,
+            frozen: false,
+            stats: GuardStats::default(),
+        })
+    }
+
+    /// One control step at inputs `e` (rad), `ė` (rad/s) after `dt` (s)
+    /// since the previous one: computes `τ_PD` (Eq. 29) and `τ_NN` (Eq. 28)
+    /// with the current network, then, unless frozen, takes one Euler step
+    /// of the learning laws.
+    ///
+    /// On an error (non-finite input, `dt ≤ 0`, or an update that would
+    /// overflow) nothing is changed.
+    pub fn step(&mut self, e: F, de: F, dt: F) -> Result<Output<F>, Error> {
+        self.check_inputs(e, de)?;
+        input("dt", dt, dt > F::zero(), "(0, inf)")?;
+        let tau_pd = self.config.kp * e + self.config.kd * de;
+        input("tau_pd", tau_pd, true, "finite values (K_P e + K_D de overflowed)")?;
+        let layers = self.params.forward(e, de);
+        let tau_nn = layers.tau_nn;
+        if !self.frozen {
+            // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
+            // first step (NOTES.md §3).
+            let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+            let li = LearnInput {
+                tau_pd,
+                x_dot: [de, dde],
+                dt,
+            };
+            self.params = learn(&self.params, &layers, li, &self.config, self.kind, &mut self.stats)?;
+        }
+        self.prev_de = Some(de);
+        Ok(Output {
+            tau: tau_pd - tau_nn,
+            tau_pd,
+            tau_nn,
+        })
+    }
+
+    fn check_inputs(&self, e: F, de: F) -> Result<(), Error> {
+        input("e", e, true, "finite values")?;
+        input("de", de, true, "finite values")
+    }
+
+    /// Every layer's output at inputs `e`, `ė`, without learning.
+    pub fn forward(&self, e: F, de: F) -> Result<Layers<F, I, J>, Error> {
+        self.check_inputs(e, de)?;
+        Ok(self.params.forward(e, de))
+    }
+
+    /// Stops learning: `step` still returns `τ_NN` of the frozen network.
+    pub fn freeze(&mut self) {
+        self.frozen = true;
+    }
+
+    /// Resumes learning after [`freeze`](Self::freeze).
+    pub fn unfreeze(&mut self) {
+        self.frozen = false;
+    }
+
+    /// Whether learning is frozen.
+    pub fn is_frozen(&self) -> bool {
+        self.frozen
+    }
+
+    /// Returns to the initial network and clears the step history and the
+    /// guard counters. Freezing is kept as it is.
+    pub fn reset(&mut self) {
+        self.params = self.initial;
+        self.prev_de = None;
+        self.stats.reset();
+    }
+
+    /// The learned parameters (copy them to save them; with the `serde`
+    /// feature they serialize exactly).
+    pub fn params(&self) -> &Params<F, I, J> {
+        &self.params
+    }
+
+    /// Restores learned parameters saved earlier. They are validated first
+    /// (and, for a type-1 controller, must have a collapsed FOU); on an
+    /// error the controller is unchanged. The step history is cleared, so
+    /// the next step takes `ë = 0`.
+    pub fn set_params(&mut self, params: Params<F, I, J>) -> Result<(), Error> {
+        params.validate(&self.config)?;
+        if self.kind == Kind::Type1 {
+            for (input, mfs) in [(1u8, &params.mf_e[..]), (2, &params.mf_de[..])] {
+                for (k, m) in mfs.iter().enumerate() {
+                    if m.alpha_lower != F::zero() || m.alpha_upper != F::zero() || m.c_lower != m.c_upper {
+                        return Err(Error::InvalidParams {
+                            field: "alpha (type-1 network)",
+                            input,
+                            mf: (k + 1).min(255) as u8,
+                            value: m.alpha_lower.max(m.alpha_upper).to_f64(),
+                            allowed: "alpha = 0 and c_lower = c_upper",
+                        });
+                    }
+                }
+            }
+        }
+        self.params = params;
+        self.prev_de = None;
+        Ok(())
+    }
+
+    /// Everything the controller learned and remembers (see [`Snapshot`]).
+    pub fn snapshot(&self) -> Snapshot<F, I, J> {
+        Snapshot {
+            kind: self.kind,
+            params: self.params,
+            prev_de: self.prev_de,
+            frozen: self.frozen,
+            stats: self.stats,
+        }
+    }
+
+    /// Restores a [`Snapshot`] taken from a controller of the same kind:
+    /// afterwards this controller steps exactly as the one it was taken
+    /// from. The snapshot is validated first; on an error nothing changes.
+    pub fn restore(&mut self, snap: &Snapshot<F, I, J>) -> Result<(), Error> {
+        if snap.kind != self.kind {
+            return Err(Error::KindMismatch {
+                expected: self.kind,
+                found: snap.kind,
+            });
+        }
+        if let Some(p) = snap.prev_de {
+            input("prev_de", p, true, "finite values")?;
+        }
+        self.set_params(snap.params)?;
+        self.prev_de = snap.prev_de;
+        self.frozen = snap.frozen;
+        self.stats = snap.stats;
+        Ok(())
+    }
+
+    /// How often each guard acted.
+    pub fn stats(&self) -> &GuardStats {
+        &self.stats
+    }
+
+    /// Sets the guard counters to zero.
+    pub fn reset_stats(&mut self) {
+        self.stats.reset();
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config<F> {
+        &self.config
+    }
+
+    /// Type-2 or its type-1 counterpart.
+    pub fn kind(&self) -> Kind {
+        self.kind
+    }
+}

@@ -1,0 +1,269 @@
+//! The sliding-mode learning laws, Eqs. (31)–(40), with the smoothed sign
+//! of Eq. (61), integrated by forward Euler at the control period, and the
+//! guards of `NOTES.md` §5.
+
+use crate::config::{Config, Guards};
+use crate::error::Error;
+use crate::firing::Layers;
+use crate::membership::{TrapezoidIt2, mf_sign};
+use crate::network::Params;
+use crate::real::{Real, clamp};
+
+/// How often each guard acted since construction or the last
+/// [`reset`](GuardStats::reset). Counters saturate at `u64::MAX`.
+///
+/// A guard acting on several parameters in one step counts once per
+/// parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GuardStats {
+    /// Steps where `|S| < ε` in the regularized `q` law (Eq. 40).
+    pub q_regularized: u64,
+    /// Times `q` was clamped to [0, 1].
+    pub q_clamped: u64,
+    /// Times a blurring degree was projected onto `[0, ρ c]`.
+    pub alpha_projected: u64,
+    /// Times a base point was clamped to its bounds.
+    pub c_bounded: u64,
+    /// Times an MF's FOU was repaired (`|c̄ − c| > α + ᾱ`: both base points
+    /// set to their mean, then α projected again).
+    pub fou_repaired: u64,
+    /// Times a ramp numerator of Eqs. (35)–(38) was within
+    /// `breakpoint_tol × c` of zero.
+    pub breakpoint: u64,
+}
+
+impl GuardStats {
+    /// Sets every counter to zero.
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
+    /// The sum of all counters.
+    pub fn total(&self) -> u64 {
+        [
+            self.q_regularized,
+            self.q_clamped,
+            self.alpha_projected,
+            self.c_bounded,
+            self.fou_repaired,
+            self.breakpoint,
+        ]
+        .iter()
+        .fold(0u64, |a, &b| a.saturating_add(b))
+    }
+}
+
+fn bump(counter: &mut u64) {
+    *counter = counter.saturating_add(1);
+}
+
+/// Smoothed sign of Eq. (61): `τ_PD / (|τ_PD| + δ)`.
+#[inline]
+pub fn smooth_sign<F: Real>(tau_pd: F, delta: F) -> F {
+    tau_pd / (tau_pd.abs() + delta)
+}
+
+/// Eqs. (35)–(38): `ċ = −2β c² sgn(τ_PD) μ / N` for a base point `c` whose
+/// ramp numerator is `n` (so that `μ = clamp(n / 2c, 0, 1)`), with
+/// `beta_sgn = β sgn(τ_PD)`.
+///
+/// Evaluated in closed form so that it never divides by a vanishing `n`:
+/// `−β sgn c` inside the ramp (`0 < n < 2c`), `−2β sgn c² / n` where μ = 1
+/// (`n ≥ 2c > 0`), 0 where μ = 0.
+#[inline]
+pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
+    let two_c = c + c;
+    if n <= F::zero() {
+        F::zero()
+    } else if n < two_c {
+        -beta_sgn * c
+    } else {
+        -(beta_sgn + beta_sgn) * c * c / n
+    }
+}
+
+/// Which network learns: type-2 (all of Eqs. 31–40) or its type-1
+/// counterpart (FOU collapsed: α stays 0, `c = c̄`, Eqs. 35–39 only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Kind {
+    /// The interval type-2 network of the paper.
+    Type2,
+    /// The type-1 counterpart with the same laws on `c` and `f`.
+    Type1,
+}
+
+/// One Euler step of Eqs. (31)–(38) for the MFs of one input.
+#[allow(clippy::too_many_arguments)]
+fn step_mfs<F: Real, const N: usize>(
+    mfs: &mut [TrapezoidIt2<F>; N],
+    x: F,
+    x_dot: F,
+    beta_sgn: F,
+    dt: F,
+    kind: Kind,
+    g: &Guards<F>,
+    stats: &mut GuardStats,
+) {
+    for (k, m) in mfs.iter_mut().enumerate() {
+        let s = mf_sign::<F>(k);
+        let n_lower = m.lower_numerator(s, x);
+        let n_upper = m.upper_numerator(s, x);
+        for (n, c) in [(n_lower, m.c_lower), (n_upper, m.c_upper)] {
+            if n.abs() <= g.breakpoint_tol * c {
+                bump(&mut stats.breakpoint);
+            }
+        }
+        // Eqs. (35)–(38); all rates from the state before the step.
+        let dc_lower = c_rate(m.c_lower, n_lower, beta_sgn);
+        let dc_upper = c_rate(m.c_upper, n_upper, beta_sgn);
+        if kind == Kind::Type2 {
+            // Eqs. (31)–(34): they keep each ramp numerator constant.
+            let da_lower = dc_lower + s * x_dot;
+            let da_upper = -dc_upper - s * x_dot;
+            m.alpha_lower = m.alpha_lower + dt * da_lower;
+            m.alpha_upper = m.alpha_upper + dt * da_upper;
+        }
+        m.c_lower = m.c_lower + dt * dc_lower;
+        m.c_upper = m.c_upper + dt * dc_upper;
+    }
+}
+
+/// The guards on one input's MFs, in order: `c` bounds, α projection, FOU
+/// repair (then α projection again, which a zero gap cannot break).
+fn guard_mfs<F: Real, const N: usize>(
+    mfs: &mut [TrapezoidIt2<F>; N],
+    input: u8,
+    cfg: &Config<F>,
+    stats: &mut GuardStats,
+) {
+    let g = &cfg.guards;
+    let project_alpha = |a: &mut F, c: F, stats: &mut GuardStats| {
+        let p = clamp(*a, F::zero(), g.alpha_max_ratio * c);
+        if p != *a {
+            *a = p;
+            bump(&mut stats.alpha_projected);
+        }
+    };
+    for (k, m) in mfs.iter_mut().enumerate() {
+        let c_init = cfg.initial_c(input, k);
+        let (lo, hi) = (g.c_min_ratio * c_init, g.c_max_ratio * c_init);
+        for c in [&mut m.c_lower, &mut m.c_upper] {
+            let b = clamp(*c, lo, hi);
+            if b != *c {
+                *c = b;
+                bump(&mut stats.c_bounded);
+            }
+        }
+        project_alpha(&mut m.alpha_lower, m.c_lower, stats);
+        project_alpha(&mut m.alpha_upper, m.c_upper, stats);
+        if !m.fou_valid() {
+            let mean = (m.c_lower + m.c_upper) / F::lit(2.0);
+            m.c_lower = mean;
+            m.c_upper = mean;
+            bump(&mut stats.fou_repaired);
+            project_alpha(&mut m.alpha_lower, mean, stats);
+            project_alpha(&mut m.alpha_upper, mean, stats);
+        }
+    }
+}
+
+fn finite_or<F: Real>(field: &'static str, x: F) -> Result<(), Error> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::NonFiniteUpdate {
+            field,
+            value: x.to_f64(),
+        })
+    }
+}
+
+fn check_mfs<F: Real, const N: usize>(mfs: &[TrapezoidIt2<F>; N]) -> Result<(), Error> {
+    for m in mfs {
+        finite_or("c_lower", m.c_lower)?;
+        finite_or("c_upper", m.c_upper)?;
+        finite_or("alpha_lower", m.alpha_lower)?;
+        finite_or("alpha_upper", m.alpha_upper)?;
+    }
+    Ok(())
+}
+
+/// The inputs of one learning step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LearnInput<F> {
+    /// `τ_PD` of this step, N·m.
+    pub tau_pd: F,
+    /// `[ẋ1, ẋ2] = [ė, ë]`.
+    pub x_dot: [F; 2],
+    /// Control period, s.
+    pub dt: F,
+}
+
+/// One forward-Euler step of Eqs. (31)–(40) from `p`, whose forward pass
+/// at the current inputs is `layers`, followed by the guards.
+///
+/// Returns the new parameters, or an error (and touches neither `p` nor
+/// `stats`) if the update overflowed.
+pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
+    p: &Params<F, I, J>,
+    layers: &Layers<F, I, J>,
+    input: LearnInput<F>,
+    cfg: &Config<F>,
+    kind: Kind,
+    stats: &mut GuardStats,
+) -> Result<Params<F, I, J>, Error> {
+    let LearnInput { tau_pd, x_dot, dt } = input;
+    let beta_sgn = cfg.beta * smooth_sign(tau_pd, cfg.delta);
+    let mut s = *stats;
+    let mut n = *p;
+    step_mfs(&mut n.mf_e, layers.x[0], x_dot[0], beta_sgn, dt, kind, &cfg.guards, &mut s);
+    step_mfs(&mut n.mf_de, layers.x[1], x_dot[1], beta_sgn, dt, kind, &cfg.guards, &mut s);
+
+    // Eq. (39): ḟ_ij = −β sgn w_ij / D_f with w = q W̃ + (1 − q) W̃̄.
+    let q = p.q;
+    let one_q = F::one() - q;
+    let mut d_f = F::zero();
+    let mut big_s = F::zero();
+    for i in 0..I {
+        for j in 0..J {
+            let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
+            d_f = d_f + w * w;
+            big_s = big_s + p.f[i][j] * (layers.w_lower_norm[i][j] - layers.w_upper_norm[i][j]);
+        }
+    }
+    for i in 0..I {
+        for j in 0..J {
+            let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
+            n.f[i][j] = p.f[i][j] - dt * beta_sgn * w / d_f;
+        }
+    }
+    // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²).
+    let eps = cfg.guards.q_epsilon;
+    if kind == Kind::Type2 {
+        if big_s.abs() < eps {
+            bump(&mut s.q_regularized);
+        }
+        n.q = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
+    }
+
+    check_mfs(&n.mf_e)?;
+    check_mfs(&n.mf_de)?;
+    for row in &n.f {
+        for &f in row {
+            finite_or("f", f)?;
+        }
+    }
+    finite_or("q", n.q)?;
+
+    guard_mfs(&mut n.mf_e, 1, cfg, &mut s);
+    guard_mfs(&mut n.mf_de, 2, cfg, &mut s);
+    let qc = clamp(n.q, F::zero(), F::one());
+    if qc != n.q {
+        n.q = qc;
+        bump(&mut s.q_clamped);
+    }
+    *stats = s;
+    Ok(n)
+}

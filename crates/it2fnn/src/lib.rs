@@ -1,0 +1,23 @@
+#![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![doc = include_str!("../README.md")]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
+
+mod config;
+mod controller;
+mod error;
+mod firing;
+mod learning;
+pub mod membership;
+mod network;
+mod real;
+#[cfg(feature = "serde")]
+mod serde_arrays;
+
+pub use config::*;
+pub use controller::*;
+pub use error::*;
+pub use firing::*;
+pub use learning::*;
+pub use membership::TrapezoidIt2;
+pub use network::*;
+pub use real::Real;

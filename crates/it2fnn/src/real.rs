@@ -1,0 +1,51 @@
+//! The float types the controller runs on.
+
+use num_traits::Float;
+
+/// A float type the controller can run on: `f32` (Cortex-M4F firmware) or
+/// `f64` (simulation).
+///
+/// Only IEEE-754 basic operations (`+ − × ÷`, comparisons, `abs`) are used
+/// by the network and its learning laws, so an `f32` controller gives the
+/// same bits on every machine that implements IEEE-754 single precision.
+pub trait Real: Float + core::fmt::Debug + Default + Send + Sync + 'static {
+    /// Converts an `f64` constant (a default, a literal) to this type,
+    /// rounding to nearest.
+    fn lit(x: f64) -> Self;
+    /// Widens (or keeps) the value as an `f64`, for reports and tests.
+    fn to_f64(self) -> f64;
+}
+
+impl Real for f32 {
+    #[inline]
+    fn lit(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Real for f64 {
+    #[inline]
+    fn lit(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
+
+/// Clamps `x` to `[lo, hi]`; a NaN maps to `lo` so that no NaN can pass.
+#[inline]
+pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
+    if x.is_nan() || x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
