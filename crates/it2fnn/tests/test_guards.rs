@@ -1,0 +1,185 @@
+//! The guards of NOTES.md §5: each one acts, is counted, and leaves a
+//! valid state.
+use it2fnn::{Config, Error, Params, Slit2fnn};
+
+fn valid<const I: usize, const J: usize>(ctl: &Slit2fnn<f64, I, J>) {
+    ctl.params().validate(ctl.config()).expect("the guards keep the state valid");
+}
+
+#[test]
+fn q_law_is_regularized_where_s_vanishes() {
+    // At the start all f = 0, so S = 0 and Eq. (40) would divide by zero.
+    let cfg = Config::<f64>::default();
+    let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+    ctl.step(0.02, 0.1, 1e-3).unwrap();
+    assert_eq!(ctl.stats().q_regularized, 1);
+    assert_eq!(ctl.params().q, cfg.q0, "S = 0 gives q̇ = 0, not NaN");
+    valid(&ctl);
+    // With a tiny but non-zero S, the rate is bounded by β / (2ε).
+    let mut p = *ctl.params();
+    p.f = [[1e-9, 0.0], [0.0, -1e-9]];
+    let mut ctl = Slit2fnn::with_params(cfg, p).unwrap();
+    let dt = 1e-3;
+    ctl.step(0.02, 0.1, dt).unwrap();
+    let dq = (ctl.params().q - p.q).abs();
+    assert!(dq <= dt * cfg.beta / (2.0 * cfg.guards.q_epsilon), "Δq = {dq}");
+    assert_eq!(ctl.stats().q_regularized, 1);
+}
+
+#[test]
+fn q_is_clamped_to_the_unit_interval() {
+    let mut cfg = Config::<f64>::default();
+    cfg.guards.q_epsilon = 1e-6;
+    cfg.beta = 50.0;
+    let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+    for _ in 0..2000 {
+        ctl.step(0.03, 0.0, 1e-3).unwrap();
+        valid(&ctl);
+    }
+    assert!(ctl.stats().q_clamped > 0, "{:?}", ctl.stats());
+    let q = ctl.params().q;
+    assert!(q == 0.0 || q == 1.0, "q sits at a bound: {q}");
+}
+
+#[test]
+fn alpha_is_projected_back_into_its_range() {
+    // Eqs. (31)–(34) move α with ẋ: a fast-swinging ė (large ë) drives the
+    // blurring degrees of the ė MFs out of [0, ρc].
+    let mut ctl = Slit2fnn::<f64>::new(Config::default()).unwrap();
+    for n in 0..200 {
+        let de = if n % 2 == 0 { 0.3 } else { -0.3 };
+        ctl.step(0.001, de, 1e-3).unwrap();
+        valid(&ctl);
+    }
+    assert!(ctl.stats().alpha_projected > 0, "{:?}", ctl.stats());
+}
+
+/// Runs a constant τ_PD of sign `sign` (only the ė channel drives it) until
+/// the base points reach a bound.
+fn drive_c(sign: f64) -> Slit2fnn<f64, 2, 2> {
+    let mut cfg = Config::<f64>::default();
+    cfg.kp = 0.0;
+    cfg.kd = 100.0;
+    cfg.beta = 50.0;
+    let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+    for _ in 0..3000 {
+        ctl.step(0.0, sign * 1e-4, 1e-3).unwrap();
+        valid(&ctl);
+    }
+    ctl
+}
+
+#[test]
+fn c_is_bounded_when_it_decays() {
+    // ċ = −β c sgn(τ_PD) in the ramp: a persistent positive τ_PD shrinks c.
+    let ctl = drive_c(1.0);
+    let cfg = ctl.config();
+    assert!(ctl.stats().c_bounded > 0, "{:?}", ctl.stats());
+    let lo = cfg.guards.c_min_ratio * cfg.c0_e;
+    let at_lo = ctl.params().mf_e.iter().any(|m| m.c_lower == lo || m.c_upper == lo);
+    assert!(at_lo, "an e MF sits at c_min: {:?}", ctl.params().mf_e);
+}
+
+#[test]
+fn c_is_bounded_when_it_grows() {
+    let ctl = drive_c(-1.0);
+    let cfg = ctl.config();
+    assert!(ctl.stats().c_bounded > 0, "{:?}", ctl.stats());
+    let hi = cfg.guards.c_max_ratio * cfg.c0_e;
+    let at_hi = ctl.params().mf_e.iter().any(|m| m.c_lower == hi || m.c_upper == hi);
+    assert!(at_hi, "an e MF sits at c_max: {:?}", ctl.params().mf_e);
+}
+
+#[test]
+fn fou_is_repaired_when_lower_and_upper_base_points_learn_apart() {
+    // e between −c − α and −c + ᾱ: the lower MF 1 is in its ramp (c shrinks
+    // at β c) while the upper one is saturated (c̄ shrinks slower), and
+    // their blurring degrees shrink: the gap |c̄ − c| outgrows α + ᾱ.
+    let mut cfg = Config::<f64>::default();
+    cfg.kp = 0.0;
+    cfg.kd = 10.0;
+    cfg.beta = 20.0;
+    let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+    for _ in 0..500 {
+        ctl.step(-0.055, 0.01, 1e-3).unwrap();
+        valid(&ctl);
+    }
+    assert!(ctl.stats().fou_repaired > 0, "{:?}", ctl.stats());
+    for m in ctl.params().mf_e.iter().chain(&ctl.params().mf_de) {
+        assert!(m.fou_valid());
+    }
+}
+
+#[test]
+fn breakpoint_is_counted_at_the_ramp_end() {
+    // e = c − α exactly: the lower numerator of MF 1 is 0, where the
+    // paper's quotient is 0/0.
+    let cfg = Config::<f64>::default();
+    let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+    let m = ctl.params().mf_e[0];
+    ctl.step(m.c_lower - m.alpha_lower, 0.0, 1e-3).unwrap();
+    assert!(ctl.stats().breakpoint >= 1, "{:?}", ctl.stats());
+    valid(&ctl);
+}
+
+/// A small deterministic generator (64-bit LCG), so the stress runs repeat.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+fn stress<const I: usize, const J: usize>(type1: bool, seed: u64) {
+    let mut rng = Lcg(seed);
+    let mut cfg = Config::<f64>::default();
+    cfg.beta = 10.0;
+    let mut ctl = if type1 {
+        Slit2fnn::<f64, I, J>::new_type1(cfg).unwrap()
+    } else {
+        Slit2fnn::<f64, I, J>::new(cfg).unwrap()
+    };
+    for n in 0..20_000 {
+        // Inputs over five decades, with jumps.
+        let scale = 10f64.powi((n / 2000) as i32 % 5 - 3);
+        let (e, de) = (scale * rng.next(), 10.0 * scale * rng.next());
+        let out = ctl.step(e, de, 1e-3).unwrap();
+        assert!(out.tau.is_finite() && out.tau_nn.is_finite());
+        valid(&ctl);
+    }
+    if type1 {
+        for m in ctl.params().mf_e.iter().chain(&ctl.params().mf_de) {
+            assert_eq!((m.alpha_lower, m.alpha_upper), (0.0, 0.0));
+            assert_eq!(m.c_lower, m.c_upper);
+        }
+    }
+}
+
+#[test]
+fn random_inputs_never_leave_the_valid_region() {
+    stress::<2, 2>(false, 1);
+    stress::<3, 3>(false, 2);
+    stress::<5, 2>(false, 3);
+    stress::<2, 2>(true, 4);
+    stress::<3, 3>(true, 5);
+}
+
+#[test]
+fn extreme_inputs_keep_the_state_finite() {
+    let mut ctl = Slit2fnn::<f64>::new(Config::default()).unwrap();
+    ctl.step(0.01, 0.0, 1e-3).unwrap();
+    for &(e, de) in &[(1e300, -1e300), (-1e300, 1e300), (1e-300, 1e300), (f64::MAX / 100.0, 0.0)] {
+        let before = ctl.clone();
+        match ctl.step(e, de, 1e-3) {
+            Ok(out) => assert!(out.tau_nn.is_finite()),
+            Err(Error::NonFiniteUpdate { .. }) | Err(Error::InvalidInput { .. }) => {
+                assert_eq!(ctl, before, "a rejected step changes nothing")
+            }
+            Err(other) => panic!("unexpected error {other}"),
+        }
+        valid(&ctl);
+    }
+    let p: &Params<f64, 2, 2> = ctl.params();
+    assert!(p.f.iter().flatten().all(|f| f.is_finite()));
+}
