@@ -12,7 +12,13 @@ use crate::real::Real;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: crate::Real + serde::Serialize",
+        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+    ))
+)]
 pub struct Guards<F> {
     /// Regularization `ε` of the `q` law, N·m: Eq. (40)'s `1/S` becomes
     /// `S / (S² + ε²)`, since `S = Σ f_ij (W̃_ij − W̃̄_ij)` is 0 at the start
@@ -64,7 +70,13 @@ impl<F: Real> Default for Guards<F> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
-#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: crate::Real + serde::Serialize",
+        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+    ))
+)]
 pub struct Config<F> {
     /// Proportional gain `K_P` of Eq. (29), N·m/rad. Default 80. Range: ≥ 0.
     pub kp: F,

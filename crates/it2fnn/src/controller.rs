@@ -20,10 +20,18 @@ pub struct Output<F> {
 }
 
 /// Everything a controller learned and remembers, to save and restore a run
-/// exactly (with the `serde` feature it serializes losslessly, e.g. to JSON).
+/// exactly (with the `serde` feature it serializes losslessly; through JSON
+/// with `serde_json`, turn on its `float_roundtrip` feature, without which
+/// its parser may round the last bit).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: crate::Real + serde::Serialize",
+        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+    ))
+)]
 pub struct Snapshot<F, const I: usize, const J: usize> {
     /// Type-2 or type-1.
     pub kind: Kind,
@@ -129,7 +137,12 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         self.check_inputs(e, de)?;
         input("dt", dt, dt > F::zero(), "(0, inf)")?;
         let tau_pd = self.config.kp * e + self.config.kd * de;
-        input("tau_pd", tau_pd, true, "finite values (K_P e + K_D de overflowed)")?;
+        input(
+            "tau_pd",
+            tau_pd,
+            true,
+            "finite values (K_P e + K_D de overflowed)",
+        )?;
         let layers = self.params.forward(e, de);
         let tau_nn = layers.tau_nn;
         if !self.frozen {
@@ -141,7 +154,14 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
                 x_dot: [de, dde],
                 dt,
             };
-            self.params = learn(&self.params, &layers, li, &self.config, self.kind, &mut self.stats)?;
+            self.params = learn(
+                &self.params,
+                &layers,
+                li,
+                &self.config,
+                self.kind,
+                &mut self.stats,
+            )?;
         }
         self.prev_de = Some(de);
         Ok(Output {
@@ -200,7 +220,10 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         if self.kind == Kind::Type1 {
             for (input, mfs) in [(1u8, &params.mf_e[..]), (2, &params.mf_de[..])] {
                 for (k, m) in mfs.iter().enumerate() {
-                    if m.alpha_lower != F::zero() || m.alpha_upper != F::zero() || m.c_lower != m.c_upper {
+                    if m.alpha_lower != F::zero()
+                        || m.alpha_upper != F::zero()
+                        || m.c_lower != m.c_upper
+                    {
                         return Err(Error::InvalidParams {
                             field: "alpha (type-1 network)",
                             input,

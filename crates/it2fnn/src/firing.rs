@@ -10,7 +10,13 @@ use crate::real::Real;
 /// derivative `ė` (arrays are 0-based, the paper's indices 1-based).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: crate::Real + serde::Serialize",
+        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+    ))
+)]
 pub struct Layers<F, const I: usize, const J: usize> {
     /// Layer 1: the inputs `x1 = e` (rad) and `x2 = ė` (rad/s).
     pub x: [F; 2],

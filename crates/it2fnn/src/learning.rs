@@ -218,8 +218,26 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     let beta_sgn = cfg.beta * smooth_sign(tau_pd, cfg.delta);
     let mut s = *stats;
     let mut n = *p;
-    step_mfs(&mut n.mf_e, layers.x[0], x_dot[0], beta_sgn, dt, kind, &cfg.guards, &mut s);
-    step_mfs(&mut n.mf_de, layers.x[1], x_dot[1], beta_sgn, dt, kind, &cfg.guards, &mut s);
+    step_mfs(
+        &mut n.mf_e,
+        layers.x[0],
+        x_dot[0],
+        beta_sgn,
+        dt,
+        kind,
+        &cfg.guards,
+        &mut s,
+    );
+    step_mfs(
+        &mut n.mf_de,
+        layers.x[1],
+        x_dot[1],
+        beta_sgn,
+        dt,
+        kind,
+        &cfg.guards,
+        &mut s,
+    );
 
     // Eq. (39): ḟ_ij = −β sgn w_ij / D_f with w = q W̃ + (1 − q) W̃̄.
     let q = p.q;

@@ -14,7 +14,13 @@ use crate::real::Real;
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
-#[cfg_attr(feature = "serde", serde(bound(serialize = "F: crate::Real + serde::Serialize", deserialize = "F: crate::Real + serde::Deserialize<'de>")))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: crate::Real + serde::Serialize",
+        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+    ))
+)]
 pub struct Params<F, const I: usize, const J: usize> {
     /// The MFs of the error `e` = x1 (rad), MF `i + 1` at index `i`.
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_arrays"))]
@@ -50,7 +56,13 @@ fn validate_mfs<F: Real, const N: usize>(
         let (lo, hi) = (g.c_min_ratio * c_init, g.c_max_ratio * c_init);
         for (name, c) in [("c_lower", m.c_lower), ("c_upper", m.c_upper)] {
             if !(c.is_finite() && c >= lo && c <= hi) {
-                return Err(bad(name, input, k, c, "[c_min_ratio, c_max_ratio] x initial c"));
+                return Err(bad(
+                    name,
+                    input,
+                    k,
+                    c,
+                    "[c_min_ratio, c_max_ratio] x initial c",
+                ));
             }
         }
         for (name, a, c) in [
@@ -63,7 +75,13 @@ fn validate_mfs<F: Real, const N: usize>(
         }
         if !m.fou_valid() {
             let gap = (m.c_upper - m.c_lower).abs();
-            return Err(bad("c_upper - c_lower", input, k, gap, "|c_upper - c_lower| <= alpha_lower + alpha_upper"));
+            return Err(bad(
+                "c_upper - c_lower",
+                input,
+                k,
+                gap,
+                "|c_upper - c_lower| <= alpha_lower + alpha_upper",
+            ));
         }
     }
     Ok(())

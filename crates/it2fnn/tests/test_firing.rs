@@ -47,11 +47,18 @@ fn eq28<const I: usize, const J: usize>(p: &Params<f64, I, J>, e: f64, de: f64) 
     p.q * nl / dl + (1.0 - p.q) * nu / du
 }
 
-fn check<const I: usize, const J: usize>(p: &Params<f64, I, J>, e: f64, de: f64) -> Result<(), TestCaseError> {
+fn check<const I: usize, const J: usize>(
+    p: &Params<f64, I, J>,
+    e: f64,
+    de: f64,
+) -> Result<(), TestCaseError> {
     let l = p.forward(e, de);
     let sl: f64 = l.w_lower_norm.iter().flatten().sum();
     let su: f64 = l.w_upper_norm.iter().flatten().sum();
-    prop_assert!((sl - 1.0).abs() < 1e-12 && (su - 1.0).abs() < 1e-12, "sums {sl} {su}");
+    prop_assert!(
+        (sl - 1.0).abs() < 1e-12 && (su - 1.0).abs() < 1e-12,
+        "sums {sl} {su}"
+    );
     for i in 0..I {
         for j in 0..J {
             // Eqs. (19), (20), (22), (23).
@@ -63,7 +70,11 @@ fn check<const I: usize, const J: usize>(p: &Params<f64, I, J>, e: f64, de: f64)
         }
     }
     let want = eq28(p, e, de);
-    prop_assert!((l.tau_nn - want).abs() <= 1e-12 * (1.0 + want.abs()), "{} vs {want}", l.tau_nn);
+    prop_assert!(
+        (l.tau_nn - want).abs() <= 1e-12 * (1.0 + want.abs()),
+        "{} vs {want}",
+        l.tau_nn
+    );
     prop_assert!((l.tau_nn - (p.q * l.y_l + (1.0 - p.q) * l.y_r)).abs() < 1e-15);
     Ok(())
 }

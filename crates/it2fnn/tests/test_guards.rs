@@ -3,7 +3,9 @@
 use it2fnn::{Config, Error, Params, Slit2fnn};
 
 fn valid<const I: usize, const J: usize>(ctl: &Slit2fnn<f64, I, J>) {
-    ctl.params().validate(ctl.config()).expect("the guards keep the state valid");
+    ctl.params()
+        .validate(ctl.config())
+        .expect("the guards keep the state valid");
 }
 
 #[test]
@@ -22,7 +24,10 @@ fn q_law_is_regularized_where_s_vanishes() {
     let dt = 1e-3;
     ctl.step(0.02, 0.1, dt).unwrap();
     let dq = (ctl.params().q - p.q).abs();
-    assert!(dq <= dt * cfg.beta / (2.0 * cfg.guards.q_epsilon), "Δq = {dq}");
+    assert!(
+        dq <= dt * cfg.beta / (2.0 * cfg.guards.q_epsilon),
+        "Δq = {dq}"
+    );
     assert_eq!(ctl.stats().q_regularized, 1);
 }
 
@@ -57,10 +62,12 @@ fn alpha_is_projected_back_into_its_range() {
 /// Runs a constant τ_PD of sign `sign` (only the ė channel drives it) until
 /// the base points reach a bound.
 fn drive_c(sign: f64) -> Slit2fnn<f64, 2, 2> {
-    let mut cfg = Config::<f64>::default();
-    cfg.kp = 0.0;
-    cfg.kd = 100.0;
-    cfg.beta = 50.0;
+    let cfg = Config::<f64> {
+        kp: 0.0,
+        kd: 100.0,
+        beta: 50.0,
+        ..Config::default()
+    };
     let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
     for _ in 0..3000 {
         ctl.step(0.0, sign * 1e-4, 1e-3).unwrap();
@@ -76,7 +83,11 @@ fn c_is_bounded_when_it_decays() {
     let cfg = ctl.config();
     assert!(ctl.stats().c_bounded > 0, "{:?}", ctl.stats());
     let lo = cfg.guards.c_min_ratio * cfg.c0_e;
-    let at_lo = ctl.params().mf_e.iter().any(|m| m.c_lower == lo || m.c_upper == lo);
+    let at_lo = ctl
+        .params()
+        .mf_e
+        .iter()
+        .any(|m| m.c_lower == lo || m.c_upper == lo);
     assert!(at_lo, "an e MF sits at c_min: {:?}", ctl.params().mf_e);
 }
 
@@ -86,7 +97,11 @@ fn c_is_bounded_when_it_grows() {
     let cfg = ctl.config();
     assert!(ctl.stats().c_bounded > 0, "{:?}", ctl.stats());
     let hi = cfg.guards.c_max_ratio * cfg.c0_e;
-    let at_hi = ctl.params().mf_e.iter().any(|m| m.c_lower == hi || m.c_upper == hi);
+    let at_hi = ctl
+        .params()
+        .mf_e
+        .iter()
+        .any(|m| m.c_lower == hi || m.c_upper == hi);
     assert!(at_hi, "an e MF sits at c_max: {:?}", ctl.params().mf_e);
 }
 
@@ -95,10 +110,12 @@ fn fou_is_repaired_when_lower_and_upper_base_points_learn_apart() {
     // e between −c − α and −c + ᾱ: the lower MF 1 is in its ramp (c shrinks
     // at β c) while the upper one is saturated (c̄ shrinks slower), and
     // their blurring degrees shrink: the gap |c̄ − c| outgrows α + ᾱ.
-    let mut cfg = Config::<f64>::default();
-    cfg.kp = 0.0;
-    cfg.kd = 10.0;
-    cfg.beta = 20.0;
+    let cfg = Config::<f64> {
+        kp: 0.0,
+        kd: 10.0,
+        beta: 20.0,
+        ..Config::default()
+    };
     let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
     for _ in 0..500 {
         ctl.step(-0.055, 0.01, 1e-3).unwrap();
@@ -126,15 +143,20 @@ fn breakpoint_is_counted_at_the_ramp_end() {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     }
 }
 
 fn stress<const I: usize, const J: usize>(type1: bool, seed: u64) {
     let mut rng = Lcg(seed);
-    let mut cfg = Config::<f64>::default();
-    cfg.beta = 10.0;
+    let cfg = Config::<f64> {
+        beta: 10.0,
+        ..Config::default()
+    };
     let mut ctl = if type1 {
         Slit2fnn::<f64, I, J>::new_type1(cfg).unwrap()
     } else {
@@ -142,7 +164,7 @@ fn stress<const I: usize, const J: usize>(type1: bool, seed: u64) {
     };
     for n in 0..20_000 {
         // Inputs over five decades, with jumps.
-        let scale = 10f64.powi((n / 2000) as i32 % 5 - 3);
+        let scale = 10f64.powi((n / 2000) % 5 - 3);
         let (e, de) = (scale * rng.next(), 10.0 * scale * rng.next());
         let out = ctl.step(e, de, 1e-3).unwrap();
         assert!(out.tau.is_finite() && out.tau_nn.is_finite());
@@ -169,7 +191,12 @@ fn random_inputs_never_leave_the_valid_region() {
 fn extreme_inputs_keep_the_state_finite() {
     let mut ctl = Slit2fnn::<f64>::new(Config::default()).unwrap();
     ctl.step(0.01, 0.0, 1e-3).unwrap();
-    for &(e, de) in &[(1e300, -1e300), (-1e300, 1e300), (1e-300, 1e300), (f64::MAX / 100.0, 0.0)] {
+    for &(e, de) in &[
+        (1e300, -1e300),
+        (-1e300, 1e300),
+        (1e-300, 1e300),
+        (f64::MAX / 100.0, 0.0),
+    ] {
         let before = ctl.clone();
         match ctl.step(e, de, 1e-3) {
             Ok(out) => assert!(out.tau_nn.is_finite()),

@@ -10,12 +10,32 @@ use it2fnn::{Config, GuardStats, Params, Slit2fnn, TrapezoidIt2};
 fn open_state() -> Params<f64, 2, 2> {
     Params {
         mf_e: [
-            TrapezoidIt2 { c_lower: 0.05, c_upper: 0.05, alpha_lower: 0.010, alpha_upper: 0.012 },
-            TrapezoidIt2 { c_lower: 0.05, c_upper: 0.05, alpha_lower: 0.008, alpha_upper: 0.011 },
+            TrapezoidIt2 {
+                c_lower: 0.05,
+                c_upper: 0.05,
+                alpha_lower: 0.010,
+                alpha_upper: 0.012,
+            },
+            TrapezoidIt2 {
+                c_lower: 0.05,
+                c_upper: 0.05,
+                alpha_lower: 0.008,
+                alpha_upper: 0.011,
+            },
         ],
         mf_de: [
-            TrapezoidIt2 { c_lower: 0.5, c_upper: 0.5, alpha_lower: 0.10, alpha_upper: 0.12 },
-            TrapezoidIt2 { c_lower: 0.5, c_upper: 0.5, alpha_lower: 0.09, alpha_upper: 0.13 },
+            TrapezoidIt2 {
+                c_lower: 0.5,
+                c_upper: 0.5,
+                alpha_lower: 0.10,
+                alpha_upper: 0.12,
+            },
+            TrapezoidIt2 {
+                c_lower: 0.5,
+                c_upper: 0.5,
+                alpha_lower: 0.09,
+                alpha_upper: 0.13,
+            },
         ],
         f: [[8.0, -3.0], [17.0, 4.0]],
         q: 0.4,
@@ -32,19 +52,30 @@ fn config() -> Config<f64> {
 
 /// One forward-Euler step of Eqs. (31)–(40) written from the paper, with
 /// sgn replaced by Eq. (61).
-fn paper_euler(p: &Params<f64, 2, 2>, cfg: &Config<f64>, x: [f64; 2], xdot: [f64; 2], dt: f64) -> Params<f64, 2, 2> {
+fn paper_euler(
+    p: &Params<f64, 2, 2>,
+    cfg: &Config<f64>,
+    x: [f64; 2],
+    xdot: [f64; 2],
+    dt: f64,
+) -> Params<f64, 2, 2> {
     let tau_pd = cfg.kp * x[0] + cfg.kd * x[1];
     let sgn = tau_pd / (tau_pd.abs() + cfg.delta);
     let beta = cfg.beta;
     let mut n = *p;
     // Antecedents, Eqs. (31)–(38), with (−1)^k for k = index + 1.
-    let mut update = |mfs: &mut [TrapezoidIt2<f64>; 2], old: &[TrapezoidIt2<f64>; 2], x: f64, xd: f64| {
+    let update = |mfs: &mut [TrapezoidIt2<f64>; 2],
+                  old: &[TrapezoidIt2<f64>; 2],
+                  x: f64,
+                  xd: f64| {
         for k in 0..2 {
             let m = old[k];
             let s = if (k + 1) % 2 == 0 { 1.0 } else { -1.0 };
             let (mu_l, mu_u) = paper_mu(k, x, &m);
-            let dcl = -2.0 * beta * m.c_lower.powi(2) * sgn / (m.c_lower - m.alpha_lower + s * x) * mu_l; // (35)/(37)
-            let dcu = -2.0 * beta * m.c_upper.powi(2) * sgn / (m.c_upper + m.alpha_upper + s * x) * mu_u; // (36)/(38)
+            let dcl =
+                -2.0 * beta * m.c_lower.powi(2) * sgn / (m.c_lower - m.alpha_lower + s * x) * mu_l; // (35)/(37)
+            let dcu =
+                -2.0 * beta * m.c_upper.powi(2) * sgn / (m.c_upper + m.alpha_upper + s * x) * mu_u; // (36)/(38)
             let dal = dcl + s * xd; // (31)/(33)
             let dau = -dcu - s * xd; // (32)/(34)
             mfs[k].c_lower = m.c_lower + dt * dcl;
@@ -79,7 +110,8 @@ fn paper_euler(p: &Params<f64, 2, 2>, cfg: &Config<f64>, x: [f64; 2], xdot: [f64
     }
     for i in 0..2 {
         for j in 0..2 {
-            n.f[i][j] = p.f[i][j] - dt * beta * sgn * (p.q * wl[i][j] + (1.0 - p.q) * wu[i][j]) / df; // (39)
+            n.f[i][j] =
+                p.f[i][j] - dt * beta * sgn * (p.q * wl[i][j] + (1.0 - p.q) * wu[i][j]) / df; // (39)
         }
     }
     n.q = p.q - dt * beta * sgn / s_big; // (40)
@@ -97,7 +129,10 @@ fn assert_params_close(a: &Params<f64, 2, 2>, b: &Params<f64, 2, 2>, tol: f64) {
         v
     };
     for (k, (x, y)) in flat(a).iter().zip(flat(b)).enumerate() {
-        assert!((x - y).abs() <= tol * (1.0 + y.abs()), "parameter {k}: {x} vs {y}");
+        assert!(
+            (x - y).abs() <= tol * (1.0 + y.abs()),
+            "parameter {k}: {x} vs {y}"
+        );
     }
 }
 
@@ -173,10 +208,19 @@ fn normalized_strengths_stay_constant_and_tau_nn_moves_at_2_beta() {
     let (dw2, dtau2) = identities(0.5e-4, false);
     // Frozen network: the input moves the strengths at O(dt) per step.
     let (dw_frozen, _) = identities(1e-4, true);
-    assert!(dw_frozen > 0.1, "the input does move the frozen strengths: {dw_frozen}");
-    assert!(dw1 < 1e-3 * dw_frozen, "learning keeps them constant: {dw1} vs {dw_frozen}");
+    assert!(
+        dw_frozen > 0.1,
+        "the input does move the frozen strengths: {dw_frozen}"
+    );
+    assert!(
+        dw1 < 1e-3 * dw_frozen,
+        "learning keeps them constant: {dw1} vs {dw_frozen}"
+    );
     assert!(dw2 < 0.6 * dw1, "the residual is O(dt): {dw2} vs {dw1}");
     // dτ_NN/dt = −2β sgn(τ_PD) (= −4 sgn): the residual is small and O(dt).
     assert!(dtau1 < 0.01 * 2.0 * 2.0, "dτ_NN/dt off by {dtau1}");
-    assert!(dtau2 < 0.6 * dtau1, "the residual is O(dt): {dtau2} vs {dtau1}");
+    assert!(
+        dtau2 < 0.6 * dtau1,
+        "the residual is O(dt): {dtau2} vs {dtau1}"
+    );
 }

@@ -18,16 +18,33 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn signs_follow_the_paper_arrangement() {
     // k = 1, 3, 5 (indices 0, 2, 4) decrease; k = 2, 4 increase.
-    assert_eq!([0, 1, 2, 3, 4].map(mf_sign::<f64>), [-1.0, 1.0, -1.0, 1.0, -1.0]);
+    assert_eq!(
+        [0, 1, 2, 3, 4].map(mf_sign::<f64>),
+        [-1.0, 1.0, -1.0, 1.0, -1.0]
+    );
 }
 
 #[test]
 fn every_breakpoint_and_segment_matches_eqs_10_to_17() {
-    let m = TrapezoidIt2 { c_lower: 0.05, c_upper: 0.06, alpha_lower: 0.01, alpha_upper: 0.012 };
+    let m = TrapezoidIt2 {
+        c_lower: 0.05,
+        c_upper: 0.06,
+        alpha_lower: 0.01,
+        alpha_upper: 0.012,
+    };
     let (c, a, cu, au) = (m.c_lower, m.alpha_lower, m.c_upper, m.alpha_upper);
     // The breakpoints of the four piecewise definitions, and points inside
     // and beyond every segment.
-    let breaks = [-c - a, c - a, -c + a, c + a, -cu + au, cu + au, -cu - au, cu - au];
+    let breaks = [
+        -c - a,
+        c - a,
+        -c + a,
+        c + a,
+        -cu + au,
+        cu + au,
+        -cu - au,
+        cu - au,
+    ];
     let mut xs: Vec<f64> = breaks.to_vec();
     let mut sorted = breaks.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -63,7 +80,12 @@ fn valid_mf() -> impl Strategy<Value = TrapezoidIt2<f64>> {
         let a = ra * c;
         // c̄ = c + t (α + ᾱ) with ᾱ = rau c̄, solved for c̄ (> 0).
         let cu = (c + t * a) / (1.0 - t * rau);
-        TrapezoidIt2 { c_lower: c, c_upper: cu, alpha_lower: a, alpha_upper: rau * cu }
+        TrapezoidIt2 {
+            c_lower: c,
+            c_upper: cu,
+            alpha_lower: a,
+            alpha_upper: rau * cu,
+        }
     })
 }
 
@@ -97,7 +119,12 @@ proptest! {
 fn the_fou_condition_is_needed_when_base_points_differ() {
     // c > 0 and 0 ≤ α < c alone (NOTES.md §2) do not keep lower ≤ upper
     // once c and c̄ differ: here |c̄ − c| = 0.9 > α + ᾱ = 0.
-    let m = TrapezoidIt2 { c_lower: 1.0, c_upper: 0.1, alpha_lower: 0.0, alpha_upper: 0.0 };
+    let m = TrapezoidIt2 {
+        c_lower: 1.0,
+        c_upper: 0.1,
+        alpha_lower: 0.0,
+        alpha_upper: 0.0,
+    };
     assert!(!m.fou_valid());
     let s = mf_sign::<f64>(0);
     assert!(m.lower(s, 0.1) > m.upper(s, 0.1));

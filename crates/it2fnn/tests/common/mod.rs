@@ -74,7 +74,14 @@ pub struct Pendulum {
 
 impl Pendulum {
     pub fn new(theta: f64) -> Self {
-        Self { m: 1.0, l: 0.3, g: 9.81, b: 0.1, theta, omega: 0.0 }
+        Self {
+            m: 1.0,
+            l: 0.3,
+            g: 9.81,
+            b: 0.1,
+            theta,
+            omega: 0.0,
+        }
     }
     fn acc(&self, theta: f64, omega: f64, tau: f64) -> f64 {
         (tau - self.m * self.g * self.l * theta.sin() - self.b * omega) / (self.m * self.l * self.l)
@@ -83,9 +90,18 @@ impl Pendulum {
     pub fn step(&mut self, tau: f64, dt: f64) {
         let (t0, w0) = (self.theta, self.omega);
         let k1 = (w0, self.acc(t0, w0, tau));
-        let k2 = (w0 + 0.5 * dt * k1.1, self.acc(t0 + 0.5 * dt * k1.0, w0 + 0.5 * dt * k1.1, tau));
-        let k3 = (w0 + 0.5 * dt * k2.1, self.acc(t0 + 0.5 * dt * k2.0, w0 + 0.5 * dt * k2.1, tau));
-        let k4 = (w0 + dt * k3.1, self.acc(t0 + dt * k3.0, w0 + dt * k3.1, tau));
+        let k2 = (
+            w0 + 0.5 * dt * k1.1,
+            self.acc(t0 + 0.5 * dt * k1.0, w0 + 0.5 * dt * k1.1, tau),
+        );
+        let k3 = (
+            w0 + 0.5 * dt * k2.1,
+            self.acc(t0 + 0.5 * dt * k2.0, w0 + 0.5 * dt * k2.1, tau),
+        );
+        let k4 = (
+            w0 + dt * k3.1,
+            self.acc(t0 + dt * k3.0, w0 + dt * k3.1, tau),
+        );
         self.theta = t0 + dt / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
         self.omega = w0 + dt / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
     }
