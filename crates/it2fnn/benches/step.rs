@@ -1,23 +1,54 @@
 //! A full `Slit2fnn::step` (PD + forward pass + one learning step).
+//!
+//! The inputs are a recorded closed-loop run (a gravity-loaded arm tracking
+//! a sinusoid, as in `tests/test_pendulum.rs`), replayed from the initial
+//! network every 10 s of simulated time, so the benchmark times the states
+//! a controller really visits (learning, then carrying the load) instead of
+//! an open-loop drift.
 use criterion::{Criterion, criterion_group, criterion_main};
 use it2fnn::{Config, Real, Slit2fnn};
 use std::hint::black_box;
 
-fn bench_one<F: Real, const I: usize, const J: usize>(c: &mut Criterion, name: &str) {
-    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("default config is valid");
-    let dt = F::lit(1e-3);
-    // Precomputed slow sinusoidal inputs, cycled, so the timing holds no
-    // trigonometry and the network sees varying inputs (and keeps learning).
-    let inputs: Vec<(F, F)> = (0..1024)
+const DT: f64 = 1e-3;
+
+/// (e, ė) of 10 s of closed-loop control of `m l² θ̈ = τ − m g l sin θ − b θ̇`
+/// (semi-implicit Euler is enough for a benchmark input).
+fn record<F: Real, const I: usize, const J: usize>() -> Vec<(F, F)> {
+    let (m, l, g, b) = (1.0, 0.3, 9.81, 0.1);
+    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
+    let (mut th, mut om) = (0.5f64, 0.0f64);
+    let w = std::f64::consts::PI;
+    (0..10_000)
         .map(|k| {
-            let t = k as f64 * 2.0 * std::f64::consts::PI / 1024.0;
-            (F::lit(0.02 * t.sin()), F::lit(0.02 * t.cos()))
+            let t = k as f64 * DT;
+            let (e, de) = (
+                F::lit(0.5 + 0.3 * (w * t).sin() - th),
+                F::lit(0.3 * w * (w * t).cos() - om),
+            );
+            let tau = ctl
+                .step(e, de, F::lit(DT))
+                .expect("finite inputs")
+                .tau
+                .to_f64();
+            om += DT * (tau - m * g * l * th.sin() - b * om) / (m * l * l);
+            th += DT * om;
+            (e, de)
         })
-        .collect();
+        .collect()
+}
+
+fn bench_one<F: Real, const I: usize, const J: usize>(c: &mut Criterion, name: &str) {
+    let inputs = record::<F, I, J>();
+    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
+    let dt = F::lit(DT);
     let mut k = 0usize;
     c.bench_function(name, |b| {
         b.iter(|| {
-            k = (k + 1) & 1023;
+            k += 1;
+            if k == inputs.len() {
+                k = 0;
+                ctl.reset();
+            }
             let (e, de) = inputs[k];
             black_box(ctl.step(black_box(e), black_box(de), dt))
         })

@@ -154,8 +154,8 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
                 x_dot: [de, dde],
                 dt,
             };
-            self.params = learn(
-                &self.params,
+            learn(
+                &mut self.params,
                 &layers,
                 li,
                 &self.config,

@@ -103,11 +103,12 @@ pub(crate) fn infer<F: Real, const I: usize, const J: usize>(
             sum_upper = sum_upper + wu;
         }
     }
-    // Eqs. (26), (27), then (24), (25).
+    // Eqs. (26), (27), then (24), (25). One division per sum, not per rule.
+    let (inv_lower, inv_upper) = (F::one() / sum_lower, F::one() / sum_upper);
     for i in 0..I {
         for j in 0..J {
-            let nl = out.w_lower[i][j] / sum_lower;
-            let nu = out.w_upper[i][j] / sum_upper;
+            let nl = out.w_lower[i][j] * inv_lower;
+            let nu = out.w_upper[i][j] * inv_upper;
             out.w_lower_norm[i][j] = nl;
             out.w_upper_norm[i][j] = nu;
             out.y_l = out.y_l + nl * f[i][j];

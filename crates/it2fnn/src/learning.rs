@@ -180,16 +180,6 @@ fn finite_or<F: Real>(field: &'static str, x: F) -> Result<(), Error> {
     }
 }
 
-fn check_mfs<F: Real, const N: usize>(mfs: &[TrapezoidIt2<F>; N]) -> Result<(), Error> {
-    for m in mfs {
-        finite_or("c_lower", m.c_lower)?;
-        finite_or("c_upper", m.c_upper)?;
-        finite_or("alpha_lower", m.alpha_lower)?;
-        finite_or("alpha_upper", m.alpha_upper)?;
-    }
-    Ok(())
-}
-
 /// The inputs of one learning step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LearnInput<F> {
@@ -204,43 +194,26 @@ pub(crate) struct LearnInput<F> {
 /// One forward-Euler step of Eqs. (31)–(40) from `p`, whose forward pass
 /// at the current inputs is `layers`, followed by the guards.
 ///
-/// Returns the new parameters, or an error (and touches neither `p` nor
-/// `stats`) if the update overflowed.
+/// Updates `p` and `stats`, or returns an error and touches neither if the
+/// update overflowed.
 pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
-    p: &Params<F, I, J>,
+    params: &mut Params<F, I, J>,
     layers: &Layers<F, I, J>,
     input: LearnInput<F>,
     cfg: &Config<F>,
     kind: Kind,
     stats: &mut GuardStats,
-) -> Result<Params<F, I, J>, Error> {
+) -> Result<(), Error> {
     let LearnInput { tau_pd, x_dot, dt } = input;
     let beta_sgn = cfg.beta * smooth_sign(tau_pd, cfg.delta);
-    let mut s = *stats;
-    let mut n = *p;
-    step_mfs(
-        &mut n.mf_e,
-        layers.x[0],
-        x_dot[0],
-        beta_sgn,
-        dt,
-        kind,
-        &cfg.guards,
-        &mut s,
-    );
-    step_mfs(
-        &mut n.mf_de,
-        layers.x[1],
-        x_dot[1],
-        beta_sgn,
-        dt,
-        kind,
-        &cfg.guards,
-        &mut s,
-    );
 
+    // Consequents and q first, into locals: they are the only parameters
+    // that can overflow with no bound to saturate at, and a rejected step
+    // must leave the state untouched. (An overflowing base point or
+    // blurring degree, from an input jump so large that ẋ is infinite,
+    // saturates at its bound in the guards below.)
     // Eq. (39): ḟ_ij = −β sgn w_ij / D_f with w = q W̃ + (1 − q) W̃̄.
-    let q = p.q;
+    let q = params.q;
     let one_q = F::one() - q;
     let mut d_f = F::zero();
     let mut big_s = F::zero();
@@ -248,40 +221,59 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
         for j in 0..J {
             let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
             d_f = d_f + w * w;
-            big_s = big_s + p.f[i][j] * (layers.w_lower_norm[i][j] - layers.w_upper_norm[i][j]);
+            big_s =
+                big_s + params.f[i][j] * (layers.w_lower_norm[i][j] - layers.w_upper_norm[i][j]);
         }
     }
+    let gain = dt * beta_sgn / d_f;
+    let mut f = params.f;
     for i in 0..I {
         for j in 0..J {
             let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
-            n.f[i][j] = p.f[i][j] - dt * beta_sgn * w / d_f;
+            f[i][j] = f[i][j] - gain * w;
+            finite_or("f", f[i][j])?;
         }
     }
-    // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²).
+    // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²). The type-1 network
+    // has S = 0 and no use for q.
     let eps = cfg.guards.q_epsilon;
+    let mut q_new = q;
     if kind == Kind::Type2 {
+        q_new = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
+        finite_or("q", q_new)?;
         if big_s.abs() < eps {
-            bump(&mut s.q_regularized);
-        }
-        n.q = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
-    }
-
-    check_mfs(&n.mf_e)?;
-    check_mfs(&n.mf_de)?;
-    for row in &n.f {
-        for &f in row {
-            finite_or("f", f)?;
+            bump(&mut stats.q_regularized);
         }
     }
-    finite_or("q", n.q)?;
 
-    guard_mfs(&mut n.mf_e, 1, cfg, &mut s);
-    guard_mfs(&mut n.mf_de, 2, cfg, &mut s);
-    let qc = clamp(n.q, F::zero(), F::one());
-    if qc != n.q {
-        n.q = qc;
-        bump(&mut s.q_clamped);
+    // Nothing below can fail: update in place.
+    params.f = f;
+    let g = &cfg.guards;
+    step_mfs(
+        &mut params.mf_e,
+        layers.x[0],
+        x_dot[0],
+        beta_sgn,
+        dt,
+        kind,
+        g,
+        stats,
+    );
+    step_mfs(
+        &mut params.mf_de,
+        layers.x[1],
+        x_dot[1],
+        beta_sgn,
+        dt,
+        kind,
+        g,
+        stats,
+    );
+    guard_mfs(&mut params.mf_e, 1, cfg, stats);
+    guard_mfs(&mut params.mf_de, 2, cfg, stats);
+    params.q = clamp(q_new, F::zero(), F::one());
+    if params.q != q_new {
+        bump(&mut stats.q_clamped);
     }
-    *stats = s;
-    Ok(n)
+    Ok(())
 }

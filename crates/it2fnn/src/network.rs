@@ -123,6 +123,7 @@ impl<F: Real, const I: usize, const J: usize> Params<F, I, J> {
     /// guards of `cfg` keep them in: `c` within its bounds, `0 ≤ α ≤ ρ c`,
     /// a valid FOU, `q ∈ [0, 1]`.
     pub fn validate(&self, cfg: &Config<F>) -> Result<(), Error> {
+        let () = Self::AT_LEAST_TWO_MFS;
         validate_mfs(&self.mf_e, 1, cfg)?;
         validate_mfs(&self.mf_de, 2, cfg)?;
         for row in &self.f {

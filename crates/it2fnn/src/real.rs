@@ -38,14 +38,9 @@ impl Real for f64 {
     }
 }
 
-/// Clamps `x` to `[lo, hi]`; a NaN maps to `lo` so that no NaN can pass.
+/// Clamps `x` to `[lo, hi]` (`lo ≤ hi`); a NaN maps to `lo` (IEEE-754
+/// `maxNum` returns the number when one operand is NaN), so no NaN passes.
 #[inline]
 pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
-    if x.is_nan() || x < lo {
-        lo
-    } else if x > hi {
-        hi
-    } else {
-        x
-    }
+    x.max(lo).min(hi)
 }
