@@ -38,9 +38,16 @@ impl Real for f64 {
     }
 }
 
-/// Clamps `x` to `[lo, hi]` (`lo ≤ hi`); a NaN maps to `lo` (IEEE-754
-/// `maxNum` returns the number when one operand is NaN), so no NaN passes.
+/// Clamps `x` to `[lo, hi]` (`lo ≤ hi`); a NaN fails the first comparison
+/// and maps to `lo`, so no NaN passes.
+///
+/// Written with comparisons rather than `max`/`min`: the Cortex-M4F has no
+/// `vmaxnm`, so those become calls to `libm::fmaxf`/`fminf` there.
 #[inline]
 pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
-    x.max(lo).min(hi)
+    if x >= lo {
+        if x <= hi { x } else { hi }
+    } else {
+        lo
+    }
 }

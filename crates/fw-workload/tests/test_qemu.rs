@@ -1,0 +1,238 @@
+//! Builds the firmware in `examples/firmware-qemu`, runs it on QEMU's
+//! `mps2-an386` (Cortex-M4 with FPU), and compares the record it prints with
+//! the record the host computes from the same code: they must be identical.
+//!
+//! Needs `qemu-system-arm` and the `thumbv7em-none-eabihf` target, which
+//! `./scripts/test` installs.
+use fw_workload::{JOINTS, Joint, run};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
+
+fn firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/firmware-qemu")
+}
+
+fn build_firmware() -> PathBuf {
+    let dir = firmware_dir();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "--locked"])
+        .current_dir(&dir)
+        // The firmware's own .cargo/config.toml sets its target and flags.
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("CARGO_BUILD_TARGET")
+        .env_remove("CARGO_TARGET_DIR")
+        .status()
+        .expect("cargo runs");
+    assert!(
+        status.success(),
+        "the firmware build failed (is the thumbv7em-none-eabihf target installed? `rustup target add thumbv7em-none-eabihf`)"
+    );
+    dir.join("target/thumbv7em-none-eabihf/release/firmware-qemu")
+}
+
+/// Runs QEMU with `-icount shift=0` (one virtual ns per instruction, so
+/// SysTick counts instructions) and returns what the firmware printed.
+fn run_qemu(elf: &Path) -> String {
+    let mut child = Command::new("qemu-system-arm")
+        .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args([
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-icount",
+            "shift=0",
+        ])
+        .arg("-kernel")
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect(
+            "qemu-system-arm is installed (apt-get install qemu-system-arm, or run ./scripts/test)",
+        );
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("waiting on qemu") {
+            break s;
+        }
+        if start.elapsed() > QEMU_TIMEOUT {
+            let _ = child.kill();
+            panic!("QEMU did not finish within {QEMU_TIMEOUT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut out = String::new();
+    child
+        .stdout
+        .take()
+        .expect("piped")
+        .read_to_string(&mut out)
+        .expect("utf-8 output");
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .expect("piped")
+        .read_to_string(&mut err)
+        .expect("utf-8 output");
+    assert!(
+        status.success(),
+        "the firmware exited with {status}\nstdout:\n{out}\nstderr:\n{err}"
+    );
+    out
+}
+
+fn is_record(line: &str) -> bool {
+    ["sample ", "outputs ", "params ", "theta "]
+        .iter()
+        .any(|p| line.starts_with(p))
+}
+
+fn field(out: &str, key: &str, n: usize) -> u64 {
+    out.lines()
+        .find_map(|l| l.strip_prefix(key))
+        .and_then(|rest| rest.split_whitespace().nth(n))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("the firmware printed no `{key}` line"))
+}
+
+/// Sections and symbols of a 32-bit little-endian ELF, read directly.
+struct Elf {
+    bytes: Vec<u8>,
+}
+
+impl Elf {
+    fn u32(&self, at: usize) -> u32 {
+        u32::from_le_bytes(self.bytes[at..at + 4].try_into().expect("4 bytes"))
+    }
+    fn u16(&self, at: usize) -> u16 {
+        u16::from_le_bytes(self.bytes[at..at + 2].try_into().expect("2 bytes"))
+    }
+    fn cstr(&self, at: usize) -> &str {
+        let end = self.bytes[at..]
+            .iter()
+            .position(|&b| b == 0)
+            .expect("terminated")
+            + at;
+        std::str::from_utf8(&self.bytes[at..end]).expect("utf-8 name")
+    }
+    /// (name, offset, size) of every section.
+    fn sections(&self) -> Vec<(String, usize, usize)> {
+        let (shoff, shnum, shstrndx) = (
+            self.u32(0x20) as usize,
+            self.u16(0x30) as usize,
+            self.u16(0x32) as usize,
+        );
+        let hdr = |k: usize| shoff + 40 * k;
+        let strtab = self.u32(hdr(shstrndx) + 16) as usize;
+        (0..shnum)
+            .map(|k| {
+                let h = hdr(k);
+                let name = self.cstr(strtab + self.u32(h) as usize).to_string();
+                (name, self.u32(h + 16) as usize, self.u32(h + 20) as usize)
+            })
+            .collect()
+    }
+    fn section(&self, name: &str) -> Option<(usize, usize)> {
+        self.sections()
+            .into_iter()
+            .find(|s| s.0 == name)
+            .map(|s| (s.1, s.2))
+    }
+    /// (mangled name, size) of every symbol.
+    fn symbols(&self) -> Vec<(String, usize)> {
+        let (Some((symoff, symsize)), Some((stroff, _))) =
+            (self.section(".symtab"), self.section(".strtab"))
+        else {
+            return vec![];
+        };
+        (0..symsize / 16)
+            .map(|k| {
+                let e = symoff + 16 * k;
+                (
+                    self.cstr(stroff + self.u32(e) as usize).to_string(),
+                    self.u32(e + 8) as usize,
+                )
+            })
+            .collect()
+    }
+}
+
+#[test]
+fn firmware_record_equals_the_host_record_bit_for_bit() {
+    let elf_path = build_firmware();
+    let out = run_qemu(&elf_path);
+    assert!(
+        out.lines().any(|l| l == "end"),
+        "the firmware did not finish:\n{out}"
+    );
+
+    let mut host = Vec::new();
+    run(|l| host.push(l.to_string()), || 0, |_, _| 0).expect("the host workload runs");
+    let fw: Vec<&str> = out.lines().filter(|l| is_record(l)).collect();
+    assert_eq!(fw.len(), host.len(), "record lengths differ:\n{out}");
+
+    // The largest difference between the sampled torques, in f32 and in
+    // units in the last place, reported before the exact comparison.
+    let (mut max_abs, mut max_ulp) = (0.0f32, 0u32);
+    for (a, b) in fw.iter().zip(&host) {
+        if let (Some(a), Some(b)) = (a.strip_prefix("sample "), b.strip_prefix("sample ")) {
+            for (x, y) in a.split_whitespace().zip(b.split_whitespace()).skip(1) {
+                let (x, y) = (
+                    u32::from_str_radix(x, 16).expect("hex"),
+                    u32::from_str_radix(y, 16).expect("hex"),
+                );
+                max_abs = max_abs.max((f32::from_bits(x) - f32::from_bits(y)).abs());
+                max_ulp = max_ulp.max((x as i64 - y as i64).unsigned_abs() as u32);
+            }
+        }
+    }
+    eprintln!("largest sampled-torque difference: {max_abs:e} N·m ({max_ulp} ulp)");
+    for (a, b) in fw.iter().zip(&host) {
+        assert_eq!(*a, b.as_str(), "firmware and host records differ");
+    }
+
+    // Measurements, for the closing notes (not asserted: they are figures).
+    let per_tick = field(&out, "calib_ticks ", 2) as f64 / field(&out, "calib_ticks ", 0) as f64;
+    let instr =
+        field(&out, "step_ticks ", 0) as f64 * per_tick / field(&out, "step_ticks ", 2) as f64;
+    eprintln!("instructions per joint step (QEMU -icount estimate): {instr:.0}");
+    eprintln!(
+        "stack high-water mark of one 3-joint step: {} bytes",
+        field(&out, "stack_bytes ", 0)
+    );
+    eprintln!(
+        "size_of::<Slit2fnn<f32, 2, 2>>(): firmware {} bytes, host {} bytes",
+        field(&out, "size_of_joint ", 0),
+        std::mem::size_of::<Joint>()
+    );
+    let elf = Elf {
+        bytes: std::fs::read(&elf_path).expect("the ELF is readable"),
+    };
+    for s in [".vector_table", ".text", ".rodata", ".data", ".bss"] {
+        eprintln!("{s}: {} bytes", elf.section(s).map_or(0, |x| x.1));
+    }
+    let syms = elf.symbols();
+    let controller: usize = syms
+        .iter()
+        .filter(|(n, _)| n.contains("6it2fnn") || n.contains("11step_joints"))
+        .map(|s| s.1)
+        .sum();
+    eprintln!(
+        "controller code (it2fnn functions + step_joints, {JOINTS} joints inlined): {controller} bytes"
+    );
+    let allocator: Vec<_> = syms
+        .iter()
+        .filter(|(n, _)| n.contains("__rust_alloc") || n.contains("__rg_alloc"))
+        .collect();
+    assert!(
+        allocator.is_empty(),
+        "no allocator may be linked: {allocator:?}"
+    );
+}
