@@ -1,0 +1,128 @@
+//! The crate's error type.
+
+/// Everything that can go wrong with the robot, its trajectories and
+/// scenarios. Each variant names the input and the allowed range.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot or scenario parameter is outside its allowed range.
+    #[error("invalid parameter: `{field}` = {value} is outside {allowed}")]
+    InvalidParam {
+        /// The parameter's name (its TOML key).
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// No arm configuration reaches this tool-centre point.
+    #[error("unreachable point ({:.4}, {:.4}, {:.4}) m: arm {arm} cannot reach it", point[0], point[1], point[2])]
+    Unreachable {
+        /// The point, m.
+        point: [f64; 3],
+        /// The arm (1-based) that cannot reach it.
+        arm: usize,
+    },
+    /// A joint angle lies outside the configured limits.
+    #[error("joint {joint} at {position:.4} rad is outside its limits [{min}, {max}] rad")]
+    OutOfLimit {
+        /// The joint (1-based).
+        joint: usize,
+        /// Its angle, rad.
+        position: f64,
+        /// Lower limit, rad.
+        min: f64,
+        /// Upper limit, rad.
+        max: f64,
+    },
+    /// The configuration is at or near a singularity.
+    #[error("near-singular configuration: condition number {condition:.3e} exceeds {limit:.3e}")]
+    Singular {
+        /// The Frobenius condition number of the Jacobian (∞ if singular).
+        condition: f64,
+        /// The configured bound (`max_condition`).
+        limit: f64,
+    },
+    /// The three forearm spheres do not meet: these joint angles have no
+    /// platform position.
+    #[error("forward kinematics has no solution at q = ({:.4}, {:.4}, {:.4}) rad", q[0], q[1], q[2])]
+    NoAssembly {
+        /// The joint angles, rad.
+        q: [f64; 3],
+    },
+    /// A trajectory leaves the reachable, well-conditioned workspace.
+    #[error("trajectory leaves the workspace at t = {time:.4} s, at ({:.4}, {:.4}, {:.4}) m: {reason}", point[0], point[1], point[2])]
+    LeavesWorkspace {
+        /// When, s.
+        time: f64,
+        /// Where, m.
+        point: [f64; 3],
+        /// Why (the kinematic error there).
+        reason: Box<Error>,
+    },
+    /// The geometry does not reach the home (0, 0, −0.6769) m inside the
+    /// joint limits and away from singularities.
+    #[error("invalid geometry: the home (0, 0, -0.6769) m is not a valid configuration: {reason}")]
+    HomeUnreachable {
+        /// The kinematic error at the home.
+        reason: Box<Error>,
+    },
+    /// A row of a waypoint CSV is invalid.
+    #[error("waypoints {path}: line {line}: {message}")]
+    Csv {
+        /// The file.
+        path: String,
+        /// 1-based line number (0 when the file as a whole is at fault).
+        line: u64,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A TOML file is not valid robot parameters.
+    #[error("{path}: {message}")]
+    Toml {
+        /// The file (or `<string>`).
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A controller rejected its input.
+    #[error("controller: {0}")]
+    Controller(#[from] it2fnn::Error),
+    /// The simulation produced a non-finite state (it diverged).
+    #[error("simulation diverged at t = {time:.4} s: {what} is not finite")]
+    Diverged {
+        /// When, s.
+        time: f64,
+        /// Which quantity.
+        what: &'static str,
+    },
+    /// A sink failed to record a sample.
+    #[error("sink: {0}")]
+    Sink(String),
+}
+
+/// Checks a parameter: finite and `ok`.
+pub(crate) fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), Error> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(Error::InvalidParam {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
