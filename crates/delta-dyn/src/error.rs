@@ -77,6 +77,16 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A name (of a controller, trajectory, preset) is not known.
+    #[error("unknown {what} `{name}`: allowed are {allowed}")]
+    UnknownName {
+        /// What was named.
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The names allowed.
+        allowed: &'static str,
+    },
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -124,5 +134,25 @@ pub(crate) fn check(
             value,
             allowed,
         })
+    }
+}
+
+/// A TOML error on one line: `line L: message`.
+pub(crate) fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let line = e.span().map_or(0, |s| {
+        text[..s.start.min(text.len())].matches('\n').count() + 1
+    });
+    match text
+        .lines()
+        .nth(line.saturating_sub(1))
+        .map(str::trim)
+        .filter(|l| line > 0 && !l.is_empty())
+    {
+        Some(src) => format!(
+            "line {line} (`{}`): {}",
+            src.chars().take(80).collect::<String>(),
+            e.message().trim()
+        ),
+        None => format!("line {line}: {}", e.message().trim()),
     }
 }

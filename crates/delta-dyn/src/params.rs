@@ -281,7 +281,7 @@ impl DeltaParams {
     pub fn from_toml_str(s: &str) -> Result<Self, Error> {
         let p: Self = toml::from_str(s).map_err(|e| Error::Toml {
             path: "<string>".into(),
-            message: e.to_string(),
+            message: crate::error::toml_message(s, &e),
         })?;
         p.validate()?;
         Ok(p)

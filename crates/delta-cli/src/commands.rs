@@ -1,0 +1,497 @@
+//! The subcommands: each turns its arguments into `delta-dyn` settings,
+//! runs them and reports. No simulation logic lives here.
+
+use crate::atomic::AtomicFile;
+use crate::mcap_log::{INTERRUPTED, McapSink, TOPICS};
+use crate::{Command, ScenarioArgs};
+use delta_dyn::{
+    ControllerConfig, ControllerKind, DeltaParams, Error, Noise, Recorder, Report, RunSettings,
+    Sample, Sink,
+};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+/// Runs a subcommand; returns the exit code.
+pub fn dispatch(cmd: Command) -> Result<i32, Error> {
+    match cmd {
+        Command::Run {
+            scenario,
+            controller,
+            out,
+            log_rate,
+            summary,
+            plots,
+        } => run(
+            &scenario,
+            &controller,
+            out.as_deref(),
+            log_rate,
+            summary.as_deref(),
+            plots.as_deref(),
+        ),
+        Command::Compare {
+            scenario,
+            controllers,
+            json,
+            csv,
+        } => compare(&scenario, &controllers, json.as_deref(), csv.as_deref()),
+        Command::Sweep { .. } => crate::commands::sweep::sweep(cmd),
+        Command::Defaults {
+            robot_file,
+            controller_file,
+        } => defaults(robot_file.as_deref(), controller_file.as_deref()),
+        Command::Inspect { file, json } => inspect(&file, json),
+    }
+}
+
+/// The run settings of the shared scenario options and a controller.
+pub fn settings(a: &ScenarioArgs, controller: &str) -> Result<RunSettings, Error> {
+    let robot = match &a.robot {
+        Some(p) => DeltaParams::from_toml_file(p)?,
+        None => DeltaParams::default(),
+    };
+    let controllers = match &a.controller_config {
+        Some(p) => ControllerConfig::from_toml_file(p)?,
+        None => ControllerConfig::default(),
+    };
+    let noise = match a.noise {
+        Some(s) if !(s >= 0.0) => {
+            return Err(Error::InvalidParam {
+                field: "--noise",
+                value: s,
+                allowed: "[0, inf) rad",
+            });
+        }
+        Some(s) => Some(Noise {
+            q_std_rad: s,
+            qd_std_rad_s: 10.0 * s,
+            seed: a.seed,
+        }),
+        None => None,
+    };
+    if !(a.payload >= 0.0) {
+        return Err(Error::InvalidParam {
+            field: "--payload",
+            value: a.payload,
+            allowed: "[0, inf) kg",
+        });
+    }
+    Ok(RunSettings {
+        trajectory: a.trajectory.clone(),
+        controller: controller.parse()?,
+        payload_kg: a.payload,
+        payload_at_s: a.payload_at,
+        duration_s: a.duration,
+        dt_s: a.dt,
+        substeps: a.substeps,
+        noise,
+        switch_at_s: a.switch_at,
+        robot,
+        controllers,
+    })
+}
+
+/// Sends every sample to several sinks.
+struct Tee<'a>(Vec<&'a mut dyn Sink>);
+
+impl Sink for Tee<'_> {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        self.0.iter_mut().try_for_each(|k| k.record(s))
+    }
+}
+
+fn fmt_row(label: &str, v: &[f64]) -> String {
+    let cells: Vec<String> = v.iter().map(|x| format!("{x:>11.4e}")).collect();
+    format!("{label:<18}{}", cells.join(""))
+}
+
+/// The short table `run` prints.
+pub fn print_report(r: &Report) {
+    println!(
+        "scenario {} | controller {} | {:.3} s at {:.3} ms | payload {:.3} kg",
+        r.scenario,
+        r.controller,
+        r.duration_s,
+        r.dt_s * 1e3,
+        r.payload_kg
+    );
+    println!(
+        "{:<18}{:>11}{:>11}{:>11}{:>11}{:>11}{:>11}",
+        "", "joint 1", "joint 2", "joint 3", "x", "y", "z"
+    );
+    println!(
+        "{}",
+        fmt_row(
+            "RMSE (rad | m)",
+            &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
+        )
+    );
+    println!(
+        "{}",
+        fmt_row(
+            "max |e| (rad | m)",
+            &[
+                &r.max_abs_error_joint_rad[..],
+                &r.max_abs_error_position_m[..]
+            ]
+            .concat()
+        )
+    );
+    if r.window.from_s > 0.0 {
+        let w = &r.window;
+        println!(
+            "{}",
+            fmt_row(
+                &format!("RMSE from {:.1} s", w.from_s),
+                &[&w.rmse_joint_rad[..], &w.rmse_position_m[..]].concat()
+            )
+        );
+    }
+    match r.takeover_time_s {
+        Some(t) => println!("takeover: the network carries the load from {t:.3} s"),
+        None => println!("takeover: n/a"),
+    }
+    if let Some(g) = &r.guard_counts {
+        println!(
+            "guards: q_regularized {} q_clamped {} alpha_projected {} c_bounded {} fou_repaired {} breakpoint {}",
+            g.q_regularized,
+            g.q_clamped,
+            g.alpha_projected,
+            g.c_bounded,
+            g.fou_repaired,
+            g.breakpoint
+        );
+    }
+    println!(
+        "wall time {:.3} s ({:.0}x real time)",
+        r.wall_time_s, r.real_time_factor
+    );
+}
+
+fn json_bytes(v: &impl serde::Serialize) -> Result<Vec<u8>, Error> {
+    let mut b = serde_json::to_vec_pretty(v).map_err(|e| Error::Sink(e.to_string()))?;
+    b.push(b'\n');
+    Ok(b)
+}
+
+fn run(
+    a: &ScenarioArgs,
+    controller: &str,
+    out: Option<&Path>,
+    log_rate: Option<f64>,
+    summary: Option<&Path>,
+    plots: Option<&Path>,
+) -> Result<i32, Error> {
+    let s = settings(a, controller)?;
+    if let Some(r) = log_rate
+        && !(r > 0.0)
+    {
+        return Err(Error::InvalidParam {
+            field: "--log-rate",
+            value: r,
+            allowed: "(0, inf) Hz",
+        });
+    }
+    if let Some(d) = plots
+        && !d.is_dir()
+    {
+        return Err(Error::Io {
+            path: d.display().to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "the --plots folder does not exist",
+            ),
+        });
+    }
+    // Ctrl-C stops the run at the next sample and finishes a valid log.
+    if out.is_some() {
+        let _ =
+            ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed));
+    }
+    // Check everything before the run starts (and before creating files).
+    let sc = s.scenario()?;
+    sc.validate()?;
+    let mut log = match out {
+        Some(p) => {
+            let mut meta = BTreeMap::new();
+            meta.insert(
+                "command_line".into(),
+                std::env::args().collect::<Vec<_>>().join(" "),
+            );
+            meta.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+            meta.insert("scenario".into(), format!("{sc:?}"));
+            meta.insert("controller".into(), s.controller.name().into());
+            meta.insert("robot_toml".into(), s.robot.to_toml());
+            meta.insert("controller_toml".into(), s.controllers.to_toml());
+            let _ = ctrlc::set_handler(|| {
+                INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed)
+            });
+            Some(McapSink::create(
+                p,
+                sc.robot.clone(),
+                s.dt_s,
+                log_rate,
+                meta,
+            )?)
+        }
+        None => None,
+    };
+    let mut rec = plots.map(|_| Recorder::every(((0.005 / s.dt_s).round() as usize).max(1)));
+    let mut sinks: Vec<&mut dyn Sink> = Vec::new();
+    if let Some(l) = log.as_mut() {
+        sinks.push(l);
+    }
+    if let Some(r) = rec.as_mut() {
+        sinks.push(r);
+    }
+    let result = s.run(&mut Tee(sinks));
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => {
+            if let (Some(l), Some(p)) = (log, out) {
+                if INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+                    let t = l.last_t;
+                    l.finish()?;
+                    eprintln!(
+                        "interrupted: wrote a valid log of the first {t:.3} s to {}",
+                        p.display()
+                    );
+                    return Ok(130);
+                }
+                l.abandon();
+                eprintln!(
+                    "the run failed; removed the partial log (nothing was written to {})",
+                    p.display()
+                );
+            }
+            return Err(e);
+        }
+    };
+    if let (Some(l), Some(p)) = (log, out) {
+        l.finish()?;
+        println!(
+            "log: {} (open it in Foxglove: File > Open local file)",
+            p.display()
+        );
+    }
+    if let Some(p) = summary {
+        AtomicFile::write_all(p, &json_bytes(&report)?)?;
+        println!("summary: {}", p.display());
+    }
+    if let (Some(dir), Some(r)) = (plots, rec) {
+        let files = crate::plots::write_plots(
+            dir,
+            &r.samples,
+            &format!("{} / {}", report.scenario, report.controller),
+        )?;
+        println!("plots: {} files in {}", files.len(), dir.display());
+    }
+    print_report(&report);
+    Ok(0)
+}
+
+fn compare(
+    a: &ScenarioArgs,
+    controllers: &str,
+    json: Option<&Path>,
+    csv: Option<&Path>,
+) -> Result<i32, Error> {
+    let kinds: Vec<ControllerKind> = controllers
+        .split(',')
+        .map(|c| c.trim().parse())
+        .collect::<Result<_, _>>()?;
+    let mut reports = Vec::new();
+    for k in &kinds {
+        let s = settings(a, k.name())?;
+        reports.push(s.run(&mut delta_dyn::NullSink)?);
+    }
+    let first = &reports[0];
+    println!(
+        "scenario {} | {:.3} s at {:.3} ms | payload {:.3} kg",
+        first.scenario,
+        first.duration_s,
+        first.dt_s * 1e3,
+        first.payload_kg
+    );
+    println!(
+        "{:<22}{:>11}{:>11}{:>11}{:>11}{:>11}{:>11}{:>10}",
+        "controller (RMSE)", "joint 1", "joint 2", "joint 3", "x", "y", "z", "takeover"
+    );
+    for r in &reports {
+        let take = r
+            .takeover_time_s
+            .map_or("n/a".to_string(), |t| format!("{t:.3} s"));
+        println!(
+            "{}{take:>10}",
+            fmt_row(
+                &r.controller,
+                &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
+            )
+            .replacen(
+                &format!("{:<18}", r.controller),
+                &format!("{:<22}", r.controller),
+                1
+            )
+        );
+    }
+    if let Some(p) = json {
+        AtomicFile::write_all(p, &json_bytes(&reports)?)?;
+    }
+    if let Some(p) = csv {
+        let mut t = String::from(
+            "controller,rmse_joint1_rad,rmse_joint2_rad,rmse_joint3_rad,rmse_x_m,rmse_y_m,rmse_z_m,takeover_time_s\n",
+        );
+        for r in &reports {
+            let v = [&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat();
+            let cells: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+            t.push_str(&format!(
+                "{},{},{}\n",
+                r.controller,
+                cells.join(","),
+                r.takeover_time_s.map_or(String::new(), |x| x.to_string())
+            ));
+        }
+        AtomicFile::write_all(p, t.as_bytes())?;
+    }
+    Ok(0)
+}
+
+fn defaults(robot: Option<&Path>, ctl: Option<&Path>) -> Result<i32, Error> {
+    let r = format!(
+        "# Delta robot parameters (SI units); see delta-dyn's DeltaParams.\n{}",
+        DeltaParams::default().to_toml()
+    );
+    let c = format!(
+        "# Controller settings; see delta-dyn's ControllerConfig and it2fnn's Config.\n{}",
+        ControllerConfig::default().to_toml()
+    );
+    match robot {
+        Some(p) => AtomicFile::write_all(p, r.as_bytes())?,
+        None => println!("# ---- robot.toml ----\n{r}"),
+    }
+    match ctl {
+        Some(p) => AtomicFile::write_all(p, c.as_bytes())?,
+        None => println!("# ---- controller.toml ----\n{c}"),
+    }
+    Ok(0)
+}
+
+/// What `inspect` reports.
+#[derive(serde::Serialize)]
+struct Inspection {
+    channels: BTreeMap<String, (String, u64)>,
+    start_s: f64,
+    end_s: f64,
+    metadata: BTreeMap<String, String>,
+    rmse_joint_rad: [f64; 3],
+    rmse_position_m: [f64; 3],
+    samples: u64,
+}
+
+fn inspect(file: &Path, json: bool) -> Result<i32, Error> {
+    let name = file.display().to_string();
+    let bytes = std::fs::read(file).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let bad = |e: mcap::McapError| Error::Sink(format!("{name}: not a valid MCAP file: {e}"));
+    let summary = mcap::Summary::read(&bytes).map_err(bad)?;
+    let mut channels = BTreeMap::new();
+    let (mut start, mut end) = (u64::MAX, 0u64);
+    let (mut se_q, mut se_x, mut nq, mut nx) = ([0.0f64; 3], [0.0f64; 3], 0u64, 0u64);
+    for m in mcap::MessageStream::new(&bytes).map_err(bad)? {
+        let m = m.map_err(bad)?;
+        start = start.min(m.log_time);
+        end = end.max(m.log_time);
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map_or(String::new(), |s| s.name.clone());
+        channels
+            .entry(m.channel.topic.clone())
+            .or_insert((schema, 0))
+            .1 += 1;
+        let get = |v: &serde_json::Value, k: &str| -> Option<[f64; 3]> {
+            let a = v.get(k)?.as_array()?;
+            Some([
+                a.first()?.as_f64()?,
+                a.get(1)?.as_f64()?,
+                a.get(2)?.as_f64()?,
+            ])
+        };
+        if m.channel.topic == "/joint_state" || m.channel.topic == "/tcp" {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).map_err(|e| {
+                Error::Sink(format!("{name}: bad JSON on {}: {e}", m.channel.topic))
+            })?;
+            let (a, b) = if m.channel.topic == "/joint_state" {
+                ("q", "q_ref")
+            } else {
+                ("x", "x_ref")
+            };
+            if let (Some(x), Some(r)) = (get(&v, a), get(&v, b)) {
+                let se = if a == "q" {
+                    nq += 1;
+                    &mut se_q
+                } else {
+                    nx += 1;
+                    &mut se_x
+                };
+                for i in 0..3 {
+                    se[i] += (r[i] - x[i]).powi(2);
+                }
+            }
+        }
+    }
+    let mut metadata = BTreeMap::new();
+    if let Some(sm) = &summary {
+        for idx in &sm.metadata_indexes {
+            let m = mcap::read::metadata(&bytes, idx).map_err(bad)?;
+            for (k, v) in m.metadata {
+                metadata.insert(format!("{}.{k}", m.name), v);
+            }
+        }
+    }
+    let out = Inspection {
+        channels,
+        start_s: if start == u64::MAX {
+            0.0
+        } else {
+            start as f64 * 1e-9
+        },
+        end_s: end as f64 * 1e-9,
+        metadata,
+        rmse_joint_rad: se_q.map(|s| (s / nq.max(1) as f64).sqrt()),
+        rmse_position_m: se_x.map(|s| (s / nx.max(1) as f64).sqrt()),
+        samples: nq,
+    };
+    if json {
+        std::io::stdout()
+            .write_all(&json_bytes(&out)?)
+            .map_err(|source| Error::Io {
+                path: "<stdout>".into(),
+                source,
+            })?;
+        return Ok(0);
+    }
+    println!("{name}: {:.3} s to {:.3} s", out.start_s, out.end_s);
+    for (topic, (schema, n)) in &out.channels {
+        println!("  {topic:<18} {schema:<26} {n:>8} messages");
+    }
+    let known: Vec<&str> = TOPICS.iter().map(|t| t.0).collect();
+    for t in known.iter().filter(|t| !out.channels.contains_key(**t)) {
+        println!("  {t:<18} (no messages)");
+    }
+    println!("metrics recomputed from {} logged samples:", out.samples);
+    println!(
+        "{}",
+        fmt_row(
+            "RMSE (rad | m)",
+            &[&out.rmse_joint_rad[..], &out.rmse_position_m[..]].concat()
+        )
+    );
+    Ok(0)
+}
+
+pub mod sweep;

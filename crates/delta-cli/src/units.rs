@@ -1,0 +1,45 @@
+//! Quantities with units on the command line: `2kg`, `500g`, `4s`, `1ms`.
+
+/// Parses a number with one of `units` (suffix, SI factor); a bare number
+/// is in the first unit's SI base.
+fn parse(s: &str, what: &str, units: &[(&str, f64)]) -> Result<f64, String> {
+    let t = s.trim();
+    let (num, factor) = units
+        .iter()
+        .find_map(|(u, f)| t.strip_suffix(u).map(|n| (n.trim(), *f)))
+        .unwrap_or((t, 1.0));
+    let allowed = units.iter().map(|u| u.0).collect::<Vec<_>>().join(", ");
+    let v: f64 = num.parse().map_err(|_| {
+        format!(
+            "`{s}` is not a {what}: expected a number with a unit ({allowed}), e.g. 2{}",
+            units[0].0
+        )
+    })?;
+    if !v.is_finite() {
+        return Err(format!("`{s}` is not a finite {what}"));
+    }
+    Ok(v * factor)
+}
+
+/// A mass in kg (`2kg`, `500g`, or a bare number of kg).
+pub fn mass(s: &str) -> Result<f64, String> {
+    parse(s, "mass", &[("kg", 1.0), ("g", 1e-3)])
+}
+
+/// A duration in s (`8s`, `500ms`, `250us`, or a bare number of seconds).
+pub fn time(s: &str) -> Result<f64, String> {
+    parse(s, "duration", &[("ms", 1e-3), ("us", 1e-6), ("s", 1.0)])
+}
+
+/// A plain number.
+pub fn number(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not finite"))
+    }
+}

@@ -1,0 +1,463 @@
+//! End-to-end tests of the `delta-cli` binary.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_delta-cli"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("delta-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{args:?} failed: {err}");
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// A user error: one line on stderr naming the problem, exit code 2, no
+/// panic or backtrace.
+fn user_error(args: &[&str], needle: &str) {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{args:?}: {err}"
+    );
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected `{needle}` in: {err}"
+    );
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert!(lines.len() <= 3, "{args:?}: a short message, got: {err}");
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn run_every_trajectory_and_controller() {
+    let d = tmp("matrix");
+    let wp = d.join("wp.csv");
+    std::fs::write(
+        &wp,
+        "t,x,y,z\n0,0,0,-0.6769\n0.5,0.03,0.02,-0.68\n1,0,0,-0.6769\n",
+    )
+    .unwrap();
+    let wps = format!("waypoints:{}", wp.display());
+    for t in [
+        "circle",
+        "helix",
+        "pick-place",
+        "pick-place:1.5",
+        wps.as_str(),
+    ] {
+        let out = ok(&[
+            "run",
+            "--trajectory",
+            t,
+            "--duration",
+            "1s",
+            "--controller",
+            "pd",
+        ]);
+        assert!(out.contains("RMSE"), "{t}: {out}");
+    }
+    for c in [
+        "slit2fnn",
+        "t1fnn",
+        "pd",
+        "pid",
+        "pd-gravity",
+        "computed-torque",
+    ] {
+        let out = ok(&["run", "--controller", c, "--duration", "500ms"]);
+        assert!(out.contains(&format!("controller {c}")), "{c}: {out}");
+        assert!(out.contains("wall time"));
+    }
+}
+
+#[test]
+fn summary_fields_equal_the_library_metrics() {
+    let d = tmp("summary");
+    let s = d.join("run.json");
+    ok(&[
+        "run",
+        "--trajectory",
+        "circle",
+        "--payload",
+        "0kg",
+        "--summary",
+        s.to_str().unwrap(),
+    ]);
+    let v = json(&s);
+    for f in [
+        "scenario",
+        "controller",
+        "duration_s",
+        "dt_s",
+        "payload_kg",
+        "rmse_joint_rad",
+        "rmse_position_m",
+        "max_abs_error_joint_rad",
+        "takeover_time_s",
+        "guard_counts",
+        "wall_time_s",
+    ] {
+        assert!(v.get(f).is_some(), "summary lacks `{f}`: {v}");
+    }
+    assert_eq!(v["scenario"], "sim1");
+    let lib = delta_dyn::RunSettings::preset("sim1", delta_dyn::ControllerKind::Slit2fnn)
+        .unwrap()
+        .run(&mut delta_dyn::NullSink)
+        .unwrap();
+    for j in 0..3 {
+        assert_eq!(
+            v["rmse_joint_rad"][j].as_f64().unwrap(),
+            lib.rmse_joint_rad[j]
+        );
+        assert_eq!(
+            v["rmse_position_m"][j].as_f64().unwrap(),
+            lib.rmse_position_m[j]
+        );
+    }
+    assert_eq!(v["takeover_time_s"].as_f64(), lib.takeover_time_s);
+    // PD has no takeover: null.
+    ok(&[
+        "run",
+        "--controller",
+        "pd",
+        "--duration",
+        "1s",
+        "--summary",
+        s.to_str().unwrap(),
+    ]);
+    assert!(json(&s)["takeover_time_s"].is_null());
+}
+
+#[test]
+fn compare_writes_one_row_per_controller() {
+    let d = tmp("compare");
+    let (j, c) = (d.join("cmp.json"), d.join("cmp.csv"));
+    let out = ok(&[
+        "compare",
+        "--controllers",
+        "pd,computed-torque,slit2fnn",
+        "--duration",
+        "2s",
+        "--json",
+        j.to_str().unwrap(),
+        "--csv",
+        c.to_str().unwrap(),
+    ]);
+    assert!(
+        out.contains("computed-torque") && out.contains("slit2fnn"),
+        "{out}"
+    );
+    assert_eq!(json(&j).as_array().unwrap().len(), 3);
+    assert_eq!(std::fs::read_to_string(&c).unwrap().lines().count(), 4);
+}
+
+#[test]
+fn sweep_reports_failed_runs_in_their_rows() {
+    let d = tmp("sweep");
+    let out = d.join("rows.csv");
+    ok(&[
+        "sweep",
+        "--controllers",
+        "pd,slit2fnn",
+        "--payloads",
+        "0,2",
+        "--kd",
+        "5,-1",
+        "--duration",
+        "500ms",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len(), 8, "2 controllers x 2 payloads x 2 kd: {text}");
+    let failed: Vec<&&str> = rows.iter().filter(|r| r.contains("kd")).collect();
+    assert_eq!(
+        failed.len(),
+        4,
+        "the kd = -1 runs fail with an error naming kd: {text}"
+    );
+    assert!(
+        rows.iter()
+            .filter(|r| !r.contains("kd"))
+            .all(|r| r.split(',').nth(9).is_some_and(|v| !v.is_empty()))
+    );
+    let mc = d.join("mc.jsonl");
+    ok(&[
+        "sweep",
+        "--monte-carlo",
+        "6",
+        "--payloads",
+        "0..5",
+        "--friction-scale",
+        "0.5..2",
+        "--duration",
+        "300ms",
+        "--out",
+        mc.to_str().unwrap(),
+    ]);
+    let lines = std::fs::read_to_string(&mc).unwrap();
+    assert_eq!(lines.lines().count(), 6);
+    for l in lines.lines() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        let p = v["payload_kg"].as_f64().unwrap();
+        assert!((0.0..=5.0).contains(&p) && v["error"].is_null(), "{l}");
+    }
+}
+
+#[test]
+fn defaults_are_accepted_back() {
+    let d = tmp("defaults");
+    let (r, c) = (d.join("robot.toml"), d.join("ctl.toml"));
+    ok(&[
+        "defaults",
+        "--robot-file",
+        r.to_str().unwrap(),
+        "--controller-file",
+        c.to_str().unwrap(),
+    ]);
+    let printed = ok(&["defaults"]);
+    assert!(printed.contains("arm_length_m") && printed.contains("beta"));
+    let out = ok(&[
+        "run",
+        "--duration",
+        "1s",
+        "--robot",
+        r.to_str().unwrap(),
+        "--controller-config",
+        c.to_str().unwrap(),
+    ]);
+    let plain = ok(&["run", "--duration", "1s"]);
+    let rmse = |s: &str| {
+        s.lines()
+            .find(|l| l.starts_with("RMSE"))
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        rmse(&out),
+        rmse(&plain),
+        "the defaults files reproduce the defaults"
+    );
+}
+
+#[test]
+fn bad_inputs_give_one_clear_line() {
+    let d = tmp("errors");
+    let bad_toml = d.join("bad.toml");
+    std::fs::write(&bad_toml, "arm_length_m = \"long\"\n").unwrap();
+    let invalid = d.join("invalid.toml");
+    std::fs::write(&invalid, "arm_length_m = -0.3\n").unwrap();
+    let csv = d.join("bad.csv");
+    std::fs::write(&csv, "t,x,y,z\n0,0,0,-0.6769\n1,x,0,-0.6\n").unwrap();
+    let far = d.join("far.csv");
+    std::fs::write(&far, "0,0,0,-0.6769\n1,0.9,0,-0.6769\n").unwrap();
+    let csvs = format!("waypoints:{}", csv.display());
+    let fars = format!("waypoints:{}", far.display());
+    let missing = d.join("no-such-dir").join("run.mcap");
+    user_error(
+        &["run", "--trajectory", "square"],
+        "unknown trajectory `square`",
+    );
+    user_error(&["run", "--controller", "lqr"], "unknown controller `lqr`");
+    user_error(&["run", "--payload", "2lb"], "2lb");
+    user_error(&["run", "--payload", "-1kg"], "--payload");
+    user_error(&["run", "--duration", "8 parsecs"], "duration");
+    user_error(
+        &["run", "--robot", "/no/such/robot.toml"],
+        "/no/such/robot.toml",
+    );
+    user_error(
+        &["run", "--robot", bad_toml.to_str().unwrap()],
+        "arm_length_m",
+    );
+    user_error(
+        &["run", "--robot", invalid.to_str().unwrap()],
+        "arm_length_m",
+    );
+    user_error(&["run", "--trajectory", &csvs], "line 3");
+    user_error(&["run", "--trajectory", &fars], "leaves the workspace");
+    user_error(
+        &["run", "--out", missing.to_str().unwrap()],
+        "does not exist",
+    );
+    user_error(
+        &[
+            "run",
+            "--plots",
+            missing.parent().unwrap().to_str().unwrap(),
+        ],
+        "does not exist",
+    );
+    user_error(&["inspect", csv.to_str().unwrap()], "not a valid MCAP");
+    assert!(!missing.exists());
+}
+
+#[test]
+fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
+    let d = tmp("mcap");
+    let (log, sum) = (d.join("run.mcap"), d.join("run.json"));
+    ok(&[
+        "run",
+        "--duration",
+        "2s",
+        "--out",
+        log.to_str().unwrap(),
+        "--summary",
+        sum.to_str().unwrap(),
+    ]);
+    let bytes = std::fs::read(&log).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    assert!(!summary.chunk_indexes.is_empty(), "chunked");
+    let mut counts = std::collections::BTreeMap::<String, (String, String, String, u64)>::new();
+    let (mut first, mut last) = (u64::MAX, 0);
+    let mut se = [0.0f64; 3];
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let s = m.channel.schema.as_ref().unwrap();
+        let e = counts.entry(m.channel.topic.clone()).or_insert((
+            s.name.clone(),
+            s.encoding.clone(),
+            m.channel.message_encoding.clone(),
+            0,
+        ));
+        e.3 += 1;
+        first = first.min(m.log_time);
+        last = last.max(m.log_time);
+        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        if m.channel.topic == "/joint_state" {
+            for j in 0..3 {
+                se[j] += (v["q_ref"][j].as_f64().unwrap() - v["q"][j].as_f64().unwrap()).powi(2);
+            }
+        }
+        if m.channel.topic == "/robot" {
+            assert!(v["entities"][0]["lines"].as_array().unwrap().len() >= 2);
+        }
+    }
+    for (topic, schema) in [
+        ("/joint_state", "slit2fnn.JointState"),
+        ("/torque", "slit2fnn.Torque"),
+        ("/tcp", "slit2fnn.ToolCentrePoint"),
+        ("/learning", "slit2fnn.Learning"),
+        ("/robot", "foxglove.SceneUpdate"),
+        ("/path/actual", "foxglove.PosesInFrame"),
+    ] {
+        let (s, enc, menc, n) = &counts[topic];
+        assert_eq!(
+            (s.as_str(), enc.as_str(), menc.as_str()),
+            (schema, "jsonschema", "json"),
+            "{topic}"
+        );
+        assert!(*n > 0);
+    }
+    assert_eq!(
+        counts["/joint_state"].3, 2000,
+        "one message per control step"
+    );
+    assert_eq!(
+        (first, last),
+        (0, 1_999_000_000),
+        "log time is simulation time"
+    );
+    let v = json(&sum);
+    for j in 0..3 {
+        let r = (se[j] / 2000.0).sqrt();
+        assert!(
+            (r - v["rmse_joint_rad"][j].as_f64().unwrap()).abs() < 1e-12,
+            "joint {j}: {r} vs {}",
+            v["rmse_joint_rad"][j]
+        );
+    }
+    let meta = &summary.metadata_indexes;
+    assert_eq!(meta.len(), 1);
+    let m = mcap::read::metadata(&bytes, &meta[0]).unwrap();
+    assert!(m.metadata.contains_key("robot_toml") && m.metadata.contains_key("command_line"));
+    // inspect recomputes the same metrics, and --log-rate decimates.
+    let ins = ok(&["inspect", log.to_str().unwrap(), "--json"]);
+    let iv: serde_json::Value = serde_json::from_str(&ins).unwrap();
+    assert!(
+        (iv["rmse_joint_rad"][0].as_f64().unwrap() - v["rmse_joint_rad"][0].as_f64().unwrap())
+            .abs()
+            < 1e-12
+    );
+    let slow = d.join("slow.mcap");
+    ok(&[
+        "run",
+        "--duration",
+        "2s",
+        "--log-rate",
+        "100",
+        "--out",
+        slow.to_str().unwrap(),
+    ]);
+    let iv: serde_json::Value =
+        serde_json::from_str(&ok(&["inspect", slow.to_str().unwrap(), "--json"])).unwrap();
+    assert_eq!(iv["channels"]["/joint_state"][1], 200);
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_log_is_never_corrupt() {
+    let d = tmp("kill");
+    for (signal, name) in [("-KILL", "killed.mcap"), ("-INT", "interrupted.mcap")] {
+        let log = d.join(name);
+        let child = bin()
+            .args(["run", "--duration", "600s", "--out", log.to_str().unwrap()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the run is writing its (temporary) log.
+        let partial = format!(".{name}.partial-{}", child.id());
+        let t0 = std::time::Instant::now();
+        while std::fs::metadata(d.join(&partial)).map_or(0, |m| m.len()) < 100_000 {
+            assert!(t0.elapsed().as_secs() < 60, "the run never started writing");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        if signal == "-KILL" {
+            assert!(
+                !log.exists(),
+                "a killed run leaves nothing at the requested path"
+            );
+        } else {
+            assert_eq!(out.status.code(), Some(130), "{err}");
+            assert!(err.contains("valid log"), "{err}");
+            let bytes = std::fs::read(&log).unwrap();
+            let n = mcap::MessageStream::new(&bytes)
+                .unwrap()
+                .collect::<Result<Vec<_>, _>>()
+                .unwrap()
+                .len();
+            assert!(
+                n > 0 && mcap::Summary::read(&bytes).unwrap().is_some(),
+                "a complete, readable file"
+            );
+        }
+    }
+}
