@@ -4,9 +4,7 @@
 // A binary exports nothing: `pub` marks what sibling modules use.
 #![allow(unreachable_pub)]
 
-mod atomic;
 mod commands;
-mod mcap_log;
 mod plots;
 mod units;
 

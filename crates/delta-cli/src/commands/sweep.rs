@@ -3,8 +3,8 @@
 
 use super::settings;
 use crate::Command;
-use crate::atomic::AtomicFile;
 use delta_dyn::{ControllerKind, Error, Gaussian, Noise, RunSettings};
+use delta_log::AtomicFile;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::io::{IsTerminal, Write};

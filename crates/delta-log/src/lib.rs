@@ -1,0 +1,11 @@
+//! MCAP logs of `delta-dyn` runs that open in Foxglove, and files that
+//! appear at their path only when complete. Used by `delta-cli` and the
+//! Python module, so both write the same logs.
+
+mod atomic;
+mod inspect;
+mod mcap_log;
+
+pub use atomic::*;
+pub use inspect::*;
+pub use mcap_log::*;
