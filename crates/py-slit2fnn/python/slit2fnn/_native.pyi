@@ -1,0 +1,77 @@
+"""Type stubs of the native module (units: m, rad, s, kg, N·m)."""
+
+from os import PathLike
+from typing import Any, Dict, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+Path = Union[str, PathLike]
+
+__version__: str
+
+class DeltaRobot:
+    """A Delta robot; keyword arguments are delta-dyn's DeltaParams TOML keys."""
+    def __init__(self, **params: Any) -> None: ...
+    @staticmethod
+    def from_toml(path: Path) -> "DeltaRobot": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+    def inverse_kinematics(self, p: ArrayLike) -> np.ndarray:
+        """Joint angles (rad) for tool-centre points (m), (3,) or (N, 3)."""
+    def forward_kinematics(self, q: ArrayLike) -> np.ndarray:
+        """Tool-centre points (m) for joint angles (rad), (3,) or (N, 3)."""
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
+        """J (m/rad), (3, 3) or (N, 3, 3)."""
+    def mass_matrix(self, q: ArrayLike, payload: float = 0.0) -> np.ndarray:
+        """A(q) (kg·m²), (3, 3) or (N, 3, 3)."""
+    def gravity_torque(self, q: ArrayLike, payload: float = 0.0) -> np.ndarray:
+        """Holding torque (N·m), (3,) or (N, 3)."""
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, payload: float = 0.0) -> np.ndarray:
+        """Torque (N·m) for q (rad), qd (rad/s), qdd (rad/s²)."""
+    def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, payload: float = 0.0) -> np.ndarray:
+        """Acceleration (rad/s²) under tau (N·m)."""
+
+class Slit2fnn:
+    """One joint's PD + IT2FNN; kwargs: mfs_e, mfs_de (2..5) and it2fnn Config fields."""
+    def __init__(self, **config: Any) -> None: ...
+    def step(self, e: float, de: float, dt: float) -> Tuple[float, float, float]:
+        """(tau, tau_pd, tau_nn) in N·m for e (rad), de (rad/s), dt (s)."""
+    def forward(self, e: float, de: float) -> Dict[str, Any]: ...
+    @property
+    def state(self) -> Dict[str, Any]: ...
+    def load_state(self, state: Dict[str, Any]) -> None: ...
+    def freeze(self) -> None: ...
+    def unfreeze(self) -> None: ...
+    @property
+    def frozen(self) -> bool: ...
+    def reset(self) -> None: ...
+    @property
+    def guard_counts(self) -> Dict[str, int]: ...
+    def reset_guard_counts(self) -> None: ...
+    @property
+    def mfs(self) -> Tuple[int, int]: ...
+
+class T1fnn(Slit2fnn):
+    """The type-1 counterpart (FOU collapsed)."""
+
+def simulate(
+    trajectory: str = "helix",
+    controller: str = "slit2fnn",
+    payload: float = 2.0,
+    payload_at: float = 4.0,
+    duration: float = 8.0,
+    dt: float = 1e-3,
+    robot: Optional[Union[DeltaRobot, Dict[str, Any]]] = None,
+    controller_config: Optional[Dict[str, Any]] = None,
+    seed: Optional[int] = None,
+    mcap: Optional[Path] = None,
+    noise: Optional[float] = None,
+    switch_at: Optional[float] = None,
+) -> Dict[str, Any]:
+    """A closed-loop run: summary metrics and arrays over time."""
+
+def sim1(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...
+def sim2(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...
+def sim3(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...

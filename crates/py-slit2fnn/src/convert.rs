@@ -1,0 +1,148 @@
+//! Conversions between Python objects, JSON values and the crates' types,
+//! and the mapping of errors to Python exceptions.
+
+use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde_json::Value;
+
+/// A crate error as `ValueError` (the messages name the input and range).
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A Python value (number, bool, string, list/tuple, dict, None, numpy
+/// array) as JSON, for serde.
+pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        let v: i64 = obj.extract()?;
+        return Ok(Value::from(v));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        let v: f64 = obj.extract()?;
+        return serde_json::Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| PyValueError::new_err(format!("{v} is not a finite number")));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(Value::String(obj.extract()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        return dict_to_json(d);
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("tolist")? {
+        let list = if obj.hasattr("tolist")? {
+            obj.call_method0("tolist")?
+        } else {
+            obj.clone()
+        };
+        let mut out = Vec::new();
+        for item in list.try_iter()? {
+            out.push(to_json(&item?)?);
+        }
+        return Ok(Value::Array(out));
+    }
+    if let Ok(v) = obj.extract::<f64>() {
+        return serde_json::Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| PyValueError::new_err(format!("{v} is not a finite number")));
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot use a {} here",
+        obj.get_type().name()?
+    )))
+}
+
+/// A dict (string keys) as a JSON object.
+pub(crate) fn dict_to_json(d: &Bound<'_, PyDict>) -> PyResult<Value> {
+    let mut m = serde_json::Map::new();
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("keys must be strings"))?;
+        m.insert(key, to_json(&v)?);
+    }
+    Ok(Value::Object(m))
+}
+
+/// A JSON value as a Python object.
+pub(crate) fn from_json<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) if n.is_i64() => i.into_pyobject(py)?.into_any(),
+            (_, Some(f)) => f.into_pyobject(py)?.into_any(),
+            _ => py.None().into_bound(py),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            let items: Vec<Bound<'py, PyAny>> = a
+                .iter()
+                .map(|x| from_json(py, x))
+                .collect::<PyResult<_>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, from_json(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// Points of an array of shape `(3,)` or `(N, 3)`, and whether it was a
+/// batch. Any numeric dtype converts to float64; other shapes are a
+/// `TypeError` naming `name`.
+pub(crate) fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<(Vec<[f64; 3]>, bool)> {
+    let a: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
+        PyTypeError::new_err(format!(
+            "`{name}` must be a numeric array of shape (3,) or (N, 3): {e}"
+        ))
+    })?;
+    let shape = a.shape().to_vec();
+    let v = a.as_array();
+    match shape.as_slice() {
+        [3] => Ok((vec![[v[[0]], v[[1]], v[[2]]]], false)),
+        [_, 3] => Ok((
+            (0..shape[0])
+                .map(|i| [v[[i, 0]], v[[i, 1]], v[[i, 2]]])
+                .collect(),
+            true,
+        )),
+        _ => Err(PyTypeError::new_err(format!(
+            "`{name}` must have shape (3,) or (N, 3), got {shape:?}"
+        ))),
+    }
+}
+
+/// Several same-shaped point arrays.
+pub(crate) fn same_points(
+    args: &[(&str, &Bound<'_, PyAny>)],
+) -> PyResult<(Vec<Vec<[f64; 3]>>, bool)> {
+    let mut out = Vec::new();
+    let mut batched = None;
+    for (name, a) in args {
+        let (p, b) = points(name, a)?;
+        if let Some((n, bb)) = batched {
+            if n != p.len() || bb != b {
+                return Err(PyTypeError::new_err(format!(
+                    "`{name}` must have the same shape as `{}`",
+                    args[0].0
+                )));
+            }
+        }
+        batched = Some((p.len(), b));
+        out.push(p);
+    }
+    Ok((out, batched.is_some_and(|b| b.1)))
+}

@@ -1,0 +1,328 @@
+//! `slit2fnn.Slit2fnn` and `slit2fnn.T1fnn`: one joint's controller, with a
+//! run-time choice of MFs per input (2 to 5 each).
+
+use crate::convert::{dict_to_json, from_json, value_error};
+use it2fnn::{Config, Params, Slit2fnn};
+use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyKeyError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// What Python needs of a `Slit2fnn<f64, I, J>` whatever `I` and `J`.
+trait Joint: Send + Sync {
+    fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error>;
+    fn forward<'py>(&self, py: Python<'py>, e: f64, de: f64) -> PyResult<Bound<'py, PyDict>>;
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>>;
+    fn load_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()>;
+    fn freeze(&mut self, frozen: bool);
+    fn is_frozen(&self) -> bool;
+    fn reset(&mut self);
+    fn stats(&self) -> it2fnn::GuardStats;
+    fn reset_stats(&mut self);
+    fn mfs(&self) -> (usize, usize);
+}
+
+fn arr1<'py, const N: usize>(py: Python<'py>, a: [f64; N]) -> Bound<'py, PyAny> {
+    Array1::from_vec(a.to_vec()).into_pyarray(py).into_any()
+}
+
+fn arr2<'py, const I: usize, const J: usize>(
+    py: Python<'py>,
+    a: &[[f64; J]; I],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = a.iter().flatten().copied().collect();
+    Ok(Array2::from_shape_vec((I, J), flat)
+        .map_err(value_error)?
+        .into_pyarray(py)
+        .into_any())
+}
+
+fn get<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    d.get_item(key)?
+        .ok_or_else(|| PyKeyError::new_err(format!("state has no `{key}`")))
+}
+
+fn read_vec<const N: usize>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; N]> {
+    let a: PyReadonlyArrayDyn<'_, f64> = get(d, key)?
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a float64 array")))?;
+    if a.shape() != [N] {
+        return Err(PyTypeError::new_err(format!(
+            "`{key}` must have shape ({N},), got {:?}",
+            a.shape()
+        )));
+    }
+    let v = a.as_array();
+    Ok(core::array::from_fn(|k| v[[k]]))
+}
+
+impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
+    fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error> {
+        Slit2fnn::step(self, e, de, dt)
+    }
+
+    fn forward<'py>(&self, py: Python<'py>, e: f64, de: f64) -> PyResult<Bound<'py, PyDict>> {
+        let l = Slit2fnn::forward(self, e, de).map_err(value_error)?;
+        let d = PyDict::new(py);
+        d.set_item("mu_e_lower", arr1(py, l.mu_e_lower))?;
+        d.set_item("mu_e_upper", arr1(py, l.mu_e_upper))?;
+        d.set_item("mu_de_lower", arr1(py, l.mu_de_lower))?;
+        d.set_item("mu_de_upper", arr1(py, l.mu_de_upper))?;
+        d.set_item("w_lower", arr2(py, &l.w_lower)?)?;
+        d.set_item("w_upper", arr2(py, &l.w_upper)?)?;
+        d.set_item("y_lower", arr2(py, &l.y_lower)?)?;
+        d.set_item("y_upper", arr2(py, &l.y_upper)?)?;
+        d.set_item("w_lower_norm", arr2(py, &l.w_lower_norm)?)?;
+        d.set_item("w_upper_norm", arr2(py, &l.w_upper_norm)?)?;
+        d.set_item("y_l", l.y_l)?;
+        d.set_item("y_r", l.y_r)?;
+        d.set_item("tau_nn", l.tau_nn)?;
+        Ok(d)
+    }
+
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.params();
+        let d = PyDict::new(py);
+        for (name, mfs) in [("e", &p.mf_e[..]), ("de", &p.mf_de[..])] {
+            let col = |f: fn(&it2fnn::TrapezoidIt2<f64>) -> f64| {
+                Array1::from_vec(mfs.iter().map(f).collect()).into_pyarray(py)
+            };
+            d.set_item(format!("c_{name}_lower"), col(|m| m.c_lower))?;
+            d.set_item(format!("c_{name}_upper"), col(|m| m.c_upper))?;
+            d.set_item(format!("alpha_{name}_lower"), col(|m| m.alpha_lower))?;
+            d.set_item(format!("alpha_{name}_upper"), col(|m| m.alpha_upper))?;
+        }
+        d.set_item("f", arr2(py, &p.f)?)?;
+        d.set_item("q", p.q)?;
+        Ok(d)
+    }
+
+    fn load_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()> {
+        let mut p: Params<f64, I, J> = *self.params();
+        let e = [
+            read_vec::<I>(d, "c_e_lower")?,
+            read_vec::<I>(d, "c_e_upper")?,
+            read_vec::<I>(d, "alpha_e_lower")?,
+            read_vec::<I>(d, "alpha_e_upper")?,
+        ];
+        let de = [
+            read_vec::<J>(d, "c_de_lower")?,
+            read_vec::<J>(d, "c_de_upper")?,
+            read_vec::<J>(d, "alpha_de_lower")?,
+            read_vec::<J>(d, "alpha_de_upper")?,
+        ];
+        for k in 0..I {
+            p.mf_e[k] = it2fnn::TrapezoidIt2 {
+                c_lower: e[0][k],
+                c_upper: e[1][k],
+                alpha_lower: e[2][k],
+                alpha_upper: e[3][k],
+            };
+        }
+        for k in 0..J {
+            p.mf_de[k] = it2fnn::TrapezoidIt2 {
+                c_lower: de[0][k],
+                c_upper: de[1][k],
+                alpha_lower: de[2][k],
+                alpha_upper: de[3][k],
+            };
+        }
+        let f: PyReadonlyArrayDyn<'_, f64> = get(d, "f")?
+            .extract()
+            .map_err(|_| PyTypeError::new_err("`f` must be a float64 array"))?;
+        if f.shape() != [I, J] {
+            return Err(PyTypeError::new_err(format!(
+                "`f` must have shape ({I}, {J}), got {:?}",
+                f.shape()
+            )));
+        }
+        let fv = f.as_array();
+        for i in 0..I {
+            for j in 0..J {
+                p.f[i][j] = fv[[i, j]];
+            }
+        }
+        p.q = get(d, "q")?.extract()?;
+        self.set_params(p).map_err(value_error)
+    }
+
+    fn freeze(&mut self, frozen: bool) {
+        if frozen {
+            Slit2fnn::freeze(self)
+        } else {
+            Slit2fnn::unfreeze(self)
+        }
+    }
+    fn is_frozen(&self) -> bool {
+        Slit2fnn::is_frozen(self)
+    }
+    fn reset(&mut self) {
+        Slit2fnn::reset(self)
+    }
+    fn stats(&self) -> it2fnn::GuardStats {
+        *Slit2fnn::stats(self)
+    }
+    fn reset_stats(&mut self) {
+        Slit2fnn::reset_stats(self)
+    }
+    fn mfs(&self) -> (usize, usize) {
+        (I, J)
+    }
+}
+
+/// Builds a joint of `mfs_e × mfs_de` rules.
+fn build(type1: bool, mfs_e: usize, mfs_de: usize, cfg: Config<f64>) -> PyResult<Box<dyn Joint>> {
+    fn make<const I: usize, const J: usize>(
+        type1: bool,
+        cfg: Config<f64>,
+    ) -> PyResult<Box<dyn Joint>> {
+        let c = if type1 {
+            Slit2fnn::<f64, I, J>::new_type1(cfg)
+        } else {
+            Slit2fnn::<f64, I, J>::new(cfg)
+        };
+        Ok(Box::new(c.map_err(value_error)?))
+    }
+    macro_rules! table {
+        ($($i:literal),*) => {
+            match (mfs_e, mfs_de) {
+                $( ($i, 2) => make::<$i, 2>(type1, cfg), ($i, 3) => make::<$i, 3>(type1, cfg), ($i, 4) => make::<$i, 4>(type1, cfg), ($i, 5) => make::<$i, 5>(type1, cfg), )*
+                _ => Err(value_error(format!("invalid configuration: `mfs_e` = {mfs_e}, `mfs_de` = {mfs_de}: each must be in 2..=5"))),
+            }
+        };
+    }
+    table!(2, 3, 4, 5)
+}
+
+/// Keyword arguments → (mfs_e, mfs_de, it2fnn config).
+fn config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(usize, usize, Config<f64>)> {
+    let mut v = match kwargs {
+        Some(d) => dict_to_json(d)?,
+        None => serde_json::Value::Object(Default::default()),
+    };
+    let obj = v
+        .as_object_mut()
+        .ok_or_else(|| PyTypeError::new_err("keyword arguments expected"))?;
+    let mut take = |k: &str| -> PyResult<usize> {
+        match obj.remove(k) {
+            None => Ok(2),
+            Some(x) => x.as_u64().map(|n| n as usize).ok_or_else(|| {
+                value_error(format!(
+                    "invalid configuration: `{k}` must be an integer in 2..=5"
+                ))
+            }),
+        }
+    };
+    let (i, j) = (take("mfs_e")?, take("mfs_de")?);
+    let cfg: Config<f64> = serde_json::from_value(v)
+        .map_err(|e| value_error(format!("invalid configuration: {e}")))?;
+    cfg.validate().map_err(value_error)?;
+    Ok((i, j, cfg))
+}
+
+macro_rules! joint_class {
+    ($name:ident, $py:literal, $type1:expr, $doc:literal) => {
+        #[doc = $doc]
+        #[pyclass(name = $py, module = "slit2fnn._native")]
+        pub(crate) struct $name {
+            inner: Box<dyn Joint>,
+        }
+
+        #[pymethods]
+        impl $name {
+            #[new]
+            #[pyo3(signature = (**config))]
+            fn new(config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+                let (i, j, cfg) = self::config(config)?;
+                Ok(Self {
+                    inner: build($type1, i, j, cfg)?,
+                })
+            }
+
+            /// One control step at e (rad), de (rad/s), dt (s): returns
+            /// (tau, tau_pd, tau_nn) in N·m, with tau = tau_pd − tau_nn.
+            fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<(f64, f64, f64)> {
+                let o = self.inner.step(e, de, dt).map_err(value_error)?;
+                Ok((o.tau, o.tau_pd, o.tau_nn))
+            }
+
+            /// Every layer's output at (e, de), without learning.
+            fn forward<'py>(
+                &self,
+                py: Python<'py>,
+                e: f64,
+                de: f64,
+            ) -> PyResult<Bound<'py, PyDict>> {
+                self.inner.forward(py, e, de)
+            }
+
+            /// The learned parameters: c and alpha (lower, upper) per input
+            /// as arrays, f as an (I, J) array, and q.
+            #[getter]
+            fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                self.inner.state(py)
+            }
+
+            /// Restores parameters from a dict like `state`; validated first,
+            /// nothing changes on an error.
+            fn load_state(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+                self.inner.load_state(state)
+            }
+
+            /// Stops learning.
+            fn freeze(&mut self) {
+                self.inner.freeze(true)
+            }
+
+            /// Resumes learning.
+            fn unfreeze(&mut self) {
+                self.inner.freeze(false)
+            }
+
+            /// Whether learning is frozen.
+            #[getter]
+            fn frozen(&self) -> bool {
+                self.inner.is_frozen()
+            }
+
+            /// Back to the initial network; clears the history and counters.
+            fn reset(&mut self) {
+                self.inner.reset()
+            }
+
+            /// How often each guard acted (a dict of counters).
+            #[getter]
+            fn guard_counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+                from_json(
+                    py,
+                    &serde_json::to_value(self.inner.stats()).map_err(value_error)?,
+                )
+            }
+
+            /// Sets the guard counters to zero.
+            fn reset_guard_counts(&mut self) {
+                self.inner.reset_stats()
+            }
+
+            /// MFs per input, (I, J).
+            #[getter]
+            fn mfs(&self) -> (usize, usize) {
+                self.inner.mfs()
+            }
+        }
+    };
+}
+
+joint_class!(
+    PySlit2fnn,
+    "Slit2fnn",
+    false,
+    "One joint's SLIT2FNN: PD and an interval type-2 FNN in parallel. Keyword arguments: `mfs_e`, `mfs_de` (2..5) and the fields of it2fnn's Config (kp N·m/rad, kd N·m·s/rad, beta N·m/s, delta N·m, c0_e rad, c0_de rad/s, alpha0_ratio, f0 N·m, q0, guards={...})."
+);
+joint_class!(
+    PyT1fnn,
+    "T1fnn",
+    true,
+    "The type-1 counterpart of Slit2fnn (FOU collapsed, the same laws on c and f); same arguments."
+);

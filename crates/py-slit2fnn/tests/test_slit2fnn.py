@@ -1,0 +1,312 @@
+"""Tests of the slit2fnn Python module (run by ./scripts/test in its venv)."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import slit2fnn
+
+HOME = np.array([0.0, 0.0, -0.6769])
+ROOT = Path(__file__).resolve().parents[3]
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return slit2fnn.DeltaRobot()
+
+
+def points():
+    return np.array([[0.0, 0.0, -0.6769], [0.05, -0.03, -0.7], [-0.1, 0.08, -0.65]])
+
+
+# ---- DeltaRobot -------------------------------------------------------------
+
+def test_home_is_the_paper_configuration(robot):
+    q = robot.inverse_kinematics(HOME)
+    assert q.shape == (3,) and q.dtype == np.float64
+    assert np.allclose(np.degrees(q), 23.68, atol=0.005)
+    assert np.allclose(robot.forward_kinematics(q), HOME, atol=1e-12)
+
+
+def test_batches_equal_single_calls(robot):
+    p = points()
+    q = robot.inverse_kinematics(p)
+    assert q.shape == (3, 3)
+    for i in range(3):
+        assert np.array_equal(q[i], robot.inverse_kinematics(p[i]))
+    assert np.allclose(robot.forward_kinematics(q), p, atol=1e-12)
+    j = robot.jacobian(q)
+    assert j.shape == (3, 3, 3)
+    assert np.array_equal(j[1], robot.jacobian(q[1]))
+    a = robot.mass_matrix(q, payload=2.0)
+    assert a.shape == (3, 3, 3) and np.allclose(a, np.transpose(a, (0, 2, 1)))
+    g = robot.gravity_torque(q)
+    assert g.shape == (3, 3) and np.array_equal(g[2], robot.gravity_torque(q[2]))
+
+
+def test_jacobian_matches_finite_differences(robot):
+    q = robot.inverse_kinematics(points()[1])
+    h = 1e-6
+    fd = np.column_stack([(robot.forward_kinematics(q + h * e) - robot.forward_kinematics(q - h * e)) / (2 * h) for e in np.eye(3)])
+    assert np.allclose(robot.jacobian(q), fd, atol=1e-7)
+
+
+def test_inverse_dynamics_undoes_forward_dynamics(robot):
+    q = robot.inverse_kinematics(points())
+    qd = np.array([[0.3, -0.2, 0.1]] * 3)
+    tau = np.array([[-2.0, -3.0, -1.5]] * 3)
+    qdd = robot.forward_dynamics(q, qd, tau, payload=1.5)
+    assert np.allclose(robot.inverse_dynamics(q, qd, qdd, payload=1.5), tau, atol=1e-9)
+    # At rest under the gravity torque nothing accelerates.
+    assert np.allclose(robot.forward_dynamics(q[0], [0, 0, 0], robot.gravity_torque(q[0])), 0.0, atol=1e-9)
+
+
+def test_dtypes_convert_and_shapes_are_checked(robot):
+    assert np.array_equal(robot.inverse_kinematics([0, 0, -0.6769]), robot.inverse_kinematics(HOME))
+    as32 = robot.inverse_kinematics(HOME.astype(np.float32))
+    assert as32.dtype == np.float64 and np.allclose(as32, robot.inverse_kinematics(HOME), atol=1e-6)
+    with pytest.raises(TypeError, match=r"\(3,\) or \(N, 3\)"):
+        robot.inverse_kinematics([1.0, 2.0])
+    with pytest.raises(TypeError):
+        robot.jacobian(np.zeros((2, 2)))
+    with pytest.raises(TypeError):
+        robot.inverse_kinematics("home")
+    with pytest.raises(TypeError, match="same shape"):
+        robot.inverse_dynamics(np.zeros((2, 3)), np.zeros(3), np.zeros(3))
+
+
+def test_bad_values_raise_value_error(robot):
+    with pytest.raises(ValueError, match="unreachable"):
+        robot.inverse_kinematics([0.0, 0.0, -1.5])
+    with pytest.raises(ValueError, match="payload"):
+        robot.gravity_torque(robot.inverse_kinematics(HOME), payload=-1.0)
+    with pytest.raises(ValueError, match="arm_lenght_m"):
+        slit2fnn.DeltaRobot(arm_lenght_m=0.3)
+    with pytest.raises(ValueError, match="platform_mass_kg"):
+        slit2fnn.DeltaRobot(platform_mass_kg=-1.0)
+
+
+def test_parameters_round_trip(tmp_path):
+    r = slit2fnn.DeltaRobot(arm_mass_kg=1.2, shoulder_angles_deg=[90.0, 210.0, 330.0])
+    d = r.to_dict()
+    assert d["arm_mass_kg"] == 1.2 and d["shoulder_angles_deg"] == [90.0, 210.0, 330.0]
+    assert slit2fnn.DeltaRobot(**d).to_dict() == d
+    f = tmp_path / "robot.toml"
+    f.write_text(r.to_toml())
+    assert slit2fnn.DeltaRobot.from_toml(f).to_dict() == d
+    with pytest.raises(ValueError, match="no/such"):
+        slit2fnn.DeltaRobot.from_toml("/no/such/robot.toml")
+
+
+# ---- Slit2fnn ----------------------------------------------------------------
+
+def test_step_returns_the_three_torques():
+    c = slit2fnn.Slit2fnn()
+    tau, tau_pd, tau_nn = c.step(0.01, -0.1, 1e-3)
+    assert tau_pd == 80 * 0.01 + 5 * -0.1
+    assert tau == tau_pd - tau_nn
+    assert c.mfs == (2, 2) and slit2fnn.Slit2fnn(mfs_e=5, mfs_de=3).mfs == (5, 3)
+
+
+def test_forward_returns_every_layer():
+    c = slit2fnn.Slit2fnn(mfs_e=3, mfs_de=2)
+    for _ in range(50):
+        c.step(0.02, 0.1, 1e-3)
+    l = c.forward(0.01, 0.05)
+    assert l["mu_e_lower"].shape == (3,) and l["mu_de_upper"].shape == (2,)
+    assert l["w_lower_norm"].shape == (3, 2)
+    assert math.isclose(l["w_lower_norm"].sum(), 1.0) and math.isclose(l["w_upper_norm"].sum(), 1.0)
+    assert np.all(l["mu_e_lower"] <= l["mu_e_upper"] + 1e-15)
+    q = c.state["q"]
+    assert math.isclose(l["tau_nn"], q * l["y_l"] + (1 - q) * l["y_r"], rel_tol=1e-12)
+
+
+def test_state_round_trip_and_rejected_state():
+    a = slit2fnn.Slit2fnn()
+    for k in range(300):
+        a.step(0.02 * math.sin(k * 0.01), 0.02 * math.cos(k * 0.01), 1e-3)
+    s = a.state
+    b = slit2fnn.Slit2fnn()
+    b.load_state(s)
+    for key, v in b.state.items():
+        assert np.array_equal(v, s[key]), key
+    a.load_state(s)  # both now start without a derivative history
+    for k in range(100):
+        assert a.step(0.01, 0.02, 1e-3) == b.step(0.01, 0.02, 1e-3)
+    before = b.state
+    bad = dict(before, q=2.0)
+    with pytest.raises(ValueError, match="q"):
+        b.load_state(bad)
+    with pytest.raises(TypeError, match="shape"):
+        b.load_state(dict(before, f=np.zeros((3, 3))))
+    with pytest.raises(KeyError):
+        b.load_state({"q": 0.5})
+    for key, v in b.state.items():
+        assert np.array_equal(v, before[key]), f"{key} changed after a rejected load"
+
+
+def test_freeze_reset_guards_and_errors():
+    c = slit2fnn.Slit2fnn()
+    c.step(0.02, 0.0, 1e-3)
+    assert c.guard_counts["q_regularized"] == 1
+    c.freeze()
+    s = c.state
+    c.step(0.02, 0.0, 1e-3)
+    assert c.frozen and all(np.array_equal(v, s[k]) for k, v in c.state.items())
+    c.unfreeze()
+    c.reset()
+    assert c.guard_counts["q_regularized"] == 0
+    with pytest.raises(ValueError, match="dt"):
+        c.step(0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="e"):
+        c.step(float("nan"), 0.0, 1e-3)
+    with pytest.raises(ValueError, match="beta"):
+        slit2fnn.Slit2fnn(beta=0.0)
+    with pytest.raises(ValueError, match="mfs_e"):
+        slit2fnn.Slit2fnn(mfs_e=7)
+    with pytest.raises(ValueError):
+        slit2fnn.Slit2fnn(betta=2.0)
+    assert slit2fnn.Slit2fnn(guards={"q_epsilon": 0.2}).step(0.0, 0.0, 1e-3) == (0.0, 0.0, 0.0)
+
+
+def pendulum(ctl, seconds=10.0, dt=1e-3):
+    """A gravity-loaded arm tracking 0.5 + 0.3 sin(pi t); returns (rmse over the last 4 s, rms tau_pd, rms tau_nn)."""
+    m, l, g, b = 1.0, 0.3, 9.81, 0.1
+    th, om = 0.5, 0.0
+    errs, pds, nns = [], [], []
+    n = int(seconds / dt)
+    for k in range(n):
+        t = k * dt
+        e = 0.5 + 0.3 * math.sin(math.pi * t) - th
+        de = 0.3 * math.pi * math.cos(math.pi * t) - om
+        tau, tau_pd, tau_nn = ctl.step(e, de, dt)
+        om += dt * (tau - m * g * l * math.sin(th) - b * om) / (m * l * l)
+        th += dt * om
+        if k >= n - int(4.0 / dt):
+            errs.append(e)
+            pds.append(tau_pd)
+            nns.append(tau_nn)
+    rms = lambda v: math.sqrt(sum(x * x for x in v) / len(v))
+    return rms(errs), rms(pds), rms(nns)
+
+
+def test_the_network_takes_over_a_gravity_load():
+    pd = slit2fnn.Slit2fnn()
+    pd.freeze()  # f = 0: PD alone
+    e_pd, _, _ = pendulum(pd)
+    e, rms_pd, rms_nn = pendulum(slit2fnn.Slit2fnn())
+    assert e < 0.4 * e_pd
+    assert rms_pd < 0.2 * rms_nn
+    e1, _, _ = pendulum(slit2fnn.T1fnn())
+    assert e1 < 0.4 * e_pd
+
+
+# ---- simulate ----------------------------------------------------------------
+
+def cli():
+    exe = os.environ.get("DELTA_CLI") or str(ROOT / "target" / "debug" / "delta-cli")
+    if not Path(exe).exists():
+        pytest.fail(f"the delta-cli binary is needed at {exe} (cargo build -p delta-cli, or set DELTA_CLI)")
+    return exe
+
+
+def test_sim1_equals_the_cli_summary(tmp_path):
+    res = slit2fnn.sim1()
+    out = tmp_path / "sim1.json"
+    subprocess.run([cli(), "run", "--trajectory", "circle", "--payload", "0kg", "--summary", str(out)], check=True, capture_output=True)
+    summary = json.loads(out.read_text())
+    for key in ["scenario", "controller", "duration_s", "dt_s", "payload_kg", "rmse_joint_rad", "rmse_position_m",
+                "max_abs_error_joint_rad", "max_abs_error_position_m", "takeover_time_s", "guard_counts"]:
+        assert res[key] == summary[key], key
+    assert res["scenario"] == "sim1"
+    n = len(res["t"])
+    assert n == 8000 and res["q"].shape == (n, 3) and res["tau_nn"].shape == (n, 3)
+    rmse = np.sqrt(np.mean((res["q_ref"] - res["q"]) ** 2, axis=0))
+    assert np.allclose(rmse, res["rmse_joint_rad"], rtol=1e-12)
+    assert np.all(np.abs(res["tau"] - (res["tau_pd"] - res["tau_nn"])) < 1e-12)
+
+
+def test_presets_and_learning_state():
+    s2 = slit2fnn.sim2(controller="slit2fnn")
+    assert s2["controller"] == "pd+slit2fnn" and s2["duration_s"] == 16.0
+    lq = s2["learning_q"]
+    t = s2["t"]
+    assert np.all(np.isnan(lq[t < 8.0 - 1e-9])) and np.all(np.isfinite(lq[t >= 8.0]))
+    s3 = slit2fnn.sim3(controller="pd")
+    assert s3["payload_kg"] == 2.0 and s3["takeover_time_s"] is None and s3["guard_counts"] is None
+    assert np.all(s3["payload"][t[:8000] >= 4.0] == 2.0)
+
+
+def test_threads_run_concurrently_with_identical_results():
+    args = [dict(trajectory="circle", controller=c, payload=0.0, duration=2.0) for c in ["pd", "slit2fnn", "t1fnn", "pid"]]
+    seq = [slit2fnn.simulate(**a) for a in args]
+    with ThreadPoolExecutor(max_workers=4) as ex:
+        par = list(ex.map(lambda a: slit2fnn.simulate(**a), args))
+    for a, b in zip(seq, par):
+        assert a["rmse_joint_rad"] == b["rmse_joint_rad"]
+        assert np.array_equal(a["q"], b["q"])
+    # The GIL is released: another Python thread makes progress meanwhile.
+    ticks = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(1)
+            stop.wait(0.001)
+
+    th = threading.Thread(target=ticker)
+    th.start()
+    slit2fnn.simulate(duration=4.0, controller="slit2fnn")
+    stop.set()
+    th.join()
+    assert len(ticks) > 3
+
+
+def test_mcap_from_python_reads_back(tmp_path):
+    from mcap.reader import make_reader
+
+    path = tmp_path / "run.mcap"
+    res = slit2fnn.simulate(trajectory="helix", duration=1.0, mcap=str(path))
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        schemas = {s.name for s in summary.schemas.values()}
+        assert {"slit2fnn.JointState", "foxglove.SceneUpdate", "foxglove.PosesInFrame"} <= schemas
+        counts = {}
+        se = np.zeros(3)
+        for schema, channel, message in reader.iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
+            if channel.topic == "/joint_state":
+                m = json.loads(message.data)
+                se += (np.array(m["q_ref"]) - np.array(m["q"])) ** 2
+    assert counts["/joint_state"] == 1000
+    assert np.allclose(np.sqrt(se / 1000), res["rmse_joint_rad"], rtol=1e-12)
+
+
+def test_simulate_rejects_bad_input():
+    with pytest.raises(ValueError, match="unknown controller `lqr`"):
+        slit2fnn.simulate(controller="lqr")
+    with pytest.raises(ValueError, match="unknown trajectory"):
+        slit2fnn.simulate(trajectory="square")
+    with pytest.raises(ValueError, match="payload"):
+        slit2fnn.simulate(payload=-1.0)
+    with pytest.raises(ValueError, match="dt_s"):
+        slit2fnn.simulate(dt=0.0)
+    with pytest.raises(TypeError, match="robot"):
+        slit2fnn.simulate(robot=42)
+    with pytest.raises(ValueError, match="controller_config"):
+        slit2fnn.simulate(controller_config={"pdd": {}})
+    with pytest.raises(ValueError, match="does not exist"):
+        slit2fnn.simulate(duration=0.1, mcap="/no/such/dir/run.mcap")
+    r = slit2fnn.simulate(duration=0.5, robot={"arm_mass_kg": 1.5}, controller_config={"pd": {"kp": 100.0}}, controller="pd", noise=1e-4, seed=3)
+    assert r["duration_s"] == 0.5
