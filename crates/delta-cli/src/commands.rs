@@ -36,6 +36,7 @@ pub fn dispatch(cmd: Command) -> Result<i32, Error> {
             csv,
         } => compare(&scenario, &controllers, json.as_deref(), csv.as_deref()),
         Command::Sweep { .. } => crate::commands::sweep::sweep(cmd),
+        Command::Reproduce { out, json } => reproduce(out.as_deref(), json),
         Command::Defaults {
             robot_file,
             controller_file,
@@ -354,6 +355,134 @@ fn compare(
         AtomicFile::write_all(p, t.as_bytes())?;
     }
     Ok(0)
+}
+
+fn reproduce(out: Option<&Path>, json: bool) -> Result<i32, Error> {
+    if let Some(d) = out
+        && !d.is_dir()
+    {
+        return Err(Error::Io {
+            path: d.display().to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "the --out folder does not exist",
+            ),
+        });
+    }
+    let robot = delta_dyn::Delta::new(DeltaParams::default())?;
+    let tables = delta_dyn::reproduce(
+        |sim, ctl| -> Result<Box<dyn Sink>, Error> {
+            match out {
+                Some(d) => {
+                    let mut meta = BTreeMap::new();
+                    meta.insert("reproduce".into(), format!("{sim} {ctl}"));
+                    Ok(Box::new(LogBox(Some(McapSink::create(
+                        &d.join(format!("{sim}-{ctl}.mcap")),
+                        robot.clone(),
+                        1e-3,
+                        None,
+                        meta,
+                    )?))))
+                }
+                None => Ok(Box::new(delta_dyn::NullSink)),
+            }
+        },
+        |sim, ctl, samples| {
+            if let Some(d) = out {
+                let dir = d.join(format!("{sim}-{ctl}"));
+                std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+                    path: dir.display().to_string(),
+                    source,
+                })?;
+                crate::plots::write_plots(&dir, samples, &format!("{sim} / {ctl}"))?;
+            }
+            Ok(())
+        },
+    )?;
+    if json {
+        std::io::stdout()
+            .write_all(&json_bytes(&tables)?)
+            .map_err(|source| Error::Io {
+                path: "<stdout>".into(),
+                source,
+            })?;
+        return Ok(0);
+    }
+    let cols = ["joint 1", "joint 2", "joint 3", "x", "y", "z"];
+    for t in &tables {
+        println!("\n{} ({})", t.sim, t.window);
+        println!(
+            "{:<28}{}",
+            "",
+            cols.iter().map(|c| format!("{c:>11}")).collect::<String>()
+        );
+        let row = |label: &str, r: &delta_dyn::Rmse| {
+            println!(
+                "{}",
+                fmt_row(
+                    label,
+                    &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
+                )
+                .replacen(&format!("{label:<18}"), &format!("{label:<28}"), 1)
+            )
+        };
+        row(&format!("{} (ours)", t.pd.controller), &t.pd.ours);
+        if let Some(p) = &t.pd.paper {
+            row("pd (paper)", p);
+        }
+        row(
+            &format!("{} (ours)", t.slit2fnn.controller),
+            &t.slit2fnn.ours,
+        );
+        if let Some(p) = &t.slit2fnn.paper {
+            row("slit2fnn (paper)", p);
+        }
+        let pct = |v: &[f64; 6]| {
+            v.iter()
+                .map(|x| format!("{:>10.0}%", x))
+                .collect::<String>()
+        };
+        println!("{:<28}{}", "improvement (ours)", pct(&t.improvement_pct));
+        if let Some(p) = &t.paper_improvement_pct {
+            println!("{:<28}{}", "improvement (paper)", pct(p));
+        }
+        match t.slit2fnn.takeover_time_s {
+            Some(x) => println!(
+                "takeover: {x:.3} s after the network joined (paper: about {:.1} s)",
+                delta_dyn::PAPER_TAKEOVER_S
+            ),
+            None => println!(
+                "takeover: none (paper: about {:.1} s)",
+                delta_dyn::PAPER_TAKEOVER_S
+            ),
+        }
+    }
+    if let Some(d) = out {
+        println!("\nlogs and figures: {}", d.display());
+    }
+    Ok(0)
+}
+
+/// An MCAP log that is finished when the reproduction drops it.
+struct LogBox(Option<McapSink>);
+
+impl Sink for LogBox {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        match self.0.as_mut() {
+            Some(l) => l.record(s),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for LogBox {
+    fn drop(&mut self) {
+        if let Some(l) = self.0.take() {
+            if let Err(e) = l.finish() {
+                eprintln!("error: {e}");
+            }
+        }
+    }
 }
 
 fn defaults(robot: Option<&Path>, ctl: Option<&Path>) -> Result<i32, Error> {

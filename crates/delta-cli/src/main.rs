@@ -155,6 +155,21 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Reproduce the paper's Tables 1 and 2: sims 1-3 with PD and SLIT2FNN,
+    /// beside the paper's numbers.
+    ///
+    /// Examples:
+    ///   delta-cli reproduce
+    ///   delta-cli reproduce --out repro/ --json > tables.json
+    #[command(verbatim_doc_comment)]
+    Reproduce {
+        /// Write each run's MCAP log and figures into this (existing) folder
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the tables as JSON instead
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the default robot and controller configuration as TOML.
     ///
     /// Example:

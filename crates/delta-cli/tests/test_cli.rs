@@ -461,3 +461,37 @@ fn an_interrupted_log_is_never_corrupt() {
         }
     }
 }
+
+#[test]
+fn reproduce_prints_the_tables_and_writes_logs_and_figures() {
+    let d = tmp("reproduce");
+    let out = ok(&["reproduce", "--out", d.to_str().unwrap()]);
+    assert!(
+        out.contains("pd (paper)")
+            && out.contains("improvement (paper)")
+            && out.contains("takeover"),
+        "{out}"
+    );
+    for f in [
+        "sim1-pd.mcap",
+        "sim1-slit2fnn.mcap",
+        "sim2-pd+slit2fnn.mcap",
+        "sim3-slit2fnn.mcap",
+        "sim3-pd/joint_errors.png",
+        "sim2-pd+slit2fnn/tau_nn.png",
+    ] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value = serde_json::from_str(&ok(&["reproduce", "--json"])).unwrap();
+    let sims = v.as_array().unwrap();
+    assert_eq!(sims.len(), 3);
+    assert!(
+        sims[0]["slit2fnn"]["ours"]["rmse_joint_rad"]
+            .as_array()
+            .unwrap()
+            .len()
+            == 3
+    );
+    assert!(sims[0]["slit2fnn"]["paper"]["rmse_joint_rad"][0].as_f64() == Some(0.0077));
+    assert!(sims[0]["slit2fnn"]["takeover_time_s"].as_f64().is_some());
+}

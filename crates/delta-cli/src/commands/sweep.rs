@@ -261,11 +261,13 @@ pub fn sweep(cmd: Command) -> Result<i32, Error> {
             pts.into_iter().map(to_point).collect()
         }
     };
-    let jobs: Vec<(usize, ControllerKind, Point)> = kinds
+    // (run index, point index, controller, point): the noise seed follows the
+    // point, so every controller sees the same noise at the same point.
+    let jobs: Vec<(usize, usize, ControllerKind, Point)> = kinds
         .iter()
-        .flat_map(|&k| points.iter().map(move |&p| (k, p)))
+        .flat_map(|&k| points.iter().enumerate().map(move |(pi, &p)| (pi, k, p)))
         .enumerate()
-        .map(|(i, (k, p))| (i, k, p))
+        .map(|(i, (pi, k, p))| (i, pi, k, p))
         .collect();
     let json = out.extension().is_some_and(|e| e == "json" || e == "jsonl");
     let file = AtomicFile::create(&out)?;
@@ -289,8 +291,8 @@ pub fn sweep(cmd: Command) -> Result<i32, Error> {
     let (mut failed, mut done) = (0usize, 0usize);
     std::thread::scope(|scope| -> Result<(), Error> {
         scope.spawn(|| {
-            jobs.par_iter().for_each_with(tx, |tx, &(i, k, p)| {
-                let mut s = apply(&base, &p, scenario.seed.wrapping_add(i as u64));
+            jobs.par_iter().for_each_with(tx, |tx, &(i, pi, k, p)| {
+                let mut s = apply(&base, &p, scenario.seed.wrapping_add(pi as u64));
                 s.controller = k;
                 let _ = tx.send(row(i, k, p, s.run(&mut delta_dyn::NullSink)));
             });
