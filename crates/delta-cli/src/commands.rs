@@ -4,7 +4,7 @@
 use crate::{Command, ScenarioArgs};
 use delta_dyn::{
     ControllerConfig, ControllerKind, DeltaParams, Error, Noise, Recorder, Report, RunSettings,
-    Sample, Sink,
+    Sample, Sink, Tee,
 };
 use delta_log::{AtomicFile, INTERRUPTED, McapSink, TOPICS};
 use std::collections::BTreeMap;
@@ -90,15 +90,6 @@ pub fn settings(a: &ScenarioArgs, controller: &str) -> Result<RunSettings, Error
         robot,
         controllers,
     })
-}
-
-/// Sends every sample to several sinks.
-struct Tee<'a>(Vec<&'a mut dyn Sink>);
-
-impl Sink for Tee<'_> {
-    fn record(&mut self, s: &Sample) -> Result<(), Error> {
-        self.0.iter_mut().try_for_each(|k| k.record(s))
-    }
 }
 
 fn fmt_row(label: &str, v: &[f64]) -> String {

@@ -156,3 +156,18 @@ pub(crate) fn toml_message(text: &str, e: &toml::de::Error) -> String {
         None => format!("line {line}: {}", e.message().trim()),
     }
 }
+
+/// Reads a TOML file into `T`, with one-line errors naming the file.
+pub(crate) fn load_toml<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+) -> Result<T, Error> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| Error::Toml {
+        path: name,
+        message: toml_message(&text, &e),
+    })
+}

@@ -289,19 +289,9 @@ impl DeltaParams {
 
     /// Reads and validates a TOML file.
     pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
-        let path = path.as_ref();
-        let name = path.display().to_string();
-        let s = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: name.clone(),
-            source,
-        })?;
-        Self::from_toml_str(&s).map_err(|e| match e {
-            Error::Toml { message, .. } => Error::Toml {
-                path: name,
-                message,
-            },
-            other => other,
-        })
+        let p: Self = crate::error::load_toml(path.as_ref())?;
+        p.validate()?;
+        Ok(p)
     }
 
     /// The parameters as TOML.

@@ -190,16 +190,7 @@ impl ControllerConfig {
 
     /// Reads a TOML file.
     pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
-        let path = path.as_ref();
-        let name = path.display().to_string();
-        let s = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: name.clone(),
-            source,
-        })?;
-        toml::from_str(&s).map_err(|e| Error::Toml {
-            path: name,
-            message: crate::error::toml_message(&s, &e),
-        })
+        crate::error::load_toml(path.as_ref())
     }
 
     /// The settings as TOML.

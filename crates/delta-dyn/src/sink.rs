@@ -86,3 +86,14 @@ impl Sink for Recorder {
         Ok(())
     }
 }
+
+/// Sends every sample to several sinks, in order (e.g. a log and a
+/// recorder). `S` is `dyn Sink` or, for sinks that cross threads,
+/// `dyn Sink + Send`.
+pub struct Tee<'a, S: ?Sized + Sink = dyn Sink>(pub Vec<&'a mut S>);
+
+impl<S: ?Sized + Sink> Sink for Tee<'_, S> {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        self.0.iter_mut().try_for_each(|k| k.record(s))
+    }
+}

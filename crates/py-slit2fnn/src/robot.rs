@@ -49,6 +49,26 @@ fn mat_out<'py>(py: Python<'py>, m: Vec<Matrix3<f64>>, batched: bool) -> Bound<'
     }
 }
 
+/// Applies `f` to three same-shaped point arrays, row by row.
+fn triples<'py>(
+    py: Python<'py>,
+    args: [(&str, &Bound<'py, PyAny>); 3],
+    f: impl Fn(&Vector3<f64>, &Vector3<f64>, &Vector3<f64>) -> Result<Vector3<f64>, delta_dyn::Error>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (v, b) = same_points(&args)?;
+    let out = (0..v[0].len())
+        .map(|i| {
+            f(
+                &Vector3::from(v[0][i]),
+                &Vector3::from(v[1][i]),
+                &Vector3::from(v[2][i]),
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(value_error)?;
+    Ok(vec_out(py, out, b))
+}
+
 fn payload_ok(payload: f64) -> PyResult<()> {
     if payload.is_finite() && payload >= 0.0 {
         Ok(())
@@ -197,19 +217,10 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (v, b) = same_points(&[("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        let out = (0..v[0].len())
-            .map(|i| {
-                self.robot.inverse_dynamics(
-                    &Vector3::from(v[0][i]),
-                    &Vector3::from(v[1][i]),
-                    &Vector3::from(v[2][i]),
-                    payload,
-                )
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(value_error)?;
-        Ok(vec_out(py, out, b))
+        let f = |a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>| {
+            self.robot.inverse_dynamics(a, b, c, payload)
+        };
+        triples(py, [("q", &q), ("qd", &qd), ("qdd", &qdd)], f)
     }
 
     /// Accelerations q̈ (rad/s²) under torques tau (N·m) at (q, qd).
@@ -223,19 +234,10 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (v, b) = same_points(&[("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        let out = (0..v[0].len())
-            .map(|i| {
-                self.robot.forward_dynamics(
-                    &Vector3::from(v[0][i]),
-                    &Vector3::from(v[1][i]),
-                    &Vector3::from(v[2][i]),
-                    payload,
-                )
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(value_error)?;
-        Ok(vec_out(py, out, b))
+        let f = |a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>| {
+            self.robot.forward_dynamics(a, b, c, payload)
+        };
+        triples(py, [("q", &q), ("qd", &qd), ("tau", &tau)], f)
     }
 
     fn __repr__(&self) -> String {

@@ -3,21 +3,15 @@
 
 use crate::convert::{dict_to_json, from_json, value_error};
 use crate::robot::PyDeltaRobot;
-use delta_dyn::{ControllerConfig, ControllerKind, Noise, Recorder, RunSettings, Sample, Sink};
+use delta_dyn::{
+    ControllerConfig, ControllerKind, Noise, Recorder, RunSettings, Sample, Sink, Tee,
+};
 use delta_log::McapSink;
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::BTreeMap;
-
-struct Tee<'a>(Vec<&'a mut (dyn Sink + Send)>);
-
-impl Sink for Tee<'_> {
-    fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
-        self.0.iter_mut().try_for_each(|k| k.record(s))
-    }
-}
 
 fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> PyResult<()> {
     let n = samples.len();
