@@ -49,6 +49,21 @@ fn mat_out<'py>(py: Python<'py>, m: Vec<Matrix3<f64>>, batched: bool) -> Bound<'
     }
 }
 
+/// Applies `f` to every point of a `(3,)` or `(N, 3)` array.
+fn map_points<T>(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+    f: impl Fn(&Vector3<f64>) -> Result<T, delta_dyn::Error>,
+) -> PyResult<(Vec<T>, bool)> {
+    let (pts, b) = points(name, obj)?;
+    let out = pts
+        .iter()
+        .map(|x| f(&Vector3::from(*x)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(value_error)?;
+    Ok((out, b))
+}
+
 /// Applies `f` to three same-shaped point arrays, row by row.
 fn triples<'py>(
     py: Python<'py>,
@@ -160,12 +175,7 @@ impl PyDeltaRobot {
 
     /// The Jacobian `J` (m/rad, Ẋ = J q̇): (3, 3), or (N, 3, 3) for a batch.
     fn jacobian<'py>(&self, py: Python<'py>, q: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let (pts, b) = points("q", &q)?;
-        let out = pts
-            .iter()
-            .map(|x| self.robot.jacobian(&Vector3::from(*x)))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(value_error)?;
+        let (out, b) = map_points("q", &q, |x| self.robot.jacobian(x))?;
         Ok(mat_out(py, out, b))
     }
 
@@ -178,12 +188,7 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (pts, b) = points("q", &q)?;
-        let out = pts
-            .iter()
-            .map(|x| self.robot.mass_matrix(&Vector3::from(*x), payload))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(value_error)?;
+        let (out, b) = map_points("q", &q, |x| self.robot.mass_matrix(x, payload))?;
         Ok(mat_out(py, out, b))
     }
 
@@ -196,12 +201,7 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (pts, b) = points("q", &q)?;
-        let out = pts
-            .iter()
-            .map(|x| self.robot.gravity_torque(&Vector3::from(*x), payload))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(value_error)?;
+        let (out, b) = map_points("q", &q, |x| self.robot.gravity_torque(x, payload))?;
         Ok(vec_out(py, out, b))
     }
 
