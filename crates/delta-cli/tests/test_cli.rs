@@ -360,6 +360,7 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
         ("/tcp", "slit2fnn.ToolCentrePoint"),
         ("/learning", "slit2fnn.Learning"),
         ("/robot", "foxglove.SceneUpdate"),
+        ("/tf", "foxglove.FrameTransform"),
         ("/path/actual", "foxglove.PosesInFrame"),
     ] {
         let (s, enc, menc, n) = &counts[topic];

@@ -17,13 +17,14 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Topics and the schema each uses (schema encoding `jsonschema`, message
 /// encoding `json`).
-pub const TOPICS: [(&str, &str); 8] = [
+pub const TOPICS: [(&str, &str); 9] = [
     ("/joint_state", "slit2fnn.JointState"),
     ("/torque", "slit2fnn.Torque"),
     ("/tcp", "slit2fnn.ToolCentrePoint"),
     ("/learning", "slit2fnn.Learning"),
     ("/events", "slit2fnn.Event"),
     ("/robot", "foxglove.SceneUpdate"),
+    ("/tf", "foxglove.FrameTransform"),
     ("/path/reference", "foxglove.PosesInFrame"),
     ("/path/actual", "foxglove.PosesInFrame"),
 ];
@@ -73,6 +74,11 @@ pub fn schema(name: &str) -> Value {
         "slit2fnn.Event" => obj(
             name,
             json!({"timestamp": time_schema(), "kind": {"type": "string"}, "description": {"type": "string"}}),
+        ),
+        "foxglove.FrameTransform" => obj(
+            name,
+            json!({"timestamp": time_schema(), "parent_frame_id": {"type": "string"}, "child_frame_id": {"type": "string"},
+            "translation": point_schema(), "rotation": {"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"}}}}),
         ),
         "foxglove.PosesInFrame" => obj(
             name,
@@ -317,6 +323,10 @@ impl Sink for McapSink {
         if k % self.scene_every == 0 {
             let scene = self.scene(s);
             self.write("/robot", s.t, &scene)?;
+            // The platform as a frame, so a 3D panel can follow it.
+            let tf = json!({"timestamp": stamp(s.t), "parent_frame_id": "world", "child_frame_id": "platform",
+                "translation": point(&s.x), "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
+            self.write("/tf", s.t, &tf)?;
         }
         if k % self.every.max(20) == 0 {
             let pose = |x: &Vector3<f64>| json!({"position": point(x), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
