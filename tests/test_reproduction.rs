@@ -3,7 +3,12 @@
 use delta_dyn::{ControllerKind, Recorder, RunSettings, SimTable, metrics_of, reproduce};
 
 fn tables() -> Vec<SimTable> {
-    reproduce(|_, _| Ok(Box::new(delta_dyn::NullSink)), |_, _, _| Ok(())).unwrap()
+    reproduce(
+        &delta_dyn::DeltaParams::default(),
+        |_, _| Ok(Box::new(delta_dyn::NullSink)),
+        |_, _, _| Ok(()),
+    )
+    .unwrap()
 }
 
 #[test]

@@ -36,7 +36,9 @@ pub fn dispatch(cmd: Command) -> Result<i32, Error> {
             csv,
         } => compare(&scenario, &controllers, json.as_deref(), csv.as_deref()),
         Command::Sweep { .. } => crate::commands::sweep::sweep(cmd),
-        Command::Reproduce { out, json } => reproduce(out.as_deref(), json),
+        Command::Reproduce { out, json, robot } => {
+            reproduce(out.as_deref(), json, robot.as_deref())
+        }
         Command::Defaults {
             robot_file,
             controller_file,
@@ -348,7 +350,7 @@ fn compare(
     Ok(0)
 }
 
-fn reproduce(out: Option<&Path>, json: bool) -> Result<i32, Error> {
+fn reproduce(out: Option<&Path>, json: bool, robot_file: Option<&Path>) -> Result<i32, Error> {
     if let Some(d) = out
         && !d.is_dir()
     {
@@ -360,8 +362,13 @@ fn reproduce(out: Option<&Path>, json: bool) -> Result<i32, Error> {
             ),
         });
     }
-    let robot = delta_dyn::Delta::new(DeltaParams::default())?;
+    let params = match robot_file {
+        Some(p) => DeltaParams::from_toml_file(p)?,
+        None => DeltaParams::default(),
+    };
+    let robot = delta_dyn::Delta::new(params.clone())?;
     let tables = delta_dyn::reproduce(
+        &params,
         |sim, ctl| -> Result<Box<dyn Sink>, Error> {
             match out {
                 Some(d) => {

@@ -161,6 +161,7 @@ enum Command {
     /// Examples:
     ///   delta-cli reproduce
     ///   delta-cli reproduce --out repro/ --json > tables.json
+    ///   delta-cli reproduce --robot docs/reproduction/robot-paper-orientation.toml
     #[command(verbatim_doc_comment)]
     Reproduce {
         /// Write each run's MCAP log and figures into this (existing) folder
@@ -169,6 +170,9 @@ enum Command {
         /// Print the tables as JSON instead
         #[arg(long)]
         json: bool,
+        /// Robot parameters (TOML); e.g. docs/reproduction/robot-paper-orientation.toml
+        #[arg(long)]
+        robot: Option<PathBuf>,
     },
     /// Print the default robot and controller configuration as TOML.
     ///

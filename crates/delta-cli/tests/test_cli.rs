@@ -483,6 +483,17 @@ fn reproduce_prints_the_tables_and_writes_logs_and_figures() {
     ] {
         assert!(d.join(f).exists(), "{f}");
     }
+    let rotated = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/reproduction/robot-paper-orientation.toml"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&ok(&["reproduce", "--json", "--robot", rotated])).unwrap();
+    let pd = &r[0]["pd"]["ours"]["rmse_joint_rad"];
+    assert!(
+        pd[0].as_f64() > pd[2].as_f64() && pd[2].as_f64() > pd[1].as_f64(),
+        "the paper's pattern j1 > j3 > j2: {pd}"
+    );
     let v: serde_json::Value = serde_json::from_str(&ok(&["reproduce", "--json"])).unwrap();
     let sims = v.as_array().unwrap();
     assert_eq!(sims.len(), 3);

@@ -97,17 +97,22 @@ impl Sink for Keep<'_> {
     }
 }
 
-/// Runs sims 1, 2, 3 with PD and SLIT2FNN (default settings). `sink(sim,
-/// controller)` gives where each run's samples go (e.g. an MCAP log), and
-/// `samples` receives them afterwards (e.g. for plots).
+/// Runs sims 1, 2, 3 with PD and SLIT2FNN on `robot` (the defaults
+/// otherwise). `sink(sim, controller)` gives where each run's samples go
+/// (e.g. an MCAP log), and `samples` receives them afterwards (e.g. for
+/// plots).
 pub fn reproduce(
+    robot: &crate::params::DeltaParams,
     mut sink: impl FnMut(&str, &str) -> Result<Box<dyn Sink>, Error>,
     mut samples: impl FnMut(&str, &str, &[Sample]) -> Result<(), Error>,
 ) -> Result<Vec<SimTable>, Error> {
     let mut tables = Vec::new();
     for sim in ["sim1", "sim2", "sim3"] {
         let mut run = |kind: ControllerKind| -> Result<(Report, Vec<Sample>), Error> {
-            let s = RunSettings::preset(sim, kind)?;
+            let s = RunSettings {
+                robot: robot.clone(),
+                ..RunSettings::preset(sim, kind)?
+            };
             let name = if sim == "sim2" {
                 "pd+slit2fnn"
             } else {
