@@ -380,8 +380,13 @@ impl RunSettings {
         sc.substeps = self.substeps;
         sc.noise = self.noise;
         sc.switch_at_s = self.switch_at_s;
-        if let Some(t) = self.switch_at_s {
-            sc.window_from_s = t.min(self.duration_s * 0.5);
+        // The window of the report starts at the switch (sim 2: 8 s), if the
+        // switch happens during the run.
+        if let Some(t) = self.switch_at_s
+            && t > 0.0
+            && t < self.duration_s
+        {
+            sc.window_from_s = t;
         }
         if self.payload_kg > 0.0 {
             if self.payload_at_s == 0.0 {

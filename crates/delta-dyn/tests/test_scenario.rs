@@ -266,3 +266,28 @@ fn every_controller_runs_pick_place() {
         }
     }
 }
+
+#[test]
+fn run_settings_switch_and_window() {
+    let s = RunSettings {
+        switch_at_s: Some(3.0),
+        duration_s: 4.0,
+        trajectory: "circle".into(),
+        payload_kg: 0.0,
+        ..RunSettings::default()
+    };
+    let r = s.run(&mut NullSink).unwrap();
+    assert_eq!(r.window.from_s, 3.0, "the window starts at the switch");
+    assert_eq!(r.controller, "pd+slit2fnn");
+    assert!(r.takeover_time_s.is_none_or(|t| t >= 3.0));
+    // The presets are recognized by name.
+    assert_eq!(
+        RunSettings::preset("sim2", ControllerKind::Slit2fnn)
+            .unwrap()
+            .preset_name(),
+        Some("sim2")
+    );
+    assert_eq!(RunSettings::default().preset_name(), Some("sim3"));
+    assert_eq!(s.preset_name(), None);
+    assert!(RunSettings::preset("sim4", ControllerKind::Pd).is_err());
+}
