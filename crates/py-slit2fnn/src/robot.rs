@@ -49,17 +49,21 @@ fn mat_out<'py>(py: Python<'py>, m: Vec<Matrix3<f64>>, batched: bool) -> Bound<'
     }
 }
 
-/// Applies `f` to every point of a `(3,)` or `(N, 3)` array.
-fn map_points<T>(
+/// Applies `f` to every point of a `(3,)` or `(N, 3)` array, with the GIL
+/// released while it computes.
+fn map_points<T: Send>(
+    py: Python<'_>,
     name: &str,
     obj: &Bound<'_, PyAny>,
-    f: impl Fn(&Vector3<f64>) -> Result<T, delta_dyn::Error>,
+    f: impl Fn(&Vector3<f64>) -> Result<T, delta_dyn::Error> + Send + Sync,
 ) -> PyResult<(Vec<T>, bool)> {
     let (pts, b) = points(name, obj)?;
-    let out = pts
-        .iter()
-        .map(|x| f(&Vector3::from(*x)))
-        .collect::<Result<Vec<_>, _>>()
+    let out = py
+        .detach(|| {
+            pts.iter()
+                .map(|x| f(&Vector3::from(*x)))
+                .collect::<Result<Vec<_>, _>>()
+        })
         .map_err(value_error)?;
     Ok((out, b))
 }
@@ -143,15 +147,7 @@ impl PyDeltaRobot {
         py: Python<'py>,
         p: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (pts, b) = points("p", &p)?;
-        let r = &self.robot;
-        let out = py
-            .detach(|| {
-                pts.iter()
-                    .map(|x| r.inverse_kinematics(&Vector3::from(*x)))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .map_err(value_error)?;
+        let (out, b) = map_points(py, "p", &p, |x| self.robot.inverse_kinematics(x))?;
         Ok(vec_out(py, out, b))
     }
 
@@ -161,21 +157,13 @@ impl PyDeltaRobot {
         py: Python<'py>,
         q: Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (pts, b) = points("q", &q)?;
-        let r = &self.robot;
-        let out = py
-            .detach(|| {
-                pts.iter()
-                    .map(|x| r.forward_kinematics(&Vector3::from(*x)))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .map_err(value_error)?;
+        let (out, b) = map_points(py, "q", &q, |x| self.robot.forward_kinematics(x))?;
         Ok(vec_out(py, out, b))
     }
 
     /// The Jacobian `J` (m/rad, Ẋ = J q̇): (3, 3), or (N, 3, 3) for a batch.
     fn jacobian<'py>(&self, py: Python<'py>, q: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let (out, b) = map_points("q", &q, |x| self.robot.jacobian(x))?;
+        let (out, b) = map_points(py, "q", &q, |x| self.robot.jacobian(x))?;
         Ok(mat_out(py, out, b))
     }
 
@@ -188,7 +176,7 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (out, b) = map_points("q", &q, |x| self.robot.mass_matrix(x, payload))?;
+        let (out, b) = map_points(py, "q", &q, |x| self.robot.mass_matrix(x, payload))?;
         Ok(mat_out(py, out, b))
     }
 
@@ -201,7 +189,7 @@ impl PyDeltaRobot {
         payload: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         payload_ok(payload)?;
-        let (out, b) = map_points("q", &q, |x| self.robot.gravity_torque(x, payload))?;
+        let (out, b) = map_points(py, "q", &q, |x| self.robot.gravity_torque(x, payload))?;
         Ok(vec_out(py, out, b))
     }
 
