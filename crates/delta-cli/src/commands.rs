@@ -94,9 +94,15 @@ pub fn settings(a: &ScenarioArgs, controller: &str) -> Result<RunSettings, Error
     })
 }
 
-fn fmt_row(label: &str, v: &[f64]) -> String {
-    let cells: Vec<String> = v.iter().map(|x| format!("{x:>11.4e}")).collect();
-    format!("{label:<18}{}", cells.join(""))
+/// A table row: `label` padded to `width`, then the three joint and the
+/// three axis values.
+fn fmt_row(label: &str, width: usize, joints: &[f64; 3], axes: &[f64; 3]) -> String {
+    let cells: String = joints
+        .iter()
+        .chain(axes)
+        .map(|x| format!("{x:>11.4e}"))
+        .collect();
+    format!("{label:<width$}{cells}")
 }
 
 /// The short table `run` prints.
@@ -115,20 +121,15 @@ pub fn print_report(r: &Report) {
     );
     println!(
         "{}",
-        fmt_row(
-            "RMSE (rad | m)",
-            &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
-        )
+        fmt_row("RMSE (rad | m)", 18, &r.rmse_joint_rad, &r.rmse_position_m)
     );
     println!(
         "{}",
         fmt_row(
             "max |e| (rad | m)",
-            &[
-                &r.max_abs_error_joint_rad[..],
-                &r.max_abs_error_position_m[..]
-            ]
-            .concat()
+            18,
+            &r.max_abs_error_joint_rad,
+            &r.max_abs_error_position_m
         )
     );
     if r.window.from_s > 0.0 {
@@ -137,7 +138,9 @@ pub fn print_report(r: &Report) {
             "{}",
             fmt_row(
                 &format!("RMSE from {:.1} s", w.from_s),
-                &[&w.rmse_joint_rad[..], &w.rmse_position_m[..]].concat()
+                18,
+                &w.rmse_joint_rad,
+                &w.rmse_position_m
             )
         );
     }
@@ -317,15 +320,7 @@ fn compare(
             .map_or("n/a".to_string(), |t| format!("{t:.3} s"));
         println!(
             "{}{take:>10}",
-            fmt_row(
-                &r.controller,
-                &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
-            )
-            .replacen(
-                &format!("{:<18}", r.controller),
-                &format!("{:<22}", r.controller),
-                1
-            )
+            fmt_row(&r.controller, 22, &r.rmse_joint_rad, &r.rmse_position_m)
         );
     }
     if let Some(p) = json {
@@ -417,11 +412,7 @@ fn reproduce(out: Option<&Path>, json: bool, robot_file: Option<&Path>) -> Resul
         let row = |label: &str, r: &delta_dyn::Rmse| {
             println!(
                 "{}",
-                fmt_row(
-                    label,
-                    &[&r.rmse_joint_rad[..], &r.rmse_position_m[..]].concat()
-                )
-                .replacen(&format!("{label:<18}"), &format!("{label:<28}"), 1)
+                fmt_row(label, 28, &r.rmse_joint_rad, &r.rmse_position_m)
             )
         };
         row(&format!("{} (ours)", t.pd.controller), &t.pd.ours);
@@ -528,7 +519,9 @@ fn inspect(file: &Path, json: bool) -> Result<i32, Error> {
         "{}",
         fmt_row(
             "RMSE (rad | m)",
-            &[&out.rmse_joint_rad[..], &out.rmse_position_m[..]].concat()
+            18,
+            &out.rmse_joint_rad,
+            &out.rmse_position_m
         )
     );
     Ok(0)
