@@ -210,19 +210,12 @@ fn run(
     sc.validate()?;
     let mut log = match out {
         Some(p) => {
-            let mut meta = BTreeMap::new();
+            let mut meta =
+                delta_log::run_metadata(&s, &sc, concat!("delta-cli ", env!("CARGO_PKG_VERSION")));
             meta.insert(
                 "command_line".into(),
                 std::env::args().collect::<Vec<_>>().join(" "),
             );
-            meta.insert("version".into(), env!("CARGO_PKG_VERSION").into());
-            meta.insert("scenario".into(), format!("{sc:?}"));
-            meta.insert("controller".into(), s.controller.name().into());
-            meta.insert("robot_toml".into(), s.robot.to_toml());
-            meta.insert("controller_toml".into(), s.controllers.to_toml());
-            let _ = ctrlc::set_handler(|| {
-                INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed)
-            });
             Some(McapSink::create(
                 p,
                 sc.robot.clone(),

@@ -140,6 +140,25 @@ pub struct McapSink {
     pub counts: BTreeMap<&'static str, u64>,
 }
 
+/// The `run` metadata record of a log: the scenario, the controller, the
+/// robot and controller settings as TOML, `source` (who wrote it) and the
+/// version.
+/// Callers add their own keys (the CLI its command line).
+pub fn run_metadata(
+    s: &delta_dyn::RunSettings,
+    sc: &delta_dyn::Scenario,
+    source: &str,
+) -> BTreeMap<String, String> {
+    BTreeMap::from([
+        ("scenario".to_string(), format!("{sc:?}")),
+        ("controller".to_string(), s.controller.name().to_string()),
+        ("robot_toml".to_string(), s.robot.to_toml()),
+        ("controller_toml".to_string(), s.controllers.to_toml()),
+        ("source".to_string(), source.to_string()),
+        ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+    ])
+}
+
 /// An I/O or MCAP error as a one-line message.
 pub fn mcap_err(e: impl std::fmt::Display) -> delta_dyn::Error {
     delta_dyn::Error::Sink(format!("MCAP log: {e}"))

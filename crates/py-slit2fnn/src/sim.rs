@@ -11,7 +11,6 @@ use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::collections::BTreeMap;
 
 fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> PyResult<()> {
     let n = samples.len();
@@ -63,14 +62,10 @@ fn run<'py>(
     sc.validate().map_err(value_error)?;
     let mut log = match &mcap {
         Some(p) => {
-            let mut meta = BTreeMap::new();
-            meta.insert("scenario".to_string(), format!("{sc:?}"));
-            meta.insert("controller".to_string(), s.controller.name().to_string());
-            meta.insert("robot_toml".to_string(), s.robot.to_toml());
-            meta.insert("controller_toml".to_string(), s.controllers.to_toml());
-            meta.insert(
-                "source".to_string(),
-                format!("slit2fnn {} (Python)", env!("CARGO_PKG_VERSION")),
+            let meta = delta_log::run_metadata(
+                &s,
+                &sc,
+                concat!("slit2fnn ", env!("CARGO_PKG_VERSION"), " (Python)"),
             );
             Some(McapSink::create(p, sc.robot.clone(), s.dt_s, None, meta).map_err(value_error)?)
         }
