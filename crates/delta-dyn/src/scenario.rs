@@ -379,13 +379,7 @@ impl Scenario {
         };
         let guard_counts = last.learning().map(|j| {
             j.iter().fold(GuardStats::default(), |mut a, l| {
-                let g = &l.guards;
-                a.q_regularized += g.q_regularized;
-                a.q_clamped += g.q_clamped;
-                a.alpha_projected += g.alpha_projected;
-                a.c_bounded += g.c_bounded;
-                a.fou_repaired += g.fou_repaired;
-                a.breakpoint += g.breakpoint;
+                a += l.guards;
                 a
             })
         });

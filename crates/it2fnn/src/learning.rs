@@ -54,6 +54,20 @@ impl GuardStats {
     }
 }
 
+impl core::ops::AddAssign for GuardStats {
+    /// Adds another set of counters (e.g. to sum the joints of a robot),
+    /// saturating like the counters themselves.
+    fn add_assign(&mut self, o: Self) {
+        let add = |a: &mut u64, b: u64| *a = a.saturating_add(b);
+        add(&mut self.q_regularized, o.q_regularized);
+        add(&mut self.q_clamped, o.q_clamped);
+        add(&mut self.alpha_projected, o.alpha_projected);
+        add(&mut self.c_bounded, o.c_bounded);
+        add(&mut self.fou_repaired, o.fou_repaired);
+        add(&mut self.breakpoint, o.breakpoint);
+    }
+}
+
 fn bump(counter: &mut u64) {
     *counter = counter.saturating_add(1);
 }

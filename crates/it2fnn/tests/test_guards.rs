@@ -210,3 +210,25 @@ fn extreme_inputs_keep_the_state_finite() {
     let p: &Params<f64, 2, 2> = ctl.params();
     assert!(p.f.iter().flatten().all(|f| f.is_finite()));
 }
+
+#[test]
+fn guard_counters_add_and_saturate() {
+    let a = it2fnn::GuardStats {
+        q_regularized: 2,
+        c_bounded: u64::MAX - 1,
+        ..Default::default()
+    };
+    let b = it2fnn::GuardStats {
+        q_regularized: 3,
+        c_bounded: 5,
+        breakpoint: 1,
+        ..Default::default()
+    };
+    let mut s = a;
+    s += b;
+    assert_eq!(
+        (s.q_regularized, s.c_bounded, s.breakpoint),
+        (5, u64::MAX, 1)
+    );
+    assert_eq!(s.total(), u64::MAX, "total saturates too");
+}
