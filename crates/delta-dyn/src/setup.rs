@@ -405,11 +405,13 @@ impl RunSettings {
     pub fn run(&self, sink: &mut dyn Sink) -> Result<Report, Error> {
         let sc = self.scenario()?;
         let mut ctl = self.controllers.build(self.controller, sc.robot.params())?;
-        let mut first_pd: Box<dyn Controller> =
-            Box::new(Pd::new(self.controllers.pd.kp, self.controllers.pd.kd)?);
         let start = std::time::Instant::now();
         let summary = match self.switch_at_s {
-            Some(_) => sc.run(first_pd.as_mut(), Some(ctl.as_mut()), sink)?,
+            // Sim 2: PD alone first, with the PD gains of the configuration.
+            Some(_) => {
+                let mut pd = Pd::new(self.controllers.pd.kp, self.controllers.pd.kd)?;
+                sc.run(&mut pd, Some(ctl.as_mut()), sink)?
+            }
             None => sc.run(ctl.as_mut(), None, sink)?,
         };
         Ok(Report::new(&summary, start.elapsed().as_secs_f64()))
