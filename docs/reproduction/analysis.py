@@ -19,6 +19,12 @@ def j(r):
     return "/".join(f"{e:.4f}" for e in r["rmse_joint_rad"])
 
 
+def tk(r):
+    """The takeover time in s to the millisecond (it accumulates k * dt), or none."""
+    t = r["takeover_time_s"]
+    return "none" if t is None else f"{t:.3f}"
+
+
 def run(**kw):
     kw.setdefault("trajectory", "circle")
     kw.setdefault("payload", 0.0)
@@ -53,7 +59,7 @@ for eps in [0.01, 0.1, 1.0, 10.0]:
     at_bound = np.mean((q <= 1e-12) | (q >= 1 - 1e-12))
     lag = 4000
     ac = np.mean([np.corrcoef(q[:-lag, k], q[lag:, k])[0, 1] if q[:, k].std() > 0 else float("nan") for k in range(3)])
-    print(f"| {eps} | {j(r)} | {100 * at_bound:.0f} % | {q.std():.3f} | {ac:.2f} | {r['takeover_time_s']} |")
+    print(f"| {eps} | {j(r)} | {100 * at_bound:.0f} % | {q.std():.3f} | {ac:.2f} | {tk(r)} |")
 
 print("\n## Learning speed: takeover against beta (sim 1)\n")
 print("| beta (N·m/s) | joint RMSE (rad) | takeover (s) | guard actions |")
@@ -61,7 +67,7 @@ print("|---|---|---|---|")
 for beta in [0.5, 1.0, 2.0, 4.0, 8.0]:
     r = run(controller="slit2fnn", controller_config={"network": {"it2fnn": {"beta": beta}}})
     g = sum(r["guard_counts"].values())
-    print(f"| {beta} | {j(r)} | {r['takeover_time_s']} | {g} |")
+    print(f"| {beta} | {j(r)} | {tk(r)} | {g} |")
 
 print("\n## Baselines\n")
 ctls = [("pd", {}), ("pid", {}), ("pd-gravity", {}), ("computed-torque", {}),
@@ -102,4 +108,4 @@ for label, cfg, kw in abl:
     r = s.simulate(controller="slit2fnn", controller_config=cfg or None, **kw)
     g = r["guard_counts"]
     gs = ", ".join(f"{k} {v}" for k, v in g.items() if v)
-    print(f"| {label} | {j(r)} | {r['takeover_time_s']} | {gs} |")
+    print(f"| {label} | {j(r)} | {tk(r)} | {gs} |")
