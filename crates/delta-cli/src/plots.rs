@@ -4,6 +4,7 @@
 //! `assets/` with its licence, so no system font is needed.
 
 use delta_dyn::{Error, Sample};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -65,6 +66,16 @@ fn time_plot(
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| err(path, e))?;
+    lines_with_legend(&mut chart, path, series)?;
+    root.present().map_err(|e| err(path, e))
+}
+
+/// Draws `series` (label, points) as coloured lines with a legend.
+fn lines_with_legend<'a>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    path: &Path,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Error> {
     for (k, (label, pts)) in series.iter().enumerate() {
         let c = COLORS[k % 3];
         chart
@@ -79,8 +90,7 @@ fn time_plot(
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
         .draw()
-        .map_err(|e| err(path, e))?;
-    root.present().map_err(|e| err(path, e))
+        .map_err(|e| err(path, e))
 }
 
 /// Writes the figures into `dir` (which must exist) and returns their
@@ -179,31 +189,12 @@ pub fn write_plots(dir: &Path, samples: &[Sample], title: &str) -> Result<Vec<Pa
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| err(&p, e))?;
-    for (k, (label, pick)) in [("reference", true), ("actual", false)]
-        .into_iter()
-        .enumerate()
-    {
-        let c = COLORS[k];
-        let pts = samples.iter().map(move |s| {
-            if pick {
-                (s.x_ref.x, s.x_ref.y)
-            } else {
-                (s.x.x, s.x.y)
-            }
-        });
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-            .map_err(|e| err(&p, e))?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| err(&p, e))?;
+    let path_of = |f: fn(&Sample) -> (f64, f64)| samples.iter().map(f).collect::<Vec<_>>();
+    let xy = [
+        ("reference".to_string(), path_of(|s| (s.x_ref.x, s.x_ref.y))),
+        ("actual".to_string(), path_of(|s| (s.x.x, s.x.y))),
+    ];
+    lines_with_legend(&mut chart, &p, &xy)?;
     root.present().map_err(|e| err(&p, e))?;
     drop(chart);
     drop(root);
