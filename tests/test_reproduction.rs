@@ -1,14 +1,82 @@
 //! The reproduction's outcomes as properties (docs/REPRODUCTION.md): not
 //! pinned floats, but the shape of the paper's result.
-use delta_dyn::{ControllerKind, Recorder, RunSettings, SimTable, metrics_of, reproduce};
+use delta_dyn::{
+    ControllerKind, Error, Recorder, RunSettings, Sample, SimTable, Sink, metrics_of, reproduce,
+};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+/// What happened to one run's sink: samples recorded, then finishes.
+#[derive(Debug, Default, Clone, Copy)]
+struct Seen {
+    records: usize,
+    finishes: usize,
+    records_at_finish: usize,
+}
+
+/// A sink that tells `seen` what it receives, and fails its first record at
+/// or after `fail_at` s.
+struct Watch {
+    seen: Rc<RefCell<Vec<Seen>>>,
+    k: usize,
+    fail_at: f64,
+}
+
+impl Sink for Watch {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        if s.t >= self.fail_at {
+            return Err(Error::Sink(format!("disk full at {} s", s.t)));
+        }
+        self.seen.borrow_mut()[self.k].records += 1;
+        Ok(())
+    }
+
+    fn finish(&mut self) -> Result<(), Error> {
+        let mut v = self.seen.borrow_mut();
+        v[self.k].finishes += 1;
+        v[self.k].records_at_finish = v[self.k].records;
+        Ok(())
+    }
+}
+
+fn watched(fail_at: f64) -> (Result<Vec<SimTable>, Error>, Vec<Seen>) {
+    let seen = Rc::new(RefCell::new(Vec::new()));
+    let r = reproduce(
+        &delta_dyn::DeltaParams::default(),
+        |_, _| {
+            seen.borrow_mut().push(Seen::default());
+            Ok(Box::new(Watch {
+                seen: seen.clone(),
+                k: seen.borrow().len() - 1,
+                fail_at,
+            }))
+        },
+        |_, _, _| Ok(()),
+    );
+    let v = seen.borrow().clone();
+    (r, v)
+}
 
 fn tables() -> Vec<SimTable> {
-    reproduce(
-        &delta_dyn::DeltaParams::default(),
-        |_, _| Ok(Box::new(delta_dyn::NullSink)),
-        |_, _, _| Ok(()),
-    )
-    .unwrap()
+    let (t, seen) = watched(f64::INFINITY);
+    // Five runs (sims 1 and 3 with PD and SLIT2FNN, sim 2 once), each sink
+    // finished exactly once, after its run's last sample.
+    assert_eq!(seen.len(), 5, "{seen:?}");
+    for s in &seen {
+        assert!(s.records >= 8000 && s.finishes == 1 && s.records_at_finish == s.records);
+    }
+    t.unwrap()
+}
+
+#[test]
+fn a_failed_run_is_reported_and_its_sink_not_finished() {
+    let (r, seen) = watched(1.0);
+    let e = r.expect_err("the sink fails at 1 s");
+    assert!(e.to_string().contains("disk full"), "{e}");
+    // The first run stops at its failure; nothing is finished, no run follows.
+    assert_eq!(seen.len(), 1);
+    assert_eq!(seen[0].finishes, 0);
+    assert_eq!(seen[0].records, 1000);
 }
 
 #[test]

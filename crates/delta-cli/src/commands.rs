@@ -445,7 +445,8 @@ fn reproduce(out: Option<&Path>, json: bool, robot_file: Option<&Path>) -> Resul
     Ok(0)
 }
 
-/// An MCAP log that is finished when the reproduction drops it.
+/// An MCAP log of the reproduction: finished (renamed into place) when its
+/// run succeeds; dropped unfinished, it removes its temporary file.
 struct LogBox(Option<McapSink>);
 
 impl Sink for LogBox {
@@ -455,15 +456,9 @@ impl Sink for LogBox {
             None => Ok(()),
         }
     }
-}
 
-impl Drop for LogBox {
-    fn drop(&mut self) {
-        if let Some(l) = self.0.take() {
-            if let Err(e) = l.finish() {
-                eprintln!("error: {e}");
-            }
-        }
+    fn finish(&mut self) -> Result<(), Error> {
+        self.0.take().map_or(Ok(()), McapSink::finish)
     }
 }
 

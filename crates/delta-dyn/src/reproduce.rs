@@ -95,12 +95,17 @@ impl Sink for Keep<'_> {
         self.rec.record(s)?;
         self.next.record(s)
     }
+
+    fn finish(&mut self) -> Result<(), Error> {
+        self.next.finish()
+    }
 }
 
 /// Runs sims 1, 2, 3 with PD and SLIT2FNN on `robot` (the defaults
 /// otherwise). `sink(sim, controller)` gives where each run's samples go
-/// (e.g. an MCAP log), and `samples` receives them afterwards (e.g. for
-/// plots).
+/// (e.g. an MCAP log); it is [`Sink::finish`]ed when its run succeeds and
+/// dropped unfinished when it fails. `samples` receives the samples
+/// afterwards (e.g. for plots).
 pub fn reproduce(
     robot: &crate::params::DeltaParams,
     mut sink: impl FnMut(&str, &str) -> Result<Box<dyn Sink>, Error>,
@@ -124,6 +129,7 @@ pub fn reproduce(
                 next: out.as_mut(),
             };
             let r = s.run(&mut keep)?;
+            keep.finish()?;
             samples(sim, name, &keep.rec.samples)?;
             Ok((r, keep.rec.samples))
         };

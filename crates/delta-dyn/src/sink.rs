@@ -40,6 +40,14 @@ pub struct Sample {
 pub trait Sink {
     /// Records one sample. An error stops the run and is returned by it.
     fn record(&mut self, sample: &Sample) -> Result<(), Error>;
+
+    /// Completes what the sink writes (for a file: flush and rename it into
+    /// place), once its run has succeeded; its error is the caller's to
+    /// report. A sink dropped without `finish` must leave nothing
+    /// half-written. The default does nothing.
+    fn finish(&mut self) -> Result<(), Error> {
+        Ok(())
+    }
 }
 
 /// A sink that drops everything (metrics only).
@@ -95,5 +103,9 @@ pub struct Tee<'a, S: ?Sized + Sink = dyn Sink>(pub Vec<&'a mut S>);
 impl<S: ?Sized + Sink> Sink for Tee<'_, S> {
     fn record(&mut self, s: &Sample) -> Result<(), Error> {
         self.0.iter_mut().try_for_each(|k| k.record(s))
+    }
+
+    fn finish(&mut self) -> Result<(), Error> {
+        self.0.iter_mut().try_for_each(|k| k.finish())
     }
 }
