@@ -101,38 +101,22 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
 }
 
 /// Builds the learning controller for a run-time number of MFs per input
-/// (2 to 5 each), as the CLI and Python need.
+/// (each in [`it2fnn::MF_COUNTS`]), as the CLI and Python need.
 pub fn learning_controller(
     kind: Kind,
     mfs_e: usize,
     mfs_de: usize,
     config: Config<f64>,
 ) -> Result<Box<dyn Controller>, Error> {
-    fn make<const I: usize, const J: usize>(
-        kind: Kind,
-        config: Config<f64>,
-    ) -> Result<Box<dyn Controller>, Error> {
-        Ok(Box::new(match kind {
-            Kind::Type2 => LearningJoints::<I, J>::type2(config)?,
-            Kind::Type1 => LearningJoints::<I, J>::type1(config)?,
-        }))
+    struct Make(Kind, Config<f64>);
+    impl it2fnn::MfGrid for Make {
+        type Output = Result<Box<dyn Controller>, Error>;
+        fn build<const I: usize, const J: usize>(self) -> Self::Output {
+            Ok(Box::new(match self.0 {
+                Kind::Type2 => LearningJoints::<I, J>::type2(self.1)?,
+                Kind::Type1 => LearningJoints::<I, J>::type1(self.1)?,
+            }))
+        }
     }
-    macro_rules! dispatch {
-        ($($i:literal),*) => {
-            match (mfs_e, mfs_de) {
-                $( (i, j) if i == $i => dispatch!(@j $i, j), )*
-                _ => Err(Error::InvalidParam { field: "mfs_e", value: mfs_e as f64, allowed: "2 to 5 MFs per input" }),
-            }
-        };
-        (@j $i:literal, $j:expr) => {
-            match $j {
-                2 => make::<$i, 2>(kind, config),
-                3 => make::<$i, 3>(kind, config),
-                4 => make::<$i, 4>(kind, config),
-                5 => make::<$i, 5>(kind, config),
-                other => Err(Error::InvalidParam { field: "mfs_de", value: other as f64, allowed: "2 to 5 MFs per input" }),
-            }
-        };
-    }
-    dispatch!(2, 3, 4, 5)
+    it2fnn::with_mf_grid(mfs_e, mfs_de, Make(kind, config))?
 }

@@ -234,3 +234,34 @@ fn type1_has_a_collapsed_fou_and_learns() {
     p.mf_e[0].alpha_lower = 0.001;
     assert!(t1.set_params(p).is_err(), "a type-1 network keeps α = 0");
 }
+
+/// Every allowed run-time grid reaches the controller with those const
+/// generics; other counts name the input that is wrong.
+#[test]
+fn run_time_mf_counts_reach_the_const_generics() {
+    use it2fnn::{MF_COUNTS, MfGrid, Params, with_mf_grid};
+    struct Shape;
+    impl MfGrid for Shape {
+        type Output = (usize, usize, usize);
+        fn build<const I: usize, const J: usize>(self) -> Self::Output {
+            let p = Params::<f64, I, J>::initial(&Config::default());
+            (p.mf_e.len(), p.mf_de.len(), p.f.len() * p.f[0].len())
+        }
+    }
+    for i in MF_COUNTS {
+        for j in MF_COUNTS {
+            assert_eq!(with_mf_grid(i, j, Shape).unwrap(), (i, j, i * j));
+        }
+    }
+    for (i, j, field) in [
+        (1, 2, "mfs_e"),
+        (6, 2, "mfs_e"),
+        (2, 0, "mfs_de"),
+        (3, 6, "mfs_de"),
+    ] {
+        match with_mf_grid(i, j, Shape) {
+            Err(Error::InvalidConfig { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("({i}, {j}): {other:?}"),
+        }
+    }
+}

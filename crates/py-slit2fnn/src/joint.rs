@@ -2,7 +2,7 @@
 //! run-time choice of MFs per input (2 to 5 each).
 
 use crate::convert::{dict_to_json, from_json, value_error};
-use it2fnn::{Config, Params, Slit2fnn};
+use it2fnn::{Config, MfGrid, Params, Slit2fnn, with_mf_grid};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyTypeError};
@@ -173,26 +173,20 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
 
 /// Builds a joint of `mfs_e × mfs_de` rules.
 fn build(type1: bool, mfs_e: usize, mfs_de: usize, cfg: Config<f64>) -> PyResult<Box<dyn Joint>> {
-    fn make<const I: usize, const J: usize>(
-        type1: bool,
-        cfg: Config<f64>,
-    ) -> PyResult<Box<dyn Joint>> {
-        let c = if type1 {
-            Slit2fnn::<f64, I, J>::new_type1(cfg)
-        } else {
-            Slit2fnn::<f64, I, J>::new(cfg)
-        };
-        Ok(Box::new(c.map_err(value_error)?))
+    struct Make(bool, Config<f64>);
+    impl MfGrid for Make {
+        type Output = Result<Box<dyn Joint>, it2fnn::Error>;
+        fn build<const I: usize, const J: usize>(self) -> Self::Output {
+            Ok(Box::new(if self.0 {
+                Slit2fnn::<f64, I, J>::new_type1(self.1)?
+            } else {
+                Slit2fnn::<f64, I, J>::new(self.1)?
+            }))
+        }
     }
-    macro_rules! table {
-        ($($i:literal),*) => {
-            match (mfs_e, mfs_de) {
-                $( ($i, 2) => make::<$i, 2>(type1, cfg), ($i, 3) => make::<$i, 3>(type1, cfg), ($i, 4) => make::<$i, 4>(type1, cfg), ($i, 5) => make::<$i, 5>(type1, cfg), )*
-                _ => Err(value_error(format!("invalid configuration: `mfs_e` = {mfs_e}, `mfs_de` = {mfs_de}: each must be in 2..=5"))),
-            }
-        };
-    }
-    table!(2, 3, 4, 5)
+    with_mf_grid(mfs_e, mfs_de, Make(type1, cfg))
+        .and_then(|r| r)
+        .map_err(value_error)
 }
 
 /// Keyword arguments → (mfs_e, mfs_de, it2fnn config).
