@@ -4,7 +4,7 @@
 use crate::{Command, ScenarioArgs};
 use delta_dyn::{
     ControllerConfig, ControllerKind, DeltaParams, Error, Noise, Recorder, Report, RunSettings,
-    Sample, Sink, Tee,
+    Sink, Tee,
 };
 use delta_log::{AtomicFile, INTERRUPTED, McapSink, TOPICS};
 use std::collections::BTreeMap;
@@ -362,13 +362,13 @@ fn reproduce(out: Option<&Path>, json: bool, robot_file: Option<&Path>) -> Resul
                 Some(d) => {
                     let mut meta = BTreeMap::new();
                     meta.insert("reproduce".into(), format!("{sim} {ctl}"));
-                    Ok(Box::new(LogBox(Some(McapSink::create(
+                    Ok(Box::new(McapSink::create(
                         &d.join(format!("{sim}-{ctl}.mcap")),
                         robot.clone(),
                         1e-3,
                         None,
                         meta,
-                    )?))))
+                    )?))
                 }
                 None => Ok(Box::new(delta_dyn::NullSink)),
             }
@@ -443,23 +443,6 @@ fn reproduce(out: Option<&Path>, json: bool, robot_file: Option<&Path>) -> Resul
         println!("\nlogs and figures: {}", d.display());
     }
     Ok(0)
-}
-
-/// An MCAP log of the reproduction: finished (renamed into place) when its
-/// run succeeds; dropped unfinished, it removes its temporary file.
-struct LogBox(Option<McapSink>);
-
-impl Sink for LogBox {
-    fn record(&mut self, s: &Sample) -> Result<(), Error> {
-        match self.0.as_mut() {
-            Some(l) => l.record(s),
-            None => Ok(()),
-        }
-    }
-
-    fn finish(&mut self) -> Result<(), Error> {
-        self.0.take().map_or(Ok(()), McapSink::finish)
-    }
 }
 
 fn defaults(robot: Option<&Path>, ctl: Option<&Path>) -> Result<i32, Error> {

@@ -58,13 +58,13 @@ impl AtomicFile {
 
     /// Writes `bytes` and commits in one go.
     pub fn write_all(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-        let f = Self::create(path)?;
+        let mut f = Self::create(path)?;
         std::fs::write(&f.tmp, bytes).map_err(|e| io(&f.tmp, e))?;
         f.commit()
     }
 
     /// Renames the temporary file over the requested path.
-    pub fn commit(mut self) -> Result<(), Error> {
+    pub fn commit(&mut self) -> Result<(), Error> {
         std::fs::rename(&self.tmp, &self.path).map_err(|e| io(&self.path, e))?;
         self.done = true;
         Ok(())

@@ -6,7 +6,7 @@ use crate::atomic::AtomicFile;
 use delta_dyn::{Delta, Sample, Sink, Vector3};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Poses kept in the path messages.
@@ -121,7 +121,8 @@ fn identity_pose() -> Value {
 
 /// Streams a run into an MCAP file.
 pub struct McapSink {
-    writer: mcap::Writer<BufWriter<std::fs::File>>,
+    /// `None` once the log is finished.
+    writer: Option<mcap::Writer<BufWriter<std::fs::File>>>,
     file: AtomicFile,
     channels: BTreeMap<&'static str, u16>,
     seq: u32,
@@ -212,7 +213,7 @@ impl McapSink {
         let steps_per = |hz: f64| ((1.0 / (hz * dt_s)).round() as usize).max(1);
         let every = log_rate_hz.map_or(1, steps_per);
         Ok(Self {
-            writer,
+            writer: Some(writer),
             file,
             channels,
             seq: 0,
@@ -241,6 +242,8 @@ impl McapSink {
         };
         self.seq = self.seq.wrapping_add(1);
         self.writer
+            .as_mut()
+            .ok_or_else(|| delta_dyn::Error::Sink("the MCAP log is already finished".into()))?
             .write_to_known_channel(&header, &data)
             .map_err(mcap_err)?;
         *self.counts.entry(topic).or_insert(0) += 1;
@@ -287,11 +290,10 @@ impl McapSink {
         }]})
     }
 
-    /// Completes the file and renames it over the requested path.
+    /// Completes the file and renames it over the requested path (the
+    /// same as [`Sink::finish`], for an owned log).
     pub fn finish(mut self) -> Result<(), delta_dyn::Error> {
-        self.writer.finish().map_err(mcap_err)?;
-        drop(self.writer);
-        self.file.commit()
+        Sink::finish(&mut self)
     }
 
     /// Removes the partial file (the requested path is left untouched).
@@ -302,6 +304,18 @@ impl McapSink {
 }
 
 impl Sink for McapSink {
+    /// Writes the summary section, flushes (so that an error of the last
+    /// write is reported, not lost in a drop) and renames the file over the
+    /// requested path. A second call does nothing.
+    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+        let Some(mut w) = self.writer.take() else {
+            return Ok(());
+        };
+        w.finish().map_err(mcap_err)?;
+        w.into_inner().flush().map_err(mcap_err)?;
+        self.file.commit()
+    }
+
     fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
         if INTERRUPTED.load(Ordering::Relaxed) {
             return Err(delta_dyn::Error::Sink(format!(

@@ -270,7 +270,7 @@ pub fn sweep(cmd: Command) -> Result<i32, Error> {
         .map(|(i, (pi, k, p))| (i, pi, k, p))
         .collect();
     let json = out.extension().is_some_and(|e| e == "json" || e == "jsonl");
-    let file = AtomicFile::create(&out)?;
+    let mut file = AtomicFile::create(&out)?;
     let mut w = std::io::BufWriter::new(file.handle().map_err(|source| Error::Io {
         path: out.display().to_string(),
         source,
