@@ -2,7 +2,7 @@
 //! run-time choice of MFs per input (2 to 5 each).
 
 use crate::convert::{dict_to_json, from_json, value_error};
-use it2fnn::{Config, MfGrid, Params, Slit2fnn, with_mf_grid};
+use it2fnn::{Config, MF_COUNTS, MfGrid, Params, Slit2fnn, with_mf_grid};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyTypeError};
@@ -203,7 +203,9 @@ fn config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(usize, usize, Config<
             None => Ok(2),
             Some(x) => x.as_u64().map(|n| n as usize).ok_or_else(|| {
                 value_error(format!(
-                    "invalid configuration: `{k}` must be an integer in 2..=5"
+                    "invalid configuration: `{k}` must be an integer in {}..={}",
+                    MF_COUNTS.start(),
+                    MF_COUNTS.end()
                 ))
             }),
         }
