@@ -7,7 +7,7 @@
 //! `SLIT2FNN_RECORD_GOLDEN=1` before the redesign; without it the test
 //! compares today's runs against them. Re-record only with a commit that
 //! says why the numbers changed.
-use delta_dyn::{ControllerKind, NullSink, Recorder, RunSettings, Sample, Sink, Tee};
+use delta_dyn::{Cancel, ControllerKind, NullSink, Preset, Recorder, RunSpec, Sample, Sink, Tee};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -113,14 +113,19 @@ fn edges<T: Clone>(v: &[T]) -> Vec<T> {
 #[test]
 fn summaries_of_every_preset_and_controller_are_unchanged() {
     let mut all = serde_json::Map::new();
-    for sim in ["sim1", "sim2", "sim3"] {
+    for sim in Preset::ALL {
         for kind in ControllerKind::ALL {
-            let r = RunSettings::preset(sim, kind)
+            let spec = RunSpec {
+                controller: kind.default_spec(),
+                ..RunSpec::preset(sim)
+            };
+            let r = spec
+                .validate()
                 .unwrap()
-                .run(&mut NullSink)
+                .run(&mut NullSink, &Cancel::new())
                 .unwrap();
             all.insert(
-                format!("{sim}/{}", kind.name()),
+                format!("{}/{}", sim.name(), kind.name()),
                 stable(serde_json::to_value(&r).unwrap()),
             );
         }
@@ -153,18 +158,22 @@ fn logged(path: &Path) -> Vec<Value> {
 
 #[test]
 fn sim3_slit2fnn_samples_and_log_are_unchanged() {
-    let s = RunSettings::preset("sim3", ControllerKind::Slit2fnn).unwrap();
+    let run = RunSpec::preset(Preset::Sim3).validate().unwrap();
     let dir = std::env::temp_dir().join(format!("slit2fnn-golden-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("sim3.mcap");
-    let sc = s.scenario().unwrap();
-    let mut log =
-        delta_log::McapSink::create(&path, sc.robot.clone(), s.dt_s, None, Default::default())
-            .unwrap();
+    let mut log = delta_log::McapSink::create(
+        &path,
+        run.robot().clone(),
+        run.spec().dt_s,
+        None,
+        Default::default(),
+    )
+    .unwrap();
     let mut rec = Recorder::new();
     {
         let mut tee = Tee(vec![&mut rec as &mut dyn Sink, &mut log]);
-        s.run(&mut tee).unwrap();
+        run.run(&mut tee, &Cancel::new()).unwrap();
     }
     log.finish().unwrap();
     assert_eq!(rec.samples.len(), 8000);

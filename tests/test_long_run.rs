@@ -3,9 +3,8 @@
 //! Prints the per-minute RMSE and the final parameter ranges (run with
 //! `--release -- --nocapture` for the report).
 use delta_dyn::{
-    Delta, DeltaParams, Error, Event, LearningJoints, PickPlace, Sample, Scenario, Sink,
+    Cancel, Error, Event, LearningJoints, PickPlace, RunSpec, Sample, Sink, TrajectorySpec,
 };
-use std::sync::Arc;
 
 /// Payload in each minute, kg.
 const SCHEDULE: [f64; 10] = [0.0, 2.0, 1.0, 3.0, 0.0, 2.0, 1.0, 3.0, 0.0, 2.0];
@@ -48,17 +47,23 @@ impl Sink for Watch {
 
 #[test]
 fn ten_minutes_of_pick_and_place_stay_bounded_and_do_not_degrade() {
-    let robot = Delta::new(DeltaParams::default()).unwrap();
-    let mut sc = Scenario::new("long-run", robot, Arc::new(PickPlace::default()), 600.0);
-    sc.events = SCHEDULE
-        .iter()
-        .enumerate()
-        .skip(1)
-        .map(|(m, &kg)| Event::Payload {
-            at_s: 60.0 * m as f64,
-            kg,
-        })
-        .collect();
+    let sc = RunSpec {
+        name: Some("long-run".into()),
+        trajectory: TrajectorySpec::PickPlace(PickPlace::default()),
+        duration_s: 600.0,
+        events: SCHEDULE
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(m, &kg)| Event::Payload {
+                at_s: 60.0 * m as f64,
+                kg,
+            })
+            .collect(),
+        ..RunSpec::default()
+    }
+    .validate()
+    .unwrap();
     let mut ctl = LearningJoints::<2, 2>::type2(it2fnn::Config::default()).unwrap();
     let mut w = Watch {
         f: [f64::MAX, f64::MIN],
@@ -67,7 +72,7 @@ fn ten_minutes_of_pick_and_place_stay_bounded_and_do_not_degrade() {
         q: [f64::MAX, f64::MIN],
         ..Default::default()
     };
-    let s = sc.run(&mut ctl, None, &mut w).unwrap();
+    let s = sc.run_with(&mut ctl, None, &mut w, &Cancel::new()).unwrap();
     let rmse: Vec<f64> = (0..10)
         .map(|m| ((w.se[m][0] + w.se[m][1] + w.se[m][2]) / (3.0 * w.n[m])).sqrt())
         .collect();

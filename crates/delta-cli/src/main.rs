@@ -1,18 +1,25 @@
 //! `delta-cli`: run, compare and sweep SLIT2FNN control scenarios of a Delta
-//! robot, write MCAP logs for Foxglove and plots. A thin layer over the
-//! `delta-dyn` and `it2fnn` crates.
+//! robot, write MCAP logs for Foxglove and plots. It only parses options
+//! into a run description and prints results: every run goes through
+//! `delta_run`.
 // A binary exports nothing: `pub` marks what sibling modules use.
 #![allow(unreachable_pub)]
 
-mod commands;
-mod plots;
+mod args;
+mod cmd;
+mod table;
 mod units;
 
-use clap::{Args, Parser, Subcommand};
+use args::{ScenarioArgs, TuningArgs};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use delta_dyn::{Cancel, ControllerKind, Error, Preset, RunSpec};
+use delta_run::Axis;
 use std::path::PathBuf;
 
 /// Simulate SLIT2FNN (and other) trajectory control of a Delta parallel
 /// robot, after Lu, Zhao and Liu, Neurocomputing 2018.
+///
+/// Exit codes: 0 done, 1 the run failed, 2 bad input, 130 interrupted.
 #[derive(Parser, Debug)]
 #[command(name = "delta-cli", version, about, long_about = None)]
 struct Cli {
@@ -20,94 +27,61 @@ struct Cli {
     command: Command,
 }
 
-/// The scenario options shared by `run`, `compare` and `sweep`. Defaults are
-/// the paper's sim 3: the helix with a 2 kg payload added at 4 s, 8 s at
-/// 1 kHz.
-#[derive(Args, Debug, Clone)]
-struct ScenarioArgs {
-    /// circle | helix | pick-place | pick-place:CYCLE_S | waypoints:FILE.csv
-    #[arg(long, default_value = "helix")]
-    trajectory: String,
-    /// Payload added to the platform (kg or g), e.g. 2kg, 500g
-    #[arg(long, default_value = "2kg", value_parser = units::mass, allow_hyphen_values = true)]
-    payload: f64,
-    /// When the payload is added (s or ms); 0s = from the start
-    #[arg(long, default_value = "4s", value_parser = units::time, allow_hyphen_values = true)]
-    payload_at: f64,
-    /// Simulated duration (s or ms)
-    #[arg(long, default_value = "8s", value_parser = units::time, allow_hyphen_values = true)]
-    duration: f64,
-    /// Control period (s, ms or us)
-    #[arg(long, default_value = "1ms", value_parser = units::time, allow_hyphen_values = true)]
-    dt: f64,
-    /// Plant integration steps (RK4) per control period
-    #[arg(long, default_value_t = 1)]
-    substeps: u32,
-    /// Run PD alone until this time, then the controller (sim 2: 8s)
-    #[arg(long, value_parser = units::time, allow_hyphen_values = true)]
-    switch_at: Option<f64>,
-    /// Robot parameters (TOML, see `delta-cli defaults`)
-    #[arg(long)]
-    robot: Option<PathBuf>,
-    /// Controller settings (TOML, see `delta-cli defaults`)
-    #[arg(long)]
-    controller_config: Option<PathBuf>,
-    /// Sensor noise on q (rad) and q̇ (10× that, rad/s), e.g. --noise 1e-4
-    #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
-    noise: Option<f64>,
-    /// Seed of the sensor noise
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-}
-
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run one scenario and print its metrics.
     ///
     /// Examples:
-    ///   delta-cli run --trajectory helix --payload 2kg        (the paper's sim 3)
-    ///   delta-cli run --trajectory circle --payload 0kg        (sim 1)
-    ///   delta-cli run --trajectory circle --payload 0kg --duration 16s --switch-at 8s   (sim 2)
-    ///   delta-cli run --controller pd --out pd.mcap --summary pd.json --plots figs/
+    ///   delta-cli run --preset sim3                                (the paper's sim 3)
+    ///   delta-cli run --trajectory helix --payload 2kg --payload-at 4s   (the same)
+    ///   delta-cli run --preset sim1 --controller pd --out pd.mcap --summary pd.json --plots figs/
+    ///   delta-cli run --preset sim3 --beta 4 --print-spec > run.toml
+    ///   delta-cli run --spec run.toml
+    ///   delta-cli run --spec-from pd.mcap                          (replays the logged run)
     #[command(verbatim_doc_comment)]
     Run {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// slit2fnn | t1fnn | pd | pid | pd-gravity | computed-torque
-        #[arg(long, default_value = "slit2fnn")]
-        controller: String,
-        /// Write an MCAP log (opens in Foxglove)
-        #[arg(long)]
+        #[command(flatten)]
+        tuning: TuningArgs,
+        /// The controller
+        #[arg(long, value_enum)]
+        controller: Option<ControllerKind>,
+        /// Write an MCAP log (opens in Foxglove; stores the run description)
+        #[arg(long, value_name = "FILE.mcap")]
         out: Option<PathBuf>,
         /// Logging rate of the MCAP channels (Hz); the simulation still runs at full rate
         #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
         log_rate: Option<f64>,
         /// Write the summary as JSON
-        #[arg(long)]
+        #[arg(long, value_name = "FILE.json")]
         summary: Option<PathBuf>,
-        /// Write PNG figures into this (existing) folder
-        #[arg(long)]
+        /// Write PNG figures into this folder (created if missing)
+        #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// Print the run description (TOML) instead of running it
+        #[arg(long)]
+        print_spec: bool,
     },
     /// Run several controllers on the same scenario and print one table.
     ///
-    /// Example:
-    ///   delta-cli compare --controllers pd,computed-torque,slit2fnn --json cmp.json
+    /// Examples:
+    ///   delta-cli compare                                        (all six on sim 3)
+    ///   delta-cli compare --preset sim1 --controllers pd,computed-torque,slit2fnn --json cmp.json
     #[command(verbatim_doc_comment)]
     Compare {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// Comma-separated controllers (default: all six)
-        #[arg(
-            long,
-            default_value = "pd,pid,pd-gravity,computed-torque,t1fnn,slit2fnn"
-        )]
-        controllers: String,
-        /// Write the table as JSON
-        #[arg(long)]
+        #[command(flatten)]
+        tuning: TuningArgs,
+        /// Comma-separated controllers
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = ControllerKind::ALL)]
+        controllers: Vec<ControllerKind>,
+        /// Write the reports as JSON
+        #[arg(long, value_name = "FILE.json")]
         json: Option<PathBuf>,
         /// Write the table as CSV
-        #[arg(long)]
+        #[arg(long, value_name = "FILE.csv")]
         csv: Option<PathBuf>,
     },
     /// Run a grid or a seeded Monte Carlo over uncertainties and gains, in
@@ -115,7 +89,7 @@ enum Command {
     ///
     /// Each of --payloads, --friction-scale, --mass-scale, --noise-std, --beta,
     /// --kp, --kd takes a comma list (grid) or, with --monte-carlo N, a range
-    /// LO..HI sampled uniformly.
+    /// LO..HI sampled uniformly; a quantity not given keeps the scenario's value.
     ///
     /// Examples:
     ///   delta-cli sweep --controllers pd,slit2fnn --payloads 0,2,5 --out grid.csv
@@ -124,30 +98,30 @@ enum Command {
     Sweep {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// Comma-separated controllers
-        #[arg(long, default_value = "slit2fnn")]
-        controllers: String,
+        /// Comma-separated controllers [default: the scenario's]
+        #[arg(long, value_enum, value_delimiter = ',')]
+        controllers: Vec<ControllerKind>,
         /// Payload values (kg)
         #[arg(long)]
-        payloads: Option<String>,
+        payloads: Option<Axis>,
         /// Friction scale of the plant
         #[arg(long)]
-        friction_scale: Option<String>,
+        friction_scale: Option<Axis>,
         /// Mass scale of the plant (model-based controllers keep the nominal model)
         #[arg(long)]
-        mass_scale: Option<String>,
-        /// Sensor noise standard deviation on q (rad; 10× on q̇)
+        mass_scale: Option<Axis>,
+        /// Sensor noise standard deviation on q (rad; 10x on q̇)
         #[arg(long)]
-        noise_std: Option<String>,
+        noise_std: Option<Axis>,
         /// Learning rate β of the networks
         #[arg(long)]
-        beta: Option<String>,
-        /// K_P of PD and of the networks' PD
+        beta: Option<Axis>,
+        /// K_P of every controller with a PD part
         #[arg(long, allow_hyphen_values = true)]
-        kp: Option<String>,
-        /// K_D of PD and of the networks' PD
+        kp: Option<Axis>,
+        /// K_D of every controller with a PD part
         #[arg(long, allow_hyphen_values = true)]
-        kd: Option<String>,
+        kd: Option<Axis>,
         /// Number of Monte Carlo runs per controller (ranges LO..HI)
         #[arg(long)]
         monte_carlo: Option<usize>,
@@ -164,28 +138,36 @@ enum Command {
     ///   delta-cli reproduce --robot docs/reproduction/robot-paper-orientation.toml
     #[command(verbatim_doc_comment)]
     Reproduce {
-        /// Write each run's MCAP log and figures into this (existing) folder
-        #[arg(long)]
+        /// Write each run's MCAP log and figures into this folder (created if missing)
+        #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Print the tables as JSON instead
         #[arg(long)]
         json: bool,
         /// Robot parameters (TOML); e.g. docs/reproduction/robot-paper-orientation.toml
-        #[arg(long)]
+        #[arg(long, value_name = "FILE")]
         robot: Option<PathBuf>,
     },
-    /// Print the default robot and controller configuration as TOML.
+    /// Print the default robot and controller settings and a run description
+    /// as TOML, or write them to files.
     ///
-    /// Example:
+    /// Examples:
     ///   delta-cli defaults --robot-file robot.toml --controller-file ctl.toml
+    ///   delta-cli defaults --preset sim3 --spec-file run.toml
     #[command(verbatim_doc_comment)]
     Defaults {
-        /// Write the robot TOML here instead of printing it
-        #[arg(long)]
+        /// Write the robot TOML here
+        #[arg(long, value_name = "FILE")]
         robot_file: Option<PathBuf>,
-        /// Write the controller TOML here instead of printing it
-        #[arg(long)]
+        /// Write the controller settings TOML here
+        #[arg(long, value_name = "FILE")]
         controller_file: Option<PathBuf>,
+        /// Write a run description (TOML, for `run --spec`) here
+        #[arg(long, value_name = "FILE")]
+        spec_file: Option<PathBuf>,
+        /// The run description of this preset instead of the default one
+        #[arg(long, value_enum)]
+        preset: Option<Preset>,
     },
     /// Describe an MCAP log: channels, message counts, time range, metrics
     /// recomputed from the logged data.
@@ -202,13 +184,98 @@ enum Command {
     },
 }
 
+/// A command that did not succeed: the exit code and the one line to print.
+#[derive(Debug)]
+pub struct Fail {
+    /// 1 (the run failed) or 2 (bad input).
+    pub code: i32,
+    /// The message.
+    pub message: String,
+}
+
+impl Fail {
+    /// Bad input (exit code 2), the message naming the user's flag where
+    /// one set the rejected field.
+    pub fn input(e: Error, scenario: Option<&ScenarioArgs>) -> Self {
+        let mut message = e.to_string();
+        if let (Error::InvalidParam { field, .. }, Some(a)) = (&e, scenario)
+            && let Some(flag) = a.flag_for(field)
+        {
+            message.push_str(&format!(" (set by {flag})"));
+        }
+        Self { code: 2, message }
+    }
+
+    /// A run that failed (exit code 1).
+    pub fn run(e: Error) -> Self {
+        Self {
+            code: 1,
+            message: e.to_string(),
+        }
+    }
+}
+
+/// The exit code of an interrupted command.
+pub const INTERRUPTED: i32 = 130;
+
+/// Adds `[default: …]` to the help of the scenario options, from the one
+/// place defaults live ([`RunSpec::default`] and it2fnn's `Config`).
+fn with_defaults(cmd: clap::Command) -> clap::Command {
+    let spec = RunSpec::default();
+    let net = it2fnn::Config::<f64>::default();
+    let defaults = [
+        ("trajectory", spec.trajectory.name().to_string()),
+        ("payload", format!("{}kg", spec.payload_kg)),
+        ("payload_at", "0s".to_string()),
+        ("duration", format!("{}s", spec.duration_s)),
+        ("dt", format!("{}ms", spec.dt_s * 1e3)),
+        ("substeps", spec.substeps.to_string()),
+        ("seed", spec.seed.to_string()),
+        ("controller", spec.controller.kind().name().to_string()),
+        ("kp", net.kp.to_string()),
+        ("kd", net.kd.to_string()),
+        ("beta", net.beta.to_string()),
+    ];
+    let mut cmd = cmd;
+    for sub in ["run", "compare", "sweep"] {
+        cmd = cmd.mut_subcommand(sub, |mut s| {
+            for (id, value) in &defaults {
+                // A sweep's gains are axes: not given, they keep the run's.
+                let axis = sub == "sweep" && ["kp", "kd", "beta"].contains(id);
+                if !axis && s.get_arguments().any(|a| a.get_id() == id) {
+                    s = s.mut_arg(*id, |a| {
+                        let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+                        a.help(format!("{help} [default: {value}]"))
+                    });
+                }
+            }
+            s
+        });
+    }
+    cmd
+}
+
 fn main() {
-    let cli = Cli::parse();
-    let code = match commands::dispatch(cli.command) {
+    let matches = with_defaults(Cli::command()).get_matches();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    // Ctrl-C (and SIGTERM, SIGHUP) stop the run at its next control step,
+    // which then finishes what it writes; a second one exits at once.
+    let cancel = Cancel::new();
+    let handler = cancel.clone();
+    let _ = ctrlc::set_handler(move || {
+        if handler.is_cancelled() {
+            std::process::exit(INTERRUPTED);
+        }
+        handler.cancel();
+    });
+    let code = match cmd::dispatch(cli.command, &cancel) {
         Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e}");
-            2
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            f.code
         }
     };
     std::process::exit(code);

@@ -92,15 +92,7 @@ fn run_every_trajectory_and_controller() {
 fn summary_fields_equal_the_library_metrics() {
     let d = tmp("summary");
     let s = d.join("run.json");
-    ok(&[
-        "run",
-        "--trajectory",
-        "circle",
-        "--payload",
-        "0kg",
-        "--summary",
-        s.to_str().unwrap(),
-    ]);
+    ok(&["run", "--preset", "sim1", "--summary", s.to_str().unwrap()]);
     let v = json(&s);
     for f in [
         "scenario",
@@ -118,18 +110,19 @@ fn summary_fields_equal_the_library_metrics() {
         assert!(v.get(f).is_some(), "summary lacks `{f}`: {v}");
     }
     assert_eq!(v["scenario"], "sim1");
-    let lib = delta_dyn::RunSettings::preset("sim1", delta_dyn::ControllerKind::Slit2fnn)
+    let lib = delta_dyn::RunSpec::preset(delta_dyn::Preset::Sim1)
+        .validate()
         .unwrap()
-        .run(&mut delta_dyn::NullSink)
+        .run(&mut delta_dyn::NullSink, &delta_dyn::Cancel::new())
         .unwrap();
     for j in 0..3 {
         assert_eq!(
             v["rmse_joint_rad"][j].as_f64().unwrap(),
-            lib.rmse_joint_rad[j]
+            lib.metrics.rmse.joint_rad[j]
         );
         assert_eq!(
             v["rmse_position_m"][j].as_f64().unwrap(),
-            lib.rmse_position_m[j]
+            lib.metrics.rmse.position_m[j]
         );
     }
     assert_eq!(v["takeover_time_s"].as_f64(), lib.takeover_time_s);
@@ -198,7 +191,7 @@ fn sweep_reports_failed_runs_in_their_rows() {
     assert!(
         rows.iter()
             .filter(|r| !r.contains("kd"))
-            .all(|r| r.split(',').nth(9).is_some_and(|v| !v.is_empty()))
+            .all(|r| r.split(',').nth(10).is_some_and(|v| !v.is_empty()))
     );
     let mc = d.join("mc.jsonl");
     ok(&[
@@ -277,7 +270,7 @@ fn bad_inputs_give_one_clear_line() {
         &["run", "--trajectory", "square"],
         "unknown trajectory `square`",
     );
-    user_error(&["run", "--controller", "lqr"], "unknown controller `lqr`");
+    user_error(&["run", "--controller", "lqr"], "invalid value 'lqr'");
     user_error(&["run", "--payload", "2lb"], "2lb");
     user_error(&["run", "--payload", "-1kg"], "--payload");
     user_error(&["run", "--duration", "8 parsecs"], "duration");
@@ -297,14 +290,6 @@ fn bad_inputs_give_one_clear_line() {
     user_error(&["run", "--trajectory", &fars], "leaves the workspace");
     user_error(
         &["run", "--out", missing.to_str().unwrap()],
-        "does not exist",
-    );
-    user_error(
-        &[
-            "run",
-            "--plots",
-            missing.parent().unwrap().to_str().unwrap(),
-        ],
         "does not exist",
     );
     user_error(&["inspect", csv.to_str().unwrap()], "not a valid MCAP");
@@ -392,7 +377,7 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
     let meta = &summary.metadata_indexes;
     assert_eq!(meta.len(), 1);
     let m = mcap::read::metadata(&bytes, &meta[0]).unwrap();
-    assert!(m.metadata.contains_key("robot_toml") && m.metadata.contains_key("command_line"));
+    assert!(m.metadata.contains_key("spec") && m.metadata.contains_key("command_line"));
     // inspect recomputes the same metrics, and --log-rate decimates.
     let ins = ok(&["inspect", log.to_str().unwrap(), "--json"]);
     let iv: serde_json::Value = serde_json::from_str(&ins).unwrap();
@@ -429,7 +414,8 @@ fn an_interrupted_log_is_never_corrupt() {
             .spawn()
             .unwrap();
         // Wait until the run is writing its (temporary) log.
-        let partial = format!(".{name}.partial-{}", child.id());
+        let stem = name.trim_end_matches(".mcap");
+        let partial = format!(".{stem}.partial-{}.mcap", child.id());
         let t0 = std::time::Instant::now();
         while std::fs::metadata(d.join(&partial)).map_or(0, |m| m.len()) < 100_000 {
             assert!(t0.elapsed().as_secs() < 60, "the run never started writing");
@@ -465,7 +451,9 @@ fn an_interrupted_log_is_never_corrupt() {
 
 #[test]
 fn reproduce_prints_the_tables_and_writes_logs_and_figures() {
-    let d = tmp("reproduce");
+    // The folder is created, as `reproduce --out repro/` on a fresh clone
+    // needs.
+    let d = tmp("reproduce").join("repro");
     let out = ok(&["reproduce", "--out", d.to_str().unwrap()]);
     assert!(
         out.contains("pd (paper)")
@@ -506,4 +494,214 @@ fn reproduce_prints_the_tables_and_writes_logs_and_figures() {
     );
     assert!(sims[0]["slit2fnn"]["paper"]["rmse_joint_rad"][0].as_f64() == Some(0.0077));
     assert!(sims[0]["slit2fnn"]["takeover_time_s"].as_f64().is_some());
+}
+
+/// The report fields that do not depend on the machine.
+fn numbers(path: &Path) -> serde_json::Value {
+    let mut v = json(path);
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_time_s");
+    m.remove("real_time_factor");
+    v
+}
+
+#[test]
+fn every_preset_from_the_cli_equals_the_library() {
+    let d = tmp("presets");
+    for p in delta_dyn::Preset::ALL {
+        let s = d.join(format!("{}.json", p.name()));
+        ok(&[
+            "run",
+            "--preset",
+            p.name(),
+            "--summary",
+            s.to_str().unwrap(),
+        ]);
+        let lib = delta_dyn::RunSpec::preset(p)
+            .validate()
+            .unwrap()
+            .run(&mut delta_dyn::NullSink, &delta_dyn::Cancel::new())
+            .unwrap();
+        let mut want = serde_json::to_value(&lib).unwrap();
+        let m = want.as_object_mut().unwrap();
+        m.remove("wall_time_s");
+        m.remove("real_time_factor");
+        assert_eq!(numbers(&s), want, "{}", p.name());
+    }
+}
+
+#[test]
+fn a_log_replays_bit_for_bit_with_spec_from() {
+    let d = tmp("replay");
+    let (a, b) = (d.join("a.mcap"), d.join("b.mcap"));
+    let (sa, sb) = (d.join("a.json"), d.join("b.json"));
+    ok(&[
+        "run",
+        "--preset",
+        "sim3",
+        "--controller",
+        "t1fnn",
+        "--noise",
+        "1e-4",
+        "--seed",
+        "5",
+        "--duration",
+        "3s",
+        "--beta",
+        "3",
+        "--out",
+        a.to_str().unwrap(),
+        "--summary",
+        sa.to_str().unwrap(),
+    ]);
+    ok(&[
+        "run",
+        "--spec-from",
+        a.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--summary",
+        sb.to_str().unwrap(),
+    ]);
+    assert_eq!(numbers(&sa), numbers(&sb));
+    assert_eq!(json(&sa)["controller"], "t1fnn");
+    let msgs = |p: &Path| {
+        let bytes = std::fs::read(p).unwrap();
+        mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.topic.clone(), m.log_time, m.data.to_vec())
+            })
+            .collect::<Vec<_>>()
+    };
+    let (ma, mb) = (msgs(&a), msgs(&b));
+    assert!(ma.len() > 12_000 && ma == mb, "every logged sample equal");
+    // Flags on top of a replay override it.
+    let c = d.join("c.json");
+    ok(&[
+        "run",
+        "--spec-from",
+        a.to_str().unwrap(),
+        "--duration",
+        "1s",
+        "--summary",
+        c.to_str().unwrap(),
+    ]);
+    assert_eq!(json(&c)["duration_s"], 1.0);
+}
+
+#[test]
+fn run_files_from_flags_and_defaults_run_the_same() {
+    let d = tmp("specs");
+    let spec = d.join("run.toml");
+    let text = ok(&[
+        "run",
+        "--preset",
+        "sim1",
+        "--controller",
+        "pid",
+        "--kp",
+        "90",
+        "--print-spec",
+    ]);
+    assert!(
+        text.contains("kind = \"pid\"") && text.contains("kp = 90.0"),
+        "{text}"
+    );
+    std::fs::write(&spec, &text).unwrap();
+    let (x, y) = (d.join("x.json"), d.join("y.json"));
+    ok(&[
+        "run",
+        "--spec",
+        spec.to_str().unwrap(),
+        "--summary",
+        x.to_str().unwrap(),
+    ]);
+    ok(&[
+        "run",
+        "--preset",
+        "sim1",
+        "--controller",
+        "pid",
+        "--kp",
+        "90",
+        "--summary",
+        y.to_str().unwrap(),
+    ]);
+    assert_eq!(numbers(&x), numbers(&y));
+    // `defaults --spec-file` writes a description `run --spec` accepts, equal
+    // to the run with no options.
+    let dflt = d.join("default.toml");
+    ok(&["defaults", "--spec-file", dflt.to_str().unwrap()]);
+    let (p, q) = (d.join("p.json"), d.join("q.json"));
+    ok(&[
+        "run",
+        "--spec",
+        dflt.to_str().unwrap(),
+        "--duration",
+        "1s",
+        "--summary",
+        p.to_str().unwrap(),
+    ]);
+    ok(&["run", "--duration", "1s", "--summary", q.to_str().unwrap()]);
+    assert_eq!(numbers(&p), numbers(&q));
+    user_error(
+        &["run", "--preset", "sim1", "--spec", dflt.to_str().unwrap()],
+        "cannot be used",
+    );
+    user_error(&["run", "--spec", "/no/such/run.toml"], "/no/such/run.toml");
+}
+
+#[test]
+fn flags_are_independent_of_the_trajectory() {
+    let d = tmp("flags");
+    let s = d.join("s.json");
+    // No sim 3 payload slips into a circle.
+    ok(&[
+        "run",
+        "--trajectory",
+        "circle",
+        "--duration",
+        "1s",
+        "--summary",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(json(&s)["payload_kg"], 0.0);
+    assert_eq!(json(&s)["scenario"], "circle");
+    // --kp, --kd, --beta reach the controller: another result.
+    let t = d.join("t.json");
+    ok(&[
+        "run",
+        "--trajectory",
+        "circle",
+        "--duration",
+        "1s",
+        "--beta",
+        "4",
+        "--kp",
+        "100",
+        "--kd",
+        "6",
+        "--summary",
+        t.to_str().unwrap(),
+    ]);
+    assert_ne!(json(&s)["rmse_joint_rad"], json(&t)["rmse_joint_rad"]);
+    user_error(&["run", "--controller", "pd", "--beta", "4"], "beta");
+    user_error(&["run", "--beta", "0"], "beta");
+    let out = ok(&[
+        "compare",
+        "--preset",
+        "sim1",
+        "--duration",
+        "1s",
+        "--controllers",
+        "pd,slit2fnn",
+        "--kp",
+        "100",
+    ]);
+    assert!(out.contains("pd") && out.contains("slit2fnn"), "{out}");
+    // Bad input is exit code 2.
+    assert_eq!(run(&["run", "--duration", "-1s"]).status.code(), Some(2));
+    user_error(&["run", "--duration", "-1s"], "--duration");
 }

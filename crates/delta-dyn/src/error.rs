@@ -95,12 +95,13 @@ pub enum Error {
         /// The cause.
         source: std::io::Error,
     },
-    /// A TOML file is not valid robot parameters.
+    /// A TOML or JSON text is not a valid description (robot, controller
+    /// settings, run).
     #[error("{path}: {message}")]
-    Toml {
+    Parse {
         /// The file (or `<string>`).
         path: String,
-        /// The parser's message.
+        /// The parser's message, with the line.
         message: String,
     },
     /// A controller rejected its input.
@@ -113,6 +114,12 @@ pub enum Error {
         time: f64,
         /// Which quantity.
         what: &'static str,
+    },
+    /// The run was cancelled (Ctrl-C) before it ended.
+    #[error("interrupted at t = {time:.3} s")]
+    Interrupted {
+        /// Simulation time of the first step not run, s.
+        time: f64,
     },
     /// A sink failed to record a sample.
     #[error("sink: {0}")]
@@ -138,7 +145,7 @@ pub(crate) fn check(
 }
 
 /// A TOML error on one line: `line L: message`.
-pub(crate) fn toml_message(text: &str, e: &toml::de::Error) -> String {
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
     let line = e.span().map_or(0, |s| {
         text[..s.start.min(text.len())].matches('\n').count() + 1
     });
@@ -157,6 +164,17 @@ pub(crate) fn toml_message(text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+/// Parses TOML `text` (from `path`, for the message) into `T`.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    path: &str,
+    text: &str,
+) -> Result<T, Error> {
+    toml::from_str(text).map_err(|e| Error::Parse {
+        path: path.to_string(),
+        message: toml_message(text, &e),
+    })
+}
+
 /// Reads a TOML file into `T`, with one-line errors naming the file.
 pub(crate) fn load_toml<T: serde::de::DeserializeOwned>(
     path: &std::path::Path,
@@ -166,8 +184,5 @@ pub(crate) fn load_toml<T: serde::de::DeserializeOwned>(
         path: name.clone(),
         source,
     })?;
-    toml::from_str(&text).map_err(|e| Error::Toml {
-        path: name,
-        message: toml_message(&text, &e),
-    })
+    parse_toml(&name, &text)
 }

@@ -20,7 +20,9 @@ fn io(path: &Path, source: std::io::Error) -> Error {
 }
 
 impl AtomicFile {
-    /// Creates `.NAME.partial-PID` beside `path`; the folder must exist.
+    /// Creates `.STEM.partial-PID.EXT` beside `path` (the extension kept
+    /// last, so that tools choosing a format by it still can); the folder
+    /// must exist.
     pub fn create(path: &Path) -> Result<Self, Error> {
         let dir = path
             .parent()
@@ -35,17 +37,26 @@ impl AtomicFile {
                 ),
             ));
         }
-        let name = path
-            .file_name()
+        let stem = path
+            .file_stem()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "out".into());
-        let tmp = dir.join(format!(".{name}.partial-{}", std::process::id()));
+        let ext = path
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        let tmp = dir.join(format!(".{stem}.partial-{}{ext}", std::process::id()));
         std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
         Ok(Self {
             tmp,
             path: path.to_path_buf(),
             done: false,
         })
+    }
+
+    /// The temporary file's path (for writers that open it themselves).
+    pub fn tmp_path(&self) -> &Path {
+        &self.tmp
     }
 
     /// A write handle on the temporary file.
@@ -56,10 +67,15 @@ impl AtomicFile {
             .open(&self.tmp)
     }
 
+    /// Writes `bytes` to the temporary file (replacing what it held).
+    pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        std::fs::write(&self.tmp, bytes).map_err(|e| io(&self.tmp, e))
+    }
+
     /// Writes `bytes` and commits in one go.
-    pub fn write_all(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    pub fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         let mut f = Self::create(path)?;
-        std::fs::write(&f.tmp, bytes).map_err(|e| io(&f.tmp, e))?;
+        f.write_all(bytes)?;
         f.commit()
     }
 

@@ -23,6 +23,25 @@ pub struct Inspection {
     pub samples: u64,
 }
 
+/// The run description stored in a log's `run` metadata record: running
+/// it again replays the logged run bit for bit.
+pub fn spec_from_log(file: &Path) -> Result<delta_dyn::RunSpec, Error> {
+    let name = file.display().to_string();
+    let ins = inspect(file)?;
+    let key = format!("run.{}", crate::SPEC_KEY);
+    let json = ins.metadata.get(&key).ok_or_else(|| Error::Parse {
+        path: name.clone(),
+        message: "the log has no run description (`run` metadata `spec`); it was written by an older version or another program".into(),
+    })?;
+    delta_dyn::RunSpec::from_json_str(json).map_err(|e| match e {
+        Error::Parse { message, .. } => Error::Parse {
+            path: name,
+            message: format!("run description: {message}"),
+        },
+        other => other,
+    })
+}
+
 /// Reads an MCAP log back: channels, counts, time range, metadata and the
 /// metrics recomputed from the logged messages.
 pub fn inspect(file: &Path) -> Result<Inspection, Error> {
@@ -31,7 +50,10 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
         path: name.clone(),
         source,
     })?;
-    let bad = |e: mcap::McapError| Error::Sink(format!("{name}: not a valid MCAP file: {e}"));
+    let bad = |e: mcap::McapError| Error::Parse {
+        path: name.clone(),
+        message: format!("not a valid MCAP file: {e}"),
+    };
     let summary = mcap::Summary::read(&bytes).map_err(bad)?;
     let mut channels = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
@@ -58,9 +80,11 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
             ])
         };
         if m.channel.topic == "/joint_state" || m.channel.topic == "/tcp" {
-            let v: serde_json::Value = serde_json::from_slice(&m.data).map_err(|e| {
-                Error::Sink(format!("{name}: bad JSON on {}: {e}", m.channel.topic))
-            })?;
+            let v: serde_json::Value =
+                serde_json::from_slice(&m.data).map_err(|e| Error::Parse {
+                    path: name.clone(),
+                    message: format!("bad JSON on {}: {e}", m.channel.topic),
+                })?;
             let (a, b) = if m.channel.topic == "/joint_state" {
                 ("q", "q_ref")
             } else {

@@ -7,13 +7,9 @@ use delta_dyn::{Delta, Sample, Sink, Vector3};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::io::{BufWriter, Write};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Poses kept in the path messages.
 const PATH_POSES: usize = 500;
-
-/// Set by the Ctrl-C handler; the sink then stops the run.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Topics and the schema each uses (schema encoding `jsonschema`, message
 /// encoding `json`).
@@ -141,23 +137,28 @@ pub struct McapSink {
     pub counts: BTreeMap<&'static str, u64>,
 }
 
-/// The `run` metadata record of a log: the scenario, the controller, the
-/// robot and controller settings as TOML, `source` (who wrote it) and the
-/// version.
-/// Callers add their own keys (the CLI its command line).
-pub fn run_metadata(
-    s: &delta_dyn::RunSettings,
-    sc: &delta_dyn::Scenario,
-    source: &str,
-) -> BTreeMap<String, String> {
-    BTreeMap::from([
-        ("scenario".to_string(), format!("{sc:?}")),
-        ("controller".to_string(), s.controller.name().to_string()),
-        ("robot_toml".to_string(), s.robot.to_toml()),
-        ("controller_toml".to_string(), s.controllers.to_toml()),
+/// Key of the exact run description (JSON) in the `run` metadata record.
+pub const SPEC_KEY: &str = "spec";
+
+/// The `run` metadata record of a log: the exact run description as JSON
+/// (`spec`, which [`spec_from_log`](crate::spec_from_log) reads back to
+/// replay the run bit for bit), the same as TOML for people (`spec_toml`),
+/// the controller's name, `source` (who wrote it) and the version. Callers
+/// add their own keys (the CLI its command line).
+pub fn run_metadata(spec: &delta_dyn::RunSpec, source: &str) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::from([
+        (SPEC_KEY.to_string(), spec.to_json()),
+        (
+            "controller".to_string(),
+            spec.controller.kind().name().to_string(),
+        ),
         ("source".to_string(), source.to_string()),
         ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
-    ])
+    ]);
+    if let Ok(t) = spec.to_toml() {
+        m.insert("spec_toml".to_string(), t);
+    }
+    m
 }
 
 /// An I/O or MCAP error as a one-line message.
@@ -317,12 +318,6 @@ impl Sink for McapSink {
     }
 
     fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
-        if INTERRUPTED.load(Ordering::Relaxed) {
-            return Err(delta_dyn::Error::Sink(format!(
-                "interrupted at t = {:.3} s",
-                s.t
-            )));
-        }
         let k = self.seen;
         self.seen += 1;
         if self.last_payload != Some(s.payload_kg) {

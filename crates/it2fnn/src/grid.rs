@@ -63,3 +63,19 @@ pub fn with_mf_grid<G: MfGrid>(mfs_e: usize, mfs_de: usize, grid: G) -> Result<G
         n => Err(bad("mfs_e", n)),
     }
 }
+
+/// Checks that `mfs_e` and `mfs_de` are both in [`MF_COUNTS`], with the
+/// error [`with_mf_grid`] would give.
+///
+/// ```
+/// assert!(it2fnn::check_mf_grid(3, 5).is_ok());
+/// assert!(it2fnn::check_mf_grid(2, 9).is_err());
+/// ```
+pub fn check_mf_grid(mfs_e: usize, mfs_de: usize) -> Result<(), Error> {
+    struct Counts;
+    impl MfGrid for Counts {
+        type Output = ();
+        fn build<const I: usize, const J: usize>(self) {}
+    }
+    with_mf_grid(mfs_e, mfs_de, Counts)
+}

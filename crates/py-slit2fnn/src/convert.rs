@@ -37,14 +37,14 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         return dict_to_json(d);
     }
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("tolist")? {
-        let list = if obj.hasattr("tolist")? {
-            obj.call_method0("tolist")?
-        } else {
-            obj.clone()
-        };
+    // numpy arrays and scalars (np.float32(2), np.int64(3)): their Python
+    // value, a list or a number.
+    if obj.hasattr("tolist")? && !obj.is_instance_of::<PyList>() {
+        return to_json(&obj.call_method0("tolist")?);
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut out = Vec::new();
-        for item in list.try_iter()? {
+        for item in obj.try_iter()? {
             out.push(to_json(&item?)?);
         }
         return Ok(Value::Array(out));

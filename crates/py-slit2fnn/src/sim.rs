@@ -1,16 +1,21 @@
-//! `slit2fnn.simulate` and the presets: closed-loop runs of `delta-dyn`,
-//! returned as numpy arrays plus the CLI summary's metrics.
+//! `slit2fnn.simulate` and `slit2fnn.run_spec`: keyword arguments parsed
+//! into the run path's description and outputs, the run made by
+//! `delta_run` (the CLI's path), returned as numpy arrays plus the report.
 
-use crate::convert::{dict_to_json, from_json, value_error};
+use crate::convert::{dict_to_json, from_json, to_json, value_error};
 use crate::robot::PyDeltaRobot;
-use delta_dyn::{
-    ControllerConfig, ControllerKind, Noise, Recorder, RunSettings, Sample, Sink, Tee,
-};
-use delta_log::McapSink;
+use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
+use delta_run::{Base, Job, Outcome, Outputs, RunOverrides};
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// How often a run looks for Ctrl-C (Python's signal handlers), s.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> PyResult<()> {
     let n = samples.len();
@@ -53,199 +58,215 @@ fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> P
     Ok(())
 }
 
-fn run<'py>(
-    py: Python<'py>,
-    s: RunSettings,
-    mcap: Option<std::path::PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let sc = s.scenario().map_err(value_error)?;
-    sc.validate().map_err(value_error)?;
-    let mut log = match &mcap {
-        Some(p) => {
-            let meta = delta_log::run_metadata(
-                &s,
-                &sc,
-                concat!("slit2fnn ", env!("CARGO_PKG_VERSION"), " (Python)"),
-            );
-            Some(McapSink::create(p, sc.robot.clone(), s.dt_s, None, meta).map_err(value_error)?)
-        }
-        None => None,
+/// A value of the description's JSON form (a dict, or a string for the
+/// enums), through serde.
+fn from_py<T: serde::de::DeserializeOwned>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
+    serde_json::from_value(to_json(v)?).map_err(|e| value_error(format!("`{key}`: {e}")))
+}
+
+fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    v.extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a path (str or os.PathLike)")))
+}
+
+fn number<T: for<'a> FromPyObject<'a, 'a>>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
+    v.extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a number")))
+}
+
+/// The keywords of `simulate` and `run_spec`, parsed: the description's
+/// options and the outputs.
+fn parse(
+    spec: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(RunOverrides, Outputs)> {
+    let mut o = RunOverrides::default();
+    let mut out = Outputs {
+        source: concat!("slit2fnn ", env!("CARGO_PKG_VERSION"), " (Python)").to_string(),
+        ..Outputs::default()
     };
-    let mut rec = Recorder::new();
-    // The GIL is released while the simulation runs.
-    let result = py.detach(|| {
-        let mut sinks: Vec<&mut (dyn Sink + Send)> = vec![&mut rec];
-        if let Some(l) = log.as_mut() {
-            sinks.push(l);
+    o.base = match spec {
+        None => Base::Default,
+        Some(s) if s.is_instance_of::<PyDict>() => Base::Spec(Box::new(from_py("spec", s)?)),
+        Some(s) => Base::File(path("spec", s)?),
+    };
+    let mut tuning = Tuning::default();
+    for (k, v) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        if v.is_none() {
+            continue;
         }
-        s.run(&mut Tee(sinks))
-    });
-    let report = match result {
-        Ok(r) => r,
-        Err(e) => {
-            if let Some(l) = log {
-                l.abandon();
+        let v = &v;
+        match key.as_str() {
+            "preset" => {
+                let name: String = v.extract()?;
+                o.base = Base::Preset(name.parse().map_err(value_error)?);
             }
-            return Err(value_error(e));
+            "name" => o.name = Some(v.extract()?),
+            "trajectory" => {
+                o.trajectory = Some(if v.is_instance_of::<PyString>() {
+                    delta_run::parse_trajectory(&v.extract::<String>()?).map_err(value_error)?
+                } else {
+                    from_py("trajectory", v)?
+                })
+            }
+            "controller" => {
+                let name: String = v
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("`controller` must be a controller name"))?;
+                o.controller = Some(name.parse().map_err(value_error)?);
+            }
+            "controller_config" => {
+                let d = v.cast::<PyDict>().map_err(|_| {
+                    PyTypeError::new_err("`controller_config` must be a dict of sections")
+                })?;
+                let c: ControllerConfig = serde_json::from_value(dict_to_json(d)?)
+                    .map_err(|e| value_error(format!("controller_config: {e}")))?;
+                c.validate().map_err(value_error)?;
+                o.controller_config = Some(c);
+            }
+            "robot" => {
+                o.robot = Some(match v.cast::<PyDeltaRobot>() {
+                    Ok(r) => r.get().robot.params().clone(),
+                    Err(_) => {
+                        PyDeltaRobot::params_from(Some(v.cast::<PyDict>().map_err(|_| {
+                            PyTypeError::new_err(
+                                "`robot` must be a DeltaRobot or a dict of its parameters",
+                            )
+                        })?))?
+                    }
+                })
+            }
+            "payload" => o.payload_kg = Some(number(&key, v)?),
+            "payload_at" => o.payload_at_s = Some(number(&key, v)?),
+            "duration" => o.duration_s = Some(number(&key, v)?),
+            "dt" => o.dt_s = Some(number(&key, v)?),
+            "substeps" => o.substeps = Some(number(&key, v)?),
+            "switch_at" => o.switch_at_s = Some(number(&key, v)?),
+            "noise" => o.noise_q_std_rad = Some(number(&key, v)?),
+            "seed" => o.seed = Some(number(&key, v)?),
+            "kp" => tuning.kp = Some(number(&key, v)?),
+            "kd" => tuning.kd = Some(number(&key, v)?),
+            "beta" => tuning.beta = Some(number(&key, v)?),
+            "mcap" => out.mcap = Some(path(&key, v)?),
+            "log_rate" => out.log_rate_hz = Some(number(&key, v)?),
+            "summary" => out.summary = Some(path(&key, v)?),
+            "plots" => out.plots = Some(path(&key, v)?),
+            other => {
+                return Err(PyTypeError::new_err(format!(
+                    "unexpected keyword argument `{other}`"
+                )));
+            }
+        }
+    }
+    o.tuning = tuning;
+    Ok((o, out))
+}
+
+fn spec_dict<'py>(py: Python<'py>, spec: &RunSpec) -> PyResult<Bound<'py, PyAny>> {
+    from_json(py, &serde_json::to_value(spec).map_err(value_error)?)
+}
+
+/// Runs `job` on a worker thread while this one, the GIL released between
+/// checks, looks for signals: Ctrl-C cancels the run (its log is finished
+/// truncated) and raises `KeyboardInterrupt`.
+fn run_interruptible(
+    py: Python<'_>,
+    job: Job,
+    rec: &mut Recorder,
+) -> PyResult<Result<Outcome, delta_dyn::Error>> {
+    let cancel = Cancel::new();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let mut signal: Option<PyErr> = None;
+    std::thread::scope(|scope| {
+        let c = cancel.clone();
+        scope.spawn(move || {
+            let _ = tx.send(job.run(&c, Some(rec)));
+        });
+        let mut rx = rx;
+        loop {
+            // The receiver goes into the GIL-free wait and comes back.
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(SIGNAL_POLL);
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(result) => return Ok(result),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                    if signal.is_none()
+                        && let Err(e) = py.check_signals()
+                    {
+                        cancel.cancel();
+                        signal = Some(e);
+                    }
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(value_error("the run stopped without a result"));
+                }
+            }
+        }
+    })
+    .and_then(|r| match signal {
+        Some(e) => Err(e),
+        None => Ok(r),
+    })
+}
+
+/// Runs a closed-loop scenario and returns a dict: the report's fields
+/// (`rmse_joint_rad`, `rmse_position_m`, `takeover_time_s`, `guard_counts`,
+/// ...), `spec` (the run description, to replay it with `simulate(spec)`),
+/// and numpy arrays over time (`t` (N,), `q`, `q_ref`, `qd`, `qd_ref`,
+/// `x`, `x_ref`, `tau`, `tau_pd`, `tau_nn` (N, 3), `payload` (N,),
+/// `learning_q` (N, 3; NaN while no network runs), ...). Units: s, rad,
+/// rad/s, m, N·m, kg.
+///
+/// `spec`: a run description (dict), or the path of a run file
+/// (.toml/.json) or MCAP log (.mcap) to replay; keywords override it (see
+/// `run_spec`). Outputs: `mcap`, `log_rate` (Hz), `summary` (JSON), `plots`
+/// (a folder). The GIL is released while it runs; Ctrl-C stops it.
+#[pyfunction]
+#[pyo3(signature = (spec = None, **options))]
+pub(crate) fn simulate<'py>(
+    py: Python<'py>,
+    spec: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    // NumPy's C API, loaded before any signal can interrupt its first use.
+    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
+    let (over, outputs) = parse(spec, options)?;
+    let spec = over.spec().map_err(value_error)?;
+    let job =
+        Job::new(spec.clone().validate().map_err(value_error)?, &outputs).map_err(value_error)?;
+    let mut rec = Recorder::new();
+    let report = match run_interruptible(py, job, &mut rec)?.map_err(value_error)? {
+        Outcome::Completed { report, .. } => report,
+        Outcome::Interrupted { at_s, .. } => {
+            return Err(value_error(format!("interrupted at t = {at_s:.3} s")));
         }
     };
-    if let Some(l) = log {
-        l.finish().map_err(value_error)?;
-    }
-    let d = from_json(py, &serde_json::to_value(&report).map_err(value_error)?)?
+    let d = from_json(py, &serde_json::to_value(&*report).map_err(value_error)?)?
         .cast_into::<PyDict>()?;
+    d.set_item("spec", spec_dict(py, &spec)?)?;
     arrays(py, &d, &rec.samples)?;
     Ok(d)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn settings(
-    trajectory: String,
-    controller: &str,
-    payload: f64,
-    payload_at: f64,
-    duration: f64,
-    dt: f64,
-    robot: Option<&Bound<'_, PyAny>>,
-    controller_config: Option<&Bound<'_, PyDict>>,
-    noise: Option<f64>,
-    seed: Option<u64>,
-    switch_at: Option<f64>,
-) -> PyResult<RunSettings> {
-    let robot = match robot {
-        None => delta_dyn::DeltaParams::default(),
-        Some(r) => match r.cast::<PyDeltaRobot>() {
-            Ok(pr) => pr.get().robot.params().clone(),
-            Err(_) => PyDeltaRobot::params_from(Some(r.cast::<PyDict>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err(
-                    "`robot` must be a DeltaRobot or a dict of its parameters",
-                )
-            })?))?,
-        },
-    };
-    let controllers = match controller_config {
-        None => ControllerConfig::default(),
-        Some(d) => serde_json::from_value(dict_to_json(d)?)
-            .map_err(|e| value_error(format!("controller_config: {e}")))?,
-    };
-    let noise = match noise {
-        Some(s) if !(s >= 0.0) => {
-            return Err(value_error(format!(
-                "invalid parameter: `noise` = {s} is outside [0, inf) rad"
-            )));
-        }
-        Some(s) => Some(Noise {
-            q_std_rad: s,
-            qd_std_rad_s: 10.0 * s,
-            seed: seed.unwrap_or(1),
-        }),
-        None => None,
-    };
-    for (name, v) in [("payload", payload), ("payload_at", payload_at)] {
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(value_error(format!(
-                "invalid parameter: `{name}` = {v} is outside [0, inf)"
-            )));
-        }
-    }
-    Ok(RunSettings {
-        trajectory,
-        controller: controller.parse::<ControllerKind>().map_err(value_error)?,
-        payload_kg: payload,
-        payload_at_s: payload_at,
-        duration_s: duration,
-        dt_s: dt,
-        substeps: 1,
-        noise,
-        switch_at_s: switch_at,
-        robot,
-        controllers,
-    })
-}
-
-/// Runs a closed-loop scenario and returns a dict: the CLI summary's fields
-/// (`rmse_joint_rad`, `rmse_position_m`, `takeover_time_s`, `guard_counts`,
-/// ...) and numpy arrays over time (`t` (N,), `q`, `q_ref`, `qd`, `qd_ref`,
-/// `x`, `x_ref`, `tau`, `tau_pd`, `tau_nn` (N, 3), `payload` (N,),
-/// `learning_q` (N, 3; NaN while no network runs), ...). Units: s, rad,
-/// rad/s, m, N·m, kg. The GIL is released while it runs.
+/// The run description (a dict, JSON form) that `simulate` would run with
+/// these arguments, without running it: `spec` (dict or file) and the
+/// keywords `preset` ("sim1" | "sim2" | "sim3"), `name`, `trajectory`
+/// ("circle", "helix", "pick-place:1.5", "waypoints:FILE.csv" or a dict),
+/// `controller` (a name), `controller_config` (dict of sections), `robot`
+/// (DeltaRobot or dict), `payload` (kg), `payload_at` (s), `duration` (s),
+/// `dt` (s), `substeps`, `switch_at` (s), `noise` (rad), `seed`, `kp`,
+/// `kd`, `beta`.
 #[pyfunction]
-#[pyo3(signature = (trajectory = "helix".to_string(), controller = "slit2fnn", payload = 2.0, payload_at = 4.0, duration = 8.0, dt = 1e-3, robot = None, controller_config = None, seed = None, mcap = None, noise = None, switch_at = None))]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn simulate<'py>(
+#[pyo3(signature = (spec = None, **options))]
+pub(crate) fn run_spec<'py>(
     py: Python<'py>,
-    trajectory: String,
-    controller: &str,
-    payload: f64,
-    payload_at: f64,
-    duration: f64,
-    dt: f64,
-    robot: Option<&Bound<'py, PyAny>>,
-    controller_config: Option<&Bound<'py, PyDict>>,
-    seed: Option<u64>,
-    mcap: Option<std::path::PathBuf>,
-    noise: Option<f64>,
-    switch_at: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = settings(
-        trajectory,
-        controller,
-        payload,
-        payload_at,
-        duration,
-        dt,
-        robot,
-        controller_config,
-        noise,
-        seed,
-        switch_at,
-    )?;
-    run(py, s, mcap)
-}
-
-fn preset<'py>(
-    py: Python<'py>,
-    name: &str,
-    controller: &str,
-    mcap: Option<std::path::PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = RunSettings::preset(
-        name,
-        controller.parse::<ControllerKind>().map_err(value_error)?,
-    )
-    .map_err(value_error)?;
-    run(py, s, mcap)
-}
-
-/// Sim 1 of the paper (NOTES.md §7): the circle, 8 s, from rest.
-#[pyfunction]
-#[pyo3(signature = (controller = "slit2fnn", mcap = None))]
-pub(crate) fn sim1<'py>(
-    py: Python<'py>,
-    controller: &str,
-    mcap: Option<std::path::PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
-    preset(py, "sim1", controller, mcap)
-}
-
-/// Sim 2: the circle, 16 s; PD alone until 8 s, then the controller.
-#[pyfunction]
-#[pyo3(signature = (controller = "slit2fnn", mcap = None))]
-pub(crate) fn sim2<'py>(
-    py: Python<'py>,
-    controller: &str,
-    mcap: Option<std::path::PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
-    preset(py, "sim2", controller, mcap)
-}
-
-/// Sim 3: the helix (Eq. 63), 8 s, 2 kg added at 4 s.
-#[pyfunction]
-#[pyo3(signature = (controller = "slit2fnn", mcap = None))]
-pub(crate) fn sim3<'py>(
-    py: Python<'py>,
-    controller: &str,
-    mcap: Option<std::path::PathBuf>,
-) -> PyResult<Bound<'py, PyDict>> {
-    preset(py, "sim3", controller, mcap)
+    spec: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (over, _) = parse(spec, options)?;
+    spec_dict(py, &over.spec().map_err(value_error)?)
 }

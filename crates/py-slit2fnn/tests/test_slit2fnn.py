@@ -219,20 +219,89 @@ def cli():
     return exe
 
 
-def test_sim1_equals_the_cli_summary(tmp_path):
-    res = slit2fnn.sim1()
-    out = tmp_path / "sim1.json"
-    subprocess.run([cli(), "run", "--trajectory", "circle", "--payload", "0kg", "--summary", str(out)], check=True, capture_output=True)
+def stable(report):
+    """The report's fields that do not depend on the machine."""
+    return {k: v for k, v in report.items() if k not in ("wall_time_s", "real_time_factor")}
+
+
+@pytest.mark.parametrize("preset", ["sim1", "sim2", "sim3"])
+def test_every_preset_equals_the_cli_summary(tmp_path, preset):
+    res = slit2fnn.simulate(preset=preset)
+    out = tmp_path / "summary.json"
+    subprocess.run([cli(), "run", "--preset", preset, "--summary", str(out)], check=True, capture_output=True)
     summary = json.loads(out.read_text())
-    for key in ["scenario", "controller", "duration_s", "dt_s", "payload_kg", "rmse_joint_rad", "rmse_position_m",
-                "max_abs_error_joint_rad", "max_abs_error_position_m", "takeover_time_s", "guard_counts"]:
-        assert res[key] == summary[key], key
-    assert res["scenario"] == "sim1"
+    assert summary.keys() - {"wall_time_s", "real_time_factor"} <= res.keys()
+    assert stable({k: res[k] for k in summary}) == stable(summary)
+    assert res["scenario"] == preset
     n = len(res["t"])
-    assert n == 8000 and res["q"].shape == (n, 3) and res["tau_nn"].shape == (n, 3)
+    assert n == int(round(res["duration_s"] / 1e-3)) and res["q"].shape == (n, 3) and res["tau_nn"].shape == (n, 3)
     rmse = np.sqrt(np.mean((res["q_ref"] - res["q"]) ** 2, axis=0))
     assert np.allclose(rmse, res["rmse_joint_rad"], rtol=1e-12)
     assert np.all(np.abs(res["tau"] - (res["tau_pd"] - res["tau_nn"])) < 1e-12)
+
+
+def test_sim_functions_are_the_presets():
+    a, b = slit2fnn.sim1(controller="pd"), slit2fnn.simulate(preset="sim1", controller="pd")
+    assert stable({k: v for k, v in a.items() if not isinstance(v, np.ndarray)}) == stable(
+        {k: v for k, v in b.items() if not isinstance(v, np.ndarray)})
+
+
+def test_a_run_replays_from_its_spec_and_from_its_log(tmp_path):
+    log = tmp_path / "run.mcap"
+    a = slit2fnn.simulate(preset="sim3", controller="t1fnn", duration=2.0, noise=1e-4, seed=4, beta=3.0, mcap=log)
+    assert a["spec"]["controller"]["kind"] == "t1fnn" and a["spec"]["seed"] == 4
+    for spec in (a["spec"], log, str(log)):
+        b = slit2fnn.simulate(spec)
+        assert b["rmse_joint_rad"] == a["rmse_joint_rad"] and b["guard_counts"] == a["guard_counts"]
+        assert np.array_equal(a["q"], b["q"]) and np.array_equal(a["tau"], b["tau"])
+    # Keywords on top of a description override it.
+    c = slit2fnn.simulate(a["spec"], duration=1.0)
+    assert c["duration_s"] == 1.0 and len(c["t"]) == 1000
+    toml = tmp_path / "run.toml"
+    subprocess.run([cli(), "run", "--spec-from", str(log), "--print-spec"], check=True, stdout=toml.open("w"))
+    assert slit2fnn.simulate(toml)["rmse_joint_rad"] == a["rmse_joint_rad"]
+
+
+def test_run_spec_fills_the_description_without_running():
+    s = slit2fnn.run_spec(preset="sim3", payload=5.0)
+    assert s["events"] == [{"kind": "payload", "at_s": 4.0, "kg": 5.0}] and s["name"] is None
+    d = slit2fnn.run_spec()
+    assert d["trajectory"] == {"kind": "helix"} and d["payload_kg"] == 0.0 and d["controller"]["kind"] == "slit2fnn"
+    assert slit2fnn.run_spec(trajectory="pick-place:1.5")["trajectory"]["cycle_s"] == 1.5
+    assert slit2fnn.run_spec(trajectory={"kind": "circle"})["trajectory"] == {"kind": "circle"}
+    # numpy scalars are numbers.
+    t = slit2fnn.run_spec(controller="pd", kp=np.float32(90), duration=np.int64(2))
+    assert t["controller"]["kp"] == 90.0 and t["duration_s"] == 2.0
+    with pytest.raises(TypeError, match="unexpected keyword argument `payloadd`"):
+        slit2fnn.run_spec(payloadd=1.0)
+    with pytest.raises(ValueError, match="beta"):
+        slit2fnn.run_spec(controller="pd", beta=3.0)
+    with pytest.raises(ValueError, match="sim4"):
+        slit2fnn.run_spec(preset="sim4")
+
+
+def test_plots_and_summary_from_python(tmp_path):
+    r = slit2fnn.simulate(preset="sim1", duration=1.0, plots=tmp_path / "figs", summary=tmp_path / "s.json")
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(
+        ["joint_errors.png", "position_errors.png", "tau_pd.png", "tau_nn.png", "q.png", "trajectory_xy.png"])
+    assert stable(json.loads((tmp_path / "s.json").read_text())) == stable(
+        {k: v for k, v in r.items() if k in json.loads((tmp_path / "s.json").read_text())})
+
+
+def test_ctrl_c_interrupts_a_long_run_and_keeps_a_valid_log(tmp_path):
+    import signal
+    from mcap.reader import make_reader
+
+    log = tmp_path / "long.mcap"
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = __import__("time").monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        slit2fnn.simulate(duration=600.0, mcap=log)
+    assert __import__("time").monotonic() - t0 < 30
+    with open(log, "rb") as f:
+        n = sum(1 for _ in make_reader(f).iter_messages(topics=["/joint_state"]))
+    assert 0 < n < 600_000
 
 
 def test_presets_and_learning_state():
@@ -242,12 +311,13 @@ def test_presets_and_learning_state():
     t = s2["t"]
     assert np.all(np.isnan(lq[t < 8.0 - 1e-9])) and np.all(np.isfinite(lq[t >= 8.0]))
     s3 = slit2fnn.sim3(controller="pd")
+    t = s3["t"]
     assert s3["payload_kg"] == 2.0 and s3["takeover_time_s"] is None and s3["guard_counts"] is None
     assert np.all(s3["payload"][t[:8000] >= 4.0] == 2.0)
 
 
 def test_threads_run_concurrently_with_identical_results():
-    args = [dict(trajectory="circle", controller=c, payload=0.0, duration=2.0) for c in ["pd", "slit2fnn", "t1fnn", "pid"]]
+    args = [dict(trajectory="circle", controller=c, duration=2.0) for c in ["pd", "slit2fnn", "t1fnn", "pid"]]
     seq = [slit2fnn.simulate(**a) for a in args]
     with ThreadPoolExecutor(max_workers=4) as ex:
         par = list(ex.map(lambda a: slit2fnn.simulate(**a), args))

@@ -1,17 +1,36 @@
 """SLIT2FNN control of a Delta parallel robot (Lu, Zhao, Liu, Neurocomputing 2018).
 
-Thin bindings over the Rust crates ``it2fnn`` (the controller) and
-``delta-dyn`` (the robot and its scenarios): every number is computed by the
-same Rust code as the ``delta-cli`` command line.
+Thin bindings over the Rust crates ``it2fnn`` (the controller),
+``delta-dyn`` (the robot and its runs) and ``delta-run`` (the run path of
+the ``delta-cli`` command line): every number is computed by the same Rust
+code as the CLI.
 
 - :class:`DeltaRobot`: kinematics and dynamics, numpy in and out, one point
   ``(3,)`` or a batch ``(N, 3)``.
 - :class:`Slit2fnn`, :class:`T1fnn`: one joint's controller.
-- :func:`simulate`, :func:`sim1`, :func:`sim2`, :func:`sim3`: closed-loop runs.
+- :func:`simulate`: a closed-loop run from a run description and/or
+  keywords; :func:`run_spec`: the description those arguments make;
+  :func:`sim1`, :func:`sim2`, :func:`sim3`: the paper's experiments.
 
 Units are SI throughout: m, rad, s, kg, N·m.
 """
 
-from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, sim1, sim2, sim3, simulate
+from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, run_spec, simulate
 
-__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "sim1", "sim2", "sim3", "__version__"]
+
+def sim1(controller=None, **options):
+    """Sim 1 of the paper: the circle of Eq. (62), 8 s, from rest (see ``simulate``)."""
+    return simulate(preset="sim1", controller=controller, **options)
+
+
+def sim2(controller=None, **options):
+    """Sim 2: the circle, 16 s; PD alone until 8 s, then the controller (see ``simulate``)."""
+    return simulate(preset="sim2", controller=controller, **options)
+
+
+def sim3(controller=None, **options):
+    """Sim 3: the helix of Eq. (63), 8 s, 2 kg added at 4 s (see ``simulate``)."""
+    return simulate(preset="sim3", controller=controller, **options)
+
+
+__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "__version__"]

@@ -57,21 +57,35 @@ class T1fnn(Slit2fnn):
     """The type-1 counterpart (FOU collapsed)."""
 
 def simulate(
-    trajectory: str = "helix",
-    controller: str = "slit2fnn",
-    payload: float = 2.0,
-    payload_at: float = 4.0,
-    duration: float = 8.0,
-    dt: float = 1e-3,
-    robot: Optional[Union[DeltaRobot, Dict[str, Any]]] = None,
+    spec: Optional[Union[Dict[str, Any], Path]] = None,
+    *,
+    preset: Optional[str] = None,
+    name: Optional[str] = None,
+    trajectory: Optional[Union[str, Dict[str, Any]]] = None,
+    controller: Optional[str] = None,
     controller_config: Optional[Dict[str, Any]] = None,
-    seed: Optional[int] = None,
-    mcap: Optional[Path] = None,
-    noise: Optional[float] = None,
+    robot: Optional[Union[DeltaRobot, Dict[str, Any]]] = None,
+    payload: Optional[float] = None,
+    payload_at: Optional[float] = None,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    substeps: Optional[int] = None,
     switch_at: Optional[float] = None,
+    noise: Optional[float] = None,
+    seed: Optional[int] = None,
+    kp: Optional[float] = None,
+    kd: Optional[float] = None,
+    beta: Optional[float] = None,
+    mcap: Optional[Path] = None,
+    log_rate: Optional[float] = None,
+    summary: Optional[Path] = None,
+    plots: Optional[Path] = None,
 ) -> Dict[str, Any]:
-    """A closed-loop run: summary metrics and arrays over time."""
+    """A closed-loop run (units s, rad, m, kg, N·m): the report's fields, `spec`, and arrays over time.
 
-def sim1(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...
-def sim2(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...
-def sim3(controller: str = "slit2fnn", mcap: Optional[Path] = None) -> Dict[str, Any]: ...
+    `spec` is a run description (dict) or a run file (.toml/.json) or MCAP log to replay;
+    keywords left at None keep its value (or the default description's: the helix, no
+    payload, SLIT2FNN, 8 s at 1 ms)."""
+
+def run_spec(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Any) -> Dict[str, Any]:
+    """The run description `simulate` would run with the same arguments (no outputs)."""

@@ -1,0 +1,144 @@
+//! The options shared by several subcommands, parsed into what the run
+//! path takes ([`RunOverrides`], [`Tuning`]); nothing here
+//! runs anything.
+
+use crate::units;
+use clap::{ArgGroup, Args};
+use delta_dyn::{ControllerConfig, DeltaParams, Error, Preset, TrajectorySpec, Tuning};
+use delta_run::{Base, RunOverrides};
+use std::path::PathBuf;
+
+/// The scenario of a run. Every option is optional: without one the run
+/// has the value of its base (`--preset`, `--spec`, `--spec-from`, or the
+/// default description: the helix, no payload, SLIT2FNN, 8 s at 1 ms).
+#[derive(Args, Debug, Clone, Default)]
+#[command(group(ArgGroup::new("base").args(["preset", "spec", "spec_from"])))]
+pub struct ScenarioArgs {
+    /// Start from the paper's sim 1, 2 or 3 (other options override it)
+    #[arg(long, value_enum)]
+    pub preset: Option<Preset>,
+    /// Start from a run file (TOML, or JSON for .json; see `defaults --spec-file`)
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Start from the run stored in an MCAP log: replays it bit for bit
+    #[arg(long, value_name = "LOG.mcap")]
+    pub spec_from: Option<PathBuf>,
+    /// The name reports give the run
+    #[arg(long)]
+    pub name: Option<String>,
+    /// circle | helix | pick-place | pick-place:CYCLE_S | waypoints:FILE.csv
+    #[arg(long, value_parser = trajectory)]
+    pub trajectory: Option<TrajectorySpec>,
+    /// Payload (kg or g), e.g. 2kg, 500g
+    #[arg(long, value_parser = units::mass, allow_hyphen_values = true)]
+    pub payload: Option<f64>,
+    /// When the payload arrives (s or ms); 0s = from the start
+    #[arg(long, value_parser = units::time, allow_hyphen_values = true)]
+    pub payload_at: Option<f64>,
+    /// Simulated duration (s or ms)
+    #[arg(long, value_parser = units::time, allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+    /// Control period (s, ms or us)
+    #[arg(long, value_parser = units::time, allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Plant integration steps (RK4) per control period
+    #[arg(long)]
+    pub substeps: Option<u32>,
+    /// Run PD alone until this time, then the controller (sim 2: 8s)
+    #[arg(long, value_parser = units::time, allow_hyphen_values = true)]
+    pub switch_at: Option<f64>,
+    /// Robot parameters (TOML, see `delta-cli defaults`)
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Every controller's settings (TOML, see `delta-cli defaults`)
+    #[arg(long, value_name = "FILE")]
+    pub controller_config: Option<PathBuf>,
+    /// Sensor noise on q (rad), 10x that on q̇ (rad/s), e.g. --noise 1e-4
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
+    pub noise: Option<f64>,
+    /// Seed of the sensor noise (and of a sweep's draws)
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// Gains set on the controller(s) where they have them.
+#[derive(Args, Debug, Clone, Default)]
+pub struct TuningArgs {
+    /// K_P (N·m/rad) of the controller's PD part
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
+    pub kp: Option<f64>,
+    /// K_D (N·m·s/rad) of the controller's PD part
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
+    pub kd: Option<f64>,
+    /// Learning rate β (N·m/s) of SLIT2FNN and T1FNN
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
+    pub beta: Option<f64>,
+}
+
+impl TuningArgs {
+    /// The gains.
+    pub fn tuning(&self) -> Tuning {
+        Tuning {
+            kp: self.kp,
+            kd: self.kd,
+            beta: self.beta,
+        }
+    }
+}
+
+fn trajectory(s: &str) -> Result<TrajectorySpec, String> {
+    delta_run::parse_trajectory(s).map_err(|e| e.to_string())
+}
+
+impl ScenarioArgs {
+    /// The base and the options, as the run path takes them (the robot and
+    /// controller files are read here).
+    pub fn overrides(&self, tuning: Tuning) -> Result<RunOverrides, Error> {
+        let base = match (&self.preset, &self.spec, &self.spec_from) {
+            (Some(p), _, _) => Base::Preset(*p),
+            (_, Some(f), _) | (_, _, Some(f)) => Base::File(f.clone()),
+            _ => Base::Default,
+        };
+        Ok(RunOverrides {
+            base,
+            name: self.name.clone(),
+            trajectory: self.trajectory.clone(),
+            controller: None,
+            controller_config: self
+                .controller_config
+                .as_ref()
+                .map(ControllerConfig::from_toml_file)
+                .transpose()?,
+            tuning,
+            robot: self
+                .robot
+                .as_ref()
+                .map(DeltaParams::from_toml_file)
+                .transpose()?,
+            payload_kg: self.payload,
+            payload_at_s: self.payload_at,
+            duration_s: self.duration,
+            dt_s: self.dt,
+            substeps: self.substeps,
+            switch_at_s: self.switch_at,
+            noise_q_std_rad: self.noise,
+            seed: self.seed,
+        })
+    }
+
+    /// The flag that set a description's field, if the user gave it: for
+    /// error messages in the user's words.
+    pub fn flag_for(&self, field: &str) -> Option<&'static str> {
+        let given = |o: bool, flag| o.then_some(flag);
+        match field {
+            "payload_kg" | "payload event kg" => given(self.payload.is_some(), "--payload"),
+            "payload event at_s" => given(self.payload_at.is_some(), "--payload-at"),
+            "duration_s" => given(self.duration.is_some(), "--duration"),
+            "dt_s" => given(self.dt.is_some(), "--dt"),
+            "substeps" => given(self.substeps.is_some(), "--substeps"),
+            "switch_at_s" => given(self.switch_at.is_some(), "--switch-at"),
+            "noise q_std_rad" | "noise qd_std_rad_s" => given(self.noise.is_some(), "--noise"),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! The subcommands, one file each. Each parses its options into the run
+//! path's types, calls `delta_run` and prints.
+
+mod compare;
+mod defaults;
+mod inspect;
+mod reproduce;
+mod run;
+mod sweep;
+
+use crate::{Command, Fail};
+use delta_dyn::{Cancel, Error};
+use std::io::Write;
+
+/// Runs a subcommand; returns the exit code.
+pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
+    match cmd {
+        Command::Run {
+            scenario,
+            tuning,
+            controller,
+            out,
+            log_rate,
+            summary,
+            plots,
+            print_spec,
+        } => run::run(
+            &scenario,
+            &tuning,
+            controller,
+            run::RunOutputs {
+                out,
+                log_rate,
+                summary,
+                plots,
+            },
+            print_spec,
+            cancel,
+        ),
+        Command::Compare {
+            scenario,
+            tuning,
+            controllers,
+            json,
+            csv,
+        } => compare::compare(&scenario, &tuning, &controllers, json, csv, cancel),
+        Command::Sweep {
+            scenario,
+            controllers,
+            payloads,
+            friction_scale,
+            mass_scale,
+            noise_std,
+            beta,
+            kp,
+            kd,
+            monte_carlo,
+            out,
+        } => sweep::sweep(
+            &scenario,
+            &controllers,
+            delta_run::SweepAxes {
+                payload_kg: payloads,
+                friction_scale,
+                mass_scale,
+                noise_std_rad: noise_std,
+                beta,
+                kp,
+                kd,
+            },
+            monte_carlo,
+            &out,
+            cancel,
+        ),
+        Command::Reproduce { out, json, robot } => {
+            reproduce::reproduce(out.as_deref(), json, robot.as_deref(), cancel)
+        }
+        Command::Defaults {
+            robot_file,
+            controller_file,
+            spec_file,
+            preset,
+        } => defaults::defaults(
+            robot_file.as_deref(),
+            controller_file.as_deref(),
+            spec_file.as_deref(),
+            preset,
+        ),
+        Command::Inspect { file, json } => inspect::inspect(&file, json),
+    }
+}
+
+/// Who writes the logs, for their `run` metadata.
+pub fn source() -> String {
+    concat!("delta-cli ", env!("CARGO_PKG_VERSION")).to_string()
+}
+
+/// Prints `v` as pretty JSON on standard output.
+pub fn print_json(v: &impl serde::Serialize) -> Result<(), Fail> {
+    let mut b = serde_json::to_vec_pretty(v).map_err(|e| Fail::run(Error::Sink(e.to_string())))?;
+    b.push(b'\n');
+    std::io::stdout().write_all(&b).map_err(|source| {
+        Fail::run(Error::Io {
+            path: "<stdout>".into(),
+            source,
+        })
+    })
+}

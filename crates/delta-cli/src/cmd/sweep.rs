@@ -1,0 +1,64 @@
+//! `sweep`: a grid or seeded Monte Carlo of runs in parallel, one row per
+//! run written as soon as it finishes; a failed run is a row with its error.
+
+use crate::args::ScenarioArgs;
+use crate::{Fail, INTERRUPTED};
+use delta_dyn::{Cancel, ControllerKind};
+use delta_run::{SweepAxes, SweepPlan};
+use std::io::IsTerminal;
+use std::path::Path;
+
+/// Runs the sweep; returns the exit code: 0 when some run succeeded (the
+/// failed ones' rows say why), 1 when every run failed.
+pub fn sweep(
+    a: &ScenarioArgs,
+    controllers: &[ControllerKind],
+    axes: SweepAxes,
+    monte_carlo: Option<usize>,
+    out: &Path,
+    cancel: &Cancel,
+) -> Result<i32, Fail> {
+    let input = |e| Fail::input(e, Some(a));
+    let over = a.overrides(Default::default()).map_err(input)?;
+    let base = over.spec().map_err(input)?;
+    let plan = SweepPlan {
+        controllers: if controllers.is_empty() {
+            vec![base.controller.kind()]
+        } else {
+            controllers.to_vec()
+        },
+        base,
+        config: over.controller_config,
+        axes,
+        monte_carlo,
+    };
+    let runs = plan.expand().map_err(input)?;
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(runs.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let s = delta_run::run_sweep(&runs, out, cancel, &|done| bar.set_position(done as u64))
+        .map_err(Fail::run)?;
+    bar.finish_and_clear();
+    println!(
+        "sweep: {} runs ({} failed) written to {}",
+        s.done,
+        s.failed,
+        out.display()
+    );
+    if s.interrupted {
+        eprintln!(
+            "interrupted: {} of {} runs done; their rows are in {}",
+            s.done,
+            runs.len(),
+            out.display()
+        );
+        return Ok(INTERRUPTED);
+    }
+    Ok(if s.done > 0 && s.failed == s.done {
+        1
+    } else {
+        0
+    })
+}

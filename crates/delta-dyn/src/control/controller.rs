@@ -1,0 +1,79 @@
+//! The `Controller` trait that runs call at the control period, and what
+//! goes in and out of it.
+
+use crate::JointRef;
+use crate::error::Error;
+use it2fnn::GuardStats;
+use nalgebra::Vector3;
+
+/// What a controller sees at one control step.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Control period, s.
+    pub dt: f64,
+    /// Measured joint angles, rad (with sensor noise, if any).
+    pub q: Vector3<f64>,
+    /// Measured joint rates, rad/s.
+    pub qd: Vector3<f64>,
+    /// The joint reference.
+    pub reference: &'a JointRef,
+}
+
+impl ControlInput<'_> {
+    /// `e = q_d − q`, rad.
+    pub fn e(&self) -> Vector3<f64> {
+        self.reference.q - self.q
+    }
+    /// `ė = q̇_d − q̇`, rad/s.
+    pub fn de(&self) -> Vector3<f64> {
+        self.reference.qd - self.qd
+    }
+}
+
+/// A controller's torques, N·m, always with `tau = tau_pd − tau_nn` (the
+/// sign convention of Eq. 30). Controllers without a learned or model part
+/// report all of `tau` as `tau_pd`; model-based ones report their model
+/// torque, negated, as `tau_nn`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// The torque to apply.
+    pub tau: Vector3<f64>,
+    /// The feedback (PD) part.
+    pub tau_pd: Vector3<f64>,
+    /// The learned part (τ = τ_PD − τ_NN for SLIT2FNN).
+    pub tau_nn: Vector3<f64>,
+}
+
+/// The learning state of one joint's network, for logs and plots.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointLearning {
+    /// The type-reduction weight `q` (Eq. 28).
+    pub q: f64,
+    /// Smallest and largest base point of the error MFs (lower and upper), rad.
+    pub c_e: [f64; 2],
+    /// Smallest and largest base point of the error-rate MFs, rad/s.
+    pub c_de: [f64; 2],
+    /// Smallest and largest blurring degree relative to its base point.
+    pub alpha_ratio: [f64; 2],
+    /// Smallest and largest consequent `f_ij`, N·m.
+    pub f: [f64; 2],
+    /// How often each guard acted.
+    pub guards: GuardStats,
+}
+
+/// A joint-space controller for the three arms, called at the control
+/// period.
+pub trait Controller: Send {
+    /// A short name (`pd`, `slit2fnn`, …).
+    fn name(&self) -> &str;
+    /// The torques for this step.
+    fn control(&mut self, input: &ControlInput<'_>) -> Result<ControlOutput, Error>;
+    /// Back to the initial state (learned parameters, integrators).
+    fn reset(&mut self);
+    /// The learning state of each joint, for controllers that learn.
+    fn learning(&self) -> Option<[JointLearning; 3]> {
+        None
+    }
+}

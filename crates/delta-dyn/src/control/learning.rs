@@ -1,0 +1,154 @@
+//! The adapter that runs one `it2fnn::Slit2fnn` per joint (Fig. 6: three
+//! identical controllers, one per active joint).
+
+use crate::error::Error;
+use crate::{ControlInput, ControlOutput, Controller, JointLearning};
+use it2fnn::{Config, Kind, Slit2fnn};
+use serde::{Deserialize, Serialize};
+
+/// The learning controllers' settings: MFs per input and the `it2fnn`
+/// configuration of every joint (its `kp`, `kd` are the SLIT2FNN's PD
+/// gains).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// MFs of the error `e` (the paper's I). Default 2. Range:
+    /// [`it2fnn::MF_COUNTS`].
+    pub mfs_e: usize,
+    /// MFs of `ė` (the paper's J). Default 2. Range: [`it2fnn::MF_COUNTS`].
+    pub mfs_de: usize,
+    /// The network, its learning laws and guards, and the PD in parallel.
+    pub it2fnn: Config<f64>,
+}
+
+impl Default for NetworkConfig {
+    fn default() -> Self {
+        Self {
+            mfs_e: 2,
+            mfs_de: 2,
+            it2fnn: Config::default(),
+        }
+    }
+}
+
+impl NetworkConfig {
+    /// Checks the MF counts and the `it2fnn` configuration.
+    pub fn validate(&self) -> Result<(), Error> {
+        it2fnn::check_mf_grid(self.mfs_e, self.mfs_de)?;
+        Ok(self.it2fnn.validate()?)
+    }
+}
+
+/// Three SLIT2FNN joint controllers (or their type-1 counterparts), `I × J`
+/// rules each, `f64`.
+#[derive(Debug, Clone)]
+pub struct LearningJoints<const I: usize = 2, const J: usize = 2> {
+    joints: [Slit2fnn<f64, I, J>; 3],
+    name: &'static str,
+}
+
+impl<const I: usize, const J: usize> LearningJoints<I, J> {
+    /// Three type-2 SLIT2FNN joints with the same configuration.
+    pub fn type2(config: Config<f64>) -> Result<Self, Error> {
+        let c = Slit2fnn::new(config)?;
+        Ok(Self {
+            joints: [c.clone(), c.clone(), c],
+            name: "slit2fnn",
+        })
+    }
+
+    /// Three type-1 joints (the FOU collapsed) with the same configuration.
+    pub fn type1(config: Config<f64>) -> Result<Self, Error> {
+        let c = Slit2fnn::new_type1(config)?;
+        Ok(Self {
+            joints: [c.clone(), c.clone(), c],
+            name: "t1fnn",
+        })
+    }
+
+    /// The joint controllers.
+    pub fn joints(&self) -> &[Slit2fnn<f64, I, J>; 3] {
+        &self.joints
+    }
+
+    /// The joint controllers, to freeze, restore or inspect.
+    pub fn joints_mut(&mut self) -> &mut [Slit2fnn<f64, I, J>; 3] {
+        &mut self.joints
+    }
+
+    /// Type-2 or type-1.
+    pub fn kind(&self) -> Kind {
+        self.joints[0].kind()
+    }
+}
+
+fn range(it: impl Iterator<Item = f64>) -> [f64; 2] {
+    it.fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], v| {
+        [lo.min(v), hi.max(v)]
+    })
+}
+
+impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
+    fn name(&self) -> &str {
+        self.name
+    }
+
+    fn control(&mut self, i: &ControlInput<'_>) -> Result<ControlOutput, Error> {
+        let (e, de) = (i.e(), i.de());
+        let mut out = ControlOutput::default();
+        for (k, c) in self.joints.iter_mut().enumerate() {
+            let o = c.step(e[k], de[k], i.dt)?;
+            out.tau[k] = o.tau;
+            out.tau_pd[k] = o.tau_pd;
+            out.tau_nn[k] = o.tau_nn;
+        }
+        Ok(out)
+    }
+
+    fn reset(&mut self) {
+        for c in &mut self.joints {
+            c.reset();
+        }
+    }
+
+    fn learning(&self) -> Option<[JointLearning; 3]> {
+        Some(self.joints.each_ref().map(|c| {
+            let p = c.params();
+            let cs = |mfs: &[it2fnn::TrapezoidIt2<f64>]| {
+                range(mfs.iter().flat_map(|m| [m.c_lower, m.c_upper]))
+            };
+            JointLearning {
+                q: p.q,
+                c_e: cs(&p.mf_e),
+                c_de: cs(&p.mf_de),
+                alpha_ratio: range(
+                    p.mf_e
+                        .iter()
+                        .chain(&p.mf_de)
+                        .flat_map(|m| [m.alpha_lower / m.c_lower, m.alpha_upper / m.c_upper]),
+                ),
+                f: range(p.f.iter().flatten().copied()),
+                guards: *c.stats(),
+            }
+        }))
+    }
+}
+
+/// Builds the learning controller of `kind` with the run-time number of
+/// MFs per input of `network` (each in [`it2fnn::MF_COUNTS`]).
+pub fn learning_controller(
+    kind: Kind,
+    network: &NetworkConfig,
+) -> Result<Box<dyn Controller>, Error> {
+    struct Make(Kind, Config<f64>);
+    impl it2fnn::MfGrid for Make {
+        type Output = Result<Box<dyn Controller>, Error>;
+        fn build<const I: usize, const J: usize>(self) -> Self::Output {
+            Ok(Box::new(match self.0 {
+                Kind::Type2 => LearningJoints::<I, J>::type2(self.1)?,
+                Kind::Type1 => LearningJoints::<I, J>::type1(self.1)?,
+            }))
+        }
+    }
+    it2fnn::with_mf_grid(network.mfs_e, network.mfs_de, Make(kind, network.it2fnn))?
+}

@@ -1,0 +1,278 @@
+//! The controller of a run as data: which controller, with its settings,
+//! as a run description holds it, and the bundle of every controller's
+//! settings that `--controller-config` files hold.
+
+use crate::error::Error;
+use crate::{
+    ComputedTorque, ComputedTorqueConfig, Controller, DeltaParams, NetworkConfig, Pd, PdGains,
+    PdGravity, PdGravityConfig, Pid, PidGains, learning_controller,
+};
+use it2fnn::Kind;
+use serde::{Deserialize, Serialize};
+
+/// The controllers a run can use, by their names (`slit2fnn`, `t1fnn`,
+/// `pd`, `pid`, `pd-gravity`, `computed-torque`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// PD + interval type-2 FNN (the paper's SLIT2FNN).
+    Slit2fnn,
+    /// PD + type-1 FNN with the same learning laws.
+    T1fnn,
+    /// PD alone.
+    Pd,
+    /// PID with anti-windup.
+    Pid,
+    /// PD with model-based gravity compensation.
+    PdGravity,
+    /// Model-based computed torque.
+    ComputedTorque,
+}
+
+impl ControllerKind {
+    /// Every kind, in the order tables list them.
+    pub const ALL: [ControllerKind; 6] = [
+        ControllerKind::Pd,
+        ControllerKind::Pid,
+        ControllerKind::PdGravity,
+        ControllerKind::ComputedTorque,
+        ControllerKind::T1fnn,
+        ControllerKind::Slit2fnn,
+    ];
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Slit2fnn => "slit2fnn",
+            ControllerKind::T1fnn => "t1fnn",
+            ControllerKind::Pd => "pd",
+            ControllerKind::Pid => "pid",
+            ControllerKind::PdGravity => "pd-gravity",
+            ControllerKind::ComputedTorque => "computed-torque",
+        }
+    }
+
+    /// Whether it learns (and so reports a takeover time and guards).
+    pub fn learns(self) -> bool {
+        matches!(self, ControllerKind::Slit2fnn | ControllerKind::T1fnn)
+    }
+
+    /// This controller with its default settings.
+    pub fn default_spec(self) -> ControllerSpec {
+        ControllerConfig::default().spec(self)
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| Error::UnknownName {
+                what: "controller",
+                name: s.to_string(),
+                allowed: "slit2fnn, t1fnn, pd, pid, pd-gravity, computed-torque",
+            })
+    }
+}
+
+/// A controller and its settings, tagged by `kind`:
+///
+/// ```toml
+/// [controller]
+/// kind = "pd"
+/// kp = 100.0
+/// kd = 5.0
+/// ```
+///
+/// PD gains appear once: in `it2fnn` for the learning controllers, in the
+/// controller's own fields for the others.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ControllerSpec {
+    /// PD + interval type-2 FNN.
+    Slit2fnn(NetworkConfig),
+    /// PD + type-1 FNN.
+    T1fnn(NetworkConfig),
+    /// PD alone.
+    Pd(PdGains),
+    /// PID with anti-windup.
+    Pid(PidGains),
+    /// PD with gravity compensation from a model.
+    PdGravity(PdGravityConfig),
+    /// Computed torque from a model.
+    ComputedTorque(ComputedTorqueConfig),
+}
+
+impl Default for ControllerSpec {
+    /// SLIT2FNN with `it2fnn::Config::default()`, 2 × 2 MFs.
+    fn default() -> Self {
+        Self::Slit2fnn(NetworkConfig::default())
+    }
+}
+
+/// Gains to set on a controller, where it has them (the CLI's `--kp`,
+/// `--kd`, `--beta`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Tuning {
+    /// `K_P`, N·m/rad: every controller with a PD part.
+    pub kp: Option<f64>,
+    /// `K_D`, N·m·s/rad: every controller with a PD part.
+    pub kd: Option<f64>,
+    /// Learning rate β, N·m/s: SLIT2FNN and T1FNN.
+    pub beta: Option<f64>,
+}
+
+impl ControllerSpec {
+    /// Which controller.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Self::Slit2fnn(_) => ControllerKind::Slit2fnn,
+            Self::T1fnn(_) => ControllerKind::T1fnn,
+            Self::Pd(_) => ControllerKind::Pd,
+            Self::Pid(_) => ControllerKind::Pid,
+            Self::PdGravity(_) => ControllerKind::PdGravity,
+            Self::ComputedTorque(_) => ControllerKind::ComputedTorque,
+        }
+    }
+
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), Error> {
+        match self {
+            Self::Slit2fnn(n) | Self::T1fnn(n) => n.validate(),
+            Self::Pd(g) => g.validate(),
+            Self::Pid(g) => g.validate(),
+            Self::PdGravity(c) => c.validate(),
+            Self::ComputedTorque(c) => c.validate(),
+        }
+    }
+
+    /// The controller, for the robot `params` (the model-based ones build
+    /// their model from it).
+    pub fn build(&self, params: &DeltaParams) -> Result<Box<dyn Controller>, Error> {
+        Ok(match self {
+            Self::Slit2fnn(n) => learning_controller(Kind::Type2, n)?,
+            Self::T1fnn(n) => learning_controller(Kind::Type1, n)?,
+            Self::Pd(g) => Box::new(Pd::new(*g)?),
+            Self::Pid(g) => Box::new(Pid::new(*g)?),
+            Self::PdGravity(c) => Box::new(PdGravity::new(*c, params)?),
+            Self::ComputedTorque(c) => Box::new(ComputedTorque::new(*c, params)?),
+        })
+    }
+
+    /// The gains of its PD part, if it has one (computed torque has
+    /// none): the PD that runs alone before a switch.
+    pub fn pd_gains(&self) -> Option<PdGains> {
+        match self {
+            Self::Slit2fnn(n) | Self::T1fnn(n) => Some(PdGains {
+                kp: n.it2fnn.kp,
+                kd: n.it2fnn.kd,
+            }),
+            Self::Pd(g) => Some(*g),
+            Self::Pid(g) => Some(g.pd()),
+            Self::PdGravity(c) => Some(c.pd()),
+            Self::ComputedTorque(_) => None,
+        }
+    }
+
+    /// The mass scale of a model-based controller's model.
+    pub fn model_mass_scale_mut(&mut self) -> Option<&mut f64> {
+        match self {
+            Self::PdGravity(c) => Some(&mut c.mass_scale),
+            Self::ComputedTorque(c) => Some(&mut c.mass_scale),
+            _ => None,
+        }
+    }
+
+    /// Sets the gains of `t` where this controller has them; returns the
+    /// names (`kp`, `kd`, `beta`) of those it has not. Values are checked
+    /// when the run is validated.
+    pub fn tune(&mut self, t: &Tuning) -> Vec<&'static str> {
+        let (kp, kd, beta): (Option<&mut f64>, Option<&mut f64>, Option<&mut f64>) = match self {
+            Self::Slit2fnn(n) | Self::T1fnn(n) => (
+                Some(&mut n.it2fnn.kp),
+                Some(&mut n.it2fnn.kd),
+                Some(&mut n.it2fnn.beta),
+            ),
+            Self::Pd(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
+            Self::Pid(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
+            Self::PdGravity(c) => (Some(&mut c.kp), Some(&mut c.kd), None),
+            Self::ComputedTorque(_) => (None, None, None),
+        };
+        let mut unused = Vec::new();
+        for (name, want, slot) in [("kp", t.kp, kp), ("kd", t.kd, kd), ("beta", t.beta, beta)] {
+            match (want, slot) {
+                (Some(v), Some(s)) => *s = v,
+                (Some(_), None) => unused.push(name),
+                (None, _) => {}
+            }
+        }
+        unused
+    }
+}
+
+/// Every controller's settings, as in `--controller-config ctl.toml`: a
+/// section per controller (`network` for SLIT2FNN and T1FNN); missing
+/// keys take their defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// PD.
+    pub pd: PdGains,
+    /// PID.
+    pub pid: PidGains,
+    /// PD with gravity compensation.
+    pub pd_gravity: PdGravityConfig,
+    /// Computed torque.
+    pub computed_torque: ComputedTorqueConfig,
+    /// SLIT2FNN and T1FNN.
+    pub network: NetworkConfig,
+}
+
+impl ControllerConfig {
+    /// The controller `kind` with these settings.
+    pub fn spec(&self, kind: ControllerKind) -> ControllerSpec {
+        match kind {
+            ControllerKind::Slit2fnn => ControllerSpec::Slit2fnn(self.network),
+            ControllerKind::T1fnn => ControllerSpec::T1fnn(self.network),
+            ControllerKind::Pd => ControllerSpec::Pd(self.pd),
+            ControllerKind::Pid => ControllerSpec::Pid(self.pid),
+            ControllerKind::PdGravity => ControllerSpec::PdGravity(self.pd_gravity),
+            ControllerKind::ComputedTorque => ControllerSpec::ComputedTorque(self.computed_torque),
+        }
+    }
+
+    /// Checks every section, used or not.
+    pub fn validate(&self) -> Result<(), Error> {
+        ControllerKind::ALL
+            .iter()
+            .try_for_each(|&k| self.spec(k).validate())
+    }
+
+    /// Parses TOML and checks every section.
+    pub fn from_toml_str(text: &str) -> Result<Self, Error> {
+        let c: Self = crate::error::parse_toml("<string>", text)?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads a TOML file and checks every section.
+    pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
+        let c: Self = crate::error::load_toml(path.as_ref())?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The settings as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+}

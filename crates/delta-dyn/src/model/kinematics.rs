@@ -1,0 +1,305 @@
+//! Closed-form inverse and forward kinematics, the Jacobian `Ẋ = J q̇` and
+//! the velocity product `J̇ q̇`.
+//!
+//! Arm `i` has the horizontal unit vector `u_i` (its plane), its shoulder
+//! at `R u_i` and its elbow at `E_i = (R + L_a cos q_i) u_i − L_a sin q_i ẑ`.
+//! The forearm vector `s_i = X + r u_i − E_i` has length `L_b`; its time
+//! derivative gives `s_iᵀ Ẋ = (s_i · E_i') q̇_i`, i.e. `S Ẋ = D q̇` with the
+//! rows `s_iᵀ` in `S` and `D = diag(s_i · E_i')`, so `J = S⁻¹ D`.
+
+use crate::error::Error;
+use crate::{DeltaParams, HOME};
+use nalgebra::{Matrix3, Vector3};
+
+/// A validated Delta robot: its parameters and the quantities derived from
+/// them once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Delta {
+    params: DeltaParams,
+    /// Horizontal unit vector of each arm's plane.
+    u: [Vector3<f64>; 3],
+    /// Lateral unit vector of each arm's plane, `ẑ × u`.
+    v: [Vector3<f64>; 3],
+}
+
+/// The kinematic quantities at one configuration, shared by the Jacobian
+/// and the dynamics so that they are computed once per evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinState {
+    /// Joint angles, rad.
+    pub q: Vector3<f64>,
+    /// Tool-centre point, m.
+    pub x: Vector3<f64>,
+    /// Forearm vectors `s_i` (platform joint minus elbow), m.
+    pub s: [Vector3<f64>; 3],
+    /// Elbow velocity per unit joint rate, `∂E_i/∂q_i`, m/rad.
+    pub de: [Vector3<f64>; 3],
+    /// Its derivative `∂²E_i/∂q_i²`, m/rad².
+    pub dde: [Vector3<f64>; 3],
+    /// The Jacobian `J = S⁻¹ D`, m/rad.
+    pub j: Matrix3<f64>,
+    /// `S⁻¹`, 1/m.
+    pub s_inv: Matrix3<f64>,
+    /// `cos q_i`, kept for the gravity term.
+    pub cos_q: Vector3<f64>,
+}
+
+impl KinState {
+    /// `J̇ q̇` (m/s²) from the closed form: differentiating `S Ẋ = D q̇` gives
+    /// `S (J̇ q̇)_i = s_i · E_i'' q̇_i² − |ṡ_i|²` with `ṡ_i = Ẋ − E_i' q̇_i`.
+    pub fn jdot_qdot(&self, qd: &Vector3<f64>) -> Vector3<f64> {
+        let xd = self.j * qd;
+        let rhs = Vector3::from_fn(|i, _| {
+            let sd = xd - self.de[i] * qd[i];
+            self.s[i].dot(&self.dde[i]) * qd[i] * qd[i] - sd.norm_squared()
+        });
+        self.s_inv * rhs
+    }
+
+    /// `J⁻¹ v` without inverting `J`: `(s_i · v) / (s_i · E_i')` (joint rates
+    /// from a tool-centre velocity, rad/s per m/s).
+    pub fn solve_joint(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| self.s[i].dot(v) / self.s[i].dot(&self.de[i]))
+    }
+
+    /// The Frobenius condition number `‖J‖_F ‖J⁻¹‖_F` (∞ when singular),
+    /// with `J⁻¹ = D⁻¹ S`: row `i` of `J⁻¹` is `s_i / (s_i · E_i')`.
+    pub fn condition(&self) -> f64 {
+        let inv_sq: f64 = (0..3)
+            .map(|i| self.s[i].norm_squared() / self.s[i].dot(&self.de[i]).powi(2))
+            .sum();
+        let c = self.j.norm() * inv_sq.sqrt();
+        if c.is_finite() { c } else { f64::INFINITY }
+    }
+}
+
+impl Delta {
+    /// Validates `params` and checks that the home (0, 0, −0.6769) m is
+    /// reachable, inside the joint limits and well conditioned.
+    pub fn new(params: DeltaParams) -> Result<Self, Error> {
+        params.validate()?;
+        let frame = |deg: f64| {
+            let (s, c) = deg.to_radians().sin_cos();
+            (Vector3::new(c, s, 0.0), Vector3::new(-s, c, 0.0))
+        };
+        let [f0, f1, f2] = params.shoulder_angles_deg.map(frame);
+        let d = Self {
+            params,
+            u: [f0.0, f1.0, f2.0],
+            v: [f0.1, f1.1, f2.1],
+        };
+        let home = Vector3::from(HOME);
+        let q = d
+            .inverse_kinematics(&home)
+            .map_err(|e| Error::HomeUnreachable {
+                reason: Box::new(e),
+            })?;
+        d.kin_checked(&q).map_err(|e| Error::HomeUnreachable {
+            reason: Box::new(e),
+        })?;
+        Ok(d)
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &DeltaParams {
+        &self.params
+    }
+
+    /// The elbow position of arm `i` (0-based) at angle `qi`, m.
+    pub fn elbow(&self, i: usize, qi: f64) -> Vector3<f64> {
+        let (s, c) = qi.sin_cos();
+        self.elbow_sc(i, s, c)
+    }
+
+    /// The elbow from `sin q_i`, `cos q_i` (computed once per evaluation).
+    fn elbow_sc(&self, i: usize, s: f64, c: f64) -> Vector3<f64> {
+        let p = &self.params;
+        self.u[i] * (p.base_radius_m + p.arm_length_m * c) - Vector3::z() * (p.arm_length_m * s)
+    }
+
+    /// The horizontal unit vector of arm `i`'s plane.
+    pub fn arm_direction(&self, i: usize) -> Vector3<f64> {
+        self.u[i]
+    }
+
+    /// Closed-form inverse kinematics, elbow-out branch: the joint angles
+    /// (rad) that put the tool-centre point at `x` (m).
+    ///
+    /// In arm `i`'s plane, with `a` and `c` the radial and vertical
+    /// coordinates of the platform joint from the shoulder and `b` the
+    /// lateral one, the forearm constraint is `A cos q + B sin q = K` with
+    /// `A = −2 a L_a`, `B = 2 c L_a`, `K = L_b² − L_a² − a² − b² − c²`, so
+    /// `q = atan2(B, A) + acos(K / √(A² + B²))`.
+    pub fn inverse_kinematics(&self, x: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+        let p = &self.params;
+        let (la, lb) = (p.arm_length_m, p.forearm_length_m);
+        let mut q = Vector3::zeros();
+        for i in 0..3 {
+            let a = x.dot(&self.u[i]) + p.platform_radius_m - p.base_radius_m;
+            let b = x.dot(&self.v[i]);
+            let c = x.z;
+            let (ca, cb) = (-2.0 * a * la, 2.0 * c * la);
+            let k = lb * lb - la * la - (a * a + b * b + c * c);
+            let rho = (ca * ca + cb * cb).sqrt();
+            let ratio = k / rho;
+            if !(rho > 0.0 && ratio.abs() <= 1.0) {
+                return Err(Error::Unreachable {
+                    point: (*x).into(),
+                    arm: i + 1,
+                });
+            }
+            let mut qi = cb.atan2(ca) + ratio.acos();
+            if qi > core::f64::consts::PI {
+                qi -= 2.0 * core::f64::consts::PI;
+            }
+            q[i] = qi;
+        }
+        self.check_limits(&q)?;
+        Ok(q)
+    }
+
+    /// Checks the configured joint limits.
+    pub fn check_limits(&self, q: &Vector3<f64>) -> Result<(), Error> {
+        let p = &self.params;
+        for i in 0..3 {
+            if !(q[i] >= p.joint_min_rad && q[i] <= p.joint_max_rad) {
+                return Err(Error::OutOfLimit {
+                    joint: i + 1,
+                    position: q[i],
+                    min: p.joint_min_rad,
+                    max: p.joint_max_rad,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Closed-form forward kinematics: the tool-centre point (m) at joint
+    /// angles `q` (rad), the lower intersection of the three spheres of
+    /// radius `L_b` centred at `E_i − r u_i`.
+    pub fn forward_kinematics(&self, q: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+        self.fk_sc(q, &q.map(f64::sin_cos))
+    }
+
+    fn fk_sc(&self, q: &Vector3<f64>, sc: &Vector3<(f64, f64)>) -> Result<Vector3<f64>, Error> {
+        let r = self.params.platform_radius_m;
+        let lb = self.params.forearm_length_m;
+        let c = [0, 1, 2].map(|i| self.elbow_sc(i, sc[i].0, sc[i].1) - self.u[i] * r);
+        let none = || Error::NoAssembly { q: (*q).into() };
+        // Trilateration in the frame of the three centres.
+        let d21 = c[1] - c[0];
+        let d = d21.norm();
+        let ex = d21 / d;
+        let d31 = c[2] - c[0];
+        let i = ex.dot(&d31);
+        let ey_raw = d31 - ex * i;
+        let jn = ey_raw.norm();
+        if !(d > 0.0 && jn > 1e-12 * d) {
+            return Err(none());
+        }
+        let ey = ey_raw / jn;
+        let ez = ex.cross(&ey);
+        // Equal radii: x = d/2, y = (i² + j² − 2 i x) / (2 j).
+        let xx = d / 2.0;
+        let yy = (i * i + jn * jn - 2.0 * i * xx) / (2.0 * jn);
+        let zz2 = lb * lb - xx * xx - yy * yy;
+        if !(zz2 >= 0.0) {
+            return Err(none());
+        }
+        let zz = zz2.sqrt();
+        let base = c[0] + ex * xx + ey * yy;
+        let (p1, p2) = (base + ez * zz, base - ez * zz);
+        Ok(if p1.z < p2.z { p1 } else { p2 })
+    }
+
+    /// The kinematic quantities at `q` with the tool-centre point `x`
+    /// (from [`forward_kinematics`](Self::forward_kinematics) or a known
+    /// reference). Errors only if `S` or `D` is exactly singular.
+    pub fn kin_at(&self, q: &Vector3<f64>, x: &Vector3<f64>) -> Result<KinState, Error> {
+        self.kin_at_sc(q, x, &q.map(f64::sin_cos))
+    }
+
+    fn kin_at_sc(
+        &self,
+        q: &Vector3<f64>,
+        x: &Vector3<f64>,
+        sc: &Vector3<(f64, f64)>,
+    ) -> Result<KinState, Error> {
+        let p = &self.params;
+        let (la, r) = (p.arm_length_m, p.platform_radius_m);
+        let mut s = [Vector3::zeros(); 3];
+        let mut de = [Vector3::zeros(); 3];
+        let mut dde = [Vector3::zeros(); 3];
+        let mut d = Vector3::zeros();
+        for i in 0..3 {
+            let (sn, cs) = sc[i];
+            s[i] = x + self.u[i] * r - self.elbow_sc(i, sn, cs);
+            de[i] = (self.u[i] * (-sn) - Vector3::z() * cs) * la;
+            dde[i] = (self.u[i] * (-cs) + Vector3::z() * sn) * la;
+            d[i] = s[i].dot(&de[i]);
+        }
+        let sm = Matrix3::from_rows(&[s[0].transpose(), s[1].transpose(), s[2].transpose()]);
+        let singular = || Error::Singular {
+            condition: f64::INFINITY,
+            limit: p.max_condition,
+        };
+        let s_inv = sm.try_inverse().ok_or_else(singular)?;
+        if d.iter().any(|&di| di == 0.0) {
+            return Err(singular());
+        }
+        let j = s_inv * Matrix3::from_diagonal(&d);
+        Ok(KinState {
+            q: *q,
+            x: *x,
+            s,
+            de,
+            dde,
+            j,
+            s_inv,
+            cos_q: sc.map(|v| v.1),
+        })
+    }
+
+    /// The kinematic quantities at `q`, through forward kinematics.
+    pub fn kin(&self, q: &Vector3<f64>) -> Result<KinState, Error> {
+        let sc = q.map(f64::sin_cos);
+        let x = self.fk_sc(q, &sc)?;
+        self.kin_at_sc(q, &x, &sc)
+    }
+
+    /// As [`kin`](Self::kin), and also an error if `q` is outside the joint
+    /// limits or the condition number exceeds `max_condition`.
+    pub fn kin_checked(&self, q: &Vector3<f64>) -> Result<KinState, Error> {
+        self.check_limits(q)?;
+        self.condition_checked(self.kin(q)?)
+    }
+
+    /// As [`kin_at`](Self::kin_at), with the checks of
+    /// [`kin_checked`](Self::kin_checked).
+    pub fn kin_at_checked(&self, q: &Vector3<f64>, x: &Vector3<f64>) -> Result<KinState, Error> {
+        self.check_limits(q)?;
+        self.condition_checked(self.kin_at(q, x)?)
+    }
+
+    fn condition_checked(&self, k: KinState) -> Result<KinState, Error> {
+        let condition = k.condition();
+        if !(condition <= self.params.max_condition) {
+            return Err(Error::Singular {
+                condition,
+                limit: self.params.max_condition,
+            });
+        }
+        Ok(k)
+    }
+
+    /// The Jacobian `J` with `Ẋ = J q̇` at `q` (m/rad), checked against the
+    /// joint limits and the singularity bound.
+    pub fn jacobian(&self, q: &Vector3<f64>) -> Result<Matrix3<f64>, Error> {
+        Ok(self.kin_checked(q)?.j)
+    }
+
+    /// `J̇ q̇` at `(q, q̇)`, m/s².
+    pub fn jdot_qdot(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+        Ok(self.kin_checked(q)?.jdot_qdot(qd))
+    }
+}

@@ -1,0 +1,111 @@
+//! Where a run's time series go: a `Sink` receives one `Sample` per control
+//! step, so a caller can stream to a file or collect into arrays.
+
+use crate::JointLearning;
+use crate::error::Error;
+use nalgebra::Vector3;
+
+/// One control step of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Joint angles (true, not measured), rad.
+    pub q: Vector3<f64>,
+    /// Joint reference, rad.
+    pub q_ref: Vector3<f64>,
+    /// Joint rates, rad/s.
+    pub qd: Vector3<f64>,
+    /// Joint rate reference, rad/s.
+    pub qd_ref: Vector3<f64>,
+    /// Tool-centre point, m.
+    pub x: Vector3<f64>,
+    /// Its reference, m.
+    pub x_ref: Vector3<f64>,
+    /// Applied torque (controller output plus any disturbance), N·m.
+    pub tau: Vector3<f64>,
+    /// The controller's PD part, N·m.
+    pub tau_pd: Vector3<f64>,
+    /// The controller's learned (or model) part, N·m.
+    pub tau_nn: Vector3<f64>,
+    /// Payload on the platform, kg.
+    pub payload_kg: f64,
+    /// Index of the active controller (0, or 1 after a switch).
+    pub controller: usize,
+    /// Learning state per joint, if the active controller learns.
+    pub learning: Option<[JointLearning; 3]>,
+}
+
+/// Receives every sample of a run.
+pub trait Sink {
+    /// Records one sample. An error stops the run and is returned by it.
+    fn record(&mut self, sample: &Sample) -> Result<(), Error>;
+
+    /// Completes what the sink writes (for a file: flush and rename it into
+    /// place), once its run has succeeded; its error is the caller's to
+    /// report. A sink dropped without `finish` must leave nothing
+    /// half-written. The default does nothing.
+    fn finish(&mut self) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// A sink that drops everything (metrics only).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NullSink;
+
+impl Sink for NullSink {
+    fn record(&mut self, _: &Sample) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// A sink that keeps every `every`-th sample in memory.
+#[derive(Debug, Clone, Default)]
+pub struct Recorder {
+    /// The samples kept.
+    pub samples: Vec<Sample>,
+    every: usize,
+    seen: usize,
+}
+
+impl Recorder {
+    /// Keeps every sample.
+    pub fn new() -> Self {
+        Self::every(1)
+    }
+
+    /// Keeps one sample in `n` (n ≥ 1), starting with the first.
+    pub fn every(n: usize) -> Self {
+        Self {
+            samples: Vec::new(),
+            every: n.max(1),
+            seen: 0,
+        }
+    }
+}
+
+impl Sink for Recorder {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        if self.seen % self.every == 0 {
+            self.samples.push(*s);
+        }
+        self.seen += 1;
+        Ok(())
+    }
+}
+
+/// Sends every sample to several sinks, in order (e.g. a log and a
+/// recorder). `S` is `dyn Sink` or, for sinks that cross threads,
+/// `dyn Sink + Send`.
+pub struct Tee<'a, S: ?Sized + Sink = dyn Sink>(pub Vec<&'a mut S>);
+
+impl<S: ?Sized + Sink> Sink for Tee<'_, S> {
+    fn record(&mut self, s: &Sample) -> Result<(), Error> {
+        self.0.iter_mut().try_for_each(|k| k.record(s))
+    }
+
+    fn finish(&mut self) -> Result<(), Error> {
+        self.0.iter_mut().try_for_each(|k| k.finish())
+    }
+}

@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+mod compare;
+mod outputs;
+mod overrides;
+mod paper;
+mod plots;
+mod reproduce;
+mod sweep;
+
+pub use compare::*;
+pub use outputs::*;
+pub use overrides::*;
+pub use paper::*;
+pub use plots::*;
+pub use reproduce::*;
+pub use sweep::*;

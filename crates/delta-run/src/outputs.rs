@@ -1,0 +1,249 @@
+//! The one run function: a validated description run with the outputs a
+//! front end asked for (summary JSON, MCAP log, plots) and a cancellation
+//! token. Every output is checked and opened before the run starts, and
+//! appears at its path only when complete.
+
+use crate::plots::write_plots;
+use delta_dyn::{Cancel, Error, Recorder, Report, Sink, Tee, ValidRun};
+use delta_log::{AtomicFile, McapSink};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What to write besides the [`Report`] a run returns.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Outputs {
+    /// An MCAP log (opens in Foxglove; stores the exact description).
+    pub mcap: Option<PathBuf>,
+    /// Rate of the log's numeric channels, Hz (None: every control step).
+    /// Range: > 0.
+    pub log_rate_hz: Option<f64>,
+    /// The report as JSON.
+    pub summary: Option<PathBuf>,
+    /// A folder for PNG figures (created if missing).
+    pub plots: Option<PathBuf>,
+    /// Who writes the log (the `source` of its `run` record), e.g.
+    /// `delta-cli 0.1.0`.
+    pub source: String,
+    /// More keys for the log's `run` record (the CLI's command line).
+    pub metadata: BTreeMap<String, String>,
+}
+
+/// Samples kept for figures: one every 5 ms of simulated time (the figures
+/// are 1000 pixels wide; 8 s give 1600 points).
+const PLOT_PERIOD_S: f64 = 0.005;
+
+/// What a finished run wrote.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Written {
+    /// The log.
+    pub mcap: Option<PathBuf>,
+    /// The summary.
+    pub summary: Option<PathBuf>,
+    /// The figures.
+    pub plots: Vec<PathBuf>,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// It ran to its end; its outputs are written.
+    Completed {
+        /// The result.
+        report: Box<Report>,
+        /// The files written.
+        written: Written,
+    },
+    /// It was cancelled at `at_s`; the log (if one was asked for) holds a
+    /// valid log of the run until then, nothing else was written.
+    Interrupted {
+        /// Simulation time of the first step not run, s.
+        at_s: f64,
+        /// The truncated log.
+        log: Option<PathBuf>,
+    },
+}
+
+impl Outcome {
+    /// The report of a completed run.
+    pub fn report(&self) -> Option<&Report> {
+        match self {
+            Outcome::Completed { report, .. } => Some(report),
+            Outcome::Interrupted { .. } => None,
+        }
+    }
+}
+
+/// A run with its outputs opened: every path checked, temporary files
+/// created, before any simulation.
+pub struct Job {
+    run: ValidRun,
+    mcap: Option<(McapSink, PathBuf)>,
+    summary: Option<(AtomicFile, PathBuf)>,
+    plots: Option<(Recorder, PathBuf)>,
+}
+
+impl std::fmt::Debug for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Job")
+            .field("run", &self.run)
+            .finish_non_exhaustive()
+    }
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b
+        || std::path::absolute(a)
+            .ok()
+            .zip(std::path::absolute(b).ok())
+            .is_some_and(|(x, y)| x == y)
+}
+
+impl Job {
+    /// Checks `outputs` and opens them for `run`: the log rate, that no two
+    /// outputs share a path, the folders; creates the plot folder and the
+    /// temporary files. Nothing is simulated yet.
+    pub fn new(run: ValidRun, outputs: &Outputs) -> Result<Self, Error> {
+        if let Some(r) = outputs.log_rate_hz
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(Error::InvalidParam {
+                field: "log_rate_hz",
+                value: r,
+                allowed: "(0, inf) Hz",
+            });
+        }
+        let files = [&outputs.mcap, &outputs.summary, &outputs.plots];
+        for (i, a) in files.iter().enumerate() {
+            for b in &files[i + 1..] {
+                if let (Some(a), Some(b)) = (a, b)
+                    && same_file(a, b)
+                {
+                    return Err(Error::Io {
+                        path: a.display().to_string(),
+                        source: std::io::Error::new(
+                            std::io::ErrorKind::InvalidInput,
+                            "asked for as two different outputs",
+                        ),
+                    });
+                }
+            }
+        }
+        let plots = match &outputs.plots {
+            Some(dir) => {
+                std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+                    path: dir.display().to_string(),
+                    source,
+                })?;
+                let every = ((PLOT_PERIOD_S / run.spec().dt_s).round() as usize).max(1);
+                Some((Recorder::every(every), dir.clone()))
+            }
+            None => None,
+        };
+        let summary = match &outputs.summary {
+            Some(p) => Some((AtomicFile::create(p)?, p.clone())),
+            None => None,
+        };
+        let mcap = match &outputs.mcap {
+            Some(p) => {
+                let mut meta = delta_log::run_metadata(run.spec(), &outputs.source);
+                meta.extend(outputs.metadata.clone());
+                let sink = McapSink::create(
+                    p,
+                    run.robot().clone(),
+                    run.spec().dt_s,
+                    outputs.log_rate_hz,
+                    meta,
+                )?;
+                Some((sink, p.clone()))
+            }
+            None => None,
+        };
+        Ok(Self {
+            run,
+            mcap,
+            summary,
+            plots,
+        })
+    }
+
+    /// The validated run.
+    pub fn valid_run(&self) -> &ValidRun {
+        &self.run
+    }
+
+    /// Runs it, streaming also to `extra` (e.g. a recorder for arrays).
+    /// A failed run leaves nothing at any output path; an interrupted one
+    /// leaves a valid truncated log and nothing else.
+    pub fn run(
+        mut self,
+        cancel: &Cancel,
+        extra: Option<&mut (dyn Sink + Send)>,
+    ) -> Result<Outcome, Error> {
+        let result = {
+            let mut sinks: Vec<&mut dyn Sink> = Vec::new();
+            if let Some((l, _)) = self.mcap.as_mut() {
+                sinks.push(l);
+            }
+            if let Some((r, _)) = self.plots.as_mut() {
+                sinks.push(r);
+            }
+            if let Some(e) = extra {
+                sinks.push(e);
+            }
+            self.run.run(&mut Tee(sinks), cancel)
+        };
+        let report = match result {
+            Ok(r) => r,
+            Err(Error::Interrupted { time }) => {
+                let log = match self.mcap {
+                    Some((l, p)) => {
+                        l.finish()?;
+                        Some(p)
+                    }
+                    None => None,
+                };
+                return Ok(Outcome::Interrupted { at_s: time, log });
+            }
+            // Dropping the log and the summary removes their temporary
+            // files: nothing appears at the requested paths.
+            Err(e) => return Err(e),
+        };
+        let mut written = Written::default();
+        if let Some((rec, dir)) = &self.plots {
+            let title = format!("{} / {}", report.scenario, report.controller);
+            written.plots = write_plots(dir, &rec.samples, &title)?;
+        }
+        if let Some((l, p)) = self.mcap {
+            l.finish()?;
+            written.mcap = Some(p);
+        }
+        if let Some((mut f, p)) = self.summary {
+            let mut bytes = serde_json::to_vec_pretty(&report)
+                .map_err(|e| Error::Sink(format!("summary: {e}")))?;
+            bytes.push(b'\n');
+            f.write_all(&bytes)?;
+            f.commit()?;
+            written.summary = Some(p);
+        }
+        Ok(Outcome::Completed {
+            report: Box::new(report),
+            written,
+        })
+    }
+}
+
+/// Validates `spec`'s run, opens `outputs` and runs it: the path of
+/// `delta-cli run`, `compare`, `sweep`, `reproduce` and Python's
+/// `simulate`.
+///
+/// ```
+/// use delta_dyn::{Cancel, Preset, RunSpec};
+/// use delta_run::{Outputs, run};
+///
+/// let out = run(RunSpec::preset(Preset::Sim1), &Outputs::default(), &Cancel::new())?;
+/// assert!(out.report().unwrap().metrics.rmse.joint_rad[0] < 0.02);
+/// # Ok::<(), delta_dyn::Error>(())
+/// ```
+pub fn run(spec: delta_dyn::RunSpec, outputs: &Outputs, cancel: &Cancel) -> Result<Outcome, Error> {
+    Job::new(spec.validate()?, outputs)?.run(cancel, None)
+}

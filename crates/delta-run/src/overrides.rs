@@ -1,0 +1,227 @@
+//! What a front end asks for: a base description (default, a preset, a
+//! run file or a log) and the options given on top of it. The CLI's flags
+//! and Python's keywords both fill a [`RunOverrides`]; this is the one
+//! place where they become a [`RunSpec`].
+
+use delta_dyn::{
+    ControllerConfig, ControllerKind, ControllerSpec, DeltaParams, Error, Noise, PickPlace, Preset,
+    RunSpec, TrajectorySpec, Tuning, Waypoints,
+};
+use std::path::{Path, PathBuf};
+
+/// Where a run description starts from before options are applied.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Base {
+    /// [`RunSpec::default`]: the helix, no payload, SLIT2FNN, 8 s at 1 kHz.
+    #[default]
+    Default,
+    /// One of the paper's experiments.
+    Preset(Preset),
+    /// A run file (TOML, or JSON for `.json`) or an MCAP log (`.mcap`),
+    /// whose stored description replays the logged run.
+    File(PathBuf),
+    /// A description given whole (Python's `spec=` dict).
+    Spec(Box<RunSpec>),
+}
+
+impl Base {
+    /// The description.
+    pub fn spec(&self) -> Result<RunSpec, Error> {
+        match self {
+            Base::Default => Ok(RunSpec::default()),
+            Base::Preset(p) => Ok(RunSpec::preset(*p)),
+            Base::File(path) => load_spec(path),
+            Base::Spec(s) => Ok((**s).clone()),
+        }
+    }
+}
+
+/// Reads a run description from a TOML or JSON run file, or from the
+/// metadata of an MCAP log, by the file's extension (`.mcap`, `.json`,
+/// anything else TOML).
+pub fn load_spec(path: &Path) -> Result<RunSpec, Error> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext.eq_ignore_ascii_case("mcap") {
+        return delta_log::spec_from_log(path);
+    }
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let named = |e: Error| match e {
+        Error::Parse { message, .. } => Error::Parse {
+            path: name.clone(),
+            message,
+        },
+        other => other,
+    };
+    if ext.eq_ignore_ascii_case("json") {
+        RunSpec::from_json_str(&text).map_err(named)
+    } else {
+        RunSpec::from_toml_str(&text).map_err(named)
+    }
+}
+
+/// The trajectory syntax of the command line and of Python's
+/// `trajectory=`: `circle`, `helix`, `pick-place`, `pick-place:CYCLE_S`
+/// (e.g. `pick-place:1.5` or `pick-place:1.5s`) or `waypoints:FILE.csv`
+/// (the file is read now: the description holds its points).
+pub fn parse_trajectory(text: &str) -> Result<TrajectorySpec, Error> {
+    let unknown = || Error::UnknownName {
+        what: "trajectory",
+        name: text.to_string(),
+        allowed: "circle, helix, pick-place, pick-place:CYCLE_S, waypoints:FILE.csv",
+    };
+    Ok(match text.split_once(':') {
+        None => match text {
+            "circle" => TrajectorySpec::Circle {},
+            "helix" => TrajectorySpec::Helix {},
+            "pick-place" => TrajectorySpec::PickPlace(PickPlace::default()),
+            _ => return Err(unknown()),
+        },
+        Some(("pick-place", cycle)) => {
+            let cycle_s: f64 = cycle.trim_end_matches('s').parse().map_err(|_| unknown())?;
+            TrajectorySpec::PickPlace(PickPlace {
+                cycle_s,
+                ..PickPlace::default()
+            })
+        }
+        Some(("waypoints", file)) => TrajectorySpec::Waypoints {
+            points: Waypoints::read_csv_points(file)?,
+        },
+        Some(_) => return Err(unknown()),
+    })
+}
+
+/// The controller `kind` for a run whose base has `base`: the base's own
+/// settings when it is that kind and no settings file is given, otherwise
+/// the settings of `config` (or the defaults).
+pub fn controller_for(
+    kind: ControllerKind,
+    base: &ControllerSpec,
+    config: Option<&ControllerConfig>,
+) -> ControllerSpec {
+    match config {
+        None if base.kind() == kind => *base,
+        None => kind.default_spec(),
+        Some(c) => c.spec(kind),
+    }
+}
+
+/// Options on top of a [`Base`], each `None` when not given. Units are SI
+/// (the CLI converts `2kg`, `500ms` before).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunOverrides {
+    /// Where the description starts.
+    pub base: Base,
+    /// The name reports give the run.
+    pub name: Option<String>,
+    /// The trajectory.
+    pub trajectory: Option<TrajectorySpec>,
+    /// The controller ([`controller_for`]).
+    pub controller: Option<ControllerKind>,
+    /// Every controller's settings (`--controller-config`).
+    pub controller_config: Option<ControllerConfig>,
+    /// Gains set on the controller where it has them.
+    pub tuning: Tuning,
+    /// The robot.
+    pub robot: Option<DeltaParams>,
+    /// Payload, kg: replaces the payload schedule with one step of this
+    /// mass at `payload_at_s` (or the base's step time).
+    pub payload_kg: Option<f64>,
+    /// When the payload arrives, s (0 = from the start).
+    pub payload_at_s: Option<f64>,
+    /// Duration, s.
+    pub duration_s: Option<f64>,
+    /// Control period, s.
+    pub dt_s: Option<f64>,
+    /// Plant integration steps per control period.
+    pub substeps: Option<u32>,
+    /// PD alone until this time, then the controller, s.
+    pub switch_at_s: Option<f64>,
+    /// Sensor noise on `q`, rad ([`Noise::from_q_std`]).
+    pub noise_q_std_rad: Option<f64>,
+    /// Seed of the noise.
+    pub seed: Option<u64>,
+}
+
+impl RunOverrides {
+    /// The description: the base with every given option applied, and the
+    /// names (`kp`, `kd`, `beta`) of tuning gains the controller does not
+    /// have. Not validated: see [`RunSpec::validate`].
+    ///
+    /// A preset changed in what defines its scenario (trajectory, payload,
+    /// duration, period, substeps, switch, noise) is no longer the paper's
+    /// experiment: unless a name is given it is then named after its
+    /// trajectory.
+    pub fn apply(&self) -> Result<(RunSpec, Vec<&'static str>), Error> {
+        let mut s = self.base.spec()?;
+        let scenario_changed = self.trajectory.is_some()
+            || self.payload_kg.is_some()
+            || self.payload_at_s.is_some()
+            || self.duration_s.is_some()
+            || self.dt_s.is_some()
+            || self.substeps.is_some()
+            || self.switch_at_s.is_some()
+            || self.noise_q_std_rad.is_some();
+        if scenario_changed {
+            s.name = None;
+        }
+        if let Some(n) = &self.name {
+            s.name = Some(n.clone());
+        }
+        if let Some(t) = &self.trajectory {
+            s.trajectory = t.clone();
+        }
+        if self.controller.is_some() || self.controller_config.is_some() {
+            let kind = self.controller.unwrap_or(s.controller.kind());
+            s.controller = controller_for(kind, &s.controller, self.controller_config.as_ref());
+        }
+        let unused = s.controller.tune(&self.tuning);
+        if let Some(r) = &self.robot {
+            s.robot = r.clone();
+        }
+        if self.payload_kg.is_some() || self.payload_at_s.is_some() {
+            let (kg, at) = s.payload_step();
+            s.set_payload_step(
+                self.payload_kg.unwrap_or(kg),
+                self.payload_at_s.unwrap_or(at),
+            );
+        }
+        if let Some(v) = self.duration_s {
+            s.duration_s = v;
+        }
+        if let Some(v) = self.dt_s {
+            s.dt_s = v;
+        }
+        if let Some(v) = self.substeps {
+            s.substeps = v;
+        }
+        if let Some(v) = self.switch_at_s {
+            s.switch_at_s = Some(v);
+        }
+        if let Some(q) = self.noise_q_std_rad {
+            s.noise = Some(Noise::from_q_std(q));
+        }
+        if let Some(v) = self.seed {
+            s.seed = v;
+        }
+        Ok((s, unused))
+    }
+
+    /// As [`apply`](Self::apply), and an error naming the first tuning gain
+    /// the controller does not have (for a front end running one
+    /// controller, where such a gain is a mistake).
+    pub fn spec(&self) -> Result<RunSpec, Error> {
+        let (s, unused) = self.apply()?;
+        match unused.first() {
+            None => Ok(s),
+            Some(name) => Err(Error::UnknownName {
+                what: "gain for this controller",
+                name: format!("{name} (controller {})", s.controller.kind()),
+                allowed: "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn",
+            }),
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! PNG figures like the paper's: joint errors (Figs. 7, 9), position errors
+//! (Figs. 8, 10), q over time (Fig. 11), control signals (Fig. 12) and the
+//! trajectory (Fig. 13). Text is drawn with DejaVu Sans, shipped in
+//! `assets/` with its licence, so no system font is needed.
+
+use delta_dyn::{Error, Sample};
+use delta_log::AtomicFile;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+fn font() {
+    FONT.call_once(|| {
+        // The font is compiled in and valid; if registering ever failed the
+        // plots would fail with a clear error on their first text.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../assets/DejaVuSans.ttf"),
+        );
+    });
+}
+
+/// A drawing error; [`atomic_figure`] names the figure's file.
+fn err(e: impl std::fmt::Display) -> Error {
+    Error::Sink(e.to_string())
+}
+
+const COLORS: [RGBColor; 3] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+];
+
+/// One figure of time series: `series` are (label, points).
+fn time_plot(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Error> {
+    let root = BitMapBackend::new(path, (1000, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (mut t0, mut t1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (_, pts) in series {
+        for &(t, y) in pts {
+            (t0, t1, y0, y1) = (t0.min(t), t1.max(t), y0.min(y), y1.max(y));
+        }
+    }
+    if !(t1 > t0) {
+        t1 = t0 + 1.0;
+    }
+    let pad = ((y1 - y0) * 0.05).max(1e-12);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(t0..t1, (y0 - pad)..(y1 + pad))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    lines_with_legend(&mut chart, series)?;
+    root.present().map_err(err)
+}
+
+/// Draws `series` (label, points) as coloured lines with a legend.
+fn lines_with_legend<'a>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), Error> {
+    for (k, (label, pts)) in series.iter().enumerate() {
+        let c = COLORS[k % 3];
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(err)?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(err)
+}
+
+/// Draws one figure with `draw` into a temporary file beside `path` and
+/// renames it into place: a failed figure leaves nothing at `path`.
+fn atomic_figure(
+    path: PathBuf,
+    draw: impl FnOnce(&Path) -> Result<(), Error>,
+) -> Result<PathBuf, Error> {
+    let mut file = AtomicFile::create(&path)?;
+    draw(file.tmp_path()).map_err(|e| match e {
+        Error::Sink(m) => Error::Sink(format!("plot {}: {m}", path.display())),
+        other => other,
+    })?;
+    file.commit()?;
+    Ok(path)
+}
+
+/// Writes the figures into `dir` (which must exist), each complete or not
+/// at all, and returns their paths.
+pub fn write_plots(dir: &Path, samples: &[Sample], title: &str) -> Result<Vec<PathBuf>, Error> {
+    font();
+    let per_joint =
+        |f: &dyn Fn(&Sample, usize) -> f64, name: &str| -> Vec<(String, Vec<(f64, f64)>)> {
+            (0..3)
+                .map(|j| {
+                    (
+                        format!("{name}{}", j + 1),
+                        samples.iter().map(|s| (s.t, f(s, j))).collect(),
+                    )
+                })
+                .collect()
+        };
+    let mut out = Vec::new();
+    let mut fig = |file: &str,
+                   t: &str,
+                   y: &str,
+                   series: Vec<(String, Vec<(f64, f64)>)>|
+     -> Result<(), Error> {
+        let p = atomic_figure(dir.join(file), |tmp| {
+            time_plot(tmp, &format!("{title}: {t}"), y, &series)
+        })?;
+        out.push(p);
+        Ok(())
+    };
+    fig(
+        "joint_errors.png",
+        "joint errors",
+        "e (rad)",
+        per_joint(&|s, j| s.q_ref[j] - s.q[j], "joint "),
+    )?;
+    let axes = ["x", "y", "z"];
+    let pos: Vec<_> = (0..3)
+        .map(|a| {
+            (
+                axes[a].to_string(),
+                samples.iter().map(|s| (s.t, s.x_ref[a] - s.x[a])).collect(),
+            )
+        })
+        .collect();
+    fig("position_errors.png", "position errors", "error (m)", pos)?;
+    fig(
+        "tau_pd.png",
+        "PD control signal",
+        "tau_PD (N m)",
+        per_joint(&|s, j| s.tau_pd[j], "joint "),
+    )?;
+    fig(
+        "tau_nn.png",
+        "network control signal",
+        "tau_NN (N m)",
+        per_joint(&|s, j| s.tau_nn[j], "joint "),
+    )?;
+    if samples.iter().any(|s| s.learning.is_some()) {
+        let q = per_joint(&|s, j| s.learning.map_or(f64::NAN, |l| l[j].q), "q");
+        let q: Vec<_> = q
+            .into_iter()
+            .map(|(n, p)| (n, p.into_iter().filter(|v| v.1.is_finite()).collect()))
+            .collect();
+        fig("q.png", "type-reduction weight q", "q", q)?;
+    }
+    // The trajectory in the xy plane, reference and actual.
+    let p = atomic_figure(dir.join("trajectory_xy.png"), |p| {
+        let root = BitMapBackend::new(p, (700, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (mut lo, mut hi) = (f64::MAX, f64::MIN);
+        for s in samples {
+            for v in [s.x.x, s.x.y, s.x_ref.x, s.x_ref.y] {
+                (lo, hi) = (lo.min(v), hi.max(v));
+            }
+        }
+        let pad = ((hi - lo) * 0.05).max(1e-3);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{title}: trajectory"), ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d((lo - pad)..(hi + pad), (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        let path_of = |f: fn(&Sample) -> (f64, f64)| samples.iter().map(f).collect::<Vec<_>>();
+        let xy = [
+            ("reference".to_string(), path_of(|s| (s.x_ref.x, s.x_ref.y))),
+            ("actual".to_string(), path_of(|s| (s.x.x, s.x.y))),
+        ];
+        lines_with_legend(&mut chart, &xy)?;
+        root.present().map_err(err)?;
+        Ok(())
+    })?;
+    out.push(p);
+    Ok(out)
+}

@@ -1,0 +1,449 @@
+//! Sweeps: a grid or a seeded Monte Carlo over uncertainties and gains,
+//! expanded into run descriptions, run in parallel through the one run
+//! function, one row per run written as soon as it finishes.
+
+use crate::{Outcome, Outputs, controller_for, run};
+use delta_dyn::{
+    Cancel, ControllerConfig, ControllerKind, Error, Gaussian, Noise, Report, RunSpec, Tuning,
+};
+use delta_log::AtomicFile;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// One swept quantity: values (a grid) or a range sampled uniformly (Monte
+/// Carlo). Written `0,2,5` or `LO..HI`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Axis {
+    /// These values.
+    Values(Vec<f64>),
+    /// Uniform in `[lo, hi]`.
+    Range(f64, f64),
+}
+
+impl std::str::FromStr for Axis {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not a comma list of numbers (0,2,5) or a range LO..HI");
+        if let Some((lo, hi)) = s.split_once("..") {
+            let (lo, hi): (f64, f64) = (
+                lo.trim().parse().map_err(|_| bad())?,
+                hi.trim().parse().map_err(|_| bad())?,
+            );
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(bad());
+            }
+            return Ok(Axis::Range(lo, hi));
+        }
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
+            return Err(bad());
+        }
+        Ok(Axis::Values(v))
+    }
+}
+
+/// The quantities a sweep varies, each `None` to keep the base's value.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SweepAxes {
+    /// Payload, kg (the base's payload step time is kept).
+    pub payload_kg: Option<Axis>,
+    /// Friction of the plant, × nominal.
+    pub friction_scale: Option<Axis>,
+    /// Every mass of the plant, × nominal (model-based controllers keep the
+    /// nominal model).
+    pub mass_scale: Option<Axis>,
+    /// Sensor noise on `q`, rad ([`Noise::from_q_std`]; 0 = none).
+    pub noise_std_rad: Option<Axis>,
+    /// Learning rate β of the networks, N·m/s.
+    pub beta: Option<Axis>,
+    /// `K_P` of every controller with a PD part, N·m/rad.
+    pub kp: Option<Axis>,
+    /// `K_D` of every controller with a PD part, N·m·s/rad.
+    pub kd: Option<Axis>,
+}
+
+impl SweepAxes {
+    fn all(&self) -> [(&'static str, &Option<Axis>); 7] {
+        [
+            ("payload_kg", &self.payload_kg),
+            ("friction_scale", &self.friction_scale),
+            ("mass_scale", &self.mass_scale),
+            ("noise_std_rad", &self.noise_std_rad),
+            ("beta", &self.beta),
+            ("kp", &self.kp),
+            ("kd", &self.kd),
+        ]
+    }
+}
+
+/// The drawn (or gridded) values of one run; `None` where the axis was not
+/// swept.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// Payload, kg.
+    pub payload_kg: Option<f64>,
+    /// Friction scale.
+    pub friction_scale: Option<f64>,
+    /// Mass scale.
+    pub mass_scale: Option<f64>,
+    /// Noise on `q`, rad.
+    pub noise_std_rad: Option<f64>,
+    /// β, N·m/s.
+    pub beta: Option<f64>,
+    /// `K_P`, N·m/rad.
+    pub kp: Option<f64>,
+    /// `K_D`, N·m·s/rad.
+    pub kd: Option<f64>,
+}
+
+impl SweepPoint {
+    fn from_values(v: [Option<f64>; 7]) -> Self {
+        Self {
+            payload_kg: v[0],
+            friction_scale: v[1],
+            mass_scale: v[2],
+            noise_std_rad: v[3],
+            beta: v[4],
+            kp: v[5],
+            kd: v[6],
+        }
+    }
+}
+
+/// A sweep: the base scenario, the controllers, the axes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SweepPlan {
+    /// The scenario every run starts from (its seed seeds the Monte Carlo
+    /// draws; run `i` of a point gets `seed + point index` for its noise).
+    pub base: RunSpec,
+    /// The controllers, each run at every point.
+    pub controllers: Vec<ControllerKind>,
+    /// Their settings ([`controller_for`]).
+    pub config: Option<ControllerConfig>,
+    /// What varies.
+    pub axes: SweepAxes,
+    /// Monte Carlo draws per controller (ranges allowed); None: the grid
+    /// of all value combinations (ranges not allowed).
+    pub monte_carlo: Option<usize>,
+}
+
+/// One run of a sweep: its index, controller, point and description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRun {
+    /// Index in the sweep, from 0.
+    pub run: usize,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The swept values.
+    pub point: SweepPoint,
+    /// The run.
+    pub spec: RunSpec,
+}
+
+impl SweepPlan {
+    /// The points: a grid (last axis fastest) or `monte_carlo` seeded
+    /// draws, every axis drawn in order for each point so that the draws do
+    /// not depend on which axes are given.
+    pub fn points(&self) -> Result<Vec<SweepPoint>, Error> {
+        let axes = self.axes.all();
+        match self.monte_carlo {
+            Some(n) => {
+                let mut g = Gaussian::new(self.base.seed);
+                Ok((0..n)
+                    .map(|_| {
+                        SweepPoint::from_values(axes.map(|(_, a)| {
+                            let u = g.uniform();
+                            a.as_ref().map(|a| match a {
+                                Axis::Range(lo, hi) => lo + (hi - lo) * u,
+                                Axis::Values(v) => {
+                                    v[((u * v.len() as f64) as usize).min(v.len() - 1)]
+                                }
+                            })
+                        }))
+                    })
+                    .collect())
+            }
+            None => {
+                let mut pts = vec![[None; 7]];
+                for (d, (name, a)) in axes.iter().enumerate() {
+                    let vals = match a {
+                        None => continue,
+                        Some(Axis::Values(v)) => v,
+                        Some(Axis::Range(..)) => {
+                            return Err(Error::InvalidParam {
+                                field: name,
+                                value: f64::NAN,
+                                allowed: "a comma list without --monte-carlo (ranges need --monte-carlo N)",
+                            });
+                        }
+                    };
+                    pts = pts
+                        .iter()
+                        .flat_map(|p| {
+                            vals.iter().map(move |&v| {
+                                let mut q = *p;
+                                q[d] = Some(v);
+                                q
+                            })
+                        })
+                        .collect();
+                }
+                Ok(pts.into_iter().map(SweepPoint::from_values).collect())
+            }
+        }
+    }
+
+    /// Every run of the sweep, controller by controller, point by point.
+    pub fn expand(&self) -> Result<Vec<SweepRun>, Error> {
+        let points = self.points()?;
+        let mut runs = Vec::with_capacity(points.len() * self.controllers.len());
+        for &k in &self.controllers {
+            for (pi, p) in points.iter().enumerate() {
+                let mut s = self.base.clone();
+                s.controller = controller_for(k, &self.base.controller, self.config.as_ref());
+                if let Some(kg) = p.payload_kg {
+                    let (_, at) = s.payload_step();
+                    s.set_payload_step(kg, at);
+                }
+                if p.friction_scale.is_some() || p.mass_scale.is_some() {
+                    s.perturb_plant(p.friction_scale.unwrap_or(1.0), p.mass_scale.unwrap_or(1.0));
+                }
+                if let Some(q) = p.noise_std_rad {
+                    s.noise = (q > 0.0).then(|| Noise::from_q_std(q));
+                }
+                // Every controller sees the same noise at the same point.
+                s.seed = self.base.seed.wrapping_add(pi as u64);
+                s.controller.tune(&Tuning {
+                    kp: p.kp,
+                    kd: p.kd,
+                    beta: p.beta,
+                });
+                runs.push(SweepRun {
+                    run: runs.len(),
+                    controller: k,
+                    point: *p,
+                    spec: s,
+                });
+            }
+        }
+        Ok(runs)
+    }
+}
+
+/// One row of a sweep's (or a comparison's) output: the run, its swept
+/// values (empty where not swept), its seed, and the report's figures flat,
+/// or its error. Flat on purpose: these are the CSV columns.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Run index.
+    pub run: usize,
+    /// Controller name.
+    pub controller: String,
+    /// Payload, kg.
+    pub payload_kg: Option<f64>,
+    /// Friction scale.
+    pub friction_scale: Option<f64>,
+    /// Mass scale.
+    pub mass_scale: Option<f64>,
+    /// Noise on `q`, rad.
+    pub noise_std_rad: Option<f64>,
+    /// β, N·m/s.
+    pub beta: Option<f64>,
+    /// `K_P`, N·m/rad.
+    pub kp: Option<f64>,
+    /// `K_D`, N·m·s/rad.
+    pub kd: Option<f64>,
+    /// The run's noise seed.
+    pub seed: u64,
+    /// RMSE of joint 1, rad.
+    pub rmse_joint1_rad: Option<f64>,
+    /// RMSE of joint 2, rad.
+    pub rmse_joint2_rad: Option<f64>,
+    /// RMSE of joint 3, rad.
+    pub rmse_joint3_rad: Option<f64>,
+    /// RMSE along x, m.
+    pub rmse_x_m: Option<f64>,
+    /// RMSE along y, m.
+    pub rmse_y_m: Option<f64>,
+    /// RMSE along z, m.
+    pub rmse_z_m: Option<f64>,
+    /// Takeover, s.
+    pub takeover_time_s: Option<f64>,
+    /// All guard counters summed.
+    pub guard_total: Option<u64>,
+    /// Why the run failed.
+    pub error: Option<String>,
+}
+
+impl Row {
+    /// The row of run `run` (controller `controller`, swept values `p`,
+    /// noise seed `seed`) with its result.
+    pub fn new(
+        run: usize,
+        controller: &str,
+        p: &SweepPoint,
+        seed: u64,
+        result: Result<&Report, &Error>,
+    ) -> Self {
+        let mut r = Row {
+            run,
+            controller: controller.to_string(),
+            payload_kg: p.payload_kg,
+            friction_scale: p.friction_scale,
+            mass_scale: p.mass_scale,
+            noise_std_rad: p.noise_std_rad,
+            beta: p.beta,
+            kp: p.kp,
+            kd: p.kd,
+            seed,
+            rmse_joint1_rad: None,
+            rmse_joint2_rad: None,
+            rmse_joint3_rad: None,
+            rmse_x_m: None,
+            rmse_y_m: None,
+            rmse_z_m: None,
+            takeover_time_s: None,
+            guard_total: None,
+            error: None,
+        };
+        match result {
+            Ok(rep) => {
+                let m = &rep.metrics.rmse;
+                [r.rmse_joint1_rad, r.rmse_joint2_rad, r.rmse_joint3_rad] = m.joint_rad.map(Some);
+                [r.rmse_x_m, r.rmse_y_m, r.rmse_z_m] = m.position_m.map(Some);
+                r.takeover_time_s = rep.takeover_time_s;
+                r.guard_total = rep.guard_counts.map(|g| g.total());
+            }
+            Err(e) => r.error = Some(e.to_string()),
+        }
+        r
+    }
+
+    /// The row of a sweep run.
+    pub fn of_run(r: &SweepRun, result: Result<&Report, &Error>) -> Self {
+        Self::new(r.run, r.controller.name(), &r.point, r.spec.seed, result)
+    }
+}
+
+/// How a sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SweepSummary {
+    /// Rows written.
+    pub done: usize,
+    /// Of which runs that failed.
+    pub failed: usize,
+    /// Whether it was cancelled before every run was done (the file then
+    /// holds the rows done, complete).
+    pub interrupted: bool,
+}
+
+/// Where rows go: CSV with a header, or JSON lines for `.json` and
+/// `.jsonl` files; each row flushed as it is written.
+enum RowWriter {
+    Csv(Box<csv::Writer<std::io::BufWriter<std::fs::File>>>),
+    Json(std::io::BufWriter<std::fs::File>),
+}
+
+impl RowWriter {
+    fn new(out: &Path, file: std::fs::File) -> Self {
+        let w = std::io::BufWriter::new(file);
+        if out.extension().is_some_and(|e| e == "json" || e == "jsonl") {
+            RowWriter::Json(w)
+        } else {
+            RowWriter::Csv(Box::new(csv::Writer::from_writer(w)))
+        }
+    }
+
+    fn write(&mut self, row: &Row) -> Result<(), String> {
+        match self {
+            RowWriter::Csv(w) => w
+                .serialize(row)
+                .and_then(|_| w.flush().map_err(csv::Error::from))
+                .map_err(|e| e.to_string()),
+            RowWriter::Json(w) => {
+                let line = serde_json::to_string(row).map_err(|e| e.to_string())?;
+                writeln!(w, "{line}")
+                    .and_then(|_| w.flush())
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
+}
+
+/// Writes `rows` to `out` (CSV, or JSON lines for `.json`/`.jsonl`),
+/// complete or not at all.
+pub fn write_rows(out: &Path, rows: &[Row]) -> Result<(), Error> {
+    let mut file = AtomicFile::create(out)?;
+    let handle = file.handle().map_err(|source| Error::Io {
+        path: out.display().to_string(),
+        source,
+    })?;
+    let mut w = RowWriter::new(out, handle);
+    for r in rows {
+        w.write(r)
+            .map_err(|m| Error::Sink(format!("{}: {m}", out.display())))?;
+    }
+    drop(w);
+    file.commit()
+}
+
+/// Runs `runs` on all cores, writing each row to `out` as it finishes
+/// (the file appears at `out` when the sweep ends, or is cancelled: then
+/// with the rows done). A write error stops the sweep. `progress(done)`
+/// is called after each row.
+pub fn run_sweep(
+    runs: &[SweepRun],
+    out: &Path,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SweepSummary, Error> {
+    let mut file = AtomicFile::create(out)?;
+    let handle = file.handle().map_err(|source| Error::Io {
+        path: out.display().to_string(),
+        source,
+    })?;
+    let state = Mutex::new((RowWriter::new(out, handle), SweepSummary::default(), None));
+    // A write error stops the runs not started yet.
+    let stop = Cancel::new();
+    runs.par_iter().for_each(|r| {
+        if cancel.is_cancelled() || stop.is_cancelled() {
+            return;
+        }
+        let row = match run(r.spec.clone(), &Outputs::default(), cancel) {
+            Ok(Outcome::Completed { report, .. }) => Row::of_run(r, Ok(&report)),
+            Ok(Outcome::Interrupted { .. }) => return,
+            Err(e) => Row::of_run(r, Err(&e)),
+        };
+        let mut st = state.lock().unwrap_or_else(|p| p.into_inner());
+        let (w, summary, err) = &mut *st;
+        if err.is_some() {
+            return;
+        }
+        match w.write(&row) {
+            Ok(()) => {
+                summary.done += 1;
+                summary.failed += usize::from(row.error.is_some());
+                progress(summary.done);
+            }
+            Err(message) => {
+                *err = Some(Error::Sink(format!("{}: {message}", out.display())));
+                stop.cancel();
+            }
+        }
+    });
+    let (w, mut summary, err) = state.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(e) = err {
+        return Err(e);
+    }
+    drop(w);
+    summary.interrupted = summary.done < runs.len();
+    file.commit()?;
+    Ok(summary)
+}

@@ -1,0 +1,181 @@
+//! Sweeps and comparisons: the expansion into descriptions, the rows, and
+//! that every run equals the same description run alone.
+use delta_dyn::{Cancel, ControllerKind, ControllerSpec, Noise, Preset, RunSpec};
+use delta_run::{Axis, Outputs, Row, SweepAxes, SweepPlan, compare, run, run_sweep};
+
+fn base() -> RunSpec {
+    RunSpec {
+        duration_s: 0.3,
+        ..RunSpec::preset(Preset::Sim1)
+    }
+}
+
+#[test]
+fn axes_parse_as_lists_or_ranges() {
+    assert_eq!(
+        "0, 2,5".parse::<Axis>(),
+        Ok(Axis::Values(vec![0.0, 2.0, 5.0]))
+    );
+    assert_eq!("0.5..2".parse::<Axis>(), Ok(Axis::Range(0.5, 2.0)));
+    for bad in ["", "a,b", "2..1", "0..inf", "1,,2"] {
+        assert!(bad.parse::<Axis>().is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn a_grid_is_every_combination_and_each_run_is_its_description() {
+    let plan = SweepPlan {
+        base: base(),
+        controllers: vec![ControllerKind::Pd, ControllerKind::Slit2fnn],
+        axes: SweepAxes {
+            payload_kg: Some(Axis::Values(vec![0.0, 2.0])),
+            kp: Some(Axis::Values(vec![60.0, 80.0, 100.0])),
+            noise_std_rad: Some(Axis::Values(vec![1e-4])),
+            ..SweepAxes::default()
+        },
+        ..SweepPlan::default()
+    };
+    let runs = plan.expand().unwrap();
+    assert_eq!(runs.len(), 2 * 2 * 3);
+    for (i, r) in runs.iter().enumerate() {
+        assert_eq!(r.run, i);
+        let point = i % 6;
+        assert_eq!(
+            r.spec.seed,
+            base().seed + point as u64,
+            "the noise follows the point"
+        );
+        assert_eq!(r.spec.payload_step().0, r.point.payload_kg.unwrap());
+        assert_eq!(
+            r.spec.controller.pd_gains().unwrap().kp,
+            r.point.kp.unwrap()
+        );
+        assert_eq!(r.spec.noise, Some(Noise::from_q_std(1e-4)));
+    }
+    // The last axis varies fastest.
+    let kps: Vec<f64> = runs[..3].iter().map(|r| r.point.kp.unwrap()).collect();
+    assert_eq!(kps, [60.0, 80.0, 100.0]);
+    let ranged = SweepPlan {
+        axes: SweepAxes {
+            beta: Some(Axis::Range(1.0, 2.0)),
+            ..SweepAxes::default()
+        },
+        ..plan
+    };
+    assert!(ranged.expand().is_err(), "ranges need a Monte Carlo");
+}
+
+#[test]
+fn monte_carlo_draws_are_seeded_and_in_range() {
+    let plan = |seed| SweepPlan {
+        base: RunSpec { seed, ..base() },
+        controllers: vec![ControllerKind::Pd],
+        axes: SweepAxes {
+            payload_kg: Some(Axis::Range(0.0, 5.0)),
+            friction_scale: Some(Axis::Values(vec![0.5, 2.0])),
+            ..SweepAxes::default()
+        },
+        monte_carlo: Some(50),
+        ..SweepPlan::default()
+    };
+    let (a, b, c) = (
+        plan(1).points().unwrap(),
+        plan(1).points().unwrap(),
+        plan(2).points().unwrap(),
+    );
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert!(
+        a.iter()
+            .all(|p| (0.0..=5.0).contains(&p.payload_kg.unwrap()))
+    );
+    assert!(
+        a.iter()
+            .all(|p| [0.5, 2.0].contains(&p.friction_scale.unwrap()))
+    );
+    assert!(a.iter().all(|p| p.kp.is_none() && p.beta.is_none()));
+}
+
+#[test]
+fn sweep_rows_equal_single_runs_and_failures_are_rows() {
+    let d = std::env::temp_dir().join(format!("delta-run-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let plan = SweepPlan {
+        base: base(),
+        controllers: vec![ControllerKind::Slit2fnn],
+        axes: SweepAxes {
+            kd: Some(Axis::Values(vec![5.0, -1.0])),
+            ..SweepAxes::default()
+        },
+        ..SweepPlan::default()
+    };
+    let runs = plan.expand().unwrap();
+    let out = d.join("rows.jsonl");
+    let s = run_sweep(&runs, &out, &Cancel::new(), &|_| {}).unwrap();
+    assert_eq!((s.done, s.failed, s.interrupted), (2, 1, false));
+    let mut rows: Vec<Row> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    rows.sort_by_key(|r| r.run);
+    let alone = run(runs[0].spec.clone(), &Outputs::default(), &Cancel::new()).unwrap();
+    assert_eq!(
+        rows[0].rmse_joint1_rad,
+        Some(alone.report().unwrap().metrics.rmse.joint_rad[0])
+    );
+    assert!(
+        rows[1].error.as_deref().unwrap().contains("kd"),
+        "{:?}",
+        rows[1]
+    );
+    // CSV: a header and a row per run.
+    let csv = d.join("rows.csv");
+    run_sweep(&runs, &csv, &Cancel::new(), &|_| {}).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 3, "{text}");
+    assert!(text.starts_with("run,controller,payload_kg,"), "{text}");
+    // A cancelled sweep writes no row but leaves a complete (empty) file.
+    let cancel = Cancel::new();
+    cancel.cancel();
+    let s = run_sweep(&runs, &d.join("none.csv"), &cancel, &|_| {}).unwrap();
+    assert!(s.interrupted && s.done == 0);
+    assert!(d.join("none.csv").exists());
+}
+
+#[test]
+fn compare_equals_each_run_alone() {
+    let kinds = [
+        ControllerKind::Pd,
+        ControllerKind::ComputedTorque,
+        ControllerKind::Slit2fnn,
+    ];
+    let tuning = delta_dyn::Tuning {
+        beta: Some(3.0),
+        ..Default::default()
+    };
+    let c = compare(&base(), &kinds, None, &tuning, &Cancel::new())
+        .unwrap()
+        .unwrap();
+    assert_eq!(c.reports.len(), 3);
+    assert_eq!(
+        c.unused_tuning,
+        [
+            (ControllerKind::Pd, vec!["beta"]),
+            (ControllerKind::ComputedTorque, vec!["beta"])
+        ]
+    );
+    let mut tuned = ControllerKind::Slit2fnn.default_spec();
+    tuned.tune(&tuning);
+    assert!(matches!(tuned, ControllerSpec::Slit2fnn(n) if n.it2fnn.beta == 3.0));
+    let alone = run(
+        RunSpec {
+            controller: tuned,
+            ..base()
+        },
+        &Outputs::default(),
+        &Cancel::new(),
+    )
+    .unwrap();
+    assert_eq!(c.reports[2].metrics, alone.report().unwrap().metrics);
+}
