@@ -200,6 +200,17 @@ impl<F: Real> Config<F> {
         Ok(())
     }
 
+    /// The bounds `[lo, hi]` the `c` guard keeps the base points of MF
+    /// `index` (0-based) of input `input` (1 = e, 2 = ė) in:
+    /// `c_min_ratio` and `c_max_ratio` times its initial base point.
+    pub fn c_bounds(&self, input: u8, index: usize) -> [F; 2] {
+        let c_init = self.initial_c(input, index);
+        [
+            self.guards.c_min_ratio * c_init,
+            self.guards.c_max_ratio * c_init,
+        ]
+    }
+
     /// Initial base point of MF `index` (0-based) of input `input` (1 = e,
     /// 2 = ė): pairs of shoulders nested at 1, 2, 3, … times `c0`.
     pub fn initial_c(&self, input: u8, index: usize) -> F {

@@ -3,7 +3,7 @@
 use crate::config::Config;
 use crate::error::Error;
 use crate::firing::Layers;
-use crate::learning::{GuardStats, Kind, LearnInput, learn};
+use crate::learning::{CBounds, GuardStats, Kind, LearnInput, learn};
 use crate::network::Params;
 use crate::real::Real;
 
@@ -71,6 +71,8 @@ pub struct Snapshot<F, const I: usize, const J: usize> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Slit2fnn<F, const I: usize = 2, const J: usize = 2> {
     config: Config<F>,
+    /// The `c` guard's bounds, from `config` once.
+    c_bounds: CBounds<F, I, J>,
     kind: Kind,
     params: Params<F, I, J>,
     initial: Params<F, I, J>,
@@ -96,7 +98,10 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// A type-2 controller with the initial network of `config`.
     pub fn new(config: Config<F>) -> Result<Self, Error> {
         config.validate()?;
-        Self::with_params(config, Params::initial(&config))
+        // The initial network of a valid configuration is valid: c at its
+        // initial value lies inside [c_min_ratio, c_max_ratio] × c, and
+        // α0 = alpha0_ratio × c ≤ alpha_max_ratio × c.
+        Ok(Self::from_valid(config, Params::initial(&config), Kind::Type2))
     }
 
     /// The type-1 counterpart: the same network with the FOU collapsed
@@ -105,9 +110,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     pub fn new_type1(config: Config<F>) -> Result<Self, Error> {
         config.validate()?;
         let p = Params::initial_type1(&config);
-        let mut s = Self::with_params(config, p)?;
-        s.kind = Kind::Type1;
-        Ok(s)
+        Ok(Self::from_valid(config, p, Kind::Type1))
     }
 
     /// A type-2 controller starting from (and resetting to) `params`, which
@@ -115,15 +118,21 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     pub fn with_params(config: Config<F>, params: Params<F, I, J>) -> Result<Self, Error> {
         config.validate()?;
         params.validate(&config)?;
-        Ok(Self {
+        Ok(Self::from_valid(config, params, Kind::Type2))
+    }
+
+    /// The controller of a configuration and parameters already validated.
+    fn from_valid(config: Config<F>, params: Params<F, I, J>, kind: Kind) -> Self {
+        Self {
             config,
-            kind: Kind::Type2,
+            c_bounds: CBounds::of(&config),
+            kind,
             params,
             initial: params,
             prev_de: None,
             frozen: false,
             stats: GuardStats::default(),
-        })
+        }
     }
 
     /// One control step at inputs `e` (rad), `ė` (rad/s) after `dt` (s)
@@ -159,6 +168,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
                 &layers,
                 li,
                 &self.config,
+                &self.c_bounds,
                 self.kind,
                 &mut self.stats,
             )?;

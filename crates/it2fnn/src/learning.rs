@@ -144,15 +144,34 @@ fn step_mfs<F: Real, const N: usize>(
     }
 }
 
+/// The `c` guard's bounds of every MF ([`Config::c_bounds`]): they depend
+/// on the configuration only, so a controller computes them once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CBounds<F, const I: usize, const J: usize> {
+    /// `[lo, hi]` per MF of `e`.
+    pub(crate) e: [[F; 2]; I],
+    /// `[lo, hi]` per MF of `ė`.
+    pub(crate) de: [[F; 2]; J],
+}
+
+impl<F: Real, const I: usize, const J: usize> CBounds<F, I, J> {
+    /// The bounds of `cfg`.
+    pub(crate) fn of(cfg: &Config<F>) -> Self {
+        Self {
+            e: core::array::from_fn(|k| cfg.c_bounds(1, k)),
+            de: core::array::from_fn(|k| cfg.c_bounds(2, k)),
+        }
+    }
+}
+
 /// The guards on one input's MFs, in order: `c` bounds, α projection, FOU
 /// repair (then α projection again, which a zero gap cannot break).
 fn guard_mfs<F: Real, const N: usize>(
     mfs: &mut [TrapezoidIt2<F>; N],
-    input: u8,
-    cfg: &Config<F>,
+    bounds: &[[F; 2]; N],
+    g: &Guards<F>,
     stats: &mut GuardStats,
 ) {
-    let g = &cfg.guards;
     let project_alpha = |a: &mut F, c: F, stats: &mut GuardStats| {
         let p = clamp(*a, F::zero(), g.alpha_max_ratio * c);
         if p != *a {
@@ -160,9 +179,7 @@ fn guard_mfs<F: Real, const N: usize>(
             bump(&mut stats.alpha_projected);
         }
     };
-    for (k, m) in mfs.iter_mut().enumerate() {
-        let c_init = cfg.initial_c(input, k);
-        let (lo, hi) = (g.c_min_ratio * c_init, g.c_max_ratio * c_init);
+    for (m, &[lo, hi]) in mfs.iter_mut().zip(bounds) {
         for c in [&mut m.c_lower, &mut m.c_upper] {
             let b = clamp(*c, lo, hi);
             if b != *c {
@@ -206,7 +223,8 @@ pub(crate) struct LearnInput<F> {
 }
 
 /// One forward-Euler step of Eqs. (31)–(40) from `p`, whose forward pass
-/// at the current inputs is `layers`, followed by the guards.
+/// at the current inputs is `layers`, followed by the guards (`bounds`
+/// being `cfg`'s).
 ///
 /// Updates `p` and `stats`, or returns an error and touches neither if the
 /// update overflowed.
@@ -215,6 +233,7 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     layers: &Layers<F, I, J>,
     input: LearnInput<F>,
     cfg: &Config<F>,
+    bounds: &CBounds<F, I, J>,
     kind: Kind,
     stats: &mut GuardStats,
 ) -> Result<(), Error> {
@@ -283,8 +302,8 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
         g,
         stats,
     );
-    guard_mfs(&mut params.mf_e, 1, cfg, stats);
-    guard_mfs(&mut params.mf_de, 2, cfg, stats);
+    guard_mfs(&mut params.mf_e, &bounds.e, g, stats);
+    guard_mfs(&mut params.mf_de, &bounds.de, g, stats);
     params.q = clamp(q_new, F::zero(), F::one());
     if params.q != q_new {
         bump(&mut stats.q_clamped);

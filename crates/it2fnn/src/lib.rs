@@ -5,6 +5,9 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!("it2fnn needs its `std` feature (default) or, for no_std, `libm`");
+
 mod config;
 mod controller;
 mod error;

@@ -52,8 +52,7 @@ fn validate_mfs<F: Real, const N: usize>(
 ) -> Result<(), Error> {
     let g = &cfg.guards;
     for (k, m) in mfs.iter().enumerate() {
-        let c_init = cfg.initial_c(input, k);
-        let (lo, hi) = (g.c_min_ratio * c_init, g.c_max_ratio * c_init);
+        let [lo, hi] = cfg.c_bounds(input, k);
         for (name, c) in [("c_lower", m.c_lower), ("c_upper", m.c_upper)] {
             if !(c.is_finite() && c >= lo && c <= hi) {
                 return Err(bad(
