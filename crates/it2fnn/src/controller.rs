@@ -52,7 +52,7 @@ pub struct Snapshot<F, const I: usize, const J: usize> {
 /// `I` and `J` are the numbers of MFs of the error and of its rate (the
 /// defaults, 2 × 2 = 4 rules, are the paper's smallest network).
 ///
-/// The error convention is `e = q_d − q`, `ė = q̇_d − q̇` (`NOTES.md` §3).
+/// The error convention is `e = q_d − q`, `ė = q̇_d − q̇` (`docs/MODEL.md` §1).
 ///
 /// ```
 /// use it2fnn::{Config, Slit2fnn};
@@ -101,7 +101,11 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         // The initial network of a valid configuration is valid: c at its
         // initial value lies inside [c_min_ratio, c_max_ratio] × c, and
         // α0 = alpha0_ratio × c ≤ alpha_max_ratio × c.
-        Ok(Self::from_valid(config, Params::initial(&config), Kind::Type2))
+        Ok(Self::from_valid(
+            config,
+            Params::initial(&config),
+            Kind::Type2,
+        ))
     }
 
     /// The type-1 counterpart: the same network with the FOU collapsed
@@ -156,7 +160,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         let tau_nn = layers.tau_nn;
         if !self.frozen {
             // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
-            // first step (NOTES.md §3).
+            // first step (docs/MODEL.md §5).
             let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
             let li = LearnInput {
                 tau_pd,
