@@ -78,7 +78,7 @@ fn home_is_the_paper_configuration() {
         .inverse_kinematics(&Vector3::new(0.0, 0.0, -0.6769))
         .unwrap();
     for qi in q.iter() {
-        assert_relative_eq!(qi.to_degrees(), 23.68, epsilon = 0.005); // NOTES.md §6
+        assert_relative_eq!(qi.to_degrees(), 23.68, epsilon = 0.005); // docs/MODEL.md §8
     }
     // Elbow-out: every elbow lies outside its shoulder circle.
     for i in 0..3 {

@@ -5,7 +5,7 @@ use crate::error::Error;
 use crate::real::Real;
 
 /// The guards that keep the sliding-mode learning laws well defined where
-/// the paper's continuous-time laws break (`NOTES.md` §5).
+/// the paper's continuous-time laws break (`docs/MODEL.md` §6).
 ///
 /// Each guard is counted every time it acts, in
 /// [`GuardStats`](crate::GuardStats).
@@ -22,7 +22,7 @@ use crate::real::Real;
 pub struct Guards<F> {
     /// Regularization `ε` of the `q` law, N·m: Eq. (40)'s `1/S` becomes
     /// `S / (S² + ε²)`, since `S = Σ f_ij (W̃_ij − W̃̄_ij)` is 0 at the start
-    /// (all `f = 0`). Default 0.1 (`NOTES.md` §5: kept `q` moving inside
+    /// (all `f = 0`). Default 0.1 (`docs/MODEL.md` §6: kept `q` moving inside
     /// (0, 1) in sim 1, where 0.01 left it at a bound 62 % of the time).
     /// Counted as `q_regularized` on steps where `|S| < ε`, i.e. where the
     /// regularized rate is less than half the ideal one. Range: > 0.
@@ -66,7 +66,7 @@ impl<F: Real> Default for Guards<F> {
 
 /// Configuration of one joint's SLIT2FNN (PD + IT2FNN in parallel).
 ///
-/// Defaults are `NOTES.md` §6 unless a field says otherwise.
+/// Defaults are `docs/MODEL.md` §8 unless a field says otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -105,7 +105,7 @@ pub struct Config<F> {
     /// Initial type-reduction weight `q` of Eq. (28). Default 0.5.
     /// Range: [0, 1].
     pub q0: F,
-    /// The guards of `NOTES.md` §5.
+    /// The guards of `docs/MODEL.md` §6.
     pub guards: Guards<F>,
 }
 

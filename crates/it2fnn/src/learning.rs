@@ -1,6 +1,6 @@
 //! The sliding-mode learning laws, Eqs. (31)–(40), with the smoothed sign
 //! of Eq. (61), integrated by forward Euler at the control period, and the
-//! guards of `NOTES.md` §5.
+//! guards of `docs/MODEL.md` §6.
 
 use crate::config::{Config, Guards};
 use crate::error::Error;

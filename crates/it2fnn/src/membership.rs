@@ -5,7 +5,7 @@
 //! paper's `i` for `x1` and `j` for `x2`) has the sign `s_k = (−1)^k`, so
 //! odd `k` are decreasing shoulders (1 for large negative `x`) and even `k`
 //! increasing ones. With that sign the eight piecewise definitions collapse
-//! to two formulas (`NOTES.md` §2):
+//! to two formulas (`docs/MODEL.md` §2):
 //!
 //! ```text
 //! lower  μ_k(x) = clamp((c_k − α_k + s_k x) / (2 c_k), 0, 1)   Eqs. (10), (11), (14), (15)
@@ -40,7 +40,7 @@ pub fn ramp<F: Real>(n: F, c: F) -> F {
 ///
 /// The FOU is valid (lower ≤ upper everywhere, and the lower MF is not
 /// identically zero) when `c > 0`, `0 ≤ α < c` for both, and
-/// `|c̄ − c| ≤ α + ᾱ`. `NOTES.md` §2 states the first two, which suffice
+/// `|c̄ − c| ≤ α + ᾱ`. `docs/MODEL.md` §2 states the first two, which suffice
 /// while `c = c̄`; the third is needed once the two base points learn apart
 /// (Eqs. 35 and 36 move them at different rates when only one of them is
 /// saturated), and follows from comparing the two MFs at their breakpoints.

@@ -91,7 +91,7 @@ impl<F: Real, const I: usize, const J: usize> Params<F, I, J> {
     /// increasing shoulder, which the positive-lower-firing invariant needs.
     const AT_LEAST_TWO_MFS: () = assert!(I >= 2 && J >= 2, "I and J must be at least 2");
 
-    /// The initial network of a configuration (`NOTES.md` §6): MFs nested
+    /// The initial network of a configuration (`docs/MODEL.md` §8): MFs nested
     /// in shoulder pairs with `α = alpha0_ratio × c`, all `f = f0`, `q = q0`.
     pub fn initial(cfg: &Config<F>) -> Self {
         let () = Self::AT_LEAST_TWO_MFS;

@@ -1,4 +1,4 @@
-//! The guards of NOTES.md §5: each one acts, is counted, and leaves a
+//! The guards of docs/MODEL.md §6: each one acts, is counted, and leaves a
 //! valid state.
 use it2fnn::{Config, Error, Params, Slit2fnn};
 

@@ -1,5 +1,5 @@
 //! The learning laws, Eqs. (31)–(40), against the equations written out
-//! here, the identities they imply (NOTES.md §4), and the guards (§5).
+//! here, the identities they imply (docs/MODEL.md §5), and the guards (§6).
 mod common;
 
 use common::paper_mu;

@@ -117,7 +117,7 @@ proptest! {
 
 #[test]
 fn the_fou_condition_is_needed_when_base_points_differ() {
-    // c > 0 and 0 ≤ α < c alone (NOTES.md §2) do not keep lower ≤ upper
+    // c > 0 and 0 ≤ α < c alone (docs/MODEL.md §2) do not keep lower ≤ upper
     // once c and c̄ differ: here |c̄ − c| = 0.9 > α + ᾱ = 0.
     let m = TrapezoidIt2 {
         c_lower: 1.0,

@@ -8,7 +8,7 @@
 //! with `I_L` the arm inertia (rod, motor, elbow point mass), `m_n` the
 //! platform mass with its forearm share and the payload, `G_n = −m_n g ẑ`,
 //! and `G_L` the generalized gravity force of the arms and elbows. `T_cc`
-//! is `Jᵀ m_n J̇` (`NOTES.md` §1: the paper prints `J`). This is exact
+//! is `Jᵀ m_n J̇` (`docs/MODEL.md` §7: the paper prints `J`). This is exact
 //! Lagrangian mechanics for rigid arms, point masses at the elbows and a
 //! point mass at the platform, so it conserves `½ q̇ᵀ A q̇ + V` without
 //! friction.

@@ -1,5 +1,5 @@
 //! The robot's parameters: geometry, masses, friction, limits. SI units;
-//! defaults from `NOTES.md` §6 (the paper gives the robot only as a figure).
+//! defaults from `docs/MODEL.md` §8 (the paper gives the robot only as a figure).
 
 use crate::error::{Error, check};
 use serde::{Deserialize, Serialize};
@@ -16,40 +16,40 @@ use serde::{Deserialize, Serialize};
 #[serde(default, deny_unknown_fields)]
 pub struct DeltaParams {
     /// Distance from the base centre to each shoulder axis, m. Default 0.20
-    /// (NOTES.md §6).
+    /// (docs/MODEL.md §8).
     pub base_radius_m: f64,
     /// Distance from the platform centre to each forearm joint, m. Default
-    /// 0.05 (NOTES.md §6).
+    /// 0.05 (docs/MODEL.md §8).
     pub platform_radius_m: f64,
-    /// Active arm length (shoulder to elbow), m. Default 0.30 (NOTES.md §6).
+    /// Active arm length (shoulder to elbow), m. Default 0.30 (docs/MODEL.md §8).
     pub arm_length_m: f64,
-    /// Forearm (parallelogram) length, m. Default 0.70 (NOTES.md §6), which
+    /// Forearm (parallelogram) length, m. Default 0.70 (docs/MODEL.md §8), which
     /// puts the home (0, 0, −0.6769) mid-workspace with q = 23.68° on all
     /// arms.
     pub forearm_length_m: f64,
     /// Angle of each arm's plane from +x, degrees. Default 0, 120, 240
-    /// (arm 1 on +x; NOTES.md §6).
+    /// (arm 1 on +x; docs/MODEL.md §8).
     pub shoulder_angles_deg: [f64; 3],
     /// Mass of one active arm, kg: a uniform rod, CoM at half its length,
-    /// inertia m L²/3 about the shoulder. Default 1.0 (NOTES.md §6).
+    /// inertia m L²/3 about the shoulder. Default 1.0 (docs/MODEL.md §8).
     pub arm_mass_kg: f64,
     /// Elbow hardware of one arm, kg, a point mass at the elbow. Default
-    /// 0.10 (NOTES.md §6).
+    /// 0.10 (docs/MODEL.md §8).
     pub elbow_mass_kg: f64,
-    /// One arm's forearm pair, kg. Default 0.20 (NOTES.md §6).
+    /// One arm's forearm pair, kg. Default 0.20 (docs/MODEL.md §8).
     pub forearm_mass_kg: f64,
     /// Share of the forearm mass lumped at the elbow, the rest at the
-    /// platform (Codourey's approximation). Default 2/3 (NOTES.md §6).
+    /// platform (Codourey's approximation). Default 2/3 (docs/MODEL.md §8).
     pub forearm_elbow_share: f64,
     /// Travelling platform, kg (the payload is separate and can change at
-    /// run time). Default 0.50 (NOTES.md §6).
+    /// run time). Default 0.50 (docs/MODEL.md §8).
     pub platform_mass_kg: f64,
     /// Motor and gearbox inertia seen at the arm, kg·m². Default 0.020
-    /// (gear ratio 20, rotor 5e-5 kg·m²; NOTES.md §6).
+    /// (gear ratio 20, rotor 5e-5 kg·m²; docs/MODEL.md §8).
     pub motor_inertia_kgm2: f64,
-    /// Viscous friction at each joint, N·m·s/rad. Default 0.10 (NOTES.md §6).
+    /// Viscous friction at each joint, N·m·s/rad. Default 0.10 (docs/MODEL.md §8).
     pub viscous_friction_nms: f64,
-    /// Coulomb friction at each joint, N·m. Default 0.20 (NOTES.md §6).
+    /// Coulomb friction at each joint, N·m. Default 0.20 (docs/MODEL.md §8).
     pub coulomb_friction_nm: f64,
     /// Velocity scale of the smoothed Coulomb sign, rad/s: the plant's
     /// Coulomb torque is `F_c q̇ / √(q̇² + ω_s²)`, within 0.5 % of the ideal
