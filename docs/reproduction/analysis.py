@@ -105,7 +105,7 @@ abl = [("default (2x2, beta 2, delta 0.05, 1 kHz)", {}, {}),
        ("c bounds 0.1..10 x c0", {"network": {"it2fnn": {"guards": {"c_min_ratio": 0.1, "c_max_ratio": 10.0}}}}, {}),
        ("q_epsilon 0.01", {"network": {"it2fnn": {"guards": {"q_epsilon": 0.01}}}}, {})]
 for label, cfg, kw in abl:
-    r = s.simulate(controller="slit2fnn", controller_config=cfg or None, **kw)
+    r = s.simulate(preset="sim3", controller="slit2fnn", controller_config=cfg or None, **kw)
     g = r["guard_counts"]
     gs = ", ".join(f"{k} {v}" for k, v in g.items() if v)
     print(f"| {label} | {j(r)} | {tk(r)} | {gs} |")
