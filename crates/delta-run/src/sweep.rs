@@ -49,28 +49,44 @@ impl std::str::FromStr for Axis {
     }
 }
 
-/// The quantities a sweep varies, each `None` to keep the base's value.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SweepAxes {
+/// One value per swept quantity, each `None` where it is not swept: the
+/// axes of a sweep ([`SweepAxes`]) and the values of one of its runs
+/// ([`SweepPoint`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepValues<T> {
     /// Payload, kg (the base's payload step time is kept).
-    pub payload_kg: Option<Axis>,
+    pub payload_kg: Option<T>,
     /// Friction of the plant, × nominal.
-    pub friction_scale: Option<Axis>,
+    pub friction_scale: Option<T>,
     /// Every mass of the plant, × nominal (model-based controllers keep the
     /// nominal model).
-    pub mass_scale: Option<Axis>,
+    pub mass_scale: Option<T>,
     /// Sensor noise on `q`, rad ([`Noise::from_q_std`]; 0 = none).
-    pub noise_std_rad: Option<Axis>,
+    pub noise_std_rad: Option<T>,
     /// Learning rate β of the networks, N·m/s.
-    pub beta: Option<Axis>,
+    pub beta: Option<T>,
     /// `K_P` of every controller with a PD part, N·m/rad.
-    pub kp: Option<Axis>,
+    pub kp: Option<T>,
     /// `K_D` of every controller with a PD part, N·m·s/rad.
-    pub kd: Option<Axis>,
+    pub kd: Option<T>,
 }
 
-impl SweepAxes {
-    fn all(&self) -> [(&'static str, &Option<Axis>); 7] {
+impl<T> Default for SweepValues<T> {
+    /// Nothing swept.
+    fn default() -> Self {
+        Self::from_array([None, None, None, None, None, None, None])
+    }
+}
+
+/// What a sweep varies.
+pub type SweepAxes = SweepValues<Axis>;
+
+/// The drawn (or gridded) values of one run.
+pub type SweepPoint = SweepValues<f64>;
+
+impl<T> SweepValues<T> {
+    /// The seven quantities in order, with their names.
+    fn each(&self) -> [(&'static str, &Option<T>); 7] {
         [
             ("payload_kg", &self.payload_kg),
             ("friction_scale", &self.friction_scale),
@@ -81,38 +97,26 @@ impl SweepAxes {
             ("kd", &self.kd),
         ]
     }
-}
 
-/// The drawn (or gridded) values of one run; `None` where the axis was not
-/// swept.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct SweepPoint {
-    /// Payload, kg.
-    pub payload_kg: Option<f64>,
-    /// Friction scale.
-    pub friction_scale: Option<f64>,
-    /// Mass scale.
-    pub mass_scale: Option<f64>,
-    /// Noise on `q`, rad.
-    pub noise_std_rad: Option<f64>,
-    /// β, N·m/s.
-    pub beta: Option<f64>,
-    /// `K_P`, N·m/rad.
-    pub kp: Option<f64>,
-    /// `K_D`, N·m·s/rad.
-    pub kd: Option<f64>,
-}
-
-impl SweepPoint {
-    fn from_values(v: [Option<f64>; 7]) -> Self {
+    fn from_array(
+        [
+            payload_kg,
+            friction_scale,
+            mass_scale,
+            noise_std_rad,
+            beta,
+            kp,
+            kd,
+        ]: [Option<T>; 7],
+    ) -> Self {
         Self {
-            payload_kg: v[0],
-            friction_scale: v[1],
-            mass_scale: v[2],
-            noise_std_rad: v[3],
-            beta: v[4],
-            kp: v[5],
-            kd: v[6],
+            payload_kg,
+            friction_scale,
+            mass_scale,
+            noise_std_rad,
+            beta,
+            kp,
+            kd,
         }
     }
 }
@@ -152,13 +156,13 @@ impl SweepPlan {
     /// draws, every axis drawn in order for each point so that the draws do
     /// not depend on which axes are given.
     pub fn points(&self) -> Result<Vec<SweepPoint>, Error> {
-        let axes = self.axes.all();
+        let axes = self.axes.each();
         match self.monte_carlo {
             Some(n) => {
                 let mut g = Gaussian::new(self.base.seed);
                 Ok((0..n)
                     .map(|_| {
-                        SweepPoint::from_values(axes.map(|(_, a)| {
+                        SweepPoint::from_array(axes.map(|(_, a)| {
                             let u = g.uniform();
                             a.as_ref().map(|a| match a {
                                 Axis::Range(lo, hi) => lo + (hi - lo) * u,
@@ -195,7 +199,7 @@ impl SweepPlan {
                         })
                         .collect();
                 }
-                Ok(pts.into_iter().map(SweepPoint::from_values).collect())
+                Ok(pts.into_iter().map(SweepPoint::from_array).collect())
             }
         }
     }

@@ -89,13 +89,7 @@ fn triples<'py>(
 }
 
 fn payload_ok(payload: f64) -> PyResult<()> {
-    if payload.is_finite() && payload >= 0.0 {
-        Ok(())
-    } else {
-        Err(value_error(format!(
-            "invalid parameter: `payload` = {payload} is outside [0, inf) kg"
-        )))
-    }
+    delta_dyn::check_payload("payload", payload).map_err(value_error)
 }
 
 impl PyDeltaRobot {

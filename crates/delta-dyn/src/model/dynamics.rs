@@ -13,9 +13,16 @@
 //! point mass at the platform, so it conserves `½ q̇ᵀ A q̇ + V` without
 //! friction.
 
-use crate::error::Error;
+use crate::error::{Error, check};
 use crate::{Delta, KinState};
 use nalgebra::{Matrix3, Vector3};
+
+/// Checks a payload mass (named `field` in the error): finite and ≥ 0 kg.
+/// The one payload check of runs and of direct model calls; the dynamics
+/// themselves do not repeat it on the hot path.
+pub fn check_payload(field: &'static str, kg: f64) -> Result<(), Error> {
+    check(field, kg, kg >= 0.0, "[0, inf) kg")
+}
 
 /// The terms of the equation of motion at one state, N·m.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,7 +5,8 @@
 use crate::error::{Error, check};
 use crate::{
     Cancel, ControlInput, Controller, Delta, Event, Gaussian, MetricsAccumulator, Pd, Report,
-    RunSpec, Sample, Sink, State, Takeover, Trajectory, check_workspace, joint_reference,
+    RunSpec, Sample, Sink, State, Takeover, Trajectory, check_payload, check_workspace,
+    joint_reference,
 };
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
@@ -67,7 +68,7 @@ fn check_spec(s: &RunSpec) -> Result<(), Error> {
         match *e {
             Event::Payload { at_s, kg } => {
                 check("payload event at_s", at_s, at_s >= 0.0, "[0, inf) s")?;
-                check("payload event kg", kg, kg >= 0.0, "[0, inf) kg")?;
+                check_payload("payload event kg", kg)?;
             }
             Event::Disturbance {
                 from_s,
