@@ -701,7 +701,8 @@ fn flags_are_independent_of_the_trajectory() {
         "100",
     ]);
     assert!(out.contains("pd") && out.contains("slit2fnn"), "{out}");
-    // Bad input is exit code 2.
+    // Bad input is exit code 2, for compare too.
     assert_eq!(run(&["run", "--duration", "-1s"]).status.code(), Some(2));
+    assert_eq!(run(&["compare", "--dt", "0s"]).status.code(), Some(2));
     user_error(&["run", "--duration", "-1s"], "--duration");
 }

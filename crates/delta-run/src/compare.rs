@@ -3,41 +3,58 @@
 use crate::{Outcome, Outputs, controller_for, run};
 use delta_dyn::{Cancel, ControllerConfig, ControllerKind, Error, Report, RunSpec, Tuning};
 
-/// The reports of a comparison, in the order asked, and the tuning gains
-/// that did not apply to some controllers.
+/// The runs of a comparison: `base` with each controller of `kinds`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
-    /// One report per controller.
-    pub reports: Vec<Report>,
+    /// One description per controller, in the order asked.
+    pub specs: Vec<RunSpec>,
     /// Per controller, the gains of the tuning it does not have.
     pub unused_tuning: Vec<(ControllerKind, Vec<&'static str>)>,
 }
 
-/// Runs `base` with each controller of `kinds` (their settings from
-/// `config`, or the base's own for its kind, see [`controller_for`]),
-/// `tuning` applied where it applies. `None` when cancelled.
-pub fn compare(
-    base: &RunSpec,
-    kinds: &[ControllerKind],
-    config: Option<&ControllerConfig>,
-    tuning: &Tuning,
-    cancel: &Cancel,
-) -> Result<Option<Comparison>, Error> {
-    let mut out = Comparison {
-        reports: Vec::new(),
-        unused_tuning: Vec::new(),
-    };
-    for &k in kinds {
-        let mut spec = base.clone();
-        spec.controller = controller_for(k, &base.controller, config);
-        let unused = spec.controller.tune(tuning);
-        if !unused.is_empty() {
-            out.unused_tuning.push((k, unused));
+impl Comparison {
+    /// `base` with each controller of `kinds` (their settings from
+    /// `config`, or the base's own for its kind, see [`controller_for`]),
+    /// `tuning` applied where it applies.
+    pub fn new(
+        base: &RunSpec,
+        kinds: &[ControllerKind],
+        config: Option<&ControllerConfig>,
+        tuning: &Tuning,
+    ) -> Self {
+        let mut out = Self {
+            specs: Vec::new(),
+            unused_tuning: Vec::new(),
+        };
+        for &k in kinds {
+            let mut spec = base.clone();
+            spec.controller = controller_for(k, &base.controller, config);
+            let unused = spec.controller.tune(tuning);
+            if !unused.is_empty() {
+                out.unused_tuning.push((k, unused));
+            }
+            out.specs.push(spec);
         }
-        match run(spec, &Outputs::default(), cancel)? {
-            Outcome::Completed { report, .. } => out.reports.push(*report),
-            Outcome::Interrupted { .. } => return Ok(None),
-        }
+        out
     }
-    Ok(Some(out))
+
+    /// Checks every run before any starts (the errors are the input's).
+    pub fn validate(&self) -> Result<(), Error> {
+        self.specs
+            .iter()
+            .try_for_each(|s| s.clone().validate().map(drop))
+    }
+
+    /// Runs them through the one run function, in order; `None` when
+    /// cancelled.
+    pub fn run(&self, cancel: &Cancel) -> Result<Option<Vec<Report>>, Error> {
+        let mut reports = Vec::new();
+        for s in &self.specs {
+            match run(s.clone(), &Outputs::default(), cancel)? {
+                Outcome::Completed { report, .. } => reports.push(*report),
+                Outcome::Interrupted { .. } => return Ok(None),
+            }
+        }
+        Ok(Some(reports))
+    }
 }

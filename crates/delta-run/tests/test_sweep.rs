@@ -1,7 +1,7 @@
 //! Sweeps and comparisons: the expansion into descriptions, the rows, and
 //! that every run equals the same description run alone.
 use delta_dyn::{Cancel, ControllerKind, ControllerSpec, Noise, Preset, RunSpec};
-use delta_run::{Axis, Outputs, Row, SweepAxes, SweepPlan, compare, run, run_sweep};
+use delta_run::{Axis, Comparison, Outputs, Row, SweepAxes, SweepPlan, run, run_sweep};
 
 fn base() -> RunSpec {
     RunSpec {
@@ -154,10 +154,10 @@ fn compare_equals_each_run_alone() {
         beta: Some(3.0),
         ..Default::default()
     };
-    let c = compare(&base(), &kinds, None, &tuning, &Cancel::new())
-        .unwrap()
-        .unwrap();
-    assert_eq!(c.reports.len(), 3);
+    let c = Comparison::new(&base(), &kinds, None, &tuning);
+    c.validate().unwrap();
+    let reports = c.run(&Cancel::new()).unwrap().unwrap();
+    assert_eq!(reports.len(), 3);
     assert_eq!(
         c.unused_tuning,
         [
@@ -177,5 +177,5 @@ fn compare_equals_each_run_alone() {
         &Cancel::new(),
     )
     .unwrap();
-    assert_eq!(c.reports[2].metrics, alone.report().unwrap().metrics);
+    assert_eq!(reports[2].metrics, alone.report().unwrap().metrics);
 }

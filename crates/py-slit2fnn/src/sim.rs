@@ -99,6 +99,11 @@ fn parse(
         let v = &v;
         match key.as_str() {
             "preset" => {
+                if spec.is_some() {
+                    return Err(PyTypeError::new_err(
+                        "give a run description (`spec`) or a `preset`, not both",
+                    ));
+                }
                 let name: String = v.extract()?;
                 o.base = Base::Preset(name.parse().map_err(value_error)?);
             }

@@ -278,6 +278,8 @@ def test_run_spec_fills_the_description_without_running():
         slit2fnn.run_spec(controller="pd", beta=3.0)
     with pytest.raises(ValueError, match="sim4"):
         slit2fnn.run_spec(preset="sim4")
+    with pytest.raises(TypeError, match="not both"):
+        slit2fnn.run_spec(d, preset="sim1")
 
 
 def test_plots_and_summary_from_python(tmp_path):

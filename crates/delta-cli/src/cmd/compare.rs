@@ -4,7 +4,7 @@ use crate::args::{ScenarioArgs, TuningArgs};
 use crate::{Fail, INTERRUPTED, table};
 use delta_dyn::{Cancel, ControllerKind};
 use delta_log::AtomicFile;
-use delta_run::{Row, SweepPoint};
+use delta_run::{Comparison, Row, SweepPoint};
 use std::path::PathBuf;
 
 pub fn compare(
@@ -18,31 +18,29 @@ pub fn compare(
     let input = |e| Fail::input(e, Some(a));
     let over = a.overrides(Default::default()).map_err(input)?;
     let base = over.spec().map_err(input)?;
-    let Some(c) = delta_run::compare(
+    let c = Comparison::new(
         &base,
         kinds,
         over.controller_config.as_ref(),
         &tuning.tuning(),
-        cancel,
-    )
-    .map_err(Fail::run)?
-    else {
+    );
+    c.validate().map_err(input)?;
+    let Some(reports) = c.run(cancel).map_err(Fail::run)? else {
         eprintln!("interrupted");
         return Ok(INTERRUPTED);
     };
     for (k, unused) in &c.unused_tuning {
         eprintln!("note: --{} does not apply to {k}", unused.join(", --"));
     }
-    table::print_comparison(&c.reports);
+    table::print_comparison(&reports);
     if let Some(p) = json {
-        let mut b = serde_json::to_vec_pretty(&c.reports)
+        let mut b = serde_json::to_vec_pretty(&reports)
             .map_err(|e| Fail::run(delta_dyn::Error::Sink(e.to_string())))?;
         b.push(b'\n');
         AtomicFile::write(&p, &b).map_err(Fail::run)?;
     }
     if let Some(p) = csv {
-        let rows: Vec<Row> = c
-            .reports
+        let rows: Vec<Row> = reports
             .iter()
             .enumerate()
             .map(|(i, r)| Row::new(i, &r.controller, &SweepPoint::default(), base.seed, Ok(r)))
