@@ -94,6 +94,7 @@ enum Command {
     /// Examples:
     ///   delta-cli sweep --controllers pd,slit2fnn --payloads 0,2,5 --out grid.csv
     ///   delta-cli sweep --monte-carlo 200 --payloads 0..5 --friction-scale 0.5..2 --out mc.jsonl
+    ///   delta-cli sweep --preset sim1 --monte-carlo 1000 --payloads 0..5 --emit-specs runs.jsonl
     #[command(verbatim_doc_comment)]
     Sweep {
         #[command(flatten)]
@@ -126,8 +127,13 @@ enum Command {
         #[arg(long)]
         monte_carlo: Option<usize>,
         /// Rows file: .csv, or .json / .jsonl for JSON lines
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "emit_specs")]
+        out: Option<PathBuf>,
+        /// Write the expanded runs (index, controller, swept values, run
+        /// description) as JSON lines instead of running them, for another engine
+        /// (e.g. `python -m slit2fnn.sweep --specs FILE`)
+        #[arg(long, value_name = "FILE.jsonl")]
+        emit_specs: Option<PathBuf>,
     },
     /// Reproduce the paper's Tables 1 and 2: sims 1-3 with PD and SLIT2FNN,
     /// beside the paper's numbers.

@@ -2,7 +2,7 @@
 //! expanded into run descriptions, run in parallel through the one run
 //! function, one row per run written as soon as it finishes.
 
-use crate::{Outcome, Outputs, controller_for, run};
+use crate::{Job, Outcome, Outputs, controller_for};
 use delta_dyn::{
     Cancel, ControllerConfig, ControllerKind, Error, Gaussian, Noise, Report, RunSpec, Tuning,
 };
@@ -14,8 +14,10 @@ use std::path::Path;
 use std::sync::Mutex;
 
 /// One swept quantity: values (a grid) or a range sampled uniformly (Monte
-/// Carlo). Written `0,2,5` or `LO..HI`.
-#[derive(Debug, Clone, PartialEq)]
+/// Carlo). Written `0,2,5` or `LO..HI`; as JSON `{"values": [0, 2, 5]}` or
+/// `{"range": [LO, HI]}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Axis {
     /// These values.
     Values(Vec<f64>),
@@ -42,10 +44,17 @@ impl std::str::FromStr for Axis {
             .map(|x| x.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
-        if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
-            return Err(bad());
+        Axis::values(v).map_err(|_| bad())
+    }
+}
+
+impl Axis {
+    /// A grid axis of `values`: at least one, all finite.
+    pub fn values(values: Vec<f64>) -> Result<Self, String> {
+        if values.is_empty() || values.iter().any(|x| !x.is_finite()) {
+            return Err(format!("{values:?} is not a list of finite numbers"));
         }
-        Ok(Axis::Values(v))
+        Ok(Axis::Values(values))
     }
 }
 
@@ -121,8 +130,11 @@ impl<T> SweepValues<T> {
     }
 }
 
-/// A sweep: the base scenario, the controllers, the axes.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// A sweep: the base scenario, the controllers, the axes. Serializable, so
+/// that a cluster's workers get the plan and expand their own runs
+/// ([`SweepPlan::run_at`]) instead of every description.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SweepPlan {
     /// The scenario every run starts from (its seed seeds the Monte Carlo
     /// draws; run `i` of a point gets `seed + point index` for its noise).
@@ -151,93 +163,181 @@ pub struct SweepRun {
     pub spec: RunSpec,
 }
 
+/// The largest sweep accepted, in runs: beyond it the expansion alone
+/// would not fit in memory on one machine (10⁹ descriptions of ~1.5 kB).
+/// A cluster study of 10⁶ runs is well inside it.
+pub const MAX_SWEEP_RUNS: usize = 100_000_000;
+
+/// Draws per Monte Carlo point: one per axis, swept or not, so the draws of
+/// a point do not depend on which axes are given.
+const DRAWS_PER_POINT: u64 = 7;
+
 impl SweepPlan {
-    /// The points: a grid (last axis fastest) or `monte_carlo` seeded
-    /// draws, every axis drawn in order for each point so that the draws do
-    /// not depend on which axes are given.
-    pub fn points(&self) -> Result<Vec<SweepPoint>, Error> {
-        let axes = self.axes.each();
-        match self.monte_carlo {
-            Some(n) => {
-                let mut g = Gaussian::new(self.base.seed);
-                Ok((0..n)
-                    .map(|_| {
-                        SweepPoint::from_array(axes.map(|(_, a)| {
-                            let u = g.uniform();
-                            a.as_ref().map(|a| match a {
-                                Axis::Range(lo, hi) => lo + (hi - lo) * u,
-                                Axis::Values(v) => {
-                                    v[((u * v.len() as f64) as usize).min(v.len() - 1)]
-                                }
-                            })
-                        }))
-                    })
-                    .collect())
-            }
-            None => {
-                let mut pts = vec![[None; 7]];
-                for (d, (name, a)) in axes.iter().enumerate() {
-                    let vals = match a {
-                        None => continue,
-                        Some(Axis::Values(v)) => v,
-                        Some(Axis::Range(..)) => {
-                            return Err(Error::InvalidParam {
-                                field: name,
-                                value: f64::NAN,
-                                allowed: "a comma list without --monte-carlo (ranges need --monte-carlo N)",
-                            });
-                        }
-                    };
-                    pts = pts
-                        .iter()
-                        .flat_map(|p| {
-                            vals.iter().map(move |&v| {
-                                let mut q = *p;
-                                q[d] = Some(v);
-                                q
-                            })
-                        })
-                        .collect();
+    /// The number of points: `monte_carlo`, or the product of the grid's
+    /// axis lengths (ranges need a Monte Carlo).
+    pub fn points_len(&self) -> Result<usize, Error> {
+        if let Some(n) = self.monte_carlo {
+            return Ok(n);
+        }
+        let mut n = 1usize;
+        for (name, a) in self.axes.each() {
+            match a {
+                None => {}
+                Some(Axis::Values(v)) => n = n.saturating_mul(v.len()),
+                Some(Axis::Range(..)) => {
+                    return Err(Error::InvalidParam {
+                        field: name,
+                        value: f64::NAN,
+                        allowed: "a comma list without --monte-carlo (ranges need --monte-carlo N)",
+                    });
                 }
-                Ok(pts.into_iter().map(SweepPoint::from_array).collect())
             }
         }
+        Ok(n)
     }
 
-    /// Every run of the sweep, controller by controller, point by point.
-    pub fn expand(&self) -> Result<Vec<SweepRun>, Error> {
-        let points = self.points()?;
-        let mut runs = Vec::with_capacity(points.len() * self.controllers.len());
-        for &k in &self.controllers {
-            for (pi, p) in points.iter().enumerate() {
-                let mut s = self.base.clone();
-                s.controller = controller_for(k, &self.base.controller, self.config.as_ref());
-                if let Some(kg) = p.payload_kg {
-                    let (_, at) = s.payload_step();
-                    s.set_payload_step(kg, at);
+    /// The number of runs: points × controllers, at most
+    /// [`MAX_SWEEP_RUNS`].
+    pub fn len(&self) -> Result<usize, Error> {
+        let n = self.points_len()?.saturating_mul(self.controllers.len());
+        if n > MAX_SWEEP_RUNS {
+            return Err(Error::InvalidParam {
+                field: "runs (points x controllers)",
+                value: n as f64,
+                allowed: "at most 1e8 runs",
+            });
+        }
+        Ok(n)
+    }
+
+    /// Whether the sweep has no run.
+    pub fn is_empty(&self) -> Result<bool, Error> {
+        Ok(self.len()? == 0)
+    }
+
+    /// Point `pi` (`pi < points_len()`): of a grid, the last axis varying
+    /// fastest; of a Monte Carlo, the draws `7 pi … 7 pi + 6` of the stream
+    /// seeded by the base's seed, one per axis in order.
+    pub fn point(&self, pi: usize) -> SweepPoint {
+        let axes = self.axes.each();
+        let mut v = [None; 7];
+        match self.monte_carlo {
+            Some(_) => {
+                let mut g = Gaussian::new(self.base.seed);
+                g.skip(DRAWS_PER_POINT.wrapping_mul(pi as u64));
+                for (slot, (_, a)) in v.iter_mut().zip(axes) {
+                    let u = g.uniform();
+                    *slot = a.as_ref().map(|a| match a {
+                        Axis::Range(lo, hi) => lo + (hi - lo) * u,
+                        Axis::Values(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)],
+                    });
                 }
-                if p.friction_scale.is_some() || p.mass_scale.is_some() {
-                    s.perturb_plant(p.friction_scale.unwrap_or(1.0), p.mass_scale.unwrap_or(1.0));
+            }
+            None => {
+                let mut rest = pi;
+                for (slot, (_, a)) in v.iter_mut().zip(axes).rev() {
+                    if let Some(Axis::Values(vals)) = a {
+                        *slot = Some(vals[rest % vals.len()]);
+                        rest /= vals.len();
+                    }
                 }
-                if let Some(q) = p.noise_std_rad {
-                    s.noise = (q > 0.0).then(|| Noise::from_q_std(q));
-                }
-                // Every controller sees the same noise at the same point.
-                s.seed = self.base.seed.wrapping_add(pi as u64);
-                s.controller.tune(&Tuning {
-                    kp: p.kp,
-                    kd: p.kd,
-                    beta: p.beta,
-                });
-                runs.push(SweepRun {
-                    run: runs.len(),
-                    controller: k,
-                    point: *p,
-                    spec: s,
-                });
             }
         }
-        Ok(runs)
+        SweepPoint::from_array(v)
+    }
+
+    /// Run `i` of the sweep (controller by controller, point by point),
+    /// computed without the runs before it.
+    pub fn run_at(&self, i: usize) -> Result<SweepRun, Error> {
+        let n = self.points_len()?;
+        let (k, pi) = (i / n.max(1), i % n.max(1));
+        let &controller = self.controllers.get(k).ok_or(Error::InvalidParam {
+            field: "run",
+            value: i as f64,
+            allowed: "an index below the sweep's number of runs",
+        })?;
+        let p = self.point(pi);
+        let mut s = self.base.clone();
+        s.controller = controller_for(controller, &self.base.controller, self.config.as_ref());
+        if let Some(kg) = p.payload_kg {
+            let (_, at) = s.payload_step();
+            s.set_payload_step(kg, at);
+        }
+        if p.friction_scale.is_some() || p.mass_scale.is_some() {
+            s.perturb_plant(p.friction_scale.unwrap_or(1.0), p.mass_scale.unwrap_or(1.0));
+        }
+        if let Some(q) = p.noise_std_rad {
+            s.noise = (q > 0.0).then(|| Noise::from_q_std(q));
+        }
+        // Every controller sees the same noise at the same point.
+        s.seed = self.base.seed.wrapping_add(pi as u64);
+        s.controller.tune(&Tuning {
+            kp: p.kp,
+            kd: p.kd,
+            beta: p.beta,
+        });
+        Ok(SweepRun {
+            run: i,
+            controller,
+            point: p,
+            spec: s,
+        })
+    }
+
+    /// Every point, in order.
+    pub fn points(&self) -> Result<Vec<SweepPoint>, Error> {
+        Ok((0..self.points_len()?).map(|pi| self.point(pi)).collect())
+    }
+
+    /// Every run of the sweep, in order.
+    pub fn expand(&self) -> Result<Vec<SweepRun>, Error> {
+        (0..self.len()?).map(|i| self.run_at(i)).collect()
+    }
+}
+
+/// A sweep run as a line of `delta-cli sweep --emit-specs`: its index,
+/// controller, swept values, seed and the whole run description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EmittedRun {
+    /// Index in the sweep.
+    pub run: usize,
+    /// Controller name.
+    pub controller: ControllerKind,
+    /// The swept values.
+    pub point: SweepPoint,
+    /// The run.
+    pub spec: RunSpec,
+}
+
+impl From<&SweepRun> for EmittedRun {
+    fn from(r: &SweepRun) -> Self {
+        Self {
+            run: r.run,
+            controller: r.controller,
+            point: r.point,
+            spec: r.spec.clone(),
+        }
+    }
+}
+
+/// The row of one sweep run, run through the one run function (its MCAP
+/// log into `mcap_dir` as `run-000042.mcap` when given).
+pub fn sweep_row(r: &SweepRun, mcap_dir: Option<&Path>, cancel: &Cancel) -> Option<Row> {
+    let outputs = Outputs {
+        mcap: mcap_dir.map(|d| d.join(format!("run-{:06}.mcap", r.run))),
+        source: "sweep".into(),
+        ..Outputs::default()
+    };
+    let result = r
+        .spec
+        .clone()
+        .validate()
+        .and_then(|v| Job::new(v, &outputs))
+        .and_then(|j| j.run(cancel, None));
+    match result {
+        Ok(Outcome::Completed { report, .. }) => Some(Row::of_run(r, Ok(&report))),
+        Ok(Outcome::Interrupted { .. }) => None,
+        Err(e) => Some(Row::of_run(r, Err(&e))),
     }
 }
 
@@ -336,6 +436,29 @@ impl Row {
     }
 }
 
+/// The columns of a [`Row`], in order: the CSV header `delta-cli sweep`
+/// writes.
+pub fn row_fields() -> Vec<String> {
+    let row = Row::new(
+        0,
+        "",
+        &SweepPoint::default(),
+        0,
+        Err(&Error::Sink(String::new())),
+    );
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // A row of plain values serializes into memory without error.
+    let _ = w.serialize(&row);
+    let bytes = w.into_inner().unwrap_or_default();
+    String::from_utf8_lossy(&bytes)
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .map(String::from)
+        .collect()
+}
+
 /// How a sweep ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SweepSummary {
@@ -420,10 +543,8 @@ pub fn run_sweep(
         if cancel.is_cancelled() || stop.is_cancelled() {
             return;
         }
-        let row = match run(r.spec.clone(), &Outputs::default(), cancel) {
-            Ok(Outcome::Completed { report, .. }) => Row::of_run(r, Ok(&report)),
-            Ok(Outcome::Interrupted { .. }) => return,
-            Err(e) => Row::of_run(r, Err(&e)),
+        let Some(row) = sweep_row(r, None, cancel) else {
+            return;
         };
         let mut st = state.lock().unwrap_or_else(|p| p.into_inner());
         let (w, summary, err) = &mut *st;

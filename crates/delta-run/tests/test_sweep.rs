@@ -179,3 +179,101 @@ fn compare_equals_each_run_alone() {
     .unwrap();
     assert_eq!(reports[2].metrics, alone.report().unwrap().metrics);
 }
+
+#[test]
+fn any_run_is_computed_without_the_runs_before_it() {
+    let axes = SweepAxes {
+        payload_kg: Some(Axis::Range(0.0, 5.0)),
+        mass_scale: Some(Axis::Values(vec![0.8, 1.0, 1.2])),
+        kd: Some(Axis::Range(4.0, 6.0)),
+        ..SweepAxes::default()
+    };
+    let mc = SweepPlan {
+        base: RunSpec { seed: 17, ..base() },
+        controllers: vec![ControllerKind::Pd, ControllerKind::T1fnn],
+        axes: axes.clone(),
+        monte_carlo: Some(40),
+        ..SweepPlan::default()
+    };
+    // The draws written out sequentially: seven per point, one per axis in
+    // order (payload, friction, mass, noise, beta, kp, kd).
+    let mut g = delta_dyn::Gaussian::new(17);
+    for pi in 0..40 {
+        let u: Vec<f64> = (0..7).map(|_| g.uniform()).collect();
+        let p = mc.point(pi);
+        assert_eq!(p.payload_kg, Some(5.0 * u[0]));
+        assert_eq!(
+            p.mass_scale,
+            Some([0.8, 1.0, 1.2][((u[2] * 3.0) as usize).min(2)])
+        );
+        assert_eq!(p.kd, Some(4.0 + 2.0 * u[6]));
+        assert_eq!(
+            (p.friction_scale, p.noise_std_rad, p.beta, p.kp),
+            (None, None, None, None)
+        );
+    }
+    assert_eq!(mc.len().unwrap(), 80);
+    let all = mc.expand().unwrap();
+    assert_eq!(mc.run_at(57).unwrap(), all[57]);
+    assert_eq!(all[57].controller, ControllerKind::T1fnn);
+    assert_eq!(all[57].point, mc.point(17));
+    // A grid: the last axis fastest.
+    let grid = SweepPlan {
+        axes: SweepAxes {
+            payload_kg: Some(Axis::Values(vec![0.0, 1.0])),
+            friction_scale: Some(Axis::Values(vec![0.5, 1.0, 2.0])),
+            kp: Some(Axis::Values(vec![70.0, 90.0])),
+            ..SweepAxes::default()
+        },
+        monte_carlo: None,
+        ..mc
+    };
+    let mut want = Vec::new();
+    for p in [0.0, 1.0] {
+        for f in [0.5, 1.0, 2.0] {
+            for k in [70.0, 90.0] {
+                want.push((p, f, k));
+            }
+        }
+    }
+    let got: Vec<_> = grid
+        .points()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p.payload_kg.unwrap(),
+                p.friction_scale.unwrap(),
+                p.kp.unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(got, want);
+    assert_eq!(grid.len().unwrap(), 24);
+    assert!(grid.run_at(24).is_err());
+    // Absurd sizes are refused before anything is expanded.
+    let huge = SweepPlan {
+        monte_carlo: Some(1_000_000_000),
+        ..grid
+    };
+    assert!(huge.len().is_err());
+}
+
+#[test]
+fn a_plan_travels_as_json() {
+    let plan = SweepPlan {
+        base: base(),
+        controllers: vec![ControllerKind::Pid],
+        axes: SweepAxes {
+            beta: Some(Axis::Range(1.0, 3.0)),
+            kp: Some(Axis::Values(vec![80.0, 90.0])),
+            ..SweepAxes::default()
+        },
+        monte_carlo: Some(3),
+        ..SweepPlan::default()
+    };
+    let text = serde_json::to_string(&plan).unwrap();
+    let back: SweepPlan = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, plan);
+    assert_eq!(back.expand().unwrap(), plan.expand().unwrap());
+}

@@ -56,6 +56,7 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
             kd,
             monte_carlo,
             out,
+            emit_specs,
         } => sweep::sweep(
             &scenario,
             &controllers,
@@ -69,7 +70,7 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
                 kd,
             },
             monte_carlo,
-            &out,
+            sweep::Target { out, emit_specs },
             cancel,
         ),
         Command::Reproduce { out, json, robot } => {

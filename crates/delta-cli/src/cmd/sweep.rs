@@ -4,9 +4,17 @@
 use crate::args::ScenarioArgs;
 use crate::{Fail, INTERRUPTED};
 use delta_dyn::{Cancel, ControllerKind};
+use delta_log::AtomicFile;
 use delta_run::{SweepAxes, SweepPlan};
-use std::io::IsTerminal;
-use std::path::Path;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// Where a sweep goes: rows of runs, or the expanded runs themselves.
+#[derive(Debug)]
+pub struct Target {
+    pub out: Option<PathBuf>,
+    pub emit_specs: Option<PathBuf>,
+}
 
 /// Runs the sweep; returns the exit code: 0 when some run succeeded (the
 /// failed ones' rows say why), 1 when every run failed.
@@ -15,7 +23,7 @@ pub fn sweep(
     controllers: &[ControllerKind],
     axes: SweepAxes,
     monte_carlo: Option<usize>,
-    out: &Path,
+    target: Target,
     cancel: &Cancel,
 ) -> Result<i32, Fail> {
     let input = |e| Fail::input(e, Some(a));
@@ -31,6 +39,14 @@ pub fn sweep(
         config: over.controller_config,
         axes,
         monte_carlo,
+    };
+    if let Some(p) = &target.emit_specs {
+        let n = emit(&plan, p).map_err(input)?;
+        println!("sweep: {n} run descriptions written to {}", p.display());
+        return Ok(0);
+    }
+    let Some(out) = target.out.as_deref() else {
+        return Ok(2); // clap requires --out without --emit-specs
     };
     let runs = plan.expand().map_err(input)?;
     let bar = if std::io::stderr().is_terminal() {
@@ -61,4 +77,24 @@ pub fn sweep(
     } else {
         0
     })
+}
+
+/// Writes every run of `plan` as a JSON line, complete or not at all.
+fn emit(plan: &SweepPlan, path: &std::path::Path) -> Result<usize, delta_dyn::Error> {
+    let n = plan.len()?;
+    let io = |source| delta_dyn::Error::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let mut file = AtomicFile::create(path)?;
+    let mut w = std::io::BufWriter::new(file.handle().map_err(io)?);
+    for i in 0..n {
+        let line = serde_json::to_string(&delta_run::EmittedRun::from(&plan.run_at(i)?))
+            .map_err(|e| delta_dyn::Error::Sink(e.to_string()))?;
+        writeln!(w, "{line}").map_err(io)?;
+    }
+    w.flush().map_err(io)?;
+    drop(w);
+    file.commit()?;
+    Ok(n)
 }

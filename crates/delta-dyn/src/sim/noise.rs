@@ -24,6 +24,17 @@ impl Gaussian {
         z ^ (z >> 31)
     }
 
+    /// Skips `n` draws of [`uniform`](Self::uniform) in constant time (the
+    /// generator is a counter), so that a stream can be entered at any
+    /// point: a sweep's run `i` without drawing every run before it. A
+    /// normal number held back by [`normal`](Self::normal) is dropped.
+    pub fn skip(&mut self, n: u64) {
+        self.state = self
+            .state
+            .wrapping_add(n.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        self.spare = None;
+    }
+
     /// A uniform number in (0, 1].
     pub fn uniform(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
