@@ -6,6 +6,7 @@ mod convert;
 mod joint;
 mod robot;
 mod sim;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -17,6 +18,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<joint::PyT1fnn>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_spec, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_len, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::run_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_row_fields, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

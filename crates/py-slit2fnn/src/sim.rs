@@ -64,12 +64,15 @@ fn from_py<T: serde::de::DeserializeOwned>(key: &str, v: &Bound<'_, PyAny>) -> P
     serde_json::from_value(to_json(v)?).map_err(|e| value_error(format!("`{key}`: {e}")))
 }
 
-fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+pub(crate) fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
     v.extract()
         .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a path (str or os.PathLike)")))
 }
 
-fn number<T: for<'a> FromPyObject<'a, 'a>>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
+pub(crate) fn number<T: for<'a> FromPyObject<'a, 'a>>(
+    key: &str,
+    v: &Bound<'_, PyAny>,
+) -> PyResult<T> {
     v.extract()
         .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a number")))
 }
@@ -79,6 +82,16 @@ fn number<T: for<'a> FromPyObject<'a, 'a>>(key: &str, v: &Bound<'_, PyAny>) -> P
 fn parse(
     spec: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(RunOverrides, Outputs)> {
+    parse_with(spec, kwargs, &mut |_, _| Ok(false))
+}
+
+/// As [`parse`], with `extra(key, value)` offered every keyword first (it
+/// returns whether it took it): the sweep's axes.
+pub(crate) fn parse_with(
+    spec: Option<&Bound<'_, PyAny>>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    extra: &mut dyn FnMut(&str, &Bound<'_, PyAny>) -> PyResult<bool>,
 ) -> PyResult<(RunOverrides, Outputs)> {
     let mut o = RunOverrides::default();
     let mut out = Outputs {
@@ -97,6 +110,9 @@ fn parse(
             continue;
         }
         let v = &v;
+        if extra(&key, v)? {
+            continue;
+        }
         match key.as_str() {
             "preset" => {
                 if spec.is_some() {

@@ -11,6 +11,9 @@ code as the CLI.
 - :func:`simulate`: a closed-loop run from a run description and/or
   keywords; :func:`run_spec`: the description those arguments make;
   :func:`sim1`, :func:`sim2`, :func:`sim3`: the paper's experiments.
+- :func:`sweep`: many runs (a grid, a Monte Carlo, or descriptions you give)
+  on threads or a Dask cluster, one row each, resumable (``slit2fnn.sweep``
+  is also ``python -m slit2fnn.sweep``).
 
 Units are SI throughout: m, rad, s, kg, N·m.
 """
@@ -33,4 +36,9 @@ def sim3(controller=None, **options):
     return simulate(preset="sim3", controller=controller, **options)
 
 
-__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "__version__"]
+# The function; the module of the same name runs as `python -m slit2fnn.sweep`.
+from .sweep import ROW_FIELDS as SWEEP_FIELDS  # noqa: E402
+from .sweep import sweep, sweep_plan, sweep_specs  # noqa: E402
+
+__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "sweep",
+           "sweep_plan", "sweep_specs", "SWEEP_FIELDS", "__version__"]

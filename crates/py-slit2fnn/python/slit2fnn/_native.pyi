@@ -1,7 +1,7 @@
 """Type stubs of the native module (units: m, rad, s, kg, N·m)."""
 
 from os import PathLike
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -89,3 +89,11 @@ def simulate(
 
 def run_spec(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Any) -> Dict[str, Any]:
     """The run description `simulate` would run with the same arguments (no outputs)."""
+
+# The native half of slit2fnn.sweep (see slit2fnn/sweep.py).
+def sweep_plan(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Any) -> str: ...
+def sweep_len(plan: str) -> int: ...
+def sweep_runs(plan: str, ids: List[int], mcap_dir: Optional[Path] = None) -> List[Dict[str, Any]]: ...
+def sweep_specs(plan: str, ids: List[int]) -> List[Dict[str, Any]]: ...
+def run_rows(items: List[Tuple[int, Union[str, Dict[str, Any]]]], mcap_dir: Optional[Path] = None) -> List[Dict[str, Any]]: ...
+def sweep_row_fields() -> List[str]: ...

@@ -1,0 +1,355 @@
+"""Sweeps of runs on this machine's threads or on a Dask cluster.
+
+The runs are the expansion of a plan -- the same runs as ``delta-cli sweep``
+for the same arguments -- or run descriptions you give. Each run gives one
+plain row: the report's figures, the swept values and the run's seed (a run
+that fails is a row with its ``error``). Rows are appended to ``out`` (CSV,
+or JSON lines for ``.json``/``.jsonl``) as batches finish, so a crash loses
+nothing finished, and a sweep started again with the same ``out`` skips the
+runs already written.
+
+On a cluster each task is a batch of runs, not one run, so that scheduling
+does not dominate; a worker expands its own runs from the plan, so the
+client never holds a million run descriptions. A batch lost with a worker
+is run again by Dask; its rows are written once, when it completes.
+
+From the shell::
+
+    python -m slit2fnn.sweep --scheduler tcp://HOST:8786 --preset sim1 \\
+        --monte-carlo 100000 --payloads 0..5 --out results.jsonl
+
+See ``docs/CLUSTER.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import os
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import as_completed as _threads_completed
+
+from . import _native
+
+#: The columns of a row, in order (the CSV header of ``delta-cli sweep``).
+ROW_FIELDS = tuple(_native.sweep_row_fields())
+
+_INT_FIELDS = {"run", "seed", "guard_total"}
+_STR_FIELDS = {"controller", "error"}
+
+#: Runs per task by default: a sim-1 run takes about 15 ms, so a batch
+#: takes about a second, long against the scheduler's few milliseconds.
+DEFAULT_BATCH = 64
+
+
+def sweep_plan(spec=None, **options):
+    """The plan of a sweep (JSON text), from a run description ``spec`` (dict
+    or file) and ``simulate``'s keywords for the scenario, and the sweep's
+    own: ``controllers``, ``payloads``, ``friction_scale``, ``mass_scale``,
+    ``noise_std``, ``beta``, ``kp``, ``kd`` (each a list of values or a string
+    ``"0,2,5"`` / ``"LO..HI"``) and ``monte_carlo`` (draws per controller)."""
+    return _native.sweep_plan(spec, **options)
+
+
+def sweep_specs(plan_json, ids=None):
+    """The runs of a plan (all, or those of ``ids``) as dicts of ``run``,
+    ``controller``, ``point`` and ``spec``: what ``delta-cli sweep
+    --emit-specs`` writes."""
+    if ids is None:
+        ids = range(_native.sweep_len(plan_json))
+    return _native.sweep_specs(plan_json, list(ids))
+
+
+def _run_batch(kind, payload, ids, mcap_dir):
+    """One task: the rows of runs ``ids`` (a module-level function, so that
+    Dask's workers can import it)."""
+    if kind == "plan":
+        return _native.sweep_runs(payload, list(ids), mcap_dir)
+    return _native.run_rows([(i, payload[i]) for i in ids], mcap_dir)
+
+
+class _Work:
+    """What a sweep runs: a plan, or given descriptions by run id."""
+
+    def __init__(self, specs, options):
+        if specs is None:
+            self.kind = "plan"
+            self.payload = sweep_plan(**options)
+            self.ids = list(range(_native.sweep_len(self.payload)))
+            text = self.payload
+        else:
+            if options:
+                raise TypeError(
+                    "give run descriptions (`specs`) or a plan's keywords, not both: "
+                    + ", ".join(sorted(options)))
+            self.kind = "specs"
+            self.payload = dict(self._items(specs))
+            self.ids = sorted(self.payload)
+            text = "\n".join(f"{i} {self.payload[i]}" for i in self.ids)
+        self.fingerprint = hashlib.sha256(text.encode()).hexdigest()
+
+    @staticmethod
+    def _items(specs):
+        if isinstance(specs, (str, os.PathLike)):
+            with open(specs, encoding="utf-8") as f:
+                specs = [json.loads(line) for line in f if line.strip()]
+        seen = set()
+        for k, s in enumerate(specs):
+            # A line of `delta-cli sweep --emit-specs` carries its run id.
+            if isinstance(s, dict) and "spec" in s and "run" in s:
+                run, s = int(s["run"]), s["spec"]
+            else:
+                run = k
+            if run in seen:
+                raise ValueError(f"run {run} is given twice")
+            seen.add(run)
+            yield run, s if isinstance(s, str) else json.dumps(s)
+
+
+def _parse_csv_row(r):
+    out = {}
+    for k in ROW_FIELDS:
+        v = r.get(k, "")
+        if k in _STR_FIELDS:
+            out[k] = v if v != "" else None
+        elif v == "":
+            out[k] = None
+        elif k in _INT_FIELDS:
+            out[k] = int(v)
+        else:
+            out[k] = float(v)
+    return out
+
+
+class _RowFile:
+    """The rows file: repaired after a crash (a half-written last line is
+    dropped), read for the runs already done, appended to batch by batch."""
+
+    def __init__(self, out, fingerprint, runs):
+        self.path = os.fspath(out)
+        self.json = self.path.endswith((".json", ".jsonl"))
+        self.sidecar = self.path + ".sweep.json"
+        self.rows = {}
+        if os.path.exists(self.path):
+            try:
+                with open(self.sidecar, encoding="utf-8") as f:
+                    meta = json.load(f)
+            except (OSError, ValueError):
+                meta = {}
+            if meta.get("fingerprint") != fingerprint:
+                raise ValueError(
+                    f"{self.path} holds rows of another sweep (or was not written by "
+                    "slit2fnn.sweep): give another `out`, or remove the file to start over")
+            self._repair()
+            self._read()
+        else:
+            with open(self.sidecar, "w", encoding="utf-8") as f:
+                json.dump({"fingerprint": fingerprint, "runs": runs}, f)
+        self.file = open(self.path, "a", newline="", encoding="utf-8")
+        self.csv = None
+        if not self.json:
+            self.csv = csv.DictWriter(self.file, fieldnames=ROW_FIELDS, lineterminator="\n")
+            if self.file.tell() == 0:
+                self.csv.writeheader()
+                self._sync()
+
+    def _repair(self):
+        with open(self.path, "rb+") as f:
+            data = f.read()
+            if data and not data.endswith(b"\n"):
+                f.truncate(data.rfind(b"\n") + 1)
+
+    def _read(self):
+        with open(self.path, newline="", encoding="utf-8") as f:
+            if self.json:
+                rows = [json.loads(line) for line in f if line.strip()]
+            else:
+                rows = [_parse_csv_row(r) for r in csv.DictReader(f)]
+        for r in rows:
+            self.rows[r["run"]] = r
+
+    def _sync(self):
+        self.file.flush()
+        os.fsync(self.file.fileno())
+
+    def write(self, rows):
+        for r in rows:
+            if r["run"] in self.rows:
+                continue  # a batch Dask ran twice: its rows count once
+            if self.json:
+                self.file.write(json.dumps(r) + "\n")
+            else:
+                self.csv.writerow(r)
+            self.rows[r["run"]] = r
+        self._sync()
+
+    def close(self):
+        self.file.close()
+
+
+class _Progress:
+    def __init__(self, progress, total, done):
+        self.user = progress if callable(progress) else None
+        self.text = progress is True or (progress is None and sys.stderr.isatty())
+        self.total, self.done, self.start, self.last = total, done, time.monotonic(), 0.0
+
+    def add(self, n):
+        self.done += n
+        if self.user:
+            self.user(self.done, self.total)
+        now = time.monotonic()
+        if self.text and (now - self.last > 1.0 or self.done == self.total):
+            self.last = now
+            rate = (self.done) / max(now - self.start, 1e-9)
+            eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+            print(f"\rsweep: {self.done}/{self.total} runs ({100 * self.done / max(self.total, 1):.1f} %), "
+                  f"{rate:.0f} runs/s, {eta:.0f} s left", end="", file=sys.stderr, flush=True)
+            if self.done == self.total:
+                print(file=sys.stderr)
+
+
+def sweep(specs=None, *, client=None, out=None, mcap_dir=None, batch_size=DEFAULT_BATCH,
+          threads=None, progress=None, **options):
+    """Runs a sweep and returns its rows (dicts, in run order).
+
+    ``specs``: run descriptions (dicts, an iterable of them, or the path of a
+    ``delta-cli sweep --emit-specs`` file); without them the keywords make a
+    plan (see :func:`sweep_plan`), expanded like ``delta-cli sweep``.
+    ``client``: a ``dask.distributed.Client``; without one, ``threads`` threads
+    (default: one per core) run the batches here, the GIL released.
+    ``out``: the rows file, appended to as batches finish; run again, the
+    sweep skips the runs it already holds. ``mcap_dir``: a folder (shared by
+    the workers) for one MCAP log per run, ``run-000042.mcap``.
+    ``batch_size``: runs per task. ``progress``: ``True`` for a text line on
+    standard error (the default on a terminal), or a callable
+    ``progress(done, total)``.
+    """
+    if batch_size < 1:
+        raise ValueError(f"invalid parameter: `batch_size` = {batch_size} is outside [1, inf)")
+    work = _Work(specs, options)
+    if mcap_dir is not None:
+        mcap_dir = os.fspath(mcap_dir)
+        os.makedirs(mcap_dir, exist_ok=True)
+    rows_file = _RowFile(out, work.fingerprint, len(work.ids)) if out is not None else None
+    rows = dict(rows_file.rows) if rows_file else {}
+    todo = [i for i in work.ids if i not in rows]
+    batches = [todo[k:k + batch_size] for k in range(0, len(todo), batch_size)]
+    bar = _Progress(progress, len(work.ids), len(rows))
+
+    def take(batch_rows):
+        fresh = [r for r in batch_rows if r["run"] not in rows]
+        if rows_file:
+            rows_file.write(fresh)
+        for r in fresh:
+            rows[r["run"]] = r
+        bar.add(len(fresh))
+
+    try:
+        if client is not None:
+            from distributed import as_completed
+
+            # A key of its own: a finished sweep with the same plan must not
+            # release this one's copy.
+            payload = client.scatter(work.payload, broadcast=True, hash=False)
+            futures = [client.submit(_run_batch, work.kind, payload, b, mcap_dir, pure=False)
+                       for b in batches]
+            try:
+                for f in as_completed(futures):
+                    take(f.result())
+            except BaseException:
+                client.cancel(futures)
+                raise
+        else:
+            pool = ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1)
+            try:
+                futures = [pool.submit(_run_batch, work.kind, work.payload, b, mcap_dir)
+                           for b in batches]
+                for f in _threads_completed(futures):
+                    take(f.result())
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        if rows_file:
+            rows_file.close()
+    return [rows[i] for i in sorted(rows)]
+
+
+def _args(argv):
+    p = argparse.ArgumentParser(
+        prog="python -m slit2fnn.sweep",
+        description="A sweep of delta-dyn runs on this machine or a Dask cluster: one row per run, "
+                    "appended to --out as batches finish; run again with the same --out to resume. "
+                    "Quantities are in SI units (s, kg, rad).")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://HOST:8786")
+    where.add_argument("--local", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
+    p.add_argument("--threads", type=int, help="without a cluster: threads here [default: one per core]")
+    p.add_argument("--out", required=True, help="rows file: .csv, or .jsonl for JSON lines")
+    p.add_argument("--mcap-dir", help="a folder for one MCAP log per run (shared by the workers)")
+    p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH, help="runs per task [default: %(default)s]")
+    p.add_argument("--specs", metavar="FILE", help="run the descriptions of `delta-cli sweep --emit-specs`")
+    base = p.add_mutually_exclusive_group()
+    base.add_argument("--preset", choices=["sim1", "sim2", "sim3"], help="the paper's experiment to start from")
+    base.add_argument("--spec", metavar="FILE", help="a run file (TOML/JSON) or MCAP log to start from")
+    for name, kind, helptext in [
+        ("--trajectory", str, "circle | helix | pick-place | pick-place:CYCLE_S | waypoints:FILE.csv"),
+        ("--payload", float, "payload, kg"), ("--payload-at", float, "when the payload arrives, s"),
+        ("--duration", float, "s"), ("--dt", float, "control period, s"), ("--substeps", int, "plant steps per period"),
+        ("--switch-at", float, "PD alone until this time, s"), ("--noise", float, "sensor noise on q, rad"),
+        ("--seed", int, "seed of the noise and the Monte Carlo draws"),
+        ("--controllers", str, "comma-separated controllers"),
+        ("--payloads", str, "payload values or LO..HI, kg"), ("--friction-scale", str, "values or LO..HI"),
+        ("--mass-scale", str, "values or LO..HI"), ("--noise-std", str, "values or LO..HI, rad"),
+        ("--beta", str, "values or LO..HI"), ("--kp", str, "values or LO..HI"), ("--kd", str, "values or LO..HI"),
+        ("--monte-carlo", int, "Monte Carlo draws per controller (ranges LO..HI)"),
+    ]:
+        p.add_argument(name, type=kind, help=helptext)
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    a = _args(argv)
+    plan_keys = ["preset", "trajectory", "payload", "payload_at", "duration", "dt", "substeps", "switch_at",
+                 "noise", "seed", "controllers", "payloads", "friction_scale", "mass_scale", "noise_std",
+                 "beta", "kp", "kd", "monte_carlo"]
+    options = {k: getattr(a, k) for k in plan_keys if getattr(a, k) is not None}
+    specs = a.specs
+    if specs is None and a.spec is not None:
+        options["spec"] = a.spec
+    cluster = client = None
+    try:
+        if a.scheduler or a.local:
+            from distributed import Client, LocalCluster
+
+            if a.local:
+                cluster = LocalCluster(n_workers=a.local, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+            else:
+                client = Client(a.scheduler)
+                print(f"dashboard: {client.dashboard_link}", file=sys.stderr)
+        rows = sweep(specs, client=client, out=a.out, mcap_dir=a.mcap_dir, batch_size=a.batch_size,
+                     threads=a.threads, progress=True, **options)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the rows done are in {a.out}; run the same command again to resume",
+              file=sys.stderr)
+        return 130
+    except (ValueError, TypeError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    failed = sum(1 for r in rows if r["error"])
+    print(f"sweep: {len(rows)} runs ({failed} failed) in {a.out}")
+    return 1 if rows and failed == len(rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,216 @@
+//! The native half of `slit2fnn.sweep`: a sweep's plan from the keywords of
+//! `delta-cli sweep`, and batches of its runs (or of given descriptions)
+//! run through `delta_run`, the GIL released, one row dict per run. The
+//! scheduling (threads, Dask) is Python's.
+
+use crate::convert::{from_json, to_json, value_error};
+use crate::sim::{number, parse_with};
+use delta_dyn::{Cancel, ControllerKind, Error, RunSpec};
+use delta_run::{Axis, Row, SweepAxes, SweepPlan, SweepPoint, sweep_row};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+use std::path::PathBuf;
+
+fn axis(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Axis> {
+    if v.is_instance_of::<PyString>() {
+        return v
+            .extract::<String>()?
+            .parse()
+            .map_err(|e: String| value_error(format!("`{key}`: {e}")));
+    }
+    let values: Vec<f64> = v.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "`{key}` must be a list of numbers or a string like `0,2,5` or `0..5`"
+        ))
+    })?;
+    Axis::values(values).map_err(|e| value_error(format!("`{key}`: {e}")))
+}
+
+/// The plan of a sweep, as JSON: the base description from `spec` and the
+/// keywords of `simulate` (without `kp`, `kd`, `beta` and the outputs),
+/// and the sweep's: `controllers` (names), `payloads`, `friction_scale`,
+/// `mass_scale`, `noise_std`, `beta`, `kp`, `kd` (each a list of values,
+/// or a string `"0,2,5"` / `"LO..HI"`), `monte_carlo` (draws per
+/// controller). The same expansion as `delta-cli sweep`.
+#[pyfunction]
+#[pyo3(signature = (spec = None, **options))]
+pub(crate) fn sweep_plan(
+    spec: Option<&Bound<'_, PyAny>>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    let mut axes = SweepAxes::default();
+    let mut controllers: Vec<ControllerKind> = Vec::new();
+    let mut monte_carlo = None;
+    let (over, outputs) = parse_with(spec, options, &mut |key, v| {
+        match key {
+            "controllers" => {
+                let names: Vec<String> = if v.is_instance_of::<PyString>() {
+                    v.extract::<String>()?
+                        .split(',')
+                        .map(|s| s.trim().to_string())
+                        .collect()
+                } else {
+                    v.extract()?
+                };
+                controllers = names
+                    .iter()
+                    .map(|n| n.parse())
+                    .collect::<Result<_, Error>>()
+                    .map_err(value_error)?;
+            }
+            "payloads" => axes.payload_kg = Some(axis(key, v)?),
+            "friction_scale" => axes.friction_scale = Some(axis(key, v)?),
+            "mass_scale" => axes.mass_scale = Some(axis(key, v)?),
+            "noise_std" => axes.noise_std_rad = Some(axis(key, v)?),
+            "beta" => axes.beta = Some(axis(key, v)?),
+            "kp" => axes.kp = Some(axis(key, v)?),
+            "kd" => axes.kd = Some(axis(key, v)?),
+            "monte_carlo" => monte_carlo = Some(number::<usize>(key, v)?),
+            _ => return Ok(false),
+        }
+        Ok(true)
+    })?;
+    if outputs.mcap.is_some() || outputs.summary.is_some() || outputs.plots.is_some() {
+        return Err(PyTypeError::new_err(
+            "a sweep's outputs are `out` and `mcap_dir`, not `mcap`, `summary` or `plots`",
+        ));
+    }
+    let base = over.spec().map_err(value_error)?;
+    let plan = SweepPlan {
+        controllers: if controllers.is_empty() {
+            vec![base.controller.kind()]
+        } else {
+            controllers
+        },
+        base,
+        config: over.controller_config,
+        axes,
+        monte_carlo,
+    };
+    plan.len().map_err(value_error)?;
+    serde_json::to_string(&plan).map_err(value_error)
+}
+
+fn plan_of(plan: &str) -> PyResult<SweepPlan> {
+    serde_json::from_str(plan).map_err(|e| value_error(format!("sweep plan: {e}")))
+}
+
+/// The number of runs of a plan.
+#[pyfunction]
+pub(crate) fn sweep_len(plan: &str) -> PyResult<usize> {
+    plan_of(plan)?.len().map_err(value_error)
+}
+
+fn rows<'py>(py: Python<'py>, rows: Vec<Row>) -> PyResult<Bound<'py, PyList>> {
+    let items: Vec<Bound<'py, PyAny>> = rows
+        .iter()
+        .map(|r| from_json(py, &serde_json::to_value(r).map_err(value_error)?))
+        .collect::<PyResult<_>>()?;
+    PyList::new(py, items)
+}
+
+/// The runs `ids` of a plan, one after the other with the GIL released:
+/// one row dict per run (a failed run is a row with its `error`); their
+/// MCAP logs into `mcap_dir` when given.
+#[pyfunction]
+#[pyo3(signature = (plan, ids, mcap_dir = None))]
+pub(crate) fn sweep_runs<'py>(
+    py: Python<'py>,
+    plan: &str,
+    ids: Vec<usize>,
+    mcap_dir: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyList>> {
+    let plan = plan_of(plan)?;
+    let n = plan.len().map_err(value_error)?;
+    if let Some(&bad) = ids.iter().find(|&&i| i >= n) {
+        return Err(value_error(format!(
+            "run {bad} is outside the sweep's {n} runs"
+        )));
+    }
+    let out = py.detach(|| {
+        let cancel = Cancel::new();
+        ids.iter()
+            .filter_map(|&i| {
+                plan.run_at(i)
+                    .ok()
+                    .and_then(|r| sweep_row(&r, mcap_dir.as_deref(), &cancel))
+            })
+            .collect::<Vec<_>>()
+    });
+    rows(py, out)
+}
+
+/// The expanded runs `ids` of a plan: dicts of `run`, `controller`,
+/// `point` and `spec` (what `delta-cli sweep --emit-specs` writes).
+#[pyfunction]
+pub(crate) fn sweep_specs<'py>(
+    py: Python<'py>,
+    plan: &str,
+    ids: Vec<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let plan = plan_of(plan)?;
+    let items: Vec<Bound<'py, PyAny>> = ids
+        .iter()
+        .map(|&i| {
+            let r = plan.run_at(i).map_err(value_error)?;
+            from_json(
+                py,
+                &serde_json::to_value(delta_run::EmittedRun::from(&r)).map_err(value_error)?,
+            )
+        })
+        .collect::<PyResult<_>>()?;
+    PyList::new(py, items)
+}
+
+/// Given run descriptions as `(id, spec)` pairs (`spec` a dict, or its
+/// JSON text), one row dict per run, the GIL released while they run; a
+/// description that is not valid is a row with its error.
+#[pyfunction]
+#[pyo3(signature = (items, mcap_dir = None))]
+pub(crate) fn run_rows<'py>(
+    py: Python<'py>,
+    items: Vec<(usize, Bound<'py, PyAny>)>,
+    mcap_dir: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyList>> {
+    let specs: Vec<(usize, Result<RunSpec, Error>)> = items
+        .iter()
+        .map(|(id, s)| {
+            let parsed = if s.is_instance_of::<PyString>() {
+                RunSpec::from_json_str(&s.extract::<String>()?)
+            } else {
+                serde_json::from_value(to_json(s)?).map_err(|e| Error::Parse {
+                    path: format!("run {id}"),
+                    message: e.to_string(),
+                })
+            };
+            Ok((*id, parsed))
+        })
+        .collect::<PyResult<_>>()?;
+    let out = py.detach(|| {
+        let cancel = Cancel::new();
+        specs
+            .into_iter()
+            .filter_map(|(id, spec)| match spec {
+                Err(e) => Some(Row::new(id, "", &SweepPoint::default(), 0, Err(&e))),
+                Ok(spec) => {
+                    let r = delta_run::SweepRun {
+                        run: id,
+                        controller: spec.controller.kind(),
+                        point: SweepPoint::default(),
+                        spec,
+                    };
+                    sweep_row(&r, mcap_dir.as_deref(), &cancel)
+                }
+            })
+            .collect::<Vec<_>>()
+    });
+    rows(py, out)
+}
+
+/// The columns of a sweep row, in order (the CSV header of
+/// `delta-cli sweep`).
+#[pyfunction]
+pub(crate) fn sweep_row_fields() -> Vec<String> {
+    delta_run::row_fields()
+}

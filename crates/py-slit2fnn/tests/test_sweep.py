@@ -1,0 +1,183 @@
+"""Sweeps on threads and on a local Dask cluster: the same rows as
+``delta-cli sweep`` for the same arguments, bit for bit; no row lost or
+doubled when a worker dies; failures are rows; a killed sweep resumes."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import importlib
+
+import slit2fnn
+
+# The module (the package's `sweep` attribute is the function).
+sweep_module = importlib.import_module("slit2fnn.sweep")
+
+ROOT = Path(__file__).resolve().parents[3]
+
+# A small Monte Carlo: 2 controllers x 12 draws of sim 1 shortened to 1 s.
+PLAN = dict(preset="sim1", duration=1.0, controllers="pd,slit2fnn", monte_carlo=12, seed=5,
+            payloads="0..5", friction_scale="0.5..2", noise_std="0..1e-4")
+CLI_ARGS = ["--preset", "sim1", "--duration", "1s", "--controllers", "pd,slit2fnn", "--monte-carlo", "12",
+            "--seed", "5", "--payloads", "0..5", "--friction-scale", "0.5..2", "--noise-std", "0..1e-4"]
+
+
+def cli():
+    exe = os.environ.get("DELTA_CLI") or str(ROOT / "target" / "debug" / "delta-cli")
+    if not Path(exe).exists():
+        pytest.fail(f"the delta-cli binary is needed at {exe} (cargo build -p delta-cli, or set DELTA_CLI)")
+    return exe
+
+
+def cli_rows(tmp_path):
+    out = tmp_path / "cli.csv"
+    subprocess.run([cli(), "sweep", *CLI_ARGS, "--out", str(out)], check=True, capture_output=True)
+    with open(out, newline="") as f:
+        rows = [sweep_module._parse_csv_row(r) for r in csv.DictReader(f)]
+    return sorted(rows, key=lambda r: r["run"])
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as c, distributed.Client(c) as client:
+        yield client
+
+
+def test_local_rows_equal_the_cli_rows_bit_for_bit(tmp_path):
+    rows = slit2fnn.sweep(**PLAN)
+    assert [r["run"] for r in rows] == list(range(24))
+    assert rows == cli_rows(tmp_path)
+    assert all(r["error"] is None for r in rows)
+    # The columns are the CLI's, in its order.
+    with open(tmp_path / "cli.csv") as f:
+        assert tuple(f.readline().strip().split(",")) == slit2fnn.SWEEP_FIELDS
+    # And one row equals the run made alone.
+    spec = slit2fnn.sweep_specs(slit2fnn.sweep_plan(**PLAN), [13])[0]["spec"]
+    alone = slit2fnn.simulate(spec)
+    assert rows[13]["rmse_joint1_rad"] == alone["rmse_joint_rad"][0]
+    assert rows[13]["seed"] == spec["seed"] == 5 + 1
+
+
+def test_cluster_rows_equal_the_local_rows(cluster, tmp_path):
+    rows = slit2fnn.sweep(client=cluster, batch_size=5, out=tmp_path / "rows.jsonl", **PLAN)
+    assert rows == slit2fnn.sweep(**PLAN)
+    written = [json.loads(line) for line in (tmp_path / "rows.jsonl").read_text().splitlines()]
+    assert sorted(written, key=lambda r: r["run"]) == rows
+    # The same plan again, straight after: each sweep keeps its own copy of
+    # the plan on the workers (a shared one was released under the second).
+    for _ in range(3):
+        assert slit2fnn.sweep(client=cluster, batch_size=1, **dict(PLAN, duration=0.01)) == \
+            slit2fnn.sweep(**dict(PLAN, duration=0.01))
+
+
+def test_a_killed_worker_loses_and_doubles_no_row(cluster, tmp_path):
+    plan = dict(PLAN, monte_carlo=60)
+    want = slit2fnn.sweep(**plan)
+    killed = []
+
+    def kill_one(done, total):
+        if not killed:
+            pid = next(iter(cluster.run(os.getpid).values()))
+            os.kill(pid, signal.SIGKILL)
+            killed.append(pid)
+
+    out = tmp_path / "rows.csv"
+    rows = slit2fnn.sweep(client=cluster, batch_size=4, out=out, progress=kill_one, **plan)
+    assert killed
+    assert rows == want
+    with open(out, newline="") as f:
+        ids = [int(r["run"]) for r in csv.DictReader(f)]
+    assert sorted(ids) == list(range(120)), "every run written exactly once"
+    cluster.wait_for_workers(2, timeout=60)
+
+
+def test_a_failing_run_is_a_row_with_its_error_and_the_sweep_finishes(tmp_path):
+    good = slit2fnn.run_spec(preset="sim1", duration=0.5)
+    bad = dict(good, duration_s=-1.0)
+    rows = slit2fnn.sweep([good, bad, good, {"no_such_key": 1}], threads=2, out=tmp_path / "r.csv")
+    assert [r["error"] is None for r in rows] == [True, False, True, False]
+    assert "duration_s" in rows[1]["error"] and "no_such_key" in rows[3]["error"]
+    assert rows[0]["rmse_joint1_rad"] == rows[2]["rmse_joint1_rad"]
+
+
+def test_an_interrupted_sweep_resumes_to_exactly_the_full_set(tmp_path):
+    want = slit2fnn.sweep(**PLAN)
+    out = tmp_path / "rows.csv"
+    calls = []
+
+    def crash(done, total):
+        calls.append(done)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        slit2fnn.sweep(out=out, batch_size=3, threads=1, progress=crash, **PLAN)
+    partial = out.read_text().splitlines()
+    assert 1 + 6 <= len(partial) < 1 + 24, "the finished batches are on disk"
+    # A crash in the middle of a line is repaired too.
+    with open(out, "a") as f:
+        f.write("99,pd,1.0")
+    seen = []
+    rows = slit2fnn.sweep(out=out, batch_size=3, progress=lambda d, t: seen.append(d), **PLAN)
+    assert rows == want
+    assert seen[0] > 6, "the rows already written were skipped"
+    with open(out, newline="") as f:
+        ids = sorted(int(r["run"]) for r in csv.DictReader(f))
+    assert ids == list(range(24))
+    # Another sweep into the same file is refused.
+    with pytest.raises(ValueError, match="another sweep"):
+        slit2fnn.sweep(out=out, **dict(PLAN, seed=6))
+
+
+def test_emitted_specs_run_to_the_same_rows(tmp_path):
+    specs = tmp_path / "runs.jsonl"
+    subprocess.run([cli(), "sweep", *CLI_ARGS, "--emit-specs", str(specs)], check=True, capture_output=True)
+    lines = [json.loads(line) for line in specs.read_text().splitlines()]
+    assert [x["run"] for x in lines] == list(range(24))
+    plan_runs = slit2fnn.sweep_specs(slit2fnn.sweep_plan(**PLAN))
+    assert [x["spec"] for x in lines] == [x["spec"] for x in plan_runs]
+    rows = slit2fnn.sweep(specs)
+    want = slit2fnn.sweep(**PLAN)
+    for a, b in zip(rows, want):
+        assert {k: a[k] for k in a if k.startswith("rmse")} == {k: b[k] for k in b if k.startswith("rmse")}
+
+
+def test_one_log_per_run(tmp_path):
+    rows = slit2fnn.sweep(**dict(PLAN, monte_carlo=2), mcap_dir=tmp_path / "logs")
+    names = sorted(p.name for p in (tmp_path / "logs").iterdir())
+    assert names == [f"run-{i:06d}.mcap" for i in range(4)] and len(rows) == 4
+
+
+def test_the_command_line(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    args = [sys.executable, "-m", "slit2fnn.sweep", "--out", str(out), "--preset", "sim1", "--duration", "1",
+            "--controllers", "pd,slit2fnn", "--monte-carlo", "12", "--seed", "5", "--payloads", "0..5",
+            "--friction-scale", "0.5..2", "--noise-std", "0..1e-4"]
+    r = subprocess.run(args, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "24 runs (0 failed)" in r.stdout
+    rows = sorted((json.loads(line) for line in out.read_text().splitlines()), key=lambda x: x["run"])
+    assert rows == slit2fnn.sweep(**PLAN)
+    bad = subprocess.run([*args[:5], "--preset", "sim1", "--payloads", "x"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "payloads" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_bad_sweeps_are_clear_errors():
+    with pytest.raises(ValueError, match="monte-carlo"):
+        slit2fnn.sweep_plan(preset="sim1", payloads="0..5")
+    with pytest.raises(ValueError, match="1e8"):
+        slit2fnn.sweep_plan(preset="sim1", monte_carlo=10**9)
+    with pytest.raises(TypeError, match="out"):
+        slit2fnn.sweep_plan(preset="sim1", mcap="x.mcap")
+    with pytest.raises(ValueError, match="unknown controller"):
+        slit2fnn.sweep_plan(controllers="pd,lqr")
+    with pytest.raises(ValueError, match="batch_size"):
+        slit2fnn.sweep(batch_size=0, **PLAN)
