@@ -5,6 +5,7 @@
 mod atomic;
 mod inspect;
 mod mcap_log;
+pub mod messages;
 
 pub use atomic::*;
 pub use inspect::*;

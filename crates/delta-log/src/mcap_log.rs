@@ -3,9 +3,11 @@
 //! is renamed over the requested path only when it is complete.
 
 use crate::atomic::AtomicFile;
-use delta_dyn::{Delta, Sample, Sink, Vector3};
+use crate::messages::{self, Event, Pose};
+use delta_dyn::{Delta, Sample, Sink};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
+use std::collections::VecDeque;
 use std::io::{BufWriter, Write};
 
 /// Poses kept in the path messages.
@@ -98,29 +100,18 @@ pub fn schema(name: &str) -> Value {
     }
 }
 
-fn stamp(t: f64) -> Value {
-    let ns = (t * 1e9).round().max(0.0) as u64;
-    json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
-}
-
-fn v3(v: &Vector3<f64>) -> Value {
-    json!([v.x, v.y, v.z])
-}
-
-fn point(v: &Vector3<f64>) -> Value {
-    json!({"x": v.x, "y": v.y, "z": v.z})
-}
-
-fn identity_pose() -> Value {
-    json!({"position": {"x": 0.0, "y": 0.0, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}})
-}
-
 /// Streams a run into an MCAP file.
+///
+/// Messages are serialized straight from typed structs into one reused
+/// buffer ([`crate::messages`]): no JSON value trees on the hot path. The
+/// tool paths keep each pose's JSON once and join the last
+/// 500 for each path message.
 pub struct McapSink {
     /// `None` once the log is finished.
     writer: Option<mcap::Writer<BufWriter<std::fs::File>>>,
     file: AtomicFile,
-    channels: BTreeMap<&'static str, u16>,
+    /// Channel id per topic, in the order of [`TOPICS`].
+    channels: [u16; TOPICS.len()],
     seq: u32,
     robot: Delta,
     every: usize,
@@ -129,12 +120,27 @@ pub struct McapSink {
     seen: usize,
     last_payload: Option<f64>,
     last_controller: Option<usize>,
-    path_ref: Vec<Value>,
-    path_act: Vec<Value>,
+    path_ref: VecDeque<Vec<u8>>,
+    path_act: VecDeque<Vec<u8>>,
+    buf: Vec<u8>,
     /// Time of the last sample written, s.
     pub last_t: f64,
-    /// Messages written per topic.
-    pub counts: BTreeMap<&'static str, u64>,
+    /// Messages written per topic, in the order of [`TOPICS`].
+    counts: [u64; TOPICS.len()],
+}
+
+/// Index of each topic in [`TOPICS`].
+#[derive(Clone, Copy)]
+enum Topic {
+    JointState = 0,
+    Torque,
+    Tcp,
+    Learning,
+    Events,
+    Robot,
+    Tf,
+    PathReference,
+    PathActual,
 }
 
 /// Key of the exact run description (JSON) in the `run` metadata record.
@@ -181,12 +187,19 @@ impl McapSink {
         let out = BufWriter::new(file.handle().map_err(mcap_err)?);
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            // zstd level 1 on the writing thread: measured on sim 3 against
+            // the crate's default (level 3 on a pool of compression
+            // threads), as fast on wall time, a smaller file (5.18 vs
+            // 5.55 MB), and no extra thread per log for sweeps that log
+            // every run.
+            .compression_level(1)
+            .compression_threads(0)
             .profile("")
             .create(out)
             .map_err(mcap_err)?;
         let mut schemas = BTreeMap::new();
-        let mut channels = BTreeMap::new();
-        for (topic, name) in TOPICS {
+        let mut channels = [0u16; TOPICS.len()];
+        for (k, (topic, name)) in TOPICS.into_iter().enumerate() {
             let id = match schemas.get(name) {
                 Some(&id) => id,
                 None => {
@@ -198,12 +211,9 @@ impl McapSink {
                     id
                 }
             };
-            channels.insert(
-                topic,
-                writer
-                    .add_channel(id, topic, "json", &BTreeMap::new())
-                    .map_err(mcap_err)?,
-            );
+            channels[k] = writer
+                .add_channel(id, topic, "json", &BTreeMap::new())
+                .map_err(mcap_err)?;
         }
         writer
             .write_metadata(&mcap::records::Metadata {
@@ -225,18 +235,24 @@ impl McapSink {
             seen: 0,
             last_payload: None,
             last_controller: None,
-            path_ref: Vec::new(),
-            path_act: Vec::new(),
+            path_ref: VecDeque::with_capacity(PATH_POSES + 1),
+            path_act: VecDeque::with_capacity(PATH_POSES + 1),
+            buf: Vec::with_capacity(4096),
             last_t: 0.0,
-            counts: BTreeMap::new(),
+            counts: [0; TOPICS.len()],
         })
     }
 
-    fn write(&mut self, topic: &'static str, t: f64, msg: &Value) -> Result<(), delta_dyn::Error> {
-        let data = serde_json::to_vec(msg).map_err(mcap_err)?;
-        let ns = (t * 1e9).round().max(0.0) as u64;
+    /// Messages written per topic.
+    pub fn counts(&self) -> BTreeMap<&'static str, u64> {
+        TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
+    }
+
+    /// Writes the message in `self.buf` on `topic` at log time `t`.
+    fn write(&mut self, topic: Topic, t: f64) -> Result<(), delta_dyn::Error> {
+        let ns = messages::nanos(t);
         let header = mcap::records::MessageHeader {
-            channel_id: self.channels[topic],
+            channel_id: self.channels[topic as usize],
             sequence: self.seq,
             log_time: ns,
             publish_time: ns,
@@ -245,50 +261,64 @@ impl McapSink {
         self.writer
             .as_mut()
             .ok_or_else(|| delta_dyn::Error::Sink("the MCAP log is already finished".into()))?
-            .write_to_known_channel(&header, &data)
+            .write_to_known_channel(&header, &self.buf)
             .map_err(mcap_err)?;
-        *self.counts.entry(topic).or_insert(0) += 1;
+        self.counts[topic as usize] += 1;
         Ok(())
     }
 
-    fn scene(&self, s: &Sample) -> Value {
+    /// Serializes `msg` into the buffer and writes it.
+    fn send(
+        &mut self,
+        topic: Topic,
+        t: f64,
+        msg: &impl serde::Serialize,
+    ) -> Result<(), delta_dyn::Error> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg).map_err(mcap_err)?;
+        self.write(topic, t)
+    }
+
+    /// A path message: its head, then the kept poses joined.
+    fn send_path(&mut self, topic: Topic, t: f64) -> Result<(), delta_dyn::Error> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, &messages::stamp(t)).map_err(mcap_err)?;
+        let head = std::mem::take(&mut self.buf);
+        self.buf.extend_from_slice(b"{\"timestamp\":");
+        self.buf.extend_from_slice(&head);
+        self.buf
+            .extend_from_slice(b",\"frame_id\":\"world\",\"poses\":[");
+        let poses = match topic {
+            Topic::PathReference => &self.path_ref,
+            _ => &self.path_act,
+        };
+        for (k, p) in poses.iter().enumerate() {
+            if k > 0 {
+                self.buf.push(b',');
+            }
+            self.buf.extend_from_slice(p);
+        }
+        self.buf.extend_from_slice(b"]}");
+        self.write(topic, t)
+    }
+
+    fn scene(&self, s: &Sample) -> messages::SceneUpdate {
         let r = &self.robot;
         let p = r.params();
-        let color = |r: f64, g: f64, b: f64| json!({"r": r, "g": g, "b": b, "a": 1.0});
-        let mut arms = Vec::new();
-        let mut forearms = Vec::new();
-        let mut base = Vec::new();
+        let mut base = Vec::with_capacity(4);
+        let mut arms = Vec::with_capacity(6);
+        let mut forearms = Vec::with_capacity(6);
         for i in 0..3 {
             let u = r.arm_direction(i);
             let shoulder = u * p.base_radius_m;
             let elbow = r.elbow(i, s.q[i]);
             let joint = s.x + u * p.platform_radius_m;
-            base.push(point(&shoulder));
-            arms.extend([point(&shoulder), point(&elbow)]);
-            forearms.extend([point(&elbow), point(&joint)]);
+            base.push(messages::Point::from(&shoulder));
+            arms.extend([messages::Point::from(&shoulder), (&elbow).into()]);
+            forearms.extend([messages::Point::from(&elbow), (&joint).into()]);
         }
-        base.push(base[0].clone());
-        let line = |kind: u8, points: Vec<Value>, thickness: f64, c: Value| {
-            json!({
-                "type": kind, "pose": identity_pose(), "thickness": thickness, "scale_invariant": false,
-                "points": points, "color": c, "colors": [], "indices": []
-            })
-        };
-        let platform = json!({
-            "pose": {"position": point(&s.x), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-            "size": {"x": 2.0 * p.platform_radius_m, "y": 2.0 * p.platform_radius_m, "z": 0.01},
-            "color": color(0.9, 0.6, 0.1)
-        });
-        let target = json!({
-            "pose": {"position": point(&s.x_ref), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-            "size": {"x": 0.01, "y": 0.01, "z": 0.01}, "color": color(0.1, 0.8, 0.2)
-        });
-        json!({"deletions": [], "entities": [{
-            "timestamp": stamp(s.t), "frame_id": "world", "id": "delta", "lifetime": {"sec": 0, "nsec": 0},
-            "frame_locked": false, "metadata": [], "arrows": [], "cylinders": [], "triangles": [], "texts": [], "models": [],
-            "cubes": [platform], "spheres": [target],
-            "lines": [line(0, base, 0.01, color(0.5, 0.5, 0.5)), line(2, arms, 0.02, color(0.2, 0.4, 0.9)), line(2, forearms, 0.008, color(0.7, 0.7, 0.75))]
-        }]})
+        base.push(base[0]);
+        messages::SceneUpdate::delta(s, 2.0 * p.platform_radius_m, [base, arms, forearms])
     }
 
     /// Completes the file and renames it over the requested path (the
@@ -322,58 +352,50 @@ impl Sink for McapSink {
         self.seen += 1;
         if self.last_payload != Some(s.payload_kg) {
             if self.last_payload.is_some() {
-                let msg = json!({"timestamp": stamp(s.t), "kind": "payload", "description": format!("payload {} kg", s.payload_kg)});
-                self.write("/events", s.t, &msg)?;
+                let e = Event::new(s.t, "payload", format!("payload {} kg", s.payload_kg));
+                self.send(Topic::Events, s.t, &e)?;
             }
             self.last_payload = Some(s.payload_kg);
         }
         if self.last_controller != Some(s.controller) {
             if self.last_controller.is_some() {
-                let msg = json!({"timestamp": stamp(s.t), "kind": "controller-switch", "description": format!("controller {} takes over", s.controller)});
-                self.write("/events", s.t, &msg)?;
+                let description = format!("controller {} takes over", s.controller);
+                let e = Event::new(s.t, "controller-switch", description);
+                self.send(Topic::Events, s.t, &e)?;
             }
             self.last_controller = Some(s.controller);
         }
         if k % self.every == 0 {
-            let ts = stamp(s.t);
-            self.write("/joint_state", s.t, &json!({"timestamp": ts, "q": v3(&s.q), "q_ref": v3(&s.q_ref), "qd": v3(&s.qd), "qd_ref": v3(&s.qd_ref), "error": v3(&(s.q_ref - s.q))}))?;
-            self.write("/torque", s.t, &json!({"timestamp": ts, "tau": v3(&s.tau), "tau_pd": v3(&s.tau_pd), "tau_nn": v3(&s.tau_nn)}))?;
-            self.write("/tcp", s.t, &json!({"timestamp": ts, "x": v3(&s.x), "x_ref": v3(&s.x_ref), "error": v3(&(s.x_ref - s.x)), "payload_kg": s.payload_kg}))?;
-            if let Some(l) = &s.learning {
-                let joints: Vec<Value> = l.iter().map(|j| json!({"q": j.q, "c_e": j.c_e, "c_de": j.c_de, "alpha_ratio": j.alpha_ratio, "f": j.f, "guards": j.guards})).collect();
-                self.write(
-                    "/learning",
-                    s.t,
-                    &json!({"timestamp": ts, "joints": joints}),
-                )?;
+            self.send(Topic::JointState, s.t, &messages::joint_state(s))?;
+            self.send(Topic::Torque, s.t, &messages::torque(s))?;
+            self.send(Topic::Tcp, s.t, &messages::tcp(s))?;
+            if let Some(l) = messages::learning(s) {
+                self.send(Topic::Learning, s.t, &l)?;
             }
         }
         if k % self.scene_every == 0 {
             let scene = self.scene(s);
-            self.write("/robot", s.t, &scene)?;
+            self.send(Topic::Robot, s.t, &scene)?;
             // The platform as a frame, so a 3D panel can follow it.
-            let tf = json!({"timestamp": stamp(s.t), "parent_frame_id": "world", "child_frame_id": "platform",
-                "translation": point(&s.x), "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
-            self.write("/tf", s.t, &tf)?;
+            self.send(Topic::Tf, s.t, &messages::FrameTransform::platform(s))?;
         }
         if k % self.every.max(20) == 0 {
-            let pose = |x: &Vector3<f64>| json!({"position": point(x), "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}});
-            self.path_ref.push(pose(&s.x_ref));
-            self.path_act.push(pose(&s.x));
             // The paths show the last PATH_POSES poses: bounded messages
             // however long the run.
-            for path in [&mut self.path_ref, &mut self.path_act] {
-                if path.len() > PATH_POSES {
-                    path.drain(..path.len() - PATH_POSES);
-                }
+            for (path, x) in [(&mut self.path_ref, &s.x_ref), (&mut self.path_act, &s.x)] {
+                let mut pose = if path.len() == PATH_POSES {
+                    path.pop_front().unwrap_or_default()
+                } else {
+                    Vec::new()
+                };
+                pose.clear();
+                serde_json::to_writer(&mut pose, &Pose::at(x)).map_err(mcap_err)?;
+                path.push_back(pose);
             }
         }
         if k % self.path_every == 0 {
-            let ts = stamp(s.t);
-            let r = json!({"timestamp": ts, "frame_id": "world", "poses": self.path_ref});
-            let a = json!({"timestamp": ts, "frame_id": "world", "poses": self.path_act});
-            self.write("/path/reference", s.t, &r)?;
-            self.write("/path/actual", s.t, &a)?;
+            self.send_path(Topic::PathReference, s.t)?;
+            self.send_path(Topic::PathActual, s.t)?;
         }
         self.last_t = s.t;
         Ok(())

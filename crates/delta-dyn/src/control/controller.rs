@@ -46,8 +46,9 @@ pub struct ControlOutput {
     pub tau_nn: Vector3<f64>,
 }
 
-/// The learning state of one joint's network, for logs and plots.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// The learning state of one joint's network, for logs and plots
+/// (serialized with these field names in the MCAP log's `/learning`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct JointLearning {
     /// The type-reduction weight `q` (Eq. 28).
     pub q: f64,

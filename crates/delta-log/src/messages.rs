@@ -1,0 +1,318 @@
+//! The log's messages as typed structs, serialized by serde straight into
+//! a buffer: the JSON the schemas of [`schema`](crate::schema) describe,
+//! with serde_json's own number formatting, and no value trees built per
+//! message.
+
+use delta_dyn::{JointLearning, Sample, Vector3};
+use serde::Serialize;
+
+/// Nanoseconds of simulation time `t` (s), the log time of its messages.
+pub fn nanos(t: f64) -> u64 {
+    (t * 1e9).round().max(0.0) as u64
+}
+
+/// A Foxglove time.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stamp {
+    sec: u64,
+    nsec: u64,
+}
+
+/// The time `t` (s) as a Foxglove time.
+pub fn stamp(t: f64) -> Stamp {
+    let ns = nanos(t);
+    Stamp {
+        sec: ns / 1_000_000_000,
+        nsec: ns % 1_000_000_000,
+    }
+}
+
+fn v3(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// `/joint_state`: angles and rates with their references, and the error.
+#[derive(Serialize)]
+pub struct JointState {
+    timestamp: Stamp,
+    q: [f64; 3],
+    q_ref: [f64; 3],
+    qd: [f64; 3],
+    qd_ref: [f64; 3],
+    error: [f64; 3],
+}
+
+/// `/torque`: the applied torque and its PD and learned parts.
+#[derive(Serialize)]
+pub struct Torque {
+    timestamp: Stamp,
+    tau: [f64; 3],
+    tau_pd: [f64; 3],
+    tau_nn: [f64; 3],
+}
+
+/// `/tcp`: the tool-centre point, its reference, the error and the payload.
+#[derive(Serialize)]
+pub struct Tcp {
+    timestamp: Stamp,
+    x: [f64; 3],
+    x_ref: [f64; 3],
+    error: [f64; 3],
+    payload_kg: f64,
+}
+
+/// `/learning`: each joint's learning state.
+#[derive(Serialize)]
+pub struct Learning<'a> {
+    timestamp: Stamp,
+    joints: &'a [JointLearning; 3],
+}
+
+/// The numeric messages of one sample.
+pub fn joint_state(s: &Sample) -> JointState {
+    JointState {
+        timestamp: stamp(s.t),
+        q: v3(&s.q),
+        q_ref: v3(&s.q_ref),
+        qd: v3(&s.qd),
+        qd_ref: v3(&s.qd_ref),
+        error: v3(&(s.q_ref - s.q)),
+    }
+}
+
+/// The torque message of one sample.
+pub fn torque(s: &Sample) -> Torque {
+    Torque {
+        timestamp: stamp(s.t),
+        tau: v3(&s.tau),
+        tau_pd: v3(&s.tau_pd),
+        tau_nn: v3(&s.tau_nn),
+    }
+}
+
+/// The tool-centre message of one sample.
+pub fn tcp(s: &Sample) -> Tcp {
+    Tcp {
+        timestamp: stamp(s.t),
+        x: v3(&s.x),
+        x_ref: v3(&s.x_ref),
+        error: v3(&(s.x_ref - s.x)),
+        payload_kg: s.payload_kg,
+    }
+}
+
+/// The learning message of one sample, if a network runs.
+pub fn learning(s: &Sample) -> Option<Learning<'_>> {
+    s.learning.as_ref().map(|joints| Learning {
+        timestamp: stamp(s.t),
+        joints,
+    })
+}
+
+/// `/events`: a payload change or a controller switch.
+#[derive(Serialize)]
+pub struct Event {
+    timestamp: Stamp,
+    kind: &'static str,
+    description: String,
+}
+
+impl Event {
+    /// An event at `t`.
+    pub fn new(t: f64, kind: &'static str, description: String) -> Self {
+        Self {
+            timestamp: stamp(t),
+            kind,
+            description,
+        }
+    }
+}
+
+/// A point, m.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Point {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+impl From<&Vector3<f64>> for Point {
+    fn from(v: &Vector3<f64>) -> Self {
+        Self {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Quaternion {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+const IDENTITY: Quaternion = Quaternion {
+    x: 0.0,
+    y: 0.0,
+    z: 0.0,
+    w: 1.0,
+};
+
+/// A pose without rotation at `position`.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Pose {
+    position: Point,
+    orientation: Quaternion,
+}
+
+impl Pose {
+    /// The pose at `x`, unrotated.
+    pub fn at(x: &Vector3<f64>) -> Self {
+        Self {
+            position: x.into(),
+            orientation: IDENTITY,
+        }
+    }
+}
+
+/// `/tf`: the platform frame in the world.
+#[derive(Serialize)]
+pub struct FrameTransform {
+    timestamp: Stamp,
+    parent_frame_id: &'static str,
+    child_frame_id: &'static str,
+    translation: Point,
+    rotation: Quaternion,
+}
+
+impl FrameTransform {
+    /// The platform at `s.x`.
+    pub fn platform(s: &Sample) -> Self {
+        Self {
+            timestamp: stamp(s.t),
+            parent_frame_id: "world",
+            child_frame_id: "platform",
+            translation: (&s.x).into(),
+            rotation: IDENTITY,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Color {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+const fn color(r: f64, g: f64, b: f64) -> Color {
+    Color { r, g, b, a: 1.0 }
+}
+
+#[derive(Serialize)]
+struct Primitive {
+    pose: Pose,
+    size: Point,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Line {
+    #[serde(rename = "type")]
+    kind: u8,
+    pose: Pose,
+    thickness: f64,
+    scale_invariant: bool,
+    points: Vec<Point>,
+    color: Color,
+    colors: [(); 0],
+    indices: [(); 0],
+}
+
+#[derive(Serialize)]
+struct Entity {
+    timestamp: Stamp,
+    frame_id: &'static str,
+    id: &'static str,
+    lifetime: Stamp,
+    frame_locked: bool,
+    metadata: [(); 0],
+    arrows: [(); 0],
+    cylinders: [(); 0],
+    triangles: [(); 0],
+    texts: [(); 0],
+    models: [(); 0],
+    cubes: [Primitive; 1],
+    spheres: [Primitive; 1],
+    lines: [Line; 3],
+}
+
+/// `/robot`: the base, arms and forearms as lines, the platform as a cube
+/// and the target as a sphere.
+#[derive(Serialize)]
+pub struct SceneUpdate {
+    deletions: [(); 0],
+    entities: [Entity; 1],
+}
+
+impl SceneUpdate {
+    /// The robot at sample `s`, the platform `platform_m` wide, and the
+    /// polylines `[base (closed), arms, forearms]` (segments as point
+    /// pairs for the last two).
+    pub fn delta(s: &Sample, platform_m: f64, [base, arms, forearms]: [Vec<Point>; 3]) -> Self {
+        let origin = Pose::at(&Vector3::zeros());
+        let line = |kind, points, thickness, color| Line {
+            kind,
+            pose: origin,
+            thickness,
+            scale_invariant: false,
+            points,
+            color,
+            colors: [],
+            indices: [],
+        };
+        Self {
+            deletions: [],
+            entities: [Entity {
+                timestamp: stamp(s.t),
+                frame_id: "world",
+                id: "delta",
+                lifetime: stamp(0.0),
+                frame_locked: false,
+                metadata: [],
+                arrows: [],
+                cylinders: [],
+                triangles: [],
+                texts: [],
+                models: [],
+                cubes: [Primitive {
+                    pose: Pose::at(&s.x),
+                    size: Point {
+                        x: platform_m,
+                        y: platform_m,
+                        z: 0.01,
+                    },
+                    color: color(0.9, 0.6, 0.1),
+                }],
+                spheres: [Primitive {
+                    pose: Pose::at(&s.x_ref),
+                    size: Point {
+                        x: 0.01,
+                        y: 0.01,
+                        z: 0.01,
+                    },
+                    color: color(0.1, 0.8, 0.2),
+                }],
+                lines: [
+                    line(0, base, 0.01, color(0.5, 0.5, 0.5)),
+                    line(2, arms, 0.02, color(0.2, 0.4, 0.9)),
+                    line(2, forearms, 0.008, color(0.7, 0.7, 0.75)),
+                ],
+            }],
+        }
+    }
+}
