@@ -137,7 +137,9 @@ fn summaries_of_every_preset_and_controller_are_unchanged() {
 }
 
 /// The numeric channels of an MCAP log, per message: topic, log time (ns)
-/// and the decoded message.
+/// and the decoded message. They were JSON when the goldens were recorded
+/// and are CDR since: decoded to the same JSON (`delta_log::cdr::to_json`),
+/// every number compared to the bit.
 fn logged(path: &Path) -> Vec<Value> {
     let bytes = std::fs::read(path).unwrap();
     mcap::MessageStream::new(&bytes)
@@ -150,7 +152,11 @@ fn logged(path: &Path) -> Vec<Value> {
             json!({
                 "topic": m.channel.topic,
                 "log_time_ns": m.log_time,
-                "message": serde_json::from_slice::<Value>(&m.data).unwrap(),
+                "message": if m.channel.message_encoding == "cdr" {
+                    delta_log::cdr::to_json(&m.channel.topic, &m.data).unwrap()
+                } else {
+                    serde_json::from_slice::<Value>(&m.data).unwrap()
+                },
             })
         })
         .collect()

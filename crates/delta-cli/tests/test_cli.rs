@@ -329,7 +329,11 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
         e.3 += 1;
         first = first.min(m.log_time);
         last = last.max(m.log_time);
-        let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let v: serde_json::Value = if m.channel.message_encoding == "cdr" {
+            delta_log::cdr::to_json(&m.channel.topic, &m.data).unwrap()
+        } else {
+            serde_json::from_slice(&m.data).unwrap()
+        };
         if m.channel.topic == "/joint_state" {
             for j in 0..3 {
                 se[j] += (v["q_ref"][j].as_f64().unwrap() - v["q"][j].as_f64().unwrap()).powi(2);
@@ -339,19 +343,27 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
             assert!(v["entities"][0]["lines"].as_array().unwrap().len() >= 2);
         }
     }
-    for (topic, schema) in [
-        ("/joint_state", "slit2fnn.JointState"),
-        ("/torque", "slit2fnn.Torque"),
-        ("/tcp", "slit2fnn.ToolCentrePoint"),
-        ("/learning", "slit2fnn.Learning"),
-        ("/robot", "foxglove.SceneUpdate"),
-        ("/tf", "foxglove.FrameTransform"),
-        ("/path/actual", "foxglove.PosesInFrame"),
+    for (topic, schema, encodings) in [
+        (
+            "/joint_state",
+            "slit2fnn/msg/JointState",
+            ("ros2msg", "cdr"),
+        ),
+        ("/torque", "slit2fnn/msg/Torque", ("ros2msg", "cdr")),
+        ("/tcp", "slit2fnn/msg/ToolCentrePoint", ("ros2msg", "cdr")),
+        ("/learning", "slit2fnn/msg/Learning", ("ros2msg", "cdr")),
+        ("/robot", "foxglove.SceneUpdate", ("jsonschema", "json")),
+        ("/tf", "foxglove.FrameTransform", ("jsonschema", "json")),
+        (
+            "/path/actual",
+            "foxglove.PosesInFrame",
+            ("jsonschema", "json"),
+        ),
     ] {
         let (s, enc, menc, n) = &counts[topic];
         assert_eq!(
-            (s.as_str(), enc.as_str(), menc.as_str()),
-            (schema, "jsonschema", "json"),
+            (s.as_str(), (enc.as_str(), menc.as_str())),
+            (schema, encodings),
             "{topic}"
         );
         assert!(*n > 0);

@@ -80,18 +80,25 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
             ])
         };
         if m.channel.topic == "/joint_state" || m.channel.topic == "/tcp" {
-            let v: serde_json::Value =
-                serde_json::from_slice(&m.data).map_err(|e| Error::Parse {
-                    path: name.clone(),
-                    message: format!("bad JSON on {}: {e}", m.channel.topic),
-                })?;
-            let (a, b) = if m.channel.topic == "/joint_state" {
-                ("q", "q_ref")
+            let joints = m.channel.topic == "/joint_state";
+            // Logs before 0.1's CDR channels hold JSON.
+            let (x, r) = if m.channel.message_encoding == "cdr" {
+                (crate::cdr::vec3(&m.data, 0), crate::cdr::vec3(&m.data, 1))
             } else {
-                ("x", "x_ref")
+                let v: serde_json::Value =
+                    serde_json::from_slice(&m.data).map_err(|e| Error::Parse {
+                        path: name.clone(),
+                        message: format!("bad JSON on {}: {e}", m.channel.topic),
+                    })?;
+                let (a, b) = if joints {
+                    ("q", "q_ref")
+                } else {
+                    ("x", "x_ref")
+                };
+                (get(&v, a), get(&v, b))
             };
-            if let (Some(x), Some(r)) = (get(&v, a), get(&v, b)) {
-                let se = if a == "q" {
+            if let (Some(x), Some(r)) = (x, r) {
+                let se = if joints {
                     nq += 1;
                     &mut se_q
                 } else {

@@ -3,6 +3,7 @@
 //! Python module, so both write the same logs.
 
 mod atomic;
+pub mod cdr;
 mod inspect;
 mod mcap_log;
 pub mod messages;

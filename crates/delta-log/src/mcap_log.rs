@@ -1,8 +1,10 @@
-//! The MCAP log of a run: the project's own JSON channels and a 3-D view
-//! through Foxglove's well-known schemas, written to a temporary file that
-//! is renamed over the requested path only when it is complete.
+//! The MCAP log of a run: the numeric channels in CDR ([`crate::cdr`]),
+//! events and a 3-D view through Foxglove's well-known schemas in JSON,
+//! written to a temporary file that is renamed over the requested path only
+//! when it is complete.
 
 use crate::atomic::AtomicFile;
+use crate::cdr;
 use crate::messages::{self, Event, Pose};
 use delta_dyn::{Delta, Sample, Sink};
 use serde_json::{Value, json};
@@ -13,23 +15,19 @@ use std::io::{BufWriter, Write};
 /// Poses kept in the path messages.
 const PATH_POSES: usize = 500;
 
-/// Topics and the schema each uses (schema encoding `jsonschema`, message
-/// encoding `json`).
+/// Topics and the schema each uses: the numeric ones `ros2msg` / `cdr`
+/// ([`crate::cdr::SCHEMAS`]), the others `jsonschema` / `json`.
 pub const TOPICS: [(&str, &str); 9] = [
-    ("/joint_state", "slit2fnn.JointState"),
-    ("/torque", "slit2fnn.Torque"),
-    ("/tcp", "slit2fnn.ToolCentrePoint"),
-    ("/learning", "slit2fnn.Learning"),
+    ("/joint_state", "slit2fnn/msg/JointState"),
+    ("/torque", "slit2fnn/msg/Torque"),
+    ("/tcp", "slit2fnn/msg/ToolCentrePoint"),
+    ("/learning", "slit2fnn/msg/Learning"),
     ("/events", "slit2fnn.Event"),
     ("/robot", "foxglove.SceneUpdate"),
     ("/tf", "foxglove.FrameTransform"),
     ("/path/reference", "foxglove.PosesInFrame"),
     ("/path/actual", "foxglove.PosesInFrame"),
 ];
-
-fn vec3_schema() -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3})
-}
 
 fn time_schema() -> Value {
     json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}})
@@ -52,23 +50,6 @@ pub fn schema(name: &str) -> Value {
     let obj =
         |title: &str, props: Value| json!({"title": title, "type": "object", "properties": props});
     match name {
-        "slit2fnn.JointState" => obj(
-            name,
-            json!({"timestamp": time_schema(), "q": vec3_schema(), "q_ref": vec3_schema(), "qd": vec3_schema(), "qd_ref": vec3_schema(), "error": vec3_schema()}),
-        ),
-        "slit2fnn.Torque" => obj(
-            name,
-            json!({"timestamp": time_schema(), "tau": vec3_schema(), "tau_pd": vec3_schema(), "tau_nn": vec3_schema()}),
-        ),
-        "slit2fnn.ToolCentrePoint" => obj(
-            name,
-            json!({"timestamp": time_schema(), "x": vec3_schema(), "x_ref": vec3_schema(), "error": vec3_schema(), "payload_kg": {"type": "number"}}),
-        ),
-        "slit2fnn.Learning" => obj(
-            name,
-            json!({"timestamp": time_schema(), "joints": {"type": "array", "items": {"type": "object", "properties": {
-            "q": {"type": "number"}, "c_e": {"type": "array"}, "c_de": {"type": "array"}, "alpha_ratio": {"type": "array"}, "f": {"type": "array"}, "guards": {"type": "object"}}}}}),
-        ),
         "slit2fnn.Event" => obj(
             name,
             json!({"timestamp": time_schema(), "kind": {"type": "string"}, "description": {"type": "string"}}),
@@ -102,8 +83,10 @@ pub fn schema(name: &str) -> Value {
 
 /// Streams a run into an MCAP file.
 ///
-/// Messages are serialized straight from typed structs into one reused
-/// buffer ([`crate::messages`]): no JSON value trees on the hot path. The
+/// The numeric channels are written in CDR ([`crate::cdr`]), the others
+/// serialized straight from typed structs ([`crate::messages`]), all into
+/// one reused buffer: no JSON value trees and no float formatting on the
+/// hot path. The
 /// tool paths keep each pose's JSON once and join the last
 /// 500 for each path message.
 pub struct McapSink {
@@ -200,19 +183,26 @@ impl McapSink {
         let mut schemas = BTreeMap::new();
         let mut channels = [0u16; TOPICS.len()];
         for (k, (topic, name)) in TOPICS.into_iter().enumerate() {
+            let (schema_encoding, data, encoding) = match crate::cdr::schema_text(topic) {
+                Some(text) => ("ros2msg", text.into_bytes(), "cdr"),
+                None => (
+                    "jsonschema",
+                    serde_json::to_vec(&schema(name)).map_err(mcap_err)?,
+                    "json",
+                ),
+            };
             let id = match schemas.get(name) {
                 Some(&id) => id,
                 None => {
-                    let data = serde_json::to_vec(&schema(name)).map_err(mcap_err)?;
                     let id = writer
-                        .add_schema(name, "jsonschema", &data)
+                        .add_schema(name, schema_encoding, &data)
                         .map_err(mcap_err)?;
                     schemas.insert(name, id);
                     id
                 }
             };
             channels[k] = writer
-                .add_channel(id, topic, "json", &BTreeMap::new())
+                .add_channel(id, topic, encoding, &BTreeMap::new())
                 .map_err(mcap_err)?;
         }
         writer
@@ -366,11 +356,15 @@ impl Sink for McapSink {
             self.last_controller = Some(s.controller);
         }
         if k % self.every == 0 {
-            self.send(Topic::JointState, s.t, &messages::joint_state(s))?;
-            self.send(Topic::Torque, s.t, &messages::torque(s))?;
-            self.send(Topic::Tcp, s.t, &messages::tcp(s))?;
-            if let Some(l) = messages::learning(s) {
-                self.send(Topic::Learning, s.t, &l)?;
+            cdr::joint_state(&mut self.buf, s);
+            self.write(Topic::JointState, s.t)?;
+            cdr::torque(&mut self.buf, s);
+            self.write(Topic::Torque, s.t)?;
+            cdr::tcp(&mut self.buf, s);
+            self.write(Topic::Tcp, s.t)?;
+            if let Some(l) = &s.learning {
+                cdr::learning(&mut self.buf, s.t, l);
+                self.write(Topic::Learning, s.t)?;
             }
         }
         if k % self.scene_every == 0 {

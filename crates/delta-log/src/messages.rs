@@ -1,9 +1,9 @@
-//! The log's messages as typed structs, serialized by serde straight into
-//! a buffer: the JSON the schemas of [`schema`](crate::schema) describe,
-//! with serde_json's own number formatting, and no value trees built per
+//! The log's JSON messages (events and the 3-D view) as typed structs,
+//! serialized by serde straight into a buffer: the JSON the schemas of
+//! [`schema`](crate::schema) describe, with no value trees built per
 //! message.
 
-use delta_dyn::{JointLearning, Sample, Vector3};
+use delta_dyn::{Sample, Vector3};
 use serde::Serialize;
 
 /// Nanoseconds of simulation time `t` (s), the log time of its messages.
@@ -25,88 +25,6 @@ pub fn stamp(t: f64) -> Stamp {
         sec: ns / 1_000_000_000,
         nsec: ns % 1_000_000_000,
     }
-}
-
-fn v3(v: &Vector3<f64>) -> [f64; 3] {
-    [v.x, v.y, v.z]
-}
-
-/// `/joint_state`: angles and rates with their references, and the error.
-#[derive(Serialize)]
-pub struct JointState {
-    timestamp: Stamp,
-    q: [f64; 3],
-    q_ref: [f64; 3],
-    qd: [f64; 3],
-    qd_ref: [f64; 3],
-    error: [f64; 3],
-}
-
-/// `/torque`: the applied torque and its PD and learned parts.
-#[derive(Serialize)]
-pub struct Torque {
-    timestamp: Stamp,
-    tau: [f64; 3],
-    tau_pd: [f64; 3],
-    tau_nn: [f64; 3],
-}
-
-/// `/tcp`: the tool-centre point, its reference, the error and the payload.
-#[derive(Serialize)]
-pub struct Tcp {
-    timestamp: Stamp,
-    x: [f64; 3],
-    x_ref: [f64; 3],
-    error: [f64; 3],
-    payload_kg: f64,
-}
-
-/// `/learning`: each joint's learning state.
-#[derive(Serialize)]
-pub struct Learning<'a> {
-    timestamp: Stamp,
-    joints: &'a [JointLearning; 3],
-}
-
-/// The numeric messages of one sample.
-pub fn joint_state(s: &Sample) -> JointState {
-    JointState {
-        timestamp: stamp(s.t),
-        q: v3(&s.q),
-        q_ref: v3(&s.q_ref),
-        qd: v3(&s.qd),
-        qd_ref: v3(&s.qd_ref),
-        error: v3(&(s.q_ref - s.q)),
-    }
-}
-
-/// The torque message of one sample.
-pub fn torque(s: &Sample) -> Torque {
-    Torque {
-        timestamp: stamp(s.t),
-        tau: v3(&s.tau),
-        tau_pd: v3(&s.tau_pd),
-        tau_nn: v3(&s.tau_nn),
-    }
-}
-
-/// The tool-centre message of one sample.
-pub fn tcp(s: &Sample) -> Tcp {
-    Tcp {
-        timestamp: stamp(s.t),
-        x: v3(&s.x),
-        x_ref: v3(&s.x_ref),
-        error: v3(&(s.x_ref - s.x)),
-        payload_kg: s.payload_kg,
-    }
-}
-
-/// The learning message of one sample, if a network runs.
-pub fn learning(s: &Sample) -> Option<Learning<'_>> {
-    s.learning.as_ref().map(|joints| Learning {
-        timestamp: stamp(s.t),
-        joints,
-    })
 }
 
 /// `/events`: a payload change or a controller switch.

@@ -345,22 +345,27 @@ def test_threads_run_concurrently_with_identical_results():
 
 def test_mcap_from_python_reads_back(tmp_path):
     from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
 
     path = tmp_path / "run.mcap"
     res = slit2fnn.simulate(trajectory="helix", duration=1.0, mcap=str(path))
     with open(path, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
-        schemas = {s.name for s in summary.schemas.values()}
-        assert {"slit2fnn.JointState", "foxglove.SceneUpdate", "foxglove.PosesInFrame"} <= schemas
+        schemas = {s.name: s.encoding for s in summary.schemas.values()}
+        assert schemas["slit2fnn/msg/JointState"] == "ros2msg"
+        assert schemas["foxglove.SceneUpdate"] == schemas["foxglove.PosesInFrame"] == "jsonschema"
         counts = {}
-        se = np.zeros(3)
-        for schema, channel, message in reader.iter_messages():
+        for _, channel, _ in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
-            if channel.topic == "/joint_state":
-                m = json.loads(message.data)
-                se += (np.array(m["q_ref"]) - np.array(m["q"])) ** 2
+        se = np.zeros(3)
+        # The numeric channels are CDR: mcap-ros2-support decodes them.
+        for _, channel, _, m in reader.iter_decoded_messages(topics=["/joint_state"]):
+            assert channel.message_encoding == "cdr"
+            se += (np.array(m.q_ref) - np.array(m.q)) ** 2
+        # The 3-D view stays JSON.
+        for _, _, message in reader.iter_messages(topics=["/robot"]):
+            assert json.loads(message.data)["entities"][0]["id"] == "delta"
     assert counts["/joint_state"] == 1000
     assert np.allclose(np.sqrt(se / 1000), res["rmse_joint_rad"], rtol=1e-12)
 

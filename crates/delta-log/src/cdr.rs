@@ -1,0 +1,258 @@
+//! The numeric channels (`/joint_state`, `/torque`, `/tcp`, `/learning`,
+//! one message each per control step) in a compact binary encoding: ROS 2
+//! message definitions (schema encoding `ros2msg`) and CDR (message
+//! encoding `cdr`), which Foxglove decodes natively and Python reads with
+//! `mcap-ros2-support`.
+//!
+//! Every message is the 4-byte CDR little-endian header, a
+//! `builtin_interfaces/Time timestamp` (`int32 sec`, `uint32 nanosec`), then
+//! fixed-size arrays of `float64` (and the guard counters as `uint64`): no
+//! padding is needed (every field after the time is 8 bytes at an 8-byte
+//! offset) and no length prefixes (the arrays are fixed). JSON spends about
+//! 20 characters per number and a float formatting; this spends 8 bytes and
+//! a copy, exact to the bit.
+
+use delta_dyn::{JointLearning, Sample, Vector3};
+use serde_json::{Value, json};
+
+/// The definition of `builtin_interfaces/Time`, appended to every schema.
+const TIME: &str =
+    "================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+";
+
+/// Schema name, topic and ROS 2 definition of each numeric channel.
+pub const SCHEMAS: [(&str, &str, &str); 4] = [
+    (
+        "/joint_state",
+        "slit2fnn/msg/JointState",
+        "# Joint angles (rad) and rates (rad/s) with their references; error = q_ref - q.
+builtin_interfaces/Time timestamp
+float64[3] q
+float64[3] q_ref
+float64[3] qd
+float64[3] qd_ref
+float64[3] error
+",
+    ),
+    (
+        "/torque",
+        "slit2fnn/msg/Torque",
+        "# The applied torque and its PD and learned parts, N m (tau = tau_pd - tau_nn).
+builtin_interfaces/Time timestamp
+float64[3] tau
+float64[3] tau_pd
+float64[3] tau_nn
+",
+    ),
+    (
+        "/tcp",
+        "slit2fnn/msg/ToolCentrePoint",
+        "# The tool-centre point and its reference (m), error = x_ref - x, the payload (kg).
+builtin_interfaces/Time timestamp
+float64[3] x
+float64[3] x_ref
+float64[3] error
+float64 payload_kg
+",
+    ),
+    (
+        "/learning",
+        "slit2fnn/msg/Learning",
+        "# Each joint's network: q, the ranges [min, max] of its base points (rad, rad/s),
+# blurring ratios and consequents (N m), and how often each guard acted.
+builtin_interfaces/Time timestamp
+slit2fnn/JointLearning[3] joints
+================================================================================
+MSG: slit2fnn/JointLearning
+float64 q
+float64[2] c_e
+float64[2] c_de
+float64[2] alpha_ratio
+float64[2] f
+slit2fnn/GuardCounts guards
+================================================================================
+MSG: slit2fnn/GuardCounts
+uint64 q_regularized
+uint64 q_clamped
+uint64 alpha_projected
+uint64 c_bounded
+uint64 fou_repaired
+uint64 breakpoint
+",
+    ),
+];
+
+/// The full `ros2msg` schema text of `topic`'s channel, if it is numeric.
+pub fn schema_text(topic: &str) -> Option<String> {
+    SCHEMAS
+        .iter()
+        .find(|s| s.0 == topic)
+        .map(|s| format!("{}{TIME}", s.2))
+}
+
+/// Offset of the first field after the header and the time.
+const BODY: usize = 12;
+
+/// A CDR message being written into a reused buffer.
+struct Cdr<'a>(&'a mut Vec<u8>);
+
+impl<'a> Cdr<'a> {
+    fn start(buf: &'a mut Vec<u8>, t: f64) -> Self {
+        buf.clear();
+        buf.extend_from_slice(&[0, 1, 0, 0]); // CDR, little-endian
+        let ns = crate::messages::nanos(t);
+        let (sec, nsec) = (ns / 1_000_000_000, ns % 1_000_000_000);
+        buf.extend_from_slice(&(sec.min(i32::MAX as u64) as i32).to_le_bytes());
+        buf.extend_from_slice(&(nsec as u32).to_le_bytes());
+        Self(buf)
+    }
+
+    fn f64(&mut self, v: f64) -> &mut Self {
+        self.0.extend_from_slice(&v.to_le_bytes());
+        self
+    }
+
+    fn v3(&mut self, v: &Vector3<f64>) -> &mut Self {
+        self.f64(v.x).f64(v.y).f64(v.z)
+    }
+
+    fn pair(&mut self, v: [f64; 2]) -> &mut Self {
+        self.f64(v[0]).f64(v[1])
+    }
+
+    fn u64(&mut self, v: u64) -> &mut Self {
+        self.0.extend_from_slice(&v.to_le_bytes());
+        self
+    }
+}
+
+/// Writes `/joint_state` of `s` into `buf`.
+pub fn joint_state(buf: &mut Vec<u8>, s: &Sample) {
+    Cdr::start(buf, s.t)
+        .v3(&s.q)
+        .v3(&s.q_ref)
+        .v3(&s.qd)
+        .v3(&s.qd_ref)
+        .v3(&(s.q_ref - s.q));
+}
+
+/// Writes `/torque` of `s` into `buf`.
+pub fn torque(buf: &mut Vec<u8>, s: &Sample) {
+    Cdr::start(buf, s.t).v3(&s.tau).v3(&s.tau_pd).v3(&s.tau_nn);
+}
+
+/// Writes `/tcp` of `s` into `buf`.
+pub fn tcp(buf: &mut Vec<u8>, s: &Sample) {
+    Cdr::start(buf, s.t)
+        .v3(&s.x)
+        .v3(&s.x_ref)
+        .v3(&(s.x_ref - s.x))
+        .f64(s.payload_kg);
+}
+
+/// Writes `/learning` of `s` into `buf`.
+pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
+    let mut w = Cdr::start(buf, t);
+    for j in joints {
+        let g = &j.guards;
+        w.f64(j.q)
+            .pair(j.c_e)
+            .pair(j.c_de)
+            .pair(j.alpha_ratio)
+            .pair(j.f)
+            .u64(g.q_regularized)
+            .u64(g.q_clamped)
+            .u64(g.alpha_projected)
+            .u64(g.c_bounded)
+            .u64(g.fou_repaired)
+            .u64(g.breakpoint);
+    }
+}
+
+/// Reads the messages back.
+struct Reader<'a> {
+    data: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn bytes<const N: usize>(&mut self) -> Option<[u8; N]> {
+        let b = self.data.get(self.at..self.at + N)?.try_into().ok()?;
+        self.at += N;
+        Some(b)
+    }
+    fn f64(&mut self) -> Option<f64> {
+        self.bytes().map(f64::from_le_bytes)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.bytes().map(u64::from_le_bytes)
+    }
+    fn f64s(&mut self, n: usize) -> Option<Vec<f64>> {
+        (0..n).map(|_| self.f64()).collect()
+    }
+}
+
+/// The three numbers at `field` (0-based, in units of 3 × f64) of a numeric
+/// message: `q` is field 0 and `q_ref` field 1 of `/joint_state`, `x` and
+/// `x_ref` the same of `/tcp`.
+pub fn vec3(data: &[u8], field: usize) -> Option<[f64; 3]> {
+    let mut r = Reader {
+        data,
+        at: BODY + 24 * field,
+    };
+    Some([r.f64()?, r.f64()?, r.f64()?])
+}
+
+/// A numeric message decoded to the JSON the channel had before it was
+/// binary (time as `{sec, nsec}`), for tests and tools; None for another
+/// topic or a message too short.
+pub fn to_json(topic: &str, data: &[u8]) -> Option<Value> {
+    if data.get(..4)? != [0, 1, 0, 0] {
+        return None;
+    }
+    let mut r = Reader { data, at: 4 };
+    let sec = i32::from_le_bytes(r.bytes()?);
+    let nsec = u32::from_le_bytes(r.bytes()?);
+    let ts = json!({"sec": sec, "nsec": nsec});
+    let names: &[&str] = match topic {
+        "/joint_state" => &["q", "q_ref", "qd", "qd_ref", "error"],
+        "/torque" => &["tau", "tau_pd", "tau_nn"],
+        "/tcp" => &["x", "x_ref", "error"],
+        "/learning" => {
+            let mut joints = Vec::new();
+            for _ in 0..3 {
+                let q = r.f64()?;
+                let mut j = json!({"q": q});
+                for k in ["c_e", "c_de", "alpha_ratio", "f"] {
+                    j[k] = json!(r.f64s(2)?);
+                }
+                let mut g = serde_json::Map::new();
+                for k in [
+                    "q_regularized",
+                    "q_clamped",
+                    "alpha_projected",
+                    "c_bounded",
+                    "fou_repaired",
+                    "breakpoint",
+                ] {
+                    g.insert(k.into(), json!(r.u64()?));
+                }
+                j["guards"] = Value::Object(g);
+                joints.push(j);
+            }
+            return Some(json!({"timestamp": ts, "joints": joints}));
+        }
+        _ => return None,
+    };
+    let mut m = json!({"timestamp": ts});
+    for n in names {
+        m[*n] = json!(r.f64s(3)?);
+    }
+    if topic == "/tcp" {
+        m["payload_kg"] = json!(r.f64()?);
+    }
+    Some(m)
+}
