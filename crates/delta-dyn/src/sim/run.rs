@@ -4,9 +4,9 @@
 
 use crate::error::{Error, check};
 use crate::{
-    Cancel, ControlInput, Controller, Delta, Event, Gaussian, MetricsAccumulator, Pd, Report,
-    RunSpec, Sample, Sink, State, Takeover, Trajectory, check_payload, check_workspace,
-    joint_reference,
+    Cancel, ControlInput, ControlOutput, Controller, Delta, Event, Gaussian, JointRef,
+    MetricsAccumulator, Pd, Report, RunSpec, Sample, Sink, State, Takeover, Trajectory,
+    check_payload, check_workspace, joint_reference,
 };
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
@@ -195,123 +195,275 @@ impl ValidRun {
         sink: &mut dyn Sink,
         cancel: &Cancel,
     ) -> Result<Report, Error> {
-        let start = Instant::now();
-        let spec = &self.spec;
-        let robot = &self.robot;
-        let traj = self.trajectory.as_ref();
-        let n = self.steps();
-        let dt = spec.dt_s;
-        let h = dt / f64::from(spec.substeps);
-        let q0 = robot.inverse_kinematics(&traj.pose(0.0).x)?;
-        let mut state = State {
-            q: q0,
-            qd: Vector3::zeros(),
+        let mut step = Stepper::new(std::borrow::Cow::Borrowed(self))?;
+        let switch_at = if second.is_some() {
+            self.spec.switch_at_s
+        } else {
+            None
         };
-        let mut noise = spec.noise.map(|n| (n, Gaussian::new(spec.seed)));
+        while !step.done() {
+            if cancel.is_cancelled() {
+                return Err(Error::Interrupted { time: step.t() });
+            }
+            let switched = switch_at.is_some_and(|ts| step.t() >= ts);
+            let ctl: &mut dyn Controller = match (switched, second.as_deref_mut()) {
+                (true, Some(c)) => c,
+                _ => &mut *first,
+            };
+            let out = ctl.control(&step.input())?;
+            step.apply(&out, usize::from(switched), ctl.learning(), sink)?;
+        }
+        let last: &dyn Controller = match (switch_at, second.as_deref()) {
+            (Some(_), Some(c)) => c,
+            _ => first,
+        };
+        let controller = match (switch_at, second.as_deref()) {
+            (Some(_), Some(c)) => format!("{}+{}", first.name(), c.name()),
+            _ => first.name().to_string(),
+        };
+        Ok(step.report(controller, last.learning()))
+    }
+}
+
+/// A run in progress, one control step at a time: the closed loop of
+/// [`ValidRun::run_with`] opened, for callers that compute the torque
+/// themselves between steps (a policy, an environment for reinforcement
+/// learning). Each step: read [`input`](Self::input) (the measured state
+/// and the reference at [`t`](Self::t)), compute a [`ControlOutput`], and
+/// [`apply`](Self::apply) it; after the last step, [`report`](Self::report).
+///
+/// ```
+/// use delta_dyn::{ControlOutput, NullSink, Preset, RunSpec, Stepper};
+///
+/// let run = RunSpec { duration_s: 0.5, ..RunSpec::preset(Preset::Sim1) }.validate()?;
+/// let mut s = Stepper::new(std::borrow::Cow::Owned(run))?;
+/// while !s.done() {
+///     let i = s.input();
+///     let tau = i.e() * 80.0 + i.de() * 5.0; // PD, by hand
+///     s.apply(&ControlOutput { tau, tau_pd: tau, ..Default::default() }, 0, None, &mut NullSink)?;
+/// }
+/// assert_eq!(s.report("my-pd".into(), None).metrics.samples, 500);
+/// # Ok::<(), delta_dyn::Error>(())
+/// ```
+pub struct Stepper<'a> {
+    run: std::borrow::Cow<'a, ValidRun>,
+    k: usize,
+    n: usize,
+    state: State,
+    noise: Option<(crate::Noise, Gaussian)>,
+    all: MetricsAccumulator,
+    window: MetricsAccumulator,
+    takeover: Takeover,
+    max_payload: f64,
+    payload: f64,
+    reference: JointRef,
+    measured: (Vector3<f64>, Vector3<f64>),
+    start: Instant,
+}
+
+impl core::fmt::Debug for Stepper<'_> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Stepper")
+            .field("k", &self.k)
+            .field("n", &self.n)
+            .field("state", &self.state)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Stepper<'a> {
+    /// The run at its start: at rest at the reference's first point.
+    pub fn new(run: std::borrow::Cow<'a, ValidRun>) -> Result<Self, Error> {
+        let spec = &run.spec;
+        let traj = run.trajectory.as_ref();
+        let q0 = run.robot.inverse_kinematics(&traj.pose(0.0).x)?;
         // The report's window starts at the switch when it falls inside
         // the run (sim 2: the 8 s after the network joins).
         let window_from = spec
             .switch_at_s
             .filter(|&t| t > 0.0 && t < spec.duration_s)
             .unwrap_or(0.0);
-        let mut all = MetricsAccumulator::new(0.0, f64::INFINITY);
-        let mut window = MetricsAccumulator::new(window_from, f64::INFINITY);
-        let mut takeover = Takeover::default();
-        let mut max_payload = spec.payload_kg;
-        let switch_at = if second.is_some() {
-            spec.switch_at_s
-        } else {
-            None
+        let mut s = Self {
+            k: 0,
+            n: run.steps(),
+            state: State {
+                q: q0,
+                qd: Vector3::zeros(),
+            },
+            noise: spec.noise.map(|n| (n, Gaussian::new(spec.seed))),
+            all: MetricsAccumulator::new(0.0, f64::INFINITY),
+            window: MetricsAccumulator::new(window_from, f64::INFINITY),
+            takeover: Takeover::default(),
+            max_payload: spec.payload_kg,
+            payload: spec.payload_kg,
+            reference: joint_reference(&run.robot, traj, 0.0)?,
+            measured: (q0, Vector3::zeros()),
+            start: Instant::now(),
+            run,
         };
-        for k in 0..n {
-            let t = k as f64 * dt;
-            if cancel.is_cancelled() {
-                return Err(Error::Interrupted { time: t });
-            }
-            let payload = self.payload_at(t);
-            max_payload = max_payload.max(payload);
-            let reference = joint_reference(robot, traj, t)?;
-            let (mut qm, mut qdm) = (state.q, state.qd);
-            if let Some((cfg, g)) = noise.as_mut() {
-                qm += Vector3::from_fn(|_, _| g.normal() * cfg.q_std_rad);
-                qdm += Vector3::from_fn(|_, _| g.normal() * cfg.qd_std_rad_s);
-            }
-            let input = ControlInput {
-                t,
-                dt,
-                q: qm,
-                qd: qdm,
-                reference: &reference,
-            };
-            let switched = switch_at.is_some_and(|ts| t >= ts);
-            let ctl: &mut dyn Controller = match (switched, second.as_deref_mut()) {
-                (true, Some(c)) => c,
-                _ => &mut *first,
-            };
-            let out = ctl.control(&input)?;
-            let tau = out.tau + self.disturbance_at(t);
-            let x = robot.forward_kinematics(&state.q)?;
-            let sample = Sample {
-                t,
-                q: state.q,
-                q_ref: reference.q,
-                qd: state.qd,
-                qd_ref: reference.qd,
-                x,
-                x_ref: reference.pose.x,
-                tau,
-                tau_pd: out.tau_pd,
-                tau_nn: out.tau_nn,
-                payload_kg: payload,
-                controller: usize::from(switched),
-                learning: ctl.learning(),
-            };
-            if !tau.iter().all(|v| v.is_finite()) {
-                return Err(Error::Diverged {
-                    time: t,
-                    what: "torque",
-                });
-            }
-            sink.record(&sample)?;
-            all.add(&sample);
-            window.add(&sample);
-            takeover.add(&sample);
-            for _ in 0..spec.substeps {
-                state = spec.integrator.step(robot, &state, &tau, payload, h)?;
-            }
-            if !(state.q.iter().chain(state.qd.iter()).all(|v| v.is_finite())) {
-                return Err(Error::Diverged {
-                    time: t + dt,
-                    what: "joint state",
-                });
-            }
+        if s.n > 0 {
+            s.observe()?;
         }
-        let last: &dyn Controller = match (switch_at, second.as_deref()) {
-            (Some(_), Some(c)) => c,
-            _ => first,
+        Ok(s)
+    }
+
+    /// The run.
+    pub fn run(&self) -> &ValidRun {
+        &self.run
+    }
+
+    /// Whether every control step has been applied.
+    pub fn done(&self) -> bool {
+        self.k >= self.n
+    }
+
+    /// The index of the next control step.
+    pub fn step_index(&self) -> usize {
+        self.k
+    }
+
+    /// The time of the next control step, s.
+    pub fn t(&self) -> f64 {
+        self.k as f64 * self.run.spec.dt_s
+    }
+
+    /// The true joint state now (the plant's, not the measured one).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The payload now, kg.
+    pub fn payload_kg(&self) -> f64 {
+        self.payload
+    }
+
+    /// What a controller sees at this step: the measured `q`, `q̇` (with
+    /// the sensor noise, if any) and the joint reference.
+    pub fn input(&self) -> ControlInput<'_> {
+        ControlInput {
+            t: self.t(),
+            dt: self.run.spec.dt_s,
+            q: self.measured.0,
+            qd: self.measured.1,
+            reference: &self.reference,
+        }
+    }
+
+    /// The reference, payload and measurement of step `k`.
+    fn observe(&mut self) -> Result<(), Error> {
+        let t = self.t();
+        self.payload = self.run.payload_at(t);
+        self.max_payload = self.max_payload.max(self.payload);
+        self.reference = joint_reference(&self.run.robot, self.run.trajectory.as_ref(), t)?;
+        let (mut qm, mut qdm) = (self.state.q, self.state.qd);
+        if let Some((cfg, g)) = self.noise.as_mut() {
+            qm += Vector3::from_fn(|_, _| g.normal() * cfg.q_std_rad);
+            qdm += Vector3::from_fn(|_, _| g.normal() * cfg.qd_std_rad_s);
+        }
+        self.measured = (qm, qdm);
+        Ok(())
+    }
+
+    /// Applies `out` (from controller number `controller`, 0 or 1 after a
+    /// switch, with its `learning` state) for one control period: the
+    /// sample goes to `sink` and the metrics, the plant advances, and the
+    /// next step is observed. A non-finite torque or state is
+    /// [`Error::Diverged`].
+    pub fn apply(
+        &mut self,
+        out: &ControlOutput,
+        controller: usize,
+        learning: Option<[crate::JointLearning; 3]>,
+        sink: &mut dyn Sink,
+    ) -> Result<(), Error> {
+        if self.done() {
+            return Err(Error::InvalidParam {
+                field: "step",
+                value: self.k as f64,
+                allowed: "fewer steps than the run has",
+            });
+        }
+        let (run, t) = (&*self.run, self.t());
+        let spec = &run.spec;
+        let (dt, payload) = (spec.dt_s, self.payload);
+        let tau = out.tau + run.disturbance_at(t);
+        let x = run.robot.forward_kinematics(&self.state.q)?;
+        let sample = Sample {
+            t,
+            q: self.state.q,
+            q_ref: self.reference.q,
+            qd: self.state.qd,
+            qd_ref: self.reference.qd,
+            x,
+            x_ref: self.reference.pose.x,
+            tau,
+            tau_pd: out.tau_pd,
+            tau_nn: out.tau_nn,
+            payload_kg: payload,
+            controller,
+            learning,
         };
-        let guard_counts = last.learning().map(|j| {
+        if !tau.iter().all(|v| v.is_finite()) {
+            return Err(Error::Diverged {
+                time: t,
+                what: "torque",
+            });
+        }
+        sink.record(&sample)?;
+        self.all.add(&sample);
+        self.window.add(&sample);
+        self.takeover.add(&sample);
+        let h = dt / f64::from(spec.substeps);
+        for _ in 0..spec.substeps {
+            self.state = spec
+                .integrator
+                .step(&run.robot, &self.state, &tau, payload, h)?;
+        }
+        if !(self
+            .state
+            .q
+            .iter()
+            .chain(self.state.qd.iter())
+            .all(|v| v.is_finite()))
+        {
+            return Err(Error::Diverged {
+                time: t + dt,
+                what: "joint state",
+            });
+        }
+        self.k += 1;
+        if !self.done() {
+            self.observe()?;
+        }
+        Ok(())
+    }
+
+    /// The report of the steps applied, for a controller named `controller`
+    /// whose final learning state is `learning` (for the guard counters).
+    pub fn report(
+        &self,
+        controller: String,
+        learning: Option<[crate::JointLearning; 3]>,
+    ) -> Report {
+        let spec = &self.run.spec;
+        let end = self.k as f64 * spec.dt_s;
+        let guard_counts = learning.map(|j| {
             j.iter().fold(GuardStats::default(), |mut a, l| {
                 a += l.guards;
                 a
             })
         });
-        let controller = match (switch_at, second.as_deref()) {
-            (Some(_), Some(c)) => format!("{}+{}", first.name(), c.name()),
-            _ => first.name().to_string(),
-        };
-        let end = n as f64 * dt;
-        let wall_time_s = start.elapsed().as_secs_f64();
-        Ok(Report {
+        let wall_time_s = self.start.elapsed().as_secs_f64();
+        Report {
             scenario: spec.display_name().to_string(),
             controller,
             duration_s: spec.duration_s,
-            dt_s: dt,
-            payload_kg: max_payload,
-            metrics: all.finish_at(end),
-            window: window.finish_at(end),
-            takeover_time_s: takeover.overall(),
-            takeover_per_joint_s: takeover.per_joint(),
+            dt_s: spec.dt_s,
+            payload_kg: self.max_payload,
+            metrics: self.all.finish_at(end),
+            window: self.window.finish_at(end),
+            takeover_time_s: self.takeover.overall(),
+            takeover_per_joint_s: self.takeover.per_joint(),
             guard_counts,
             wall_time_s,
             real_time_factor: if wall_time_s > 0.0 {
@@ -319,6 +471,6 @@ impl ValidRun {
             } else {
                 f64::INFINITY
             },
-        })
+        }
     }
 }
