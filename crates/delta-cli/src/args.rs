@@ -104,6 +104,7 @@ impl ScenarioArgs {
             name: self.name.clone(),
             trajectory: self.trajectory.clone(),
             controller: None,
+            controller_spec: None,
             controller_config: self
                 .controller_config
                 .as_ref()

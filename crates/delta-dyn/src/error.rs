@@ -115,6 +115,15 @@ pub enum Error {
         /// Which quantity.
         what: &'static str,
     },
+    /// A controller or trajectory supplied by the caller (Python code, a
+    /// policy) failed, or a description names one without supplying it.
+    #[error("{what}: {message}")]
+    External {
+        /// What failed (`controller`, `trajectory`).
+        what: &'static str,
+        /// Why.
+        message: String,
+    },
     /// The run was cancelled (Ctrl-C) before it ended.
     #[error("interrupted at t = {time:.3} s")]
     Interrupted {

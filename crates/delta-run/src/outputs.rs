@@ -4,7 +4,7 @@
 //! appears at its path only when complete.
 
 use crate::plots::write_plots;
-use delta_dyn::{Cancel, Error, Recorder, Report, Sink, Tee, ValidRun};
+use delta_dyn::{Cancel, Controller, Error, Recorder, Report, Sink, Tee, ValidRun};
 use delta_log::{AtomicFile, McapSink};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -175,9 +175,30 @@ impl Job {
     /// A failed run leaves nothing at any output path; an interrupted one
     /// leaves a valid truncated log and nothing else.
     pub fn run(
+        self,
+        cancel: &Cancel,
+        extra: Option<&mut (dyn Sink + Send)>,
+    ) -> Result<Outcome, Error> {
+        self.run_controllers(cancel, extra, None)
+    }
+
+    /// As [`run`](Self::run) with the caller's own `first` controller (and
+    /// `second` after the switch), as [`ValidRun::run_with`].
+    pub fn run_with(
+        self,
+        cancel: &Cancel,
+        extra: Option<&mut (dyn Sink + Send)>,
+        first: &mut dyn Controller,
+        second: Option<&mut dyn Controller>,
+    ) -> Result<Outcome, Error> {
+        self.run_controllers(cancel, extra, Some((first, second)))
+    }
+
+    fn run_controllers(
         mut self,
         cancel: &Cancel,
         extra: Option<&mut (dyn Sink + Send)>,
+        controllers: Option<(&mut dyn Controller, Option<&mut dyn Controller>)>,
     ) -> Result<Outcome, Error> {
         let result = {
             let mut sinks: Vec<&mut dyn Sink> = Vec::new();
@@ -190,7 +211,10 @@ impl Job {
             if let Some(e) = extra {
                 sinks.push(e);
             }
-            self.run.run(&mut Tee(sinks), cancel)
+            match controllers {
+                None => self.run.run(&mut Tee(sinks), cancel),
+                Some((first, second)) => self.run.run_with(first, second, &mut Tee(sinks), cancel),
+            }
         };
         let report = match result {
             Ok(r) => r,

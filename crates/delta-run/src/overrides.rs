@@ -121,6 +121,9 @@ pub struct RunOverrides {
     pub trajectory: Option<TrajectorySpec>,
     /// The controller ([`controller_for`]).
     pub controller: Option<ControllerKind>,
+    /// The controller with its settings, given whole (Python's
+    /// `controller={"kind": "pid", "ki": 300}`); wins over `controller`.
+    pub controller_spec: Option<ControllerSpec>,
     /// Every controller's settings (`--controller-config`).
     pub controller_config: Option<ControllerConfig>,
     /// Gains set on the controller where it has them.
@@ -174,7 +177,9 @@ impl RunOverrides {
         if let Some(t) = &self.trajectory {
             s.trajectory = t.clone();
         }
-        if self.controller.is_some() || self.controller_config.is_some() {
+        if let Some(c) = self.controller_spec {
+            s.controller = c;
+        } else if self.controller.is_some() || self.controller_config.is_some() {
             let kind = self.controller.unwrap_or(s.controller.kind());
             s.controller = controller_for(kind, &s.controller, self.controller_config.as_ref());
         }

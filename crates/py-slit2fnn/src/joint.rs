@@ -21,6 +21,7 @@ trait Joint: Send + Sync {
     fn stats(&self) -> it2fnn::GuardStats;
     fn reset_stats(&mut self);
     fn mfs(&self) -> (usize, usize);
+    fn config(&self) -> Config<f64>;
 }
 
 fn arr1<'py, const N: usize>(py: Python<'py>, a: [f64; N]) -> Bound<'py, PyAny> {
@@ -169,6 +170,9 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
     fn mfs(&self) -> (usize, usize) {
         (I, J)
     }
+    fn config(&self) -> Config<f64> {
+        *Slit2fnn::config(self)
+    }
 }
 
 /// Builds a joint of `mfs_e × mfs_de` rules.
@@ -223,6 +227,24 @@ macro_rules! joint_class {
         #[pyclass(name = $py, module = "slit2fnn._native")]
         pub(crate) struct $name {
             inner: Box<dyn Joint>,
+        }
+
+        impl $name {
+            /// This joint's settings as the three joints of a run's
+            /// controller (every joint with the same settings).
+            pub(crate) fn controller_spec(&self) -> delta_dyn::ControllerSpec {
+                let (mfs_e, mfs_de) = self.inner.mfs();
+                let n = delta_dyn::NetworkConfig {
+                    mfs_e,
+                    mfs_de,
+                    it2fnn: self.inner.config(),
+                };
+                if $type1 {
+                    delta_dyn::ControllerSpec::T1fnn(n)
+                } else {
+                    delta_dyn::ControllerSpec::Slit2fnn(n)
+                }
+            }
         }
 
         #[pymethods]

@@ -7,6 +7,7 @@ mod joint;
 mod robot;
 mod sim;
 mod sweep;
+mod user;
 
 use pyo3::prelude::*;
 

@@ -4,6 +4,7 @@
 
 use crate::convert::{dict_to_json, from_json, to_json, value_error};
 use crate::robot::PyDeltaRobot;
+use crate::user::{PyController, PyTrajectory, Raised};
 use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
 use delta_run::{Base, Job, Outcome, Outputs, RunOverrides};
 use numpy::IntoPyArray;
@@ -77,12 +78,64 @@ pub(crate) fn number<T: for<'a> FromPyObject<'a, 'a>>(
         .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a number")))
 }
 
+/// What a run takes from Python besides its description: the caller's own
+/// controller and reference, and a reference given as points (whose times
+/// need the control period).
+#[derive(Default)]
+pub(crate) struct User {
+    controller: Option<PyController>,
+    trajectory: Option<PyTrajectory>,
+    /// `(N, 3)` points at the control period, or `(N, 4)` rows `t, x, y, z`.
+    points: Option<Vec<Vec<f64>>>,
+    raised: Raised,
+}
+
+impl User {
+    /// An error if any Python object was given: a description (or a sweep)
+    /// holds only data.
+    pub(crate) fn none(&self, what: &str) -> PyResult<()> {
+        if self.controller.is_some() || self.trajectory.is_some() {
+            return Err(PyTypeError::new_err(format!(
+                "{what} holds only data: a Python controller or trajectory function runs with `simulate`"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The description with the points of an array reference filled in.
+    fn complete(&self, mut spec: RunSpec) -> PyResult<RunSpec> {
+        if let Some(rows) = &self.points {
+            let dt = spec.dt_s;
+            let points = rows
+                .iter()
+                .enumerate()
+                .map(|(k, r)| match r.as_slice() {
+                    [x, y, z] => Ok([k as f64 * dt, *x, *y, *z]),
+                    [t, x, y, z] => Ok([*t, *x, *y, *z]),
+                    _ => Err(PyTypeError::new_err(format!(
+                        "`trajectory`: row {k} has {} values; give an (N, 3) array of points at the control period or an (N, 4) array of t, x, y, z",
+                        r.len()
+                    ))),
+                })
+                .collect::<PyResult<Vec<[f64; 4]>>>()?;
+            spec.trajectory = delta_dyn::TrajectorySpec::Waypoints { points };
+        }
+        if self.controller.is_some() {
+            spec.controller = delta_dyn::ControllerSpec::External {};
+        }
+        if self.trajectory.is_some() {
+            spec.trajectory = delta_dyn::TrajectorySpec::External {};
+        }
+        Ok(spec)
+    }
+}
+
 /// The keywords of `simulate` and `run_spec`, parsed: the description's
-/// options and the outputs.
+/// options, the outputs, the Python objects.
 fn parse(
     spec: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(RunOverrides, Outputs)> {
+) -> PyResult<(RunOverrides, Outputs, User)> {
     parse_with(spec, kwargs, &mut |_, _| Ok(false))
 }
 
@@ -92,8 +145,9 @@ pub(crate) fn parse_with(
     spec: Option<&Bound<'_, PyAny>>,
     kwargs: Option<&Bound<'_, PyDict>>,
     extra: &mut dyn FnMut(&str, &Bound<'_, PyAny>) -> PyResult<bool>,
-) -> PyResult<(RunOverrides, Outputs)> {
+) -> PyResult<(RunOverrides, Outputs, User)> {
     let mut o = RunOverrides::default();
+    let mut user = User::default();
     let mut out = Outputs {
         source: concat!("slit2fnn ", env!("CARGO_PKG_VERSION"), " (Python)").to_string(),
         ..Outputs::default()
@@ -125,17 +179,41 @@ pub(crate) fn parse_with(
             }
             "name" => o.name = Some(v.extract()?),
             "trajectory" => {
-                o.trajectory = Some(if v.is_instance_of::<PyString>() {
-                    delta_run::parse_trajectory(&v.extract::<String>()?).map_err(value_error)?
+                if v.is_instance_of::<PyString>() {
+                    o.trajectory = Some(
+                        delta_run::parse_trajectory(&v.extract::<String>()?)
+                            .map_err(value_error)?,
+                    );
+                } else if v.is_instance_of::<PyDict>() {
+                    o.trajectory = Some(from_py("trajectory", v)?);
+                } else if v.is_callable() {
+                    user.trajectory = Some(PyTrajectory::new(v, user.raised.clone()));
                 } else {
-                    from_py("trajectory", v)?
-                })
+                    let rows: Vec<Vec<f64>> = v.extract().map_err(|_| {
+                        PyTypeError::new_err(
+                            "`trajectory` must be a name (\"helix\", \"pick-place:1.5\"), a dict, a function t -> (x, xd, xdd), or an (N, 3) / (N, 4) array",
+                        )
+                    })?;
+                    user.points = Some(rows);
+                }
             }
             "controller" => {
-                let name: String = v
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err("`controller` must be a controller name"))?;
-                o.controller = Some(name.parse().map_err(value_error)?);
+                if v.is_instance_of::<PyString>() {
+                    let name: String = v.extract()?;
+                    o.controller = Some(name.parse().map_err(value_error)?);
+                } else if v.is_instance_of::<PyDict>() {
+                    o.controller_spec = Some(from_py("controller", v)?);
+                } else if let Ok(j) = v.cast::<crate::joint::PySlit2fnn>() {
+                    o.controller_spec = Some(j.borrow().controller_spec());
+                } else if let Ok(j) = v.cast::<crate::joint::PyT1fnn>() {
+                    o.controller_spec = Some(j.borrow().controller_spec());
+                } else {
+                    user.controller = Some(PyController::new(v, user.raised.clone())?.ok_or_else(|| {
+                        PyTypeError::new_err(
+                            "`controller` must be a name, a dict of settings, a Slit2fnn/T1fnn, an object with step(t, q, qd, q_ref, qd_ref, qdd_ref), or such a function",
+                        )
+                    })?);
+                }
             }
             "controller_config" => {
                 let d = v.cast::<PyDict>().map_err(|_| {
@@ -181,7 +259,7 @@ pub(crate) fn parse_with(
         }
     }
     o.tuning = tuning;
-    Ok((o, out))
+    Ok((o, out, user))
 }
 
 fn spec_dict<'py>(py: Python<'py>, spec: &RunSpec) -> PyResult<Bound<'py, PyAny>> {
@@ -190,11 +268,11 @@ fn spec_dict<'py>(py: Python<'py>, spec: &RunSpec) -> PyResult<Bound<'py, PyAny>
 
 /// Runs `job` on a worker thread while this one, the GIL released between
 /// checks, looks for signals: Ctrl-C cancels the run (its log is finished
-/// truncated) and raises `KeyboardInterrupt`.
+/// truncated) and raises `KeyboardInterrupt`. A Python controller or
+/// trajectory takes the GIL for each of its calls meanwhile.
 fn run_interruptible(
     py: Python<'_>,
-    job: Job,
-    rec: &mut Recorder,
+    job: impl FnOnce(&Cancel) -> Result<Outcome, delta_dyn::Error> + Send,
 ) -> PyResult<Result<Outcome, delta_dyn::Error>> {
     let cancel = Cancel::new();
     let (tx, rx) = std::sync::mpsc::channel();
@@ -202,7 +280,7 @@ fn run_interruptible(
     std::thread::scope(|scope| {
         let c = cancel.clone();
         scope.spawn(move || {
-            let _ = tx.send(job.run(&c, Some(rec)));
+            let _ = tx.send(job(&c));
         });
         let mut rx = rx;
         loop {
@@ -255,15 +333,46 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     // NumPy's C API, loaded before any signal can interrupt its first use.
     let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
-    let (over, outputs) = parse(spec, options)?;
-    let spec = over.spec().map_err(value_error)?;
-    let job =
-        Job::new(spec.clone().validate().map_err(value_error)?, &outputs).map_err(value_error)?;
+    let (over, outputs, user) = parse(spec, options)?;
+    let spec = user.complete(over.spec().map_err(value_error)?)?;
+    // User code's own exception wins over the error it caused.
+    let raised = |e: delta_dyn::Error| user.raised.take().unwrap_or_else(|| value_error(e));
+    let has_trajectory_fn = user.trajectory.is_some();
+    let valid = match user.trajectory {
+        Some(f) => delta_dyn::ValidRun::with_trajectory(spec.clone(), std::sync::Arc::new(f)),
+        None => spec.clone().validate(),
+    }
+    .map_err(raised)?;
+    let job = Job::new(valid, &outputs).map_err(value_error)?;
     let mut rec = Recorder::new();
-    let report = match run_interruptible(py, job, &mut rec)?.map_err(value_error)? {
+    // With Python code in the loop, the loop runs here with the GIL held
+    // (the code looks for Ctrl-C itself); otherwise on a worker thread with
+    // the GIL released.
+    let python_in_loop = has_trajectory_fn || user.controller.is_some();
+    let never = Cancel::new();
+    let result = match user.controller {
+        None if python_in_loop => job.run(&never, Some(&mut rec)),
+        None => run_interruptible(py, |c| job.run(c, Some(&mut rec)))?,
+        Some(mut ctl) => {
+            ctl.reset_py(py)?;
+            match spec.switch_at_s {
+                // Sim 2's first half: PD with the default gains (the
+                // caller's controller has none the description knows).
+                Some(_) => {
+                    let mut pd = delta_dyn::Pd::default();
+                    job.run_with(&never, Some(&mut rec), &mut pd, Some(&mut ctl))
+                }
+                None => job.run_with(&never, Some(&mut rec), &mut ctl, None),
+            }
+        }
+    };
+    let report = match result.map_err(raised)? {
         Outcome::Completed { report, .. } => report,
         Outcome::Interrupted { at_s, .. } => {
-            return Err(value_error(format!("interrupted at t = {at_s:.3} s")));
+            return Err(user
+                .raised
+                .take()
+                .unwrap_or_else(|| value_error(format!("interrupted at t = {at_s:.3} s"))));
         }
     };
     let d = from_json(py, &serde_json::to_value(&*report).map_err(value_error)?)?
@@ -288,6 +397,7 @@ pub(crate) fn run_spec<'py>(
     spec: Option<&Bound<'py, PyAny>>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (over, _) = parse(spec, options)?;
-    spec_dict(py, &over.spec().map_err(value_error)?)
+    let (over, _, user) = parse(spec, options)?;
+    user.none("a run description")?;
+    spec_dict(py, &user.complete(over.spec().map_err(value_error)?)?)
 }

@@ -42,7 +42,7 @@ pub(crate) fn sweep_plan(
     let mut axes = SweepAxes::default();
     let mut controllers: Vec<ControllerKind> = Vec::new();
     let mut monte_carlo = None;
-    let (over, outputs) = parse_with(spec, options, &mut |key, v| {
+    let (over, outputs, user) = parse_with(spec, options, &mut |key, v| {
         match key {
             "controllers" => {
                 let names: Vec<String> = if v.is_instance_of::<PyString>() {
@@ -71,6 +71,7 @@ pub(crate) fn sweep_plan(
         }
         Ok(true)
     })?;
+    user.none("a sweep")?;
     if outputs.mcap.is_some() || outputs.summary.is_some() || outputs.plots.is_some() {
         return Err(PyTypeError::new_err(
             "a sweep's outputs are `out` and `mcap_dir`, not `mcap`, `summary` or `plots`",

@@ -28,6 +28,10 @@ pub enum ControllerKind {
     PdGravity,
     /// Model-based computed torque.
     ComputedTorque,
+    /// The caller's own controller (Python code, a policy): a description
+    /// can name it but not build it; see [`ValidRun::run_with`](crate::ValidRun::run_with).
+    #[cfg_attr(feature = "clap", value(skip))]
+    External,
 }
 
 impl ControllerKind {
@@ -50,6 +54,7 @@ impl ControllerKind {
             ControllerKind::Pid => "pid",
             ControllerKind::PdGravity => "pd-gravity",
             ControllerKind::ComputedTorque => "computed-torque",
+            ControllerKind::External => "external",
         }
     }
 
@@ -110,6 +115,9 @@ pub enum ControllerSpec {
     PdGravity(PdGravityConfig),
     /// Computed torque from a model.
     ComputedTorque(ComputedTorqueConfig),
+    /// The caller's own controller, given to the run alongside the
+    /// description (a log of such a run replays only with it).
+    External {},
 }
 
 impl Default for ControllerSpec {
@@ -141,6 +149,7 @@ impl ControllerSpec {
             Self::Pid(_) => ControllerKind::Pid,
             Self::PdGravity(_) => ControllerKind::PdGravity,
             Self::ComputedTorque(_) => ControllerKind::ComputedTorque,
+            Self::External {} => ControllerKind::External,
         }
     }
 
@@ -152,6 +161,7 @@ impl ControllerSpec {
             Self::Pid(g) => g.validate(),
             Self::PdGravity(c) => c.validate(),
             Self::ComputedTorque(c) => c.validate(),
+            Self::External {} => Ok(()),
         }
     }
 
@@ -165,6 +175,14 @@ impl ControllerSpec {
             Self::Pid(g) => Box::new(Pid::new(*g)?),
             Self::PdGravity(c) => Box::new(PdGravity::new(*c, params)?),
             Self::ComputedTorque(c) => Box::new(ComputedTorque::new(*c, params)?),
+            Self::External {} => {
+                return Err(Error::External {
+                    what: "controller",
+                    message: "the description names the caller's own controller; run it with \
+                              ValidRun::run_with (from Python: simulate(controller=obj))"
+                        .into(),
+                });
+            }
         })
     }
 
@@ -179,7 +197,7 @@ impl ControllerSpec {
             Self::Pd(g) => Some(*g),
             Self::Pid(g) => Some(g.pd()),
             Self::PdGravity(c) => Some(c.pd()),
-            Self::ComputedTorque(_) => None,
+            Self::ComputedTorque(_) | Self::External {} => None,
         }
     }
 
@@ -205,7 +223,7 @@ impl ControllerSpec {
             Self::Pd(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
             Self::Pid(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
             Self::PdGravity(c) => (Some(&mut c.kp), Some(&mut c.kd), None),
-            Self::ComputedTorque(_) => (None, None, None),
+            Self::ComputedTorque(_) | Self::External {} => (None, None, None),
         };
         let mut unused = Vec::new();
         for (name, want, slot) in [("kp", t.kp, kp), ("kd", t.kd, kd), ("beta", t.beta, beta)] {
@@ -247,6 +265,7 @@ impl ControllerConfig {
             ControllerKind::Pid => ControllerSpec::Pid(self.pid),
             ControllerKind::PdGravity => ControllerSpec::PdGravity(self.pd_gravity),
             ControllerKind::ComputedTorque => ControllerSpec::ComputedTorque(self.computed_torque),
+            ControllerKind::External => ControllerSpec::External {},
         }
     }
 

@@ -33,6 +33,9 @@ pub enum TrajectorySpec {
         /// The points, at least two, times strictly increasing from ≥ 0.
         points: Vec<[f64; 4]>,
     },
+    /// The caller's own trajectory (a Python function), given to
+    /// [`ValidRun::with_trajectory`](crate::ValidRun::with_trajectory).
+    External {},
 }
 
 impl Default for TrajectorySpec {
@@ -50,6 +53,7 @@ impl TrajectorySpec {
             Self::Helix {} => "helix",
             Self::PickPlace(_) => "pick-place",
             Self::Waypoints { .. } => "waypoints",
+            Self::External {} => "external",
         }
     }
 
@@ -63,6 +67,14 @@ impl TrajectorySpec {
                 Arc::new(p.clone())
             }
             Self::Waypoints { points } => Arc::new(Waypoints::new(points)?),
+            Self::External {} => {
+                return Err(Error::External {
+                    what: "trajectory",
+                    message: "the description names the caller's own trajectory; give it to \
+                              ValidRun::with_trajectory (from Python: simulate(trajectory=f))"
+                        .into(),
+                });
+            }
         })
     }
 }

@@ -107,9 +107,31 @@ impl ValidRun {
     /// singularities at every control step (the error says when and
     /// where).
     pub fn new(spec: RunSpec) -> Result<Self, Error> {
+        let trajectory = match &spec.trajectory {
+            crate::TrajectorySpec::External {} => None,
+            t => Some(t.build()?),
+        };
+        Self::checked(spec, trajectory)
+    }
+
+    /// As [`new`](Self::new), for a description whose trajectory is the
+    /// caller's own ([`TrajectorySpec::External`](crate::TrajectorySpec)):
+    /// `trajectory`, checked against the workspace like the others.
+    pub fn with_trajectory(
+        mut spec: RunSpec,
+        trajectory: Arc<dyn Trajectory>,
+    ) -> Result<Self, Error> {
+        spec.trajectory = crate::TrajectorySpec::External {};
+        Self::checked(spec, Some(trajectory))
+    }
+
+    fn checked(spec: RunSpec, trajectory: Option<Arc<dyn Trajectory>>) -> Result<Self, Error> {
         check_spec(&spec)?;
         let robot = Delta::new(spec.robot.clone())?;
-        let trajectory = spec.trajectory.build()?;
+        let trajectory = match trajectory {
+            Some(t) => t,
+            None => spec.trajectory.build()?,
+        };
         check_workspace(&robot, trajectory.as_ref(), spec.duration_s, spec.dt_s)?;
         Ok(Self {
             spec,

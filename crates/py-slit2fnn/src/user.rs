@@ -1,0 +1,280 @@
+//! Python code in the Rust closed loop: a controller written in Python (an
+//! object with `step(t, q, qd, q_ref, qd_ref, qdd_ref)` and an optional
+//! `reset()`, or a plain callable with those arguments) and a reference
+//! written as a function `t -> (x, xd, xdd)`. They run inside the same
+//! loop as the built-in ones (same plant, integrator, metrics, log), on the
+//! caller's thread with the GIL held (the loop is Python-bound then), and
+//! look for Ctrl-C every [`SIGNAL_EVERY`] calls. An exception raised by
+//! user code stops the run and is re-raised as it is (traceback intact).
+
+use delta_dyn::{ControlInput, ControlOutput, Controller, Error, Pose, Trajectory, Vector3};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
+use std::sync::{Arc, Mutex};
+
+/// Calls between two looks for signals (Ctrl-C): at 1 kHz, a quarter of a
+/// simulated second; a few milliseconds of wall time.
+pub(crate) const SIGNAL_EVERY: u64 = 256;
+
+/// Where user code's first exception waits for the run to end.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Raised(Arc<Mutex<Option<PyErr>>>);
+
+impl Raised {
+    fn keep(&self, e: PyErr) {
+        let mut slot = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert(e);
+    }
+
+    /// The exception, if user code raised one.
+    pub(crate) fn take(&self) -> Option<PyErr> {
+        self.0.lock().unwrap_or_else(|p| p.into_inner()).take()
+    }
+}
+
+/// Five (3,) float64 arrays handed to the controller, reused every step so
+/// that a call allocates nothing (a controller keeping them must copy).
+struct Arrays([Py<PyArray1<f64>>; 5]);
+
+impl Arrays {
+    fn new(py: Python<'_>) -> Self {
+        Self(std::array::from_fn(|_| {
+            PyArray1::zeros(py, 3, false).unbind()
+        }))
+    }
+
+    fn fill(&self, py: Python<'_>, values: [&Vector3<f64>; 5]) {
+        for (a, v) in self.0.iter().zip(values) {
+            let a = a.bind(py);
+            // The arrays are ours and contiguous; a user who resized one
+            // gets a fresh one on the next step.
+            if let Ok(mut w) = a.try_readwrite()
+                && let Ok(s) = w.as_slice_mut()
+            {
+                s.copy_from_slice(v.as_slice());
+            }
+        }
+    }
+}
+
+/// A controller written in Python.
+pub(crate) struct PyController {
+    obj: Py<PyAny>,
+    call: Py<PyAny>,
+    name: String,
+    arrays: Option<Arrays>,
+    raised: Raised,
+    steps: u64,
+}
+
+impl PyController {
+    /// `obj` with a `step` method, or a callable; `None` if it is neither.
+    pub(crate) fn new(obj: &Bound<'_, PyAny>, raised: Raised) -> PyResult<Option<Self>> {
+        let call = match obj.getattr("step") {
+            Ok(m) if m.is_callable() => m,
+            _ if obj.is_callable() => obj.clone(),
+            _ => return Ok(None),
+        };
+        let name = match obj.getattr("name") {
+            Ok(n) => n.extract::<String>().ok(),
+            Err(_) => None,
+        }
+        .or_else(|| obj.getattr("__name__").ok().and_then(|n| n.extract().ok()))
+        .unwrap_or_else(|| {
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "python".into())
+        });
+        Ok(Some(Self {
+            obj: obj.clone().unbind(),
+            call: call.unbind(),
+            name,
+            arrays: None,
+            raised,
+            steps: 0,
+        }))
+    }
+
+    /// Calls the object's `reset()`, if it has one.
+    pub(crate) fn reset_py(&self, py: Python<'_>) -> PyResult<()> {
+        match self.obj.bind(py).getattr("reset") {
+            Ok(r) if r.is_callable() => r.call0().map(drop),
+            _ => Ok(()),
+        }
+    }
+
+    fn torque(&self, v: &Bound<'_, PyAny>, t: f64) -> PyResult<Vector3<f64>> {
+        let bad = |what: String| {
+            PyValueError::new_err(format!(
+                "controller `{}` at step {} (t = {t:.3} s): {what}; expected 3 finite torques in N·m",
+                self.name, self.steps
+            ))
+        };
+        // Tuples and lists first: a failed numpy conversion costs an
+        // exception object every step.
+        let tau: Vec<f64> = if v.is_instance_of::<PyTuple>() || v.is_instance_of::<PyList>() {
+            v.extract()
+                .map_err(|_| bad("returned a sequence that is not numbers".into()))?
+        } else if let Ok(a) = v.extract::<numpy::PyReadonlyArrayDyn<'_, f64>>() {
+            if a.shape() != [3] {
+                // numpy's way of writing a shape: (2,), (3, 1)
+                let dims: Vec<String> = a.shape().iter().map(|d| d.to_string()).collect();
+                let shape = match dims.len() {
+                    1 => format!("({},)", dims[0]),
+                    _ => format!("({})", dims.join(", ")),
+                };
+                return Err(bad(format!("returned an array of shape {shape}")));
+            }
+            a.as_array().iter().copied().collect()
+        } else {
+            v.extract::<Vec<f64>>().map_err(|_| {
+                bad(format!(
+                    "returned a {}",
+                    v.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
+                ))
+            })?
+        };
+        if tau.len() != 3 {
+            return Err(bad(format!("returned {} values", tau.len())));
+        }
+        if let Some(x) = tau.iter().find(|x| !x.is_finite()) {
+            return Err(bad(format!("returned {x}")));
+        }
+        Ok(Vector3::new(tau[0], tau[1], tau[2]))
+    }
+}
+
+impl Controller for PyController {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn control(&mut self, i: &ControlInput<'_>) -> Result<ControlOutput, Error> {
+        let r = i.reference;
+        let steps = self.steps;
+        let out = Python::attach(|py| -> PyResult<Vector3<f64>> {
+            if steps % SIGNAL_EVERY == SIGNAL_EVERY - 1 {
+                py.check_signals()?;
+            }
+            let arrays = self.arrays.get_or_insert_with(|| Arrays::new(py));
+            arrays.fill(py, [&i.q, &i.qd, &r.q, &r.qd, &r.qdd]);
+            let [q, qd, q_ref, qd_ref, qdd_ref] = &arrays.0;
+            let v = self.call.bind(py).call1((
+                i.t,
+                q.bind(py),
+                qd.bind(py),
+                q_ref.bind(py),
+                qd_ref.bind(py),
+                qdd_ref.bind(py),
+            ))?;
+            self.torque(&v, i.t)
+        });
+        self.steps += 1;
+        match out {
+            Ok(tau) => Ok(ControlOutput {
+                tau,
+                tau_pd: tau,
+                tau_nn: Vector3::zeros(),
+            }),
+            Err(e) => {
+                let interrupt = Python::attach(|py| {
+                    e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+                });
+                self.raised.keep(e);
+                Err(if interrupt {
+                    // A valid, truncated log, as for a cancelled run.
+                    Error::Interrupted { time: i.t }
+                } else {
+                    Error::External {
+                        what: "controller",
+                        message: format!("`{}` failed at t = {:.3} s", self.name, i.t),
+                    }
+                })
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.steps = 0;
+        if let Err(e) = Python::attach(|py| self.reset_py(py)) {
+            self.raised.keep(e);
+        }
+    }
+}
+
+/// A reference written in Python: `f(t) -> (x, xd, xdd)`, each three
+/// numbers (m, m/s, m/s²).
+pub(crate) struct PyTrajectory {
+    f: Py<PyAny>,
+    raised: Raised,
+    calls: std::sync::atomic::AtomicU64,
+}
+
+impl PyTrajectory {
+    pub(crate) fn new(f: &Bound<'_, PyAny>, raised: Raised) -> Self {
+        Self {
+            f: f.clone().unbind(),
+            raised,
+            calls: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    fn call(&self, t: f64) -> PyResult<Pose> {
+        let n = self
+            .calls
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Python::attach(|py| {
+            if n % SIGNAL_EVERY == SIGNAL_EVERY - 1 {
+                py.check_signals()?;
+            }
+            let v = self.f.bind(py).call1((t,))?;
+            let parts: (Vec<f64>, Vec<f64>, Vec<f64>) = v.extract().map_err(|_| {
+                PyValueError::new_err(format!(
+                    "trajectory at t = {t:.3} s: expected (x, xd, xdd), three sequences of 3 numbers (m, m/s, m/s²)"
+                ))
+            })?;
+            let v3 = |name: &str, a: &[f64]| -> PyResult<Vector3<f64>> {
+                if a.len() != 3 || a.iter().any(|x| !x.is_finite()) {
+                    return Err(PyValueError::new_err(format!(
+                        "trajectory at t = {t:.3} s: `{name}` = {a:?} is not 3 finite numbers"
+                    )));
+                }
+                Ok(Vector3::new(a[0], a[1], a[2]))
+            };
+            Ok(Pose {
+                x: v3("x", &parts.0)?,
+                xd: v3("xd", &parts.1)?,
+                xdd: v3("xdd", &parts.2)?,
+            })
+        })
+    }
+}
+
+impl Trajectory for PyTrajectory {
+    fn name(&self) -> &str {
+        "external"
+    }
+
+    fn pose(&self, t: f64) -> Pose {
+        match self.call(t) {
+            Ok(p) => p,
+            Err(e) => {
+                // The first error is kept and re-raised; the NaN point makes
+                // the run stop at once.
+                self.raised.keep(e);
+                let nan = Vector3::repeat(f64::NAN);
+                Pose {
+                    x: nan,
+                    xd: nan,
+                    xdd: nan,
+                }
+            }
+        }
+    }
+}
