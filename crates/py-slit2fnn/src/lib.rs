@@ -3,6 +3,7 @@
 //! `it2fnn`, `delta-dyn` and `delta-run`.
 
 mod convert;
+mod episode;
 mod joint;
 mod robot;
 mod sim;
@@ -17,6 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyDeltaRobot>()?;
     m.add_class::<joint::PySlit2fnn>()?;
     m.add_class::<joint::PyT1fnn>()?;
+    m.add_class::<episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_spec, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
