@@ -138,3 +138,24 @@ def test_a_log_of_a_python_controller_says_it_cannot_be_replayed(tmp_path):
     # With the controller given again, it replays.
     again = slit2fnn.simulate(log, controller=MyPd())
     assert again["duration_s"] == 0.5
+
+
+def test_compare_gives_the_cli_numbers(tmp_path):
+    import json
+    import subprocess
+
+    from test_slit2fnn import cli
+
+    rows = slit2fnn.compare(["pd", "slit2fnn", MyPd()], ["sim1", slit2fnn.run_spec(preset="sim3")])
+    assert [(r["scenario"], r["controller"]) for r in rows] == [
+        ("sim1", "pd"), ("sim1", "slit2fnn"), ("sim1", "my-pd"), ("sim3", "pd"), ("sim3", "slit2fnn"), ("sim3", "my-pd")]
+    assert rows[0]["rmse_joint_rad"] == rows[2]["rmse_joint_rad"], "a Python PD equals the built-in one"
+    out = tmp_path / "cmp.json"
+    subprocess.run([cli(), "compare", "--preset", "sim1", "--controllers", "pd,slit2fnn", "--json", str(out)],
+                   check=True, capture_output=True)
+    for a, b in zip(json.loads(out.read_text()), rows[:2]):
+        assert a["rmse_joint_rad"] == b["rmse_joint_rad"] and a["takeover_time_s"] == b["takeover_time_s"]
+    # Keywords apply to every scenario (a shortened preset is named after its
+    # trajectory).
+    short = slit2fnn.compare(["pd"], ["sim1"], duration=0.5)
+    assert short[0]["duration_s"] == 0.5 and short[0]["scenario"] == "circle"

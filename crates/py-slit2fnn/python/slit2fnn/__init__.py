@@ -11,9 +11,15 @@ code as the CLI.
 - :func:`simulate`: a closed-loop run from a run description and/or
   keywords; :func:`run_spec`: the description those arguments make;
   :func:`sim1`, :func:`sim2`, :func:`sim3`: the paper's experiments.
+- :func:`compare`: controllers (names or your own) on scenarios, a row each.
 - :func:`sweep`: many runs (a grid, a Monte Carlo, or descriptions you give)
   on threads or a Dask cluster, one row each, resumable (``slit2fnn.sweep``
   is also ``python -m slit2fnn.sweep``).
+
+Your own controller (an object with ``step(t, q, qd, q_ref, qd_ref,
+qdd_ref) -> tau`` or such a function) and reference (a function ``t -> (x,
+xd, xdd)`` or an array of points) run in the same loop as the built-in
+ones; ``slit2fnn.gym`` is a Gymnasium environment of the same robot.
 
 Units are SI throughout: m, rad, s, kg, N·m.
 """
@@ -36,9 +42,11 @@ def sim3(controller=None, **options):
     return simulate(preset="sim3", controller=controller, **options)
 
 
+from .compare import compare  # noqa: E402
+
 # The function; the module of the same name runs as `python -m slit2fnn.sweep`.
 from .sweep import ROW_FIELDS as SWEEP_FIELDS  # noqa: E402
 from .sweep import sweep, sweep_plan, sweep_specs  # noqa: E402
 
-__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "sweep",
+__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "compare", "sweep",
            "sweep_plan", "sweep_specs", "SWEEP_FIELDS", "__version__"]

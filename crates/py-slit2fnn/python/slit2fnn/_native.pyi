@@ -1,7 +1,7 @@
 """Type stubs of the native module (units: m, rad, s, kg, N·m)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -61,8 +61,8 @@ def simulate(
     *,
     preset: Optional[str] = None,
     name: Optional[str] = None,
-    trajectory: Optional[Union[str, Dict[str, Any]]] = None,
-    controller: Optional[str] = None,
+    trajectory: Optional[Union[str, Dict[str, Any], Callable[[float], Any], ArrayLike]] = None,
+    controller: Optional[Union[str, Dict[str, Any], Slit2fnn, Any]] = None,
     controller_config: Optional[Dict[str, Any]] = None,
     robot: Optional[Union[DeltaRobot, Dict[str, Any]]] = None,
     payload: Optional[float] = None,
@@ -97,3 +97,19 @@ def sweep_runs(plan: str, ids: List[int], mcap_dir: Optional[Path] = None) -> Li
 def sweep_specs(plan: str, ids: List[int]) -> List[Dict[str, Any]]: ...
 def run_rows(items: List[Tuple[int, Union[str, Dict[str, Any]]]], mcap_dir: Optional[Path] = None) -> List[Dict[str, Any]]: ...
 def sweep_row_fields() -> List[str]: ...
+
+class Episode:
+    """A run advanced one action at a time (the native half of slit2fnn.gym)."""
+    def __init__(self, spec: Dict[str, Any], residual: Optional[str] = None) -> None: ...
+    def observation(self) -> np.ndarray: ...
+    def apply(self, action: List[float]) -> Tuple[bool, Optional[str]]: ...
+    def step(self, action: List[float], limit: float, weight: float) -> Tuple[np.ndarray, float, bool, Optional[str]]: ...
+    @property
+    def done(self) -> bool: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def last_tau(self) -> Tuple[float, float, float]: ...
+    @property
+    def state(self) -> Tuple[List[float], List[float]]: ...
+    def report(self) -> Dict[str, Any]: ...

@@ -1,0 +1,47 @@
+"""Several controllers (names, settings, Python objects) on several
+scenarios, one row each: the same numbers as ``delta-cli compare`` for the
+built-in controllers."""
+
+from __future__ import annotations
+
+from . import _native
+
+#: The report fields a row keeps (no arrays).
+ROW_KEYS = ("scenario", "controller", "duration_s", "payload_kg", "rmse_joint_rad", "rmse_position_m",
+            "max_abs_error_joint_rad", "max_abs_error_position_m", "takeover_time_s", "guard_counts",
+            "wall_time_s")
+
+#: The built-in controllers, in the order tables list them.
+ALL = ("pd", "pid", "pd-gravity", "computed-torque", "t1fnn", "slit2fnn")
+
+
+def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords):
+    """Runs every controller on every scenario and returns one row (a dict of
+    the report's figures) per run, scenario by scenario.
+
+    ``controllers``: names, settings dicts, ``Slit2fnn``/``T1fnn`` objects
+    or Python controllers (anything ``simulate(controller=...)`` takes).
+    ``scenarios``: preset names, run descriptions (dicts) or files; the
+    keywords (``duration``, ``payload``, ...) apply to every scenario.
+    ``as_frame=True`` returns a pandas DataFrame (pandas must be
+    installed), one column per joint and axis.
+    """
+    rows = []
+    for sc in scenarios:
+        base = {"preset": sc} if isinstance(sc, str) and sc in ("sim1", "sim2", "sim3") else {"spec": sc}
+        for c in controllers:
+            r = _native.simulate(base.get("spec"), controller=c, **{k: v for k, v in base.items() if k != "spec"},
+                                 **keywords)
+            rows.append({k: r[k] for k in ROW_KEYS})
+    if not as_frame:
+        return rows
+    import pandas as pd
+
+    flat = []
+    for r in rows:
+        f = {k: v for k, v in r.items() if not isinstance(v, (list, dict))}
+        for j in range(3):
+            f[f"rmse_joint{j + 1}_rad"] = r["rmse_joint_rad"][j]
+            f[f"rmse_{'xyz'[j]}_m"] = r["rmse_position_m"][j]
+        flat.append(f)
+    return pd.DataFrame(flat)
