@@ -480,9 +480,15 @@ fn reproduce_prints_the_tables_and_writes_logs_and_figures() {
         "sim3-slit2fnn.mcap",
         "sim3-pd/joint_errors.png",
         "sim2-pd+slit2fnn/tau_nn.png",
+        "sim1-slit2fnn/membership_functions.png",
+        "sim3-slit2fnn/membership_functions.png",
     ] {
         assert!(d.join(f).exists(), "{f}");
     }
+    assert!(
+        !d.join("sim1-pd/membership_functions.png").exists(),
+        "PD learns nothing"
+    );
     let rotated = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../docs/reproduction/robot-paper-orientation.toml"

@@ -4,7 +4,7 @@
 //! appears at its path only when complete.
 
 use crate::plots::write_plots;
-use delta_dyn::{Cancel, Controller, Error, Recorder, Report, Sink, Tee, ValidRun};
+use delta_dyn::{Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun};
 use delta_log::{AtomicFile, McapSink};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -52,6 +52,9 @@ pub enum Outcome {
         report: Box<Report>,
         /// The files written.
         written: Written,
+        /// The learning controller's networks at the start and the end,
+        /// if one ran.
+        learned: Option<Box<Learned>>,
     },
     /// It was cancelled at `at_s`; the log (if one was asked for) holds a
     /// valid log of the run until then, nothing else was written.
@@ -71,6 +74,16 @@ impl Outcome {
             Outcome::Interrupted { .. } => None,
         }
     }
+}
+
+/// What a learning controller learned: every joint's network at the start
+/// and at the end of the run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Learned {
+    /// Before the first step (after sim 2's switch: as the network joins).
+    pub start: [NetworkView; 3],
+    /// After the last step.
+    pub end: [NetworkView; 3],
 }
 
 /// A run with its outputs opened: every path checked, temporary files
@@ -195,11 +208,38 @@ impl Job {
     }
 
     fn run_controllers(
-        mut self,
+        self,
         cancel: &Cancel,
         extra: Option<&mut (dyn Sink + Send)>,
         controllers: Option<(&mut dyn Controller, Option<&mut dyn Controller>)>,
     ) -> Result<Outcome, Error> {
+        match controllers {
+            Some((first, second)) => self.run_pair(cancel, extra, first, second),
+            None => {
+                let (mut first, mut second) = self.run.controllers()?;
+                self.run_pair(
+                    cancel,
+                    extra,
+                    first.as_mut(),
+                    second.as_mut().map(|c| c.as_mut() as &mut dyn Controller),
+                )
+            }
+        }
+    }
+
+    fn run_pair(
+        mut self,
+        cancel: &Cancel,
+        extra: Option<&mut (dyn Sink + Send)>,
+        first: &mut dyn Controller,
+        mut second: Option<&mut dyn Controller>,
+    ) -> Result<Outcome, Error> {
+        // The learner is the controller after the switch, if there is one.
+        let networks = |f: &dyn Controller, s: Option<&dyn Controller>| match s {
+            Some(c) => c.networks(),
+            None => f.networks(),
+        };
+        let start = networks(&*first, second.as_deref());
         let result = {
             let mut sinks: Vec<&mut dyn Sink> = Vec::new();
             if let Some((l, _)) = self.mcap.as_mut() {
@@ -211,10 +251,15 @@ impl Job {
             if let Some(e) = extra {
                 sinks.push(e);
             }
-            match controllers {
-                None => self.run.run(&mut Tee(sinks), cancel),
-                Some((first, second)) => self.run.run_with(first, second, &mut Tee(sinks), cancel),
-            }
+            // A reborrow with a shorter object lifetime, so that `second`
+            // is still ours after the run.
+            let again = second.as_mut().map(|c| &mut **c as &mut dyn Controller);
+            self.run
+                .run_with(&mut *first, again, &mut Tee(sinks), cancel)
+        };
+        let learned = match (start, networks(&*first, second.as_deref())) {
+            (Some(start), Some(end)) => Some(Box::new(Learned { start, end })),
+            _ => None,
         };
         let report = match result {
             Ok(r) => r,
@@ -235,7 +280,7 @@ impl Job {
         let mut written = Written::default();
         if let Some((rec, dir)) = &self.plots {
             let title = format!("{} / {}", report.scenario, report.controller);
-            written.plots = write_plots(dir, &rec.samples, &title)?;
+            written.plots = write_plots(dir, &rec.samples, &title, learned.as_deref())?;
         }
         if let Some((l, p)) = self.mcap {
             l.finish()?;
@@ -252,6 +297,7 @@ impl Job {
         Ok(Outcome::Completed {
             report: Box::new(report),
             written,
+            learned,
         })
     }
 }

@@ -3,6 +3,7 @@
 //! trajectory (Fig. 13). Text is drawn with DejaVu Sans, shipped in
 //! `assets/` with its licence, so no system font is needed.
 
+use crate::Learned;
 use delta_dyn::{Error, Sample};
 use delta_log::AtomicFile;
 use plotters::coord::types::RangedCoordf64;
@@ -109,9 +110,102 @@ fn atomic_figure(
     Ok(path)
 }
 
+/// Points of the figure of each MF.
+const MF_POINTS: usize = 201;
+
+/// Every joint's MFs at the start and the end of a run: a row per joint,
+/// columns e (start), e (end), ė (start), ė (end); lower MFs thin, upper
+/// thick, a colour per MF; the learned `q` and `f_ij` in the row's titles.
+fn membership_plot(p: &Path, title: &str, learned: &Learned) -> Result<(), Error> {
+    let root = BitMapBackend::new(p, (1400, 1000)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let root = root
+        .titled(
+            &format!("{title}: membership functions at the start and the end"),
+            ("sans-serif", 22),
+        )
+        .map_err(err)?;
+    let areas = root.split_evenly((3, 4));
+    for (cell, area) in areas.iter().enumerate() {
+        let (joint, col) = (cell / 4, cell % 4);
+        let (input, at_end) = (col / 2, col % 2 == 1);
+        let net = if at_end {
+            &learned.end[joint]
+        } else {
+            &learned.start[joint]
+        };
+        let mfs = if input == 0 { &net.mf_e } else { &net.mf_de };
+        let half = 1.3
+            * mfs
+                .iter()
+                .map(|m| (m.c_upper + m.alpha_upper).max(m.c_lower + m.alpha_lower))
+                .fold(0.0f64, f64::max)
+                .max(1e-9);
+        let caption = format!(
+            "joint {} {} ({}, {}){}",
+            joint + 1,
+            if input == 0 { "e" } else { "de" },
+            if input == 0 { "rad" } else { "rad/s" },
+            if at_end { "end" } else { "start" },
+            if at_end && input == 0 {
+                let f: Vec<String> = net
+                    .f
+                    .iter()
+                    .map(|r| {
+                        r.iter()
+                            .map(|v| format!("{v:.2}"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    })
+                    .collect();
+                format!("  q {:.2}, f [{}] N m", net.q, f.join("; "))
+            } else {
+                String::new()
+            }
+        );
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 13))
+            .margin(6)
+            .x_label_area_size(22)
+            .y_label_area_size(30)
+            .build_cartesian_2d(-half..half, -0.05f64..1.05f64)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .label_style(("sans-serif", 11))
+            .x_labels(5)
+            .y_labels(3)
+            .draw()
+            .map_err(err)?;
+        for k in 0..mfs.len() {
+            let c = COLORS[k % COLORS.len()];
+            let curve = |upper: bool| {
+                (0..MF_POINTS).filter_map(move |n| {
+                    let x = -half + 2.0 * half * n as f64 / (MF_POINTS - 1) as f64;
+                    net.membership(input, k, x)
+                        .map(|(lo, up)| (x, if upper { up } else { lo }))
+                })
+            };
+            chart
+                .draw_series(LineSeries::new(curve(false), c.stroke_width(1)))
+                .map_err(err)?;
+            chart
+                .draw_series(LineSeries::new(curve(true), c.stroke_width(3)))
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}
+
 /// Writes the figures into `dir` (which must exist), each complete or not
-/// at all, and returns their paths.
-pub fn write_plots(dir: &Path, samples: &[Sample], title: &str) -> Result<Vec<PathBuf>, Error> {
+/// at all, and returns their paths; with `learned`, the membership
+/// functions at the start and the end too.
+pub fn write_plots(
+    dir: &Path,
+    samples: &[Sample],
+    title: &str,
+    learned: Option<&Learned>,
+) -> Result<Vec<PathBuf>, Error> {
     font();
     let per_joint =
         |f: &dyn Fn(&Sample, usize) -> f64, name: &str| -> Vec<(String, Vec<(f64, f64)>)> {
@@ -207,5 +301,10 @@ pub fn write_plots(dir: &Path, samples: &[Sample], title: &str) -> Result<Vec<Pa
         Ok(())
     })?;
     out.push(p);
+    if let Some(l) = learned {
+        out.push(atomic_figure(dir.join("membership_functions.png"), |p| {
+            membership_plot(p, title, l)
+        })?);
+    }
     Ok(out)
 }

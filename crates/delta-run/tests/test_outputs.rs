@@ -57,12 +57,16 @@ fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
 fn a_completed_run_writes_every_output() {
     let d = tmp("complete");
     let out = run(short(Preset::Sim3), &outputs(&d), &Cancel::new()).unwrap();
-    let Outcome::Completed { report, written } = out else {
+    let Outcome::Completed {
+        report, written, ..
+    } = out
+    else {
         panic!("not cancelled")
     };
     assert_eq!(files(&d), ["run.json", "run.mcap"]);
-    assert_eq!(written.plots.len(), 6, "{:?}", written.plots);
+    assert_eq!(written.plots.len(), 7, "{:?}", written.plots);
     assert!(written.plots.iter().all(|p| p.exists()));
+    assert!(d.join("figs").join("membership_functions.png").exists());
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
     assert_eq!(summary, serde_json::to_value(&*report).unwrap());

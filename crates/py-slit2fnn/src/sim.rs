@@ -366,8 +366,10 @@ pub(crate) fn simulate<'py>(
             }
         }
     };
-    let report = match result.map_err(raised)? {
-        Outcome::Completed { report, .. } => report,
+    let (report, learned) = match result.map_err(raised)? {
+        Outcome::Completed {
+            report, learned, ..
+        } => (report, learned),
         Outcome::Interrupted { at_s, .. } => {
             return Err(user
                 .raised
@@ -378,7 +380,85 @@ pub(crate) fn simulate<'py>(
     let d = from_json(py, &serde_json::to_value(&*report).map_err(value_error)?)?
         .cast_into::<PyDict>()?;
     d.set_item("spec", spec_dict(py, &spec)?)?;
+    if let Some(l) = learned {
+        let json = |v: &[delta_dyn::NetworkView; 3]| {
+            from_json(py, &serde_json::to_value(v).map_err(value_error)?)
+        };
+        d.set_item("network_start", json(&l.start)?)?;
+        d.set_item("network_end", json(&l.end)?)?;
+    }
     arrays(py, &d, &rec.samples)?;
+    Ok(d)
+}
+
+/// The membership functions of one joint's network (a dict of
+/// `network_start` / `network_end`, or `Slit2fnn.state`-like keys
+/// `mf_e`, `mf_de`) for `input` ("e", rad, or "de", rad/s): a dict of `x`
+/// (n,) and `lower`, `upper` (number of MFs, n), computed with the
+/// controller crate's own formulas (Eqs. 10–17). Without `x`, `n` points
+/// over 1.3 times the MFs' widest support.
+#[pyfunction]
+#[pyo3(signature = (network, input = "e", x = None, n = 201))]
+pub(crate) fn membership_curves<'py>(
+    py: Python<'py>,
+    network: &Bound<'py, PyAny>,
+    input: &str,
+    x: Option<Vec<f64>>,
+    n: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let net: delta_dyn::NetworkView = serde_json::from_value(to_json(network)?)
+        .map_err(|e| value_error(format!("network: {e}")))?;
+    let which = match input {
+        "e" => 0,
+        "de" => 1,
+        other => {
+            return Err(value_error(format!(
+                "invalid parameter: `input` = {other:?} is not \"e\" or \"de\""
+            )));
+        }
+    };
+    let mfs = if which == 0 { &net.mf_e } else { &net.mf_de };
+    let xs = match x {
+        Some(v) => v,
+        None => {
+            if n < 2 {
+                return Err(value_error(format!(
+                    "invalid parameter: `n` = {n} is outside [2, inf)"
+                )));
+            }
+            let half = 1.3
+                * mfs
+                    .iter()
+                    .map(|m| (m.c_upper + m.alpha_upper).max(m.c_lower + m.alpha_lower))
+                    .fold(0.0f64, f64::max);
+            (0..n)
+                .map(|k| -half + 2.0 * half * k as f64 / (n - 1) as f64)
+                .collect()
+        }
+    };
+    let (mut lo, mut up) = (Vec::new(), Vec::new());
+    for k in 0..mfs.len() {
+        for &xv in &xs {
+            let (l, u) = net.membership(which, k, xv).unwrap_or((f64::NAN, f64::NAN));
+            lo.push(l);
+            up.push(u);
+        }
+    }
+    let shape = (mfs.len(), xs.len());
+    let d = PyDict::new(py);
+    d.set_item("x", Array1::from_vec(xs).into_pyarray(py))?;
+    d.set_item(
+        "lower",
+        Array2::from_shape_vec(shape, lo)
+            .map_err(value_error)?
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "upper",
+        Array2::from_shape_vec(shape, up)
+            .map_err(value_error)?
+            .into_pyarray(py),
+    )?;
     Ok(d)
 }
 

@@ -159,3 +159,25 @@ def test_compare_gives_the_cli_numbers(tmp_path):
     # trajectory).
     short = slit2fnn.compare(["pd"], ["sim1"], duration=0.5)
     assert short[0]["duration_s"] == 0.5 and short[0]["scenario"] == "circle"
+
+
+def test_what_was_learned_is_visible():
+    r = slit2fnn.simulate(preset="sim1")
+    start, end = r["network_start"], r["network_end"]
+    assert len(start) == len(end) == 3
+    assert start[0]["q"] == 0.5 and start[0]["f"] == [[0.0, 0.0], [0.0, 0.0]]
+    assert end[0]["f"] != start[0]["f"]
+    assert "network_end" not in slit2fnn.simulate(preset="sim1", controller="pd")
+    # The curves are the MFs of docs/MODEL.md section 2, written here again.
+    curves = slit2fnn.membership_curves(end[1], "e", n=101)
+    assert curves["lower"].shape == curves["upper"].shape == (2, 101)
+    x = curves["x"]
+    for k, m in enumerate(end[1]["mf_e"]):
+        s = (-1.0) ** (k + 1)
+        lower = np.clip((m["c_lower"] - m["alpha_lower"] + s * x) / (2 * m["c_lower"]), 0, 1)
+        upper = np.clip((m["c_upper"] + m["alpha_upper"] + s * x) / (2 * m["c_upper"]), 0, 1)
+        assert np.allclose(curves["lower"][k], lower, atol=1e-15)
+        assert np.allclose(curves["upper"][k], upper, atol=1e-15)
+    assert np.all(curves["lower"] <= curves["upper"] + 1e-15)
+    with pytest.raises(ValueError, match="input"):
+        slit2fnn.membership_curves(end[1], "x")

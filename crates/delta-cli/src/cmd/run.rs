@@ -59,7 +59,9 @@ pub fn run(
             }
             Ok(INTERRUPTED)
         }
-        Outcome::Completed { report, written } => {
+        Outcome::Completed {
+            report, written, ..
+        } => {
             if let Some(p) = &written.mcap {
                 println!(
                     "log: {} (open it in Foxglove: File > Open local file)",

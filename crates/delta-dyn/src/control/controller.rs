@@ -77,4 +77,36 @@ pub trait Controller: Send {
     fn learning(&self) -> Option<[JointLearning; 3]> {
         None
     }
+    /// Each joint's whole network (its MFs, consequents and `q`), for
+    /// controllers that learn: what was learned, for plots.
+    fn networks(&self) -> Option<[NetworkView; 3]> {
+        None
+    }
+}
+
+/// One joint's network, whatever its MF grid: the antecedents of `e` and
+/// `ė`, the consequents `f_ij` (N·m) and the type-reduction weight `q`
+/// (Eq. 28).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NetworkView {
+    /// The MFs of `e` (rad), MF `k + 1` at index `k`.
+    pub mf_e: Vec<it2fnn::TrapezoidIt2<f64>>,
+    /// The MFs of `ė` (rad/s).
+    pub mf_de: Vec<it2fnn::TrapezoidIt2<f64>>,
+    /// `f[i][j]` of rule (MF `i + 1` of `e`, MF `j + 1` of `ė`), N·m.
+    pub f: Vec<Vec<f64>>,
+    /// `q`.
+    pub q: f64,
+}
+
+impl NetworkView {
+    /// Lower and upper membership of input `input` (0 for `e`, 1 for `ė`)
+    /// in its MF `k` (0-based) at `x`: the crate's own formulas
+    /// (Eqs. 10–17).
+    pub fn membership(&self, input: usize, k: usize, x: f64) -> Option<(f64, f64)> {
+        let mfs = if input == 0 { &self.mf_e } else { &self.mf_de };
+        let m = mfs.get(k)?;
+        let s = it2fnn::membership::mf_sign::<f64>(k);
+        Some((m.lower(s, x), m.upper(s, x)))
+    }
 }

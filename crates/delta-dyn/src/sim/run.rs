@@ -196,15 +196,29 @@ impl ValidRun {
     /// if there is one), streaming every control step to `sink`; stops with
     /// [`Error::Interrupted`] once `cancel` is cancelled.
     pub fn run(&self, sink: &mut dyn Sink, cancel: &Cancel) -> Result<Report, Error> {
+        let (mut first, mut second) = self.controllers()?;
+        self.run_with(
+            first.as_mut(),
+            second.as_mut().map(|c| c.as_mut() as &mut dyn Controller),
+            sink,
+            cancel,
+        )
+    }
+
+    /// The description's controllers, as [`run`](Self::run) uses them: the
+    /// controller alone, or, with a switch, PD with its gains first and the
+    /// controller second.
+    #[allow(clippy::type_complexity)]
+    pub fn controllers(&self) -> Result<(Box<dyn Controller>, Option<Box<dyn Controller>>), Error> {
         let c = &self.spec.controller;
-        let mut ctl = c.build(&self.spec.robot)?;
-        match self.spec.switch_at_s {
-            Some(_) => {
-                let mut pd = Pd::new(c.pd_gains().unwrap_or_default())?;
-                self.run_with(&mut pd, Some(ctl.as_mut()), sink, cancel)
-            }
-            None => self.run_with(ctl.as_mut(), None, sink, cancel),
-        }
+        let ctl = c.build(&self.spec.robot)?;
+        Ok(match self.spec.switch_at_s {
+            Some(_) => (
+                Box::new(Pd::new(c.pd_gains().unwrap_or_default())?),
+                Some(ctl),
+            ),
+            None => (ctl, None),
+        })
     }
 
     /// Runs `first` (and `second` from the switch on, when the description

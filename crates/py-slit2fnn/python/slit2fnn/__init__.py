@@ -24,7 +24,7 @@ ones; ``slit2fnn.gym`` is a Gymnasium environment of the same robot.
 Units are SI throughout: m, rad, s, kg, N·m.
 """
 
-from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, run_spec, simulate
+from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, membership_curves, run_spec, simulate
 
 
 def sim1(controller=None, **options):
@@ -48,5 +48,5 @@ from .compare import compare  # noqa: E402
 from .sweep import ROW_FIELDS as SWEEP_FIELDS  # noqa: E402
 from .sweep import sweep, sweep_plan, sweep_specs  # noqa: E402
 
-__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "compare", "sweep",
+__all__ = ["DeltaRobot", "Slit2fnn", "T1fnn", "simulate", "run_spec", "sim1", "sim2", "sim3", "compare", "membership_curves", "sweep",
            "sweep_plan", "sweep_specs", "SWEEP_FIELDS", "__version__"]
