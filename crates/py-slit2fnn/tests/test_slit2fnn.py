@@ -285,7 +285,8 @@ def test_run_spec_fills_the_description_without_running():
 def test_plots_and_summary_from_python(tmp_path):
     r = slit2fnn.simulate(preset="sim1", duration=1.0, plots=tmp_path / "figs", summary=tmp_path / "s.json")
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(
-        ["joint_errors.png", "position_errors.png", "tau_pd.png", "tau_nn.png", "q.png", "trajectory_xy.png"])
+        ["joint_errors.png", "position_errors.png", "tau_pd.png", "tau_nn.png", "q.png", "trajectory_xy.png",
+         "membership_functions.png"])
     assert stable(json.loads((tmp_path / "s.json").read_text())) == stable(
         {k: v for k, v in r.items() if k in json.loads((tmp_path / "s.json").read_text())})
 
