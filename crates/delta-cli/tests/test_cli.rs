@@ -669,6 +669,27 @@ fn run_files_from_flags_and_defaults_run_the_same() {
         "cannot be used",
     );
     user_error(&["run", "--spec", "/no/such/run.toml"], "/no/such/run.toml");
+    // A description run with a Python controller names it but cannot hold
+    // it: refused as input, before the run.
+    let ext = d.join("external.toml");
+    std::fs::write(&ext, "[controller]\nkind = \"external\"\n").unwrap();
+    user_error(
+        &["run", "--spec", ext.to_str().unwrap()],
+        "caller's own controller",
+    );
+    assert_eq!(
+        run(&["run", "--spec", ext.to_str().unwrap()]).status.code(),
+        Some(2)
+    );
+    ok(&[
+        "run",
+        "--spec",
+        ext.to_str().unwrap(),
+        "--controller",
+        "pd",
+        "--duration",
+        "0.1s",
+    ]);
 }
 
 #[test]

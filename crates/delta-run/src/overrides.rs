@@ -215,6 +215,23 @@ impl RunOverrides {
         Ok((s, unused))
     }
 
+    /// As [`spec`](Self::spec), for a front end that supplies no controller
+    /// of its own (the command line): a description naming the caller's
+    /// own controller (`external`, from a Python run's log) is an error
+    /// here, before any run.
+    pub fn spec_to_run(&self) -> Result<RunSpec, Error> {
+        let s = self.spec()?;
+        if s.controller.kind() == ControllerKind::External {
+            return Err(Error::External {
+                what: "controller",
+                message: "the description was run with the caller's own controller (kind = \"external\"); \
+                          give one with --controller, or replay it from Python with that controller"
+                    .into(),
+            });
+        }
+        Ok(s)
+    }
+
     /// As [`apply`](Self::apply), and an error naming the first tuning gain
     /// the controller does not have (for a front end running one
     /// controller, where such a gain is a mistake).

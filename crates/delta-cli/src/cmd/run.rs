@@ -26,7 +26,7 @@ pub fn run(
     let input = |e| Fail::input(e, Some(a));
     let mut over = a.overrides(tuning.tuning()).map_err(input)?;
     over.controller = controller;
-    let spec = over.spec().map_err(input)?;
+    let spec = over.spec_to_run().map_err(input)?;
     if print_spec {
         print!("{}", spec.to_toml().map_err(input)?);
         return Ok(0);

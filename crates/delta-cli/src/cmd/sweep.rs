@@ -29,12 +29,15 @@ pub fn sweep(
     let input = |e| Fail::input(e, Some(a));
     let over = a.overrides(Default::default()).map_err(input)?;
     let base = over.spec().map_err(input)?;
+    let controllers = if controllers.is_empty() {
+        // The description's own controller: it must be one the CLI can
+        // build (not a Python run's `external`).
+        vec![over.spec_to_run().map_err(input)?.controller.kind()]
+    } else {
+        controllers.to_vec()
+    };
     let plan = SweepPlan {
-        controllers: if controllers.is_empty() {
-            vec![base.controller.kind()]
-        } else {
-            controllers.to_vec()
-        },
+        controllers,
         base,
         config: over.controller_config,
         axes,
