@@ -58,13 +58,15 @@ pub fn print_report(r: &Report) {
     }
     if let Some(g) = &r.guard_counts {
         println!(
-            "guards: q_regularized {} q_clamped {} alpha_projected {} c_bounded {} fou_repaired {} breakpoint {}",
+            "guards: q_regularized {} q_clamped {} alpha_projected {} c_bounded {} fou_repaired {} breakpoint {} f_bounded {} saturation_frozen {}",
             g.q_regularized,
             g.q_clamped,
             g.alpha_projected,
             g.c_bounded,
             g.fou_repaired,
-            g.breakpoint
+            g.breakpoint,
+            g.f_bounded,
+            g.saturation_frozen
         );
     }
     println!(

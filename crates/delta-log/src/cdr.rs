@@ -81,6 +81,8 @@ uint64 alpha_projected
 uint64 c_bounded
 uint64 fou_repaired
 uint64 breakpoint
+uint64 f_bounded
+uint64 saturation_frozen
 ",
     ),
 ];
@@ -168,7 +170,9 @@ pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
             .u64(g.alpha_projected)
             .u64(g.c_bounded)
             .u64(g.fou_repaired)
-            .u64(g.breakpoint);
+            .u64(g.breakpoint)
+            .u64(g.f_bounded)
+            .u64(g.saturation_frozen);
     }
 }
 
@@ -237,6 +241,8 @@ pub fn to_json(topic: &str, data: &[u8]) -> Option<Value> {
                     "c_bounded",
                     "fou_repaired",
                     "breakpoint",
+                    "f_bounded",
+                    "saturation_frozen",
                 ] {
                     g.insert(k.into(), json!(r.u64()?));
                 }

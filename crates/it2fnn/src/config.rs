@@ -50,7 +50,17 @@ pub struct Guards<F> {
     /// never divides by a vanishing `N`, and counts the event as
     /// `breakpoint`. Default 1e-6. Range: [0, 1).
     pub breakpoint_tol: F,
+    /// Largest magnitude of a consequent `f_ij`, N·m: Eq. (39) moves every
+    /// `f` for as long as `τ_PD` keeps its sign, which a load the actuator
+    /// cannot carry makes last forever. `τ_NN` is a weighted mean of the
+    /// `f`, so this also bounds the network's torque. Default
+    /// [`F_MAX_DEFAULT`] (`docs/MODEL.md` §6 gives the sweep it comes
+    /// from). Counted as `f_bounded`. Range: > 0.
+    pub f_max: F,
 }
+
+/// The default of [`Guards::f_max`], N·m.
+pub const F_MAX_DEFAULT: f64 = 100.0;
 
 impl<F: Real> Default for Guards<F> {
     fn default() -> Self {
@@ -60,6 +70,7 @@ impl<F: Real> Default for Guards<F> {
             c_min_ratio: F::lit(0.01),
             c_max_ratio: F::lit(100.0),
             breakpoint_tol: F::lit(1e-6),
+            f_max: F::lit(F_MAX_DEFAULT),
         }
     }
 }
@@ -191,6 +202,7 @@ impl<F: Real> Config<F> {
             g.breakpoint_tol >= z && g.breakpoint_tol < one,
             "[0, 1)",
         )?;
+        check("guards.f_max", g.f_max, g.f_max > z, "(0, inf) N·m")?;
         check(
             "alpha0_ratio",
             self.alpha0_ratio,

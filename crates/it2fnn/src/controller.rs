@@ -19,6 +19,23 @@ pub struct Output<F> {
     pub tau_nn: F,
 }
 
+/// The inputs of [`Slit2fnn::step_feedback`]: the errors, the existing
+/// controller's command, and whether the actuator saturated.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Feedback<F> {
+    /// The error `e = q_d − q`, rad.
+    pub e: F,
+    /// Its rate `ė = q̇_d − q̇`, rad/s.
+    pub de: F,
+    /// The existing controller's command `τ_fb`, N·m.
+    pub tau_fb: F,
+    /// Whether the actuator did not apply the torque it was last commanded
+    /// (it saturated): a drive knows it from its current limit, or from the
+    /// applied torque differing from `τ_fb − τ_NN`. Learning is frozen while
+    /// it holds (anti-windup).
+    pub saturated: bool,
+}
+
 /// Everything a controller learned and remembers, to save and restore a run
 /// exactly (with the `serde` feature it serializes losslessly; through JSON
 /// with `serde_json`, turn on its `float_roundtrip` feature, without which
@@ -156,14 +173,61 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
             true,
             "finite values (K_P e + K_D de overflowed)",
         )?;
+        let tau_nn = self.learn_beside(e, de, tau_pd, dt, false)?;
+        Ok(Output {
+            tau: tau_pd - tau_nn,
+            tau_pd,
+            tau_nn,
+        })
+    }
+
+    /// One step of feedback-error learning beside an existing controller
+    /// (a drive's PD, PID or cascade, whatever it is): returns the network's
+    /// torque `τ_NN`, N·m — the drive applies `τ_fb − τ_NN` —, and learns
+    /// with the drive's command `τ_fb` as the sliding variable of
+    /// Eqs. (31)–(40) in place of `τ_PD`, until the network carries the
+    /// load and `τ_fb → 0`. [`step`](Self::step) is this with the
+    /// controller's own PD as the drive.
+    ///
+    /// While `fb.saturated` (the actuator did not apply the torque it was
+    /// commanded), learning is frozen — anti-windup: a command the actuator
+    /// cannot follow would otherwise wind the consequents up — and the
+    /// step is counted as `saturation_frozen`.
+    ///
+    /// ```
+    /// use it2fnn::{Config, Feedback, Slit2fnn};
+    ///
+    /// let mut net = Slit2fnn::<f32>::new(Config::default())?;
+    /// let (e, de, dt) = (0.01, 0.0, 1e-3);
+    /// let tau_fb = 120.0 * e + 4.0 * de; // the drive's own PD
+    /// let tau_nn = net.step_feedback(Feedback { e, de, tau_fb, saturated: false }, dt)?;
+    /// let applied = tau_fb - tau_nn;   // N·m to the motor
+    /// # let _ = applied;
+    /// # Ok::<(), it2fnn::Error>(())
+    /// ```
+    ///
+    /// On an error (a non-finite input, `dt ≤ 0`, an update that would
+    /// overflow) nothing is changed.
+    pub fn step_feedback(&mut self, fb: Feedback<F>, dt: F) -> Result<F, Error> {
+        self.check_inputs(fb.e, fb.de)?;
+        input("dt", dt, dt > F::zero(), "(0, inf)")?;
+        input("tau_fb", fb.tau_fb, true, "finite values")?;
+        self.learn_beside(fb.e, fb.de, fb.tau_fb, dt, fb.saturated)
+    }
+
+    /// `τ_NN` at `(e, ė)` and, unless frozen or `saturated`, one learning
+    /// step with `tau_fb` as the sliding variable. Inputs already checked.
+    fn learn_beside(&mut self, e: F, de: F, tau_fb: F, dt: F, saturated: bool) -> Result<F, Error> {
         let layers = self.params.forward(e, de);
         let tau_nn = layers.tau_nn;
-        if !self.frozen {
+        if saturated && !self.frozen {
+            self.stats.saturation_frozen = self.stats.saturation_frozen.saturating_add(1);
+        } else if !self.frozen {
             // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
             // first step (docs/MODEL.md §5).
             let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
             let li = LearnInput {
-                tau_pd,
+                tau_pd: tau_fb,
                 x_dot: [de, dde],
                 dt,
             };
@@ -178,11 +242,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
             )?;
         }
         self.prev_de = Some(de);
-        Ok(Output {
-            tau: tau_pd - tau_nn,
-            tau_pd,
-            tau_nn,
-        })
+        Ok(tau_nn)
     }
 
     fn check_inputs(&self, e: F, de: F) -> Result<(), Error> {

@@ -31,6 +31,13 @@ pub struct GuardStats {
     /// Times a ramp numerator of Eqs. (35)–(38) was within
     /// `breakpoint_tol × c` of zero.
     pub breakpoint: u64,
+    /// Times a consequent `f_ij` was clamped to `±f_max`.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub f_bounded: u64,
+    /// Steps whose learning was frozen because the actuator saturated
+    /// ([`Feedback::saturated`](crate::Feedback)).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub saturation_frozen: u64,
 }
 
 impl GuardStats {
@@ -48,6 +55,8 @@ impl GuardStats {
             self.c_bounded,
             self.fou_repaired,
             self.breakpoint,
+            self.f_bounded,
+            self.saturation_frozen,
         ]
         .iter()
         .fold(0u64, |a, &b| a.saturating_add(b))
@@ -65,6 +74,8 @@ impl core::ops::AddAssign for GuardStats {
         add(&mut self.c_bounded, o.c_bounded);
         add(&mut self.fou_repaired, o.fou_repaired);
         add(&mut self.breakpoint, o.breakpoint);
+        add(&mut self.f_bounded, o.f_bounded);
+        add(&mut self.saturation_frozen, o.saturation_frozen);
     }
 }
 
@@ -260,11 +271,18 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     }
     let gain = dt * beta_sgn / d_f;
     let mut f = params.f;
+    let f_max = cfg.guards.f_max;
+    let mut f_bounded = 0u64;
     for i in 0..I {
         for j in 0..J {
             let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
             f[i][j] = f[i][j] - gain * w;
             finite_or("f", f[i][j])?;
+            let b = clamp(f[i][j], -f_max, f_max);
+            if b != f[i][j] {
+                f[i][j] = b;
+                f_bounded += 1;
+            }
         }
     }
     // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²). The type-1 network
@@ -281,6 +299,7 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
 
     // Nothing below can fail: update in place.
     params.f = f;
+    stats.f_bounded = stats.f_bounded.saturating_add(f_bounded);
     let g = &cfg.guards;
     step_mfs(
         &mut params.mf_e,

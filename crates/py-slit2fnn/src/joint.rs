@@ -12,6 +12,7 @@ use pyo3::types::PyDict;
 /// What Python needs of a `Slit2fnn<f64, I, J>` whatever `I` and `J`.
 trait Joint: Send + Sync {
     fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error>;
+    fn step_feedback(&mut self, fb: it2fnn::Feedback<f64>, dt: f64) -> Result<f64, it2fnn::Error>;
     fn forward<'py>(&self, py: Python<'py>, e: f64, de: f64) -> PyResult<Bound<'py, PyDict>>;
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>>;
     fn load_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()>;
@@ -61,6 +62,10 @@ fn read_vec<const N: usize>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; 
 impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
     fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error> {
         Slit2fnn::step(self, e, de, dt)
+    }
+
+    fn step_feedback(&mut self, fb: it2fnn::Feedback<f64>, dt: f64) -> Result<f64, it2fnn::Error> {
+        Slit2fnn::step_feedback(self, fb, dt)
     }
 
     fn forward<'py>(&self, py: Python<'py>, e: f64, de: f64) -> PyResult<Bound<'py, PyDict>> {
@@ -263,6 +268,33 @@ macro_rules! joint_class {
             fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<(f64, f64, f64)> {
                 let o = self.inner.step(e, de, dt).map_err(value_error)?;
                 Ok((o.tau, o.tau_pd, o.tau_nn))
+            }
+
+            /// Beside an existing controller whose command is `tau_fb`
+            /// (N·m): returns the network's torque tau_nn (apply
+            /// tau_fb − tau_nn) and learns from tau_fb; `saturated` (the
+            /// actuator did not apply what it was commanded) freezes
+            /// learning for the step (anti-windup).
+            #[pyo3(signature = (e, de, tau_fb, dt, saturated = false))]
+            fn step_feedback(
+                &mut self,
+                e: f64,
+                de: f64,
+                tau_fb: f64,
+                dt: f64,
+                saturated: bool,
+            ) -> PyResult<f64> {
+                self.inner
+                    .step_feedback(
+                        it2fnn::Feedback {
+                            e,
+                            de,
+                            tau_fb,
+                            saturated,
+                        },
+                        dt,
+                    )
+                    .map_err(value_error)
             }
 
             /// Every layer's output at (e, de), without learning.
