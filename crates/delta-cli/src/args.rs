@@ -4,8 +4,10 @@
 
 use crate::units;
 use clap::{ArgGroup, Args};
-use delta_dyn::{ControllerConfig, DeltaParams, Error, Preset, TrajectorySpec, Tuning};
-use delta_run::{Base, RunOverrides};
+use delta_dyn::{
+    ControllerConfig, ControllerKind, DeltaParams, Error, Preset, TrajectorySpec, Tuning,
+};
+use delta_run::{ActuatorOverrides, Base, DriveOverrides, RunOverrides};
 use std::path::PathBuf;
 
 /// The scenario of a run. Every option is optional: without one the run
@@ -59,6 +61,50 @@ pub struct ScenarioArgs {
     /// Seed of the sensor noise (and of a sweep's draws)
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Actuator torque saturation per joint (N·m), e.g. 12Nm
+    #[arg(long, value_parser = units::torque, allow_hyphen_values = true, help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)")]
+    pub torque_limit: Option<f64>,
+    /// Actuator torque slew-rate limit (N·m/s), e.g. 2000Nm/s
+    #[arg(long, value_parser = units::torque_rate, allow_hyphen_values = true, help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)")]
+    pub slew: Option<f64>,
+    /// Encoder counts per revolution (2 to 2^30): quantized angles, rates by finite differences
+    #[arg(
+        long,
+        help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)"
+    )]
+    pub encoder_counts: Option<u32>,
+    /// Computation delay of the controller's torque, whole control periods (0 to 1000)
+    #[arg(
+        long,
+        value_name = "PERIODS",
+        help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)"
+    )]
+    pub delay: Option<u32>,
+    /// The drive does not tell the controller when it saturates (no learning anti-windup)
+    #[arg(
+        long,
+        help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)"
+    )]
+    pub no_saturation_report: bool,
+    /// An existing drive's controller (pd, pid, pd-gravity, computed-torque) beside the run's controller, which then learns from the drive's command; `--controller none` runs the drive alone
+    #[arg(
+        long,
+        value_enum,
+        help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)"
+    )]
+    pub drive: Option<ControllerKind>,
+    /// Drive periods per control period (1 to 100; 4 = a 4 kHz drive under a 1 kHz controller)
+    #[arg(
+        long,
+        help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)"
+    )]
+    pub drive_ticks: Option<u32>,
+    /// K_P (N·m/rad) of the drive's controller
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true, help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)")]
+    pub drive_kp: Option<f64>,
+    /// K_D (N·m·s/rad) of the drive's controller
+    #[arg(long, value_parser = units::number, allow_hyphen_values = true, help_heading = "Actuator and drive (a retrofit, docs/RETROFIT.md)")]
+    pub drive_kd: Option<f64>,
 }
 
 /// Gains set on the controller(s) where they have them.
@@ -124,6 +170,24 @@ impl ScenarioArgs {
             switch_at_s: self.switch_at,
             noise_q_std_rad: self.noise,
             seed: self.seed,
+            actuator: ActuatorOverrides {
+                whole: None,
+                torque_limit_nm: self.torque_limit,
+                slew_nm_per_s: self.slew,
+                encoder_counts: self.encoder_counts,
+                delay_periods: self.delay,
+                report_saturation: self.no_saturation_report.then_some(false),
+            },
+            drive: DriveOverrides {
+                kind: self.drive,
+                spec: None,
+                ticks: self.drive_ticks,
+                tuning: Tuning {
+                    kp: self.drive_kp,
+                    kd: self.drive_kd,
+                    beta: None,
+                },
+            },
         })
     }
 
@@ -139,6 +203,11 @@ impl ScenarioArgs {
             "substeps" => given(self.substeps.is_some(), "--substeps"),
             "switch_at_s" => given(self.switch_at.is_some(), "--switch-at"),
             "noise q_std_rad" | "noise qd_std_rad_s" => given(self.noise.is_some(), "--noise"),
+            "actuator torque_limit_nm" => given(self.torque_limit.is_some(), "--torque-limit"),
+            "actuator slew_nm_per_s" => given(self.slew.is_some(), "--slew"),
+            "actuator encoder_counts" => given(self.encoder_counts.is_some(), "--encoder-counts"),
+            "actuator delay_periods" => given(self.delay.is_some(), "--delay"),
+            "drive ticks" => given(self.drive_ticks.is_some(), "--drive-ticks"),
             _ => None,
         }
     }

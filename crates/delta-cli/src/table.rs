@@ -69,6 +69,13 @@ pub fn print_report(r: &Report) {
             g.saturation_frozen
         );
     }
+    if let Some(a) = &r.actuator {
+        let [l1, l2, l3] = a.limited_periods;
+        let [p1, p2, p3] = a.peak_command_nm;
+        println!(
+            "actuator: limited in {l1} / {l2} / {l3} periods, peak command {p1:.3e} / {p2:.3e} / {p3:.3e} N·m"
+        );
+    }
     println!(
         "wall time {:.3} s ({:.0}x real time)",
         r.wall_time_s, r.real_time_factor

@@ -31,6 +31,16 @@ pub fn time(s: &str) -> Result<f64, String> {
     parse(s, "duration", &[("ms", 1e-3), ("us", 1e-6), ("s", 1.0)])
 }
 
+/// A torque in N·m (`12Nm`, `12N·m`, or a bare number of N·m).
+pub fn torque(s: &str) -> Result<f64, String> {
+    parse(s, "torque", &[("Nm", 1.0), ("N·m", 1.0)])
+}
+
+/// A torque rate in N·m/s (`2000Nm/s`, `2000N·m/s`, or a bare number).
+pub fn torque_rate(s: &str) -> Result<f64, String> {
+    parse(s, "torque rate", &[("Nm/s", 1.0), ("N·m/s", 1.0)])
+}
+
 /// A plain number.
 pub fn number(s: &str) -> Result<f64, String> {
     let v: f64 = s

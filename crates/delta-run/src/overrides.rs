@@ -4,8 +4,8 @@
 //! place where they become a [`RunSpec`].
 
 use delta_dyn::{
-    ControllerConfig, ControllerKind, ControllerSpec, DeltaParams, Error, Noise, PickPlace, Preset,
-    RunSpec, TrajectorySpec, Tuning, Waypoints,
+    Actuator, ControllerConfig, ControllerKind, ControllerSpec, DeltaParams, Drive, Error, Noise,
+    PickPlace, Preset, RunSpec, TrajectorySpec, Tuning, Waypoints,
 };
 use std::path::{Path, PathBuf};
 
@@ -147,6 +147,119 @@ pub struct RunOverrides {
     pub noise_q_std_rad: Option<f64>,
     /// Seed of the noise.
     pub seed: Option<u64>,
+    /// The actuator's limits, encoder and delay.
+    pub actuator: ActuatorOverrides,
+    /// The existing drive the controller works beside.
+    pub drive: DriveOverrides,
+}
+
+/// Actuator fields given on top of the base's actuator (or the ideal one):
+/// each `None` when not given. See [`Actuator`] for units and ranges.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ActuatorOverrides {
+    /// The whole actuator (Python's `actuator={...}`); the fields below
+    /// apply on top of it.
+    pub whole: Option<Actuator>,
+    /// Torque saturation, N·m.
+    pub torque_limit_nm: Option<f64>,
+    /// Torque slew-rate limit, N·m/s.
+    pub slew_nm_per_s: Option<f64>,
+    /// Encoder counts per revolution.
+    pub encoder_counts: Option<u32>,
+    /// Computation delay, control periods.
+    pub delay_periods: Option<u32>,
+    /// Whether the drive reports saturation to the controller.
+    pub report_saturation: Option<bool>,
+}
+
+impl ActuatorOverrides {
+    /// Whether any field is given.
+    pub fn any(&self) -> bool {
+        self.whole.is_some()
+            || self.torque_limit_nm.is_some()
+            || self.slew_nm_per_s.is_some()
+            || self.encoder_counts.is_some()
+            || self.delay_periods.is_some()
+            || self.report_saturation.is_some()
+    }
+
+    /// The actuator of a description whose base has `base`.
+    pub fn apply(&self, base: Option<Actuator>) -> Option<Actuator> {
+        if !self.any() {
+            return base;
+        }
+        let mut a = self.whole.or(base).unwrap_or_default();
+        if let Some(v) = self.torque_limit_nm {
+            a.torque_limit_nm = Some(v);
+        }
+        if let Some(v) = self.slew_nm_per_s {
+            a.slew_nm_per_s = Some(v);
+        }
+        if let Some(v) = self.encoder_counts {
+            a.encoder_counts = Some(v);
+        }
+        if let Some(v) = self.delay_periods {
+            a.delay_periods = v;
+        }
+        if let Some(v) = self.report_saturation {
+            a.report_saturation = v;
+        }
+        Some(a)
+    }
+}
+
+/// Drive fields given on top of the base's drive (or
+/// [`Drive::default`], PD with the default gains at the control rate).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DriveOverrides {
+    /// The drive's controller kind, with the base drive's settings when it
+    /// is that kind (the defaults otherwise).
+    pub kind: Option<ControllerKind>,
+    /// The drive's controller with its settings, given whole (Python's
+    /// `drive={"kind": "pid", "ki": 50}`); wins over `kind`.
+    pub spec: Option<ControllerSpec>,
+    /// Drive periods per control period.
+    pub ticks: Option<u32>,
+    /// The drive's gains (`kp`, `kd`; `beta` is not a drive gain).
+    pub tuning: Tuning,
+}
+
+impl DriveOverrides {
+    /// Whether any field is given.
+    pub fn any(&self) -> bool {
+        self.kind.is_some()
+            || self.spec.is_some()
+            || self.ticks.is_some()
+            || self.tuning.kp.is_some()
+            || self.tuning.kd.is_some()
+            || self.tuning.beta.is_some()
+    }
+
+    /// The drive of a description whose base has `base`; an error names a
+    /// gain the drive's controller does not have.
+    pub fn apply(&self, base: Option<Drive>) -> Result<Option<Drive>, Error> {
+        if !self.any() {
+            return Ok(base);
+        }
+        let mut d = base.unwrap_or_default();
+        if let Some(c) = self.spec {
+            d.controller = c;
+        } else if let Some(kind) = self.kind {
+            d.controller = controller_for(kind, &d.controller, None);
+        }
+        if let Some(t) = self.ticks {
+            d.ticks = t;
+        }
+        let unused = d.controller.tune(&self.tuning);
+        if let Some(name) = unused.first() {
+            return Err(Error::UnknownName {
+                what: "gain for the drive",
+                name: format!("{name} (drive {})", d.controller.kind()),
+                allowed: "kp and kd for a pd, pid or pd-gravity drive",
+            });
+        }
+        Ok(Some(d))
+    }
 }
 
 impl RunOverrides {
@@ -155,8 +268,8 @@ impl RunOverrides {
     /// have. Not validated: see [`RunSpec::validate`].
     ///
     /// A preset changed in what defines its scenario (trajectory, payload,
-    /// duration, period, substeps, switch, noise) is no longer the paper's
-    /// experiment: unless a name is given it is then named after its
+    /// duration, period, substeps, switch, noise, actuator, drive) is no
+    /// longer the paper's experiment: unless a name is given it is then named after its
     /// trajectory.
     pub fn apply(&self) -> Result<(RunSpec, Vec<&'static str>), Error> {
         let mut s = self.base.spec()?;
@@ -167,7 +280,9 @@ impl RunOverrides {
             || self.dt_s.is_some()
             || self.substeps.is_some()
             || self.switch_at_s.is_some()
-            || self.noise_q_std_rad.is_some();
+            || self.noise_q_std_rad.is_some()
+            || self.actuator.any()
+            || self.drive.any();
         if scenario_changed {
             s.name = None;
         }
@@ -212,6 +327,8 @@ impl RunOverrides {
         if let Some(v) = self.seed {
             s.seed = v;
         }
+        s.actuator = self.actuator.apply(s.actuator);
+        s.drive = self.drive.apply(s.drive)?;
         Ok((s, unused))
     }
 

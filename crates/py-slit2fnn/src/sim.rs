@@ -244,6 +244,31 @@ pub(crate) fn parse_with(
             "switch_at" => o.switch_at_s = Some(number(&key, v)?),
             "noise" => o.noise_q_std_rad = Some(number(&key, v)?),
             "seed" => o.seed = Some(number(&key, v)?),
+            "actuator" => o.actuator.whole = Some(from_py("actuator", v)?),
+            "torque_limit" => o.actuator.torque_limit_nm = Some(number(&key, v)?),
+            "slew" => o.actuator.slew_nm_per_s = Some(number(&key, v)?),
+            "encoder_counts" => o.actuator.encoder_counts = Some(number(&key, v)?),
+            "delay" => o.actuator.delay_periods = Some(number(&key, v)?),
+            "report_saturation" => {
+                o.actuator.report_saturation = Some(v.extract().map_err(|_| {
+                    PyTypeError::new_err("`report_saturation` must be True or False")
+                })?)
+            }
+            "drive" => {
+                if v.is_instance_of::<PyString>() {
+                    let name: String = v.extract()?;
+                    o.drive.kind = Some(name.parse().map_err(value_error)?);
+                } else if v.is_instance_of::<PyDict>() {
+                    o.drive.spec = Some(from_py("drive", v)?);
+                } else {
+                    return Err(PyTypeError::new_err(
+                        "`drive` must be a controller name (\"pd\", \"pid\", ...) or a dict of its settings",
+                    ));
+                }
+            }
+            "drive_ticks" => o.drive.ticks = Some(number(&key, v)?),
+            "drive_kp" => o.drive.tuning.kp = Some(number(&key, v)?),
+            "drive_kd" => o.drive.tuning.kd = Some(number(&key, v)?),
             "kp" => tuning.kp = Some(number(&key, v)?),
             "kd" => tuning.kd = Some(number(&key, v)?),
             "beta" => tuning.beta = Some(number(&key, v)?),

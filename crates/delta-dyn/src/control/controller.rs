@@ -19,6 +19,15 @@ pub struct ControlInput<'a> {
     pub qd: Vector3<f64>,
     /// The joint reference.
     pub reference: &'a JointRef,
+    /// The command of the existing drive this controller works beside, at
+    /// this step, N·m: present when the run has a [`Drive`](crate::Drive),
+    /// whose torque the plant adds to this controller's. SLIT2FNN and
+    /// T1FNN then learn from it in place of their own PD.
+    pub tau_fb: Option<Vector3<f64>>,
+    /// Per joint, whether the actuator limited the torque during the
+    /// previous period (an [`Actuator`](crate::Actuator) that reports
+    /// saturation): SLIT2FNN and T1FNN freeze learning for the joint.
+    pub saturated: [bool; 3],
 }
 
 impl ControlInput<'_> {

@@ -67,6 +67,22 @@ impl Controller for Pd {
     fn reset(&mut self) {}
 }
 
+/// No controller: zero torque on every joint. Beside a
+/// [`Drive`](crate::Drive) the drive alone controls the robot (the
+/// baseline a retrofit is measured against).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct NoTorque;
+
+impl Controller for NoTorque {
+    fn name(&self) -> &str {
+        "none"
+    }
+    fn control(&mut self, _: &ControlInput<'_>) -> Result<ControlOutput, Error> {
+        Ok(ControlOutput::default())
+    }
+    fn reset(&mut self) {}
+}
+
 /// PID gains with a bound on the integral term.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -3,7 +3,7 @@
 
 use crate::error::Error;
 use crate::{ControlInput, ControlOutput, Controller, JointLearning};
-use it2fnn::{Config, Kind, Slit2fnn};
+use it2fnn::{Config, Feedback, Kind, Slit2fnn};
 use serde::{Deserialize, Serialize};
 
 /// The learning controllers' settings: MFs per input and the `it2fnn`
@@ -97,10 +97,45 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
         let (e, de) = (i.e(), i.de());
         let mut out = ControlOutput::default();
         for (k, c) in self.joints.iter_mut().enumerate() {
-            let o = c.step(e[k], de[k], i.dt)?;
-            out.tau[k] = o.tau;
-            out.tau_pd[k] = o.tau_pd;
-            out.tau_nn[k] = o.tau_nn;
+            let (e, de) = (e[k], de[k]);
+            match i.tau_fb {
+                // Beside an existing drive: learn from its command and add
+                // only the network's torque (τ = τ_fb − τ_NN, Eq. 30 with
+                // the drive as the PD).
+                Some(fb) => {
+                    let feedback = Feedback {
+                        e,
+                        de,
+                        tau_fb: fb[k],
+                        saturated: i.saturated[k],
+                    };
+                    let nn = c.step_feedback(feedback, i.dt)?;
+                    out.tau[k] = -nn;
+                    out.tau_nn[k] = nn;
+                }
+                // The paper's controller with its own PD; identical to
+                // `step` (bit for bit) unless the actuator saturated.
+                None if i.saturated[k] => {
+                    let cfg = c.config();
+                    let tau_pd = cfg.kp * e + cfg.kd * de;
+                    let feedback = Feedback {
+                        e,
+                        de,
+                        tau_fb: tau_pd,
+                        saturated: true,
+                    };
+                    let nn = c.step_feedback(feedback, i.dt)?;
+                    out.tau[k] = tau_pd - nn;
+                    out.tau_pd[k] = tau_pd;
+                    out.tau_nn[k] = nn;
+                }
+                None => {
+                    let o = c.step(e, de, i.dt)?;
+                    out.tau[k] = o.tau;
+                    out.tau_pd[k] = o.tau_pd;
+                    out.tau_nn[k] = o.tau_nn;
+                }
+            }
         }
         Ok(out)
     }

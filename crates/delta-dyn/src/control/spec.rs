@@ -4,14 +4,14 @@
 
 use crate::error::Error;
 use crate::{
-    ComputedTorque, ComputedTorqueConfig, Controller, DeltaParams, NetworkConfig, Pd, PdGains,
-    PdGravity, PdGravityConfig, Pid, PidGains, learning_controller,
+    ComputedTorque, ComputedTorqueConfig, Controller, DeltaParams, NetworkConfig, NoTorque, Pd,
+    PdGains, PdGravity, PdGravityConfig, Pid, PidGains, learning_controller,
 };
 use it2fnn::Kind;
 use serde::{Deserialize, Serialize};
 
 /// The controllers a run can use, by their names (`slit2fnn`, `t1fnn`,
-/// `pd`, `pid`, `pd-gravity`, `computed-torque`).
+/// `pd`, `pid`, `pd-gravity`, `computed-torque`, `none`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
@@ -28,6 +28,9 @@ pub enum ControllerKind {
     PdGravity,
     /// Model-based computed torque.
     ComputedTorque,
+    /// No controller, zero torque: beside a [`Drive`](crate::Drive), the
+    /// drive alone (the baseline of a retrofit).
+    None,
     /// The caller's own controller (Python code, a policy): a description
     /// can name it but not build it; see [`ValidRun::run_with`](crate::ValidRun::run_with).
     #[cfg_attr(feature = "clap", value(skip))]
@@ -35,7 +38,8 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
-    /// Every kind, in the order tables list them.
+    /// Every kind that controls alone, in the order tables list them
+    /// (not [`None`](Self::None) nor [`External`](Self::External)).
     pub const ALL: [ControllerKind; 6] = [
         ControllerKind::Pd,
         ControllerKind::Pid,
@@ -54,6 +58,7 @@ impl ControllerKind {
             ControllerKind::Pid => "pid",
             ControllerKind::PdGravity => "pd-gravity",
             ControllerKind::ComputedTorque => "computed-torque",
+            ControllerKind::None => "none",
             ControllerKind::External => "external",
         }
     }
@@ -80,11 +85,12 @@ impl std::str::FromStr for ControllerKind {
     fn from_str(s: &str) -> Result<Self, Error> {
         Self::ALL
             .into_iter()
+            .chain([ControllerKind::None])
             .find(|k| k.name() == s)
             .ok_or_else(|| Error::UnknownName {
                 what: "controller",
                 name: s.to_string(),
-                allowed: "slit2fnn, t1fnn, pd, pid, pd-gravity, computed-torque",
+                allowed: "slit2fnn, t1fnn, pd, pid, pd-gravity, computed-torque, none",
             })
     }
 }
@@ -115,6 +121,8 @@ pub enum ControllerSpec {
     PdGravity(PdGravityConfig),
     /// Computed torque from a model.
     ComputedTorque(ComputedTorqueConfig),
+    /// No controller (zero torque): with a drive, the drive alone.
+    None {},
     /// The caller's own controller, given to the run alongside the
     /// description (a log of such a run replays only with it).
     External {},
@@ -149,6 +157,7 @@ impl ControllerSpec {
             Self::Pid(_) => ControllerKind::Pid,
             Self::PdGravity(_) => ControllerKind::PdGravity,
             Self::ComputedTorque(_) => ControllerKind::ComputedTorque,
+            Self::None {} => ControllerKind::None,
             Self::External {} => ControllerKind::External,
         }
     }
@@ -161,7 +170,7 @@ impl ControllerSpec {
             Self::Pid(g) => g.validate(),
             Self::PdGravity(c) => c.validate(),
             Self::ComputedTorque(c) => c.validate(),
-            Self::External {} => Ok(()),
+            Self::None {} | Self::External {} => Ok(()),
         }
     }
 
@@ -175,6 +184,7 @@ impl ControllerSpec {
             Self::Pid(g) => Box::new(Pid::new(*g)?),
             Self::PdGravity(c) => Box::new(PdGravity::new(*c, params)?),
             Self::ComputedTorque(c) => Box::new(ComputedTorque::new(*c, params)?),
+            Self::None {} => Box::new(NoTorque),
             Self::External {} => {
                 return Err(Error::External {
                     what: "controller",
@@ -197,7 +207,7 @@ impl ControllerSpec {
             Self::Pd(g) => Some(*g),
             Self::Pid(g) => Some(g.pd()),
             Self::PdGravity(c) => Some(c.pd()),
-            Self::ComputedTorque(_) | Self::External {} => None,
+            Self::ComputedTorque(_) | Self::None {} | Self::External {} => None,
         }
     }
 
@@ -223,7 +233,7 @@ impl ControllerSpec {
             Self::Pd(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
             Self::Pid(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
             Self::PdGravity(c) => (Some(&mut c.kp), Some(&mut c.kd), None),
-            Self::ComputedTorque(_) | Self::External {} => (None, None, None),
+            Self::ComputedTorque(_) | Self::None {} | Self::External {} => (None, None, None),
         };
         let mut unused = Vec::new();
         for (name, want, slot) in [("kp", t.kp, kp), ("kd", t.kd, kd), ("beta", t.beta, beta)] {
@@ -265,6 +275,7 @@ impl ControllerConfig {
             ControllerKind::Pid => ControllerSpec::Pid(self.pid),
             ControllerKind::PdGravity => ControllerSpec::PdGravity(self.pd_gravity),
             ControllerKind::ComputedTorque => ControllerSpec::ComputedTorque(self.computed_torque),
+            ControllerKind::None => ControllerSpec::None {},
             ControllerKind::External => ControllerSpec::External {},
         }
     }

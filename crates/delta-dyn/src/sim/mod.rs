@@ -1,7 +1,9 @@
 //! Runs: the description ([`RunSpec`]), its one validation
 //! ([`ValidRun`]), the closed loop, where samples go ([`Sink`]), metrics,
-//! sensor noise, cancellation and the [`Report`].
+//! sensor noise, the actuator and drive around the plant, cancellation and
+//! the [`Report`].
 
+mod actuator;
 mod cancel;
 mod metrics;
 mod noise;
@@ -10,6 +12,7 @@ mod run;
 mod sink;
 mod spec;
 
+pub use actuator::*;
 pub use cancel::*;
 pub use metrics::*;
 pub use noise::*;

@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 /// `duration_s`, `dt_s`, `payload_kg`, the whole-run [`Metrics`] fields
 /// flat (`rmse_joint_rad`, `rmse_position_m`, `max_abs_error_joint_rad`,
 /// `max_abs_error_position_m`, `from_s`, `to_s`, `samples`), `window`,
-/// `takeover_time_s`, `takeover_per_joint_s`, `guard_counts`,
-/// `wall_time_s`, `real_time_factor`.
+/// `takeover_time_s`, `takeover_per_joint_s`, `guard_counts`, `actuator`
+/// (runs with an actuator only), `wall_time_s`, `real_time_factor`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// The run's name ([`RunSpec::display_name`](crate::RunSpec::display_name)).
@@ -38,6 +38,10 @@ pub struct Report {
     /// Guard counters summed over the joints at the end; None for
     /// controllers that do not learn.
     pub guard_counts: Option<GuardStats>,
+    /// What the actuator limited, for runs with an
+    /// [`Actuator`](crate::Actuator) (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<crate::ActuatorStats>,
     /// Wall-clock time of the closed loop, s.
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.

@@ -4,9 +4,9 @@
 
 use crate::error::{Error, check};
 use crate::{
-    Cancel, ControlInput, ControlOutput, Controller, Delta, Event, Gaussian, JointRef,
-    MetricsAccumulator, Pd, Report, RunSpec, Sample, Sink, State, Takeover, Trajectory,
-    check_payload, check_workspace, joint_reference,
+    ActuatorState, Cancel, ControlInput, ControlOutput, Controller, Delta, Event, Gaussian,
+    JointRef, MetricsAccumulator, NoTorque, Pd, Report, RunSpec, Sample, Sink, State, Takeover,
+    Trajectory, check_payload, check_workspace, joint_reference,
 };
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
@@ -96,6 +96,12 @@ fn check_spec(s: &RunSpec) -> Result<(), Error> {
             n.qd_std_rad_s >= 0.0,
             "[0, inf) rad/s",
         )?;
+    }
+    if let Some(a) = &s.actuator {
+        a.validate()?;
+    }
+    if let Some(d) = &s.drive {
+        d.validate()?;
     }
     s.controller.validate()
 }
@@ -206,13 +212,17 @@ impl ValidRun {
     }
 
     /// The description's controllers, as [`run`](Self::run) uses them: the
-    /// controller alone, or, with a switch, PD with its gains first and the
-    /// controller second.
+    /// controller alone, or, with a switch, PD with its gains first (no
+    /// torque of its own beside a [`Drive`](crate::Drive): the drive alone)
+    /// and the controller second.
     #[allow(clippy::type_complexity)]
     pub fn controllers(&self) -> Result<(Box<dyn Controller>, Option<Box<dyn Controller>>), Error> {
         let c = &self.spec.controller;
         let ctl = c.build(&self.spec.robot)?;
         Ok(match self.spec.switch_at_s {
+            // Beside a drive, the drive is the controller before the
+            // switch: the run's controller joins it then (a retrofit).
+            Some(_) if self.spec.drive.is_some() => (Box::new(NoTorque), Some(ctl)),
             Some(_) => (
                 Box::new(Pd::new(c.pd_gains().unwrap_or_default())?),
                 Some(ctl),
@@ -254,6 +264,8 @@ impl ValidRun {
             _ => first,
         };
         let controller = match (switch_at, second.as_deref()) {
+            // Beside a drive, the first is no torque (the drive alone).
+            (Some(_), Some(c)) if self.spec.drive.is_some() => c.name().to_string(),
             (Some(_), Some(c)) => format!("{}+{}", first.name(), c.name()),
             _ => first.name().to_string(),
         };
@@ -294,6 +306,11 @@ pub struct Stepper<'a> {
     payload: f64,
     reference: JointRef,
     measured: (Vector3<f64>, Vector3<f64>),
+    actuator: Option<ActuatorState>,
+    /// The drive's controller and its ticks per control period.
+    drive: Option<(Box<dyn Controller>, u32)>,
+    /// The drive's command at the start of this period.
+    tau_fb: Option<Vector3<f64>>,
     start: Instant,
 }
 
@@ -334,6 +351,12 @@ impl<'a> Stepper<'a> {
             payload: spec.payload_kg,
             reference: joint_reference(&run.robot, traj, 0.0)?,
             measured: (q0, Vector3::zeros()),
+            actuator: spec.actuator.map(ActuatorState::new),
+            drive: match &spec.drive {
+                Some(d) => Some((d.controller.build(&spec.robot)?, d.ticks)),
+                None => None,
+            },
+            tau_fb: None,
             start: Instant::now(),
             run,
         };
@@ -374,7 +397,8 @@ impl<'a> Stepper<'a> {
     }
 
     /// What a controller sees at this step: the measured `q`, `q̇` (with
-    /// the sensor noise, if any) and the joint reference.
+    /// the sensor noise and the encoder, if any), the joint reference, the
+    /// drive's command (with a drive) and the actuator's saturation status.
     pub fn input(&self) -> ControlInput<'_> {
         ControlInput {
             t: self.t(),
@@ -382,21 +406,46 @@ impl<'a> Stepper<'a> {
             q: self.measured.0,
             qd: self.measured.1,
             reference: &self.reference,
+            tau_fb: self.tau_fb,
+            saturated: self.saturated(),
         }
     }
 
-    /// The reference, payload and measurement of step `k`.
+    /// The saturation status the actuator reports now.
+    fn saturated(&self) -> [bool; 3] {
+        self.actuator
+            .as_ref()
+            .map_or([false; 3], ActuatorState::saturated)
+    }
+
+    /// The drive's period, s.
+    fn tick_s(&self) -> f64 {
+        let ticks = self.drive.as_ref().map_or(1, |d| d.1);
+        self.run.spec.dt_s / f64::from(ticks)
+    }
+
+    /// The reference, payload and measurement of step `k`, and the drive's
+    /// command from that measurement.
     fn observe(&mut self) -> Result<(), Error> {
         let t = self.t();
+        let h = self.tick_s();
         self.payload = self.run.payload_at(t);
         self.max_payload = self.max_payload.max(self.payload);
         self.reference = joint_reference(&self.run.robot, self.run.trajectory.as_ref(), t)?;
-        let (mut qm, mut qdm) = (self.state.q, self.state.qd);
-        if let Some((cfg, g)) = self.noise.as_mut() {
-            qm += Vector3::from_fn(|_, _| g.normal() * cfg.q_std_rad);
-            qdm += Vector3::from_fn(|_, _| g.normal() * cfg.qd_std_rad_s);
+        self.measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
+        let saturated = self.saturated();
+        if let Some((drive, _)) = self.drive.as_mut() {
+            let input = ControlInput {
+                t,
+                dt: h,
+                q: self.measured.0,
+                qd: self.measured.1,
+                reference: &self.reference,
+                tau_fb: None,
+                saturated,
+            };
+            self.tau_fb = Some(drive.control(&input)?.tau);
         }
-        self.measured = (qm, qdm);
         Ok(())
     }
 
@@ -419,53 +468,84 @@ impl<'a> Stepper<'a> {
                 allowed: "fewer steps than the run has",
             });
         }
-        let (run, t) = (&*self.run, self.t());
-        let spec = &run.spec;
-        let (dt, payload) = (spec.dt_s, self.payload);
-        let tau = out.tau + run.disturbance_at(t);
-        let x = run.robot.forward_kinematics(&self.state.q)?;
-        let sample = Sample {
-            t,
-            q: self.state.q,
-            q_ref: self.reference.q,
-            qd: self.state.qd,
-            qd_ref: self.reference.qd,
-            x,
-            x_ref: self.reference.pose.x,
-            tau,
-            tau_pd: out.tau_pd,
-            tau_nn: out.tau_nn,
-            payload_kg: payload,
-            controller,
-            learning,
+        let t = self.t();
+        let (ticks, h_tick) = (self.drive.as_ref().map_or(1, |d| d.1), self.tick_s());
+        let substeps = self.run.spec.substeps;
+        let h = h_tick / f64::from(substeps);
+        let payload = self.payload;
+        // The controller's command due now (delayed by the actuator),
+        // held over the period; the drive's own loop adds to it each tick.
+        let command = match self.actuator.as_mut() {
+            Some(a) => a.delay(out.tau),
+            None => out.tau,
         };
-        if !tau.iter().all(|v| v.is_finite()) {
-            return Err(Error::Diverged {
-                time: t,
-                what: "torque",
-            });
+        for j in 0..ticks {
+            let tj = t + f64::from(j) * h_tick;
+            let tau_fb = if j == 0 {
+                self.tau_fb
+            } else {
+                self.drive_tick(tj, h_tick)?
+            };
+            let run = &*self.run;
+            let want = match tau_fb {
+                Some(fb) => fb + command,
+                None => command,
+            };
+            let applied = match self.actuator.as_mut() {
+                Some(a) => a.limit(want, h_tick),
+                None => want,
+            };
+            let tau = applied + run.disturbance_at(tj);
+            if !tau.iter().all(|v| v.is_finite()) {
+                return Err(Error::Diverged {
+                    time: tj,
+                    what: "torque",
+                });
+            }
+            if j == 0 {
+                let x = run.robot.forward_kinematics(&self.state.q)?;
+                let sample = Sample {
+                    t,
+                    q: self.state.q,
+                    q_ref: self.reference.q,
+                    qd: self.state.qd,
+                    qd_ref: self.reference.qd,
+                    x,
+                    x_ref: self.reference.pose.x,
+                    tau,
+                    // Beside a drive, the feedback part is the drive's.
+                    tau_pd: tau_fb.map_or(out.tau_pd, |fb| fb + out.tau_pd),
+                    tau_nn: out.tau_nn,
+                    payload_kg: payload,
+                    controller,
+                    learning,
+                };
+                sink.record(&sample)?;
+                self.all.add(&sample);
+                self.window.add(&sample);
+                self.takeover.add(&sample);
+            }
+            for _ in 0..substeps {
+                self.state = run
+                    .spec
+                    .integrator
+                    .step(&run.robot, &self.state, &tau, payload, h)?;
+            }
+            if !(self
+                .state
+                .q
+                .iter()
+                .chain(self.state.qd.iter())
+                .all(|v| v.is_finite()))
+            {
+                return Err(Error::Diverged {
+                    time: tj + h_tick,
+                    what: "joint state",
+                });
+            }
         }
-        sink.record(&sample)?;
-        self.all.add(&sample);
-        self.window.add(&sample);
-        self.takeover.add(&sample);
-        let h = dt / f64::from(spec.substeps);
-        for _ in 0..spec.substeps {
-            self.state = spec
-                .integrator
-                .step(&run.robot, &self.state, &tau, payload, h)?;
-        }
-        if !(self
-            .state
-            .q
-            .iter()
-            .chain(self.state.qd.iter())
-            .all(|v| v.is_finite()))
-        {
-            return Err(Error::Diverged {
-                time: t + dt,
-                what: "joint state",
-            });
+        if let Some(a) = self.actuator.as_mut() {
+            a.end_period();
         }
         self.k += 1;
         if !self.done() {
@@ -474,14 +554,43 @@ impl<'a> Stepper<'a> {
         Ok(())
     }
 
+    /// One drive period inside the control period, at `t` (not the
+    /// first): the drive measures and computes its command.
+    fn drive_tick(&mut self, t: f64, h: f64) -> Result<Option<Vector3<f64>>, Error> {
+        let saturated = self.saturated();
+        let run = &*self.run;
+        let Some((drive, _)) = self.drive.as_mut() else {
+            return Ok(None);
+        };
+        let reference = joint_reference(&run.robot, run.trajectory.as_ref(), t)?;
+        let (q, qd) = measure(&self.state, &mut self.noise, &mut self.actuator, h);
+        let input = ControlInput {
+            t,
+            dt: h,
+            q,
+            qd,
+            reference: &reference,
+            tau_fb: None,
+            saturated,
+        };
+        Ok(Some(drive.control(&input)?.tau))
+    }
+
     /// The report of the steps applied, for a controller named `controller`
     /// whose final learning state is `learning` (for the guard counters).
+    /// Beside a drive the report names both: `pd-drive+slit2fnn`, or
+    /// `pd-drive` for the drive alone (controller `none`).
     pub fn report(
         &self,
         controller: String,
         learning: Option<[crate::JointLearning; 3]>,
     ) -> Report {
         let spec = &self.run.spec;
+        let controller = match (&self.drive, controller.as_str()) {
+            (None, _) => controller,
+            (Some((d, _)), "none") => format!("{}-drive", d.name()),
+            (Some((d, _)), c) => format!("{}-drive+{c}", d.name()),
+        };
         let end = self.k as f64 * spec.dt_s;
         let guard_counts = learning.map(|j| {
             j.iter().fold(GuardStats::default(), |mut a, l| {
@@ -501,6 +610,7 @@ impl<'a> Stepper<'a> {
             takeover_time_s: self.takeover.overall(),
             takeover_per_joint_s: self.takeover.per_joint(),
             guard_counts,
+            actuator: self.actuator.as_ref().map(|a| a.stats),
             wall_time_s,
             real_time_factor: if wall_time_s > 0.0 {
                 spec.duration_s / wall_time_s
@@ -508,5 +618,25 @@ impl<'a> Stepper<'a> {
                 f64::INFINITY
             },
         }
+    }
+}
+
+/// What the sensors report of `state`: the angle and rate with the sensor
+/// noise, if any, through the encoder, if any (`h` s after the previous
+/// measurement).
+fn measure(
+    state: &State,
+    noise: &mut Option<(crate::Noise, Gaussian)>,
+    actuator: &mut Option<ActuatorState>,
+    h: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let (mut qm, mut qdm) = (state.q, state.qd);
+    if let Some((cfg, g)) = noise.as_mut() {
+        qm += Vector3::from_fn(|_, _| g.normal() * cfg.q_std_rad);
+        qdm += Vector3::from_fn(|_, _| g.normal() * cfg.qd_std_rad_s);
+    }
+    match actuator.as_mut() {
+        Some(a) => a.measure(qm, qdm, h),
+        None => (qm, qdm),
     }
 }

@@ -4,7 +4,7 @@
 //! in one place, [`ValidRun::new`](crate::ValidRun::new).
 
 use crate::error::Error;
-use crate::{ControllerSpec, DeltaParams, Integrator, TrajectorySpec, ValidRun};
+use crate::{Actuator, ControllerSpec, DeltaParams, Drive, Integrator, TrajectorySpec, ValidRun};
 use serde::{Deserialize, Serialize};
 
 /// Something that happens during a run.
@@ -139,6 +139,12 @@ pub struct RunSpec {
     pub events: Vec<Event>,
     /// Sensor noise. Default none.
     pub noise: Option<Noise>,
+    /// The actuator's limits, encoder and delay. Default none (the ideal
+    /// actuator of the paper).
+    pub actuator: Option<Actuator>,
+    /// An existing drive controller the run's controller works beside (a
+    /// retrofit). Default none: the run's controller alone.
+    pub drive: Option<Drive>,
     /// Sim 2's switch: PD alone until this time (s), then the controller.
     /// The PD has the controller's own gains
     /// ([`ControllerSpec::pd_gains`]; the default gains for computed
@@ -170,6 +176,8 @@ impl Default for RunSpec {
             payload_kg: 0.0,
             events: Vec::new(),
             noise: None,
+            actuator: None,
+            drive: None,
             switch_at_s: None,
             duration_s: 8.0,
             dt_s: 1e-3,

@@ -1,0 +1,280 @@
+//! The actuator and the drive around the plant: what a real servo does to
+//! the commanded torque (saturation, slew-rate limit, computation delay)
+//! and to the measured angle (encoder quantization, velocity by finite
+//! differences), and an existing drive controller running at its own rate,
+//! whose command the run's controller only sees (a retrofit,
+//! `docs/RETROFIT.md`).
+
+use crate::error::{Error, check};
+use crate::{ControllerKind, ControllerSpec, PdGains};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// The actuator of every joint (the same on the three): each limit is
+/// optional, and none is the ideal actuator of the paper.
+///
+/// ```toml
+/// [actuator]
+/// torque_limit_nm = 12.0
+/// encoder_counts = 16384
+/// delay_periods = 1
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Actuator {
+    /// The largest torque the drive applies, `|τ| ≤` this, N·m. Default
+    /// none. Range: > 0.
+    pub torque_limit_nm: Option<f64>,
+    /// The largest rate of change of the applied torque, N·m/s (per
+    /// drive tick, `|Δτ| ≤ slew · dt`). Default none. Range: > 0.
+    pub slew_nm_per_s: Option<f64>,
+    /// Encoder counts per revolution of the joint: the measured angle is
+    /// the nearest count (`2π / counts` rad apart) and the measured rate
+    /// the difference of two successive measured angles over the drive's
+    /// period, as a drive computes it (the rate noise of
+    /// [`Noise`](crate::Noise) is then unused; its angle noise is added
+    /// before quantization). Default none (exact angles). Range: 2 to
+    /// 2³⁰.
+    pub encoder_counts: Option<u32>,
+    /// Computation delay, whole control periods: the controller's command
+    /// of step `k` is applied during period `k + delay_periods` (zero
+    /// torque from the controller before its first command arrives). With
+    /// a [`Drive`], it delays the run controller's torque, not the drive's
+    /// own loop. Default 0. Range: 0 to 1000.
+    pub delay_periods: u32,
+    /// Whether the drive tells the controller that it limited the torque
+    /// (a status bit, one period late): SLIT2FNN and T1FNN then freeze
+    /// their learning for that step (anti-windup). Default true.
+    pub report_saturation: bool,
+}
+
+impl Default for Actuator {
+    fn default() -> Self {
+        Self {
+            torque_limit_nm: None,
+            slew_nm_per_s: None,
+            encoder_counts: None,
+            delay_periods: 0,
+            report_saturation: true,
+        }
+    }
+}
+
+impl Actuator {
+    /// Largest [`encoder_counts`](Self::encoder_counts): beyond, the count
+    /// grid is finer than the `f64` angle near ±π resolves usefully.
+    pub const MAX_ENCODER_COUNTS: u32 = 1 << 30;
+    /// Largest [`delay_periods`](Self::delay_periods).
+    pub const MAX_DELAY_PERIODS: u32 = 1000;
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), Error> {
+        if let Some(l) = self.torque_limit_nm {
+            check("actuator torque_limit_nm", l, l > 0.0, "(0, inf) N·m")?;
+        }
+        if let Some(s) = self.slew_nm_per_s {
+            check("actuator slew_nm_per_s", s, s > 0.0, "(0, inf) N·m/s")?;
+        }
+        if let Some(c) = self.encoder_counts {
+            check(
+                "actuator encoder_counts",
+                f64::from(c),
+                (2..=Self::MAX_ENCODER_COUNTS).contains(&c),
+                "2 to 1073741824 counts per revolution",
+            )?;
+        }
+        check(
+            "actuator delay_periods",
+            f64::from(self.delay_periods),
+            self.delay_periods <= Self::MAX_DELAY_PERIODS,
+            "0 to 1000 periods",
+        )
+    }
+
+    /// The angle between two encoder counts, rad.
+    pub fn encoder_resolution_rad(&self) -> Option<f64> {
+        self.encoder_counts
+            .map(|c| 2.0 * core::f64::consts::PI / f64::from(c))
+    }
+}
+
+/// An existing drive's own controller, run by the plant at `ticks` drive
+/// periods per control period (`ticks = 4` with a 1 ms control period: a
+/// 4 kHz drive loop under a 1 kHz learning loop). The run's controller
+/// sees the drive's command `τ_fb` at the start of each control period
+/// ([`ControlInput::tau_fb`](crate::ControlInput::tau_fb)) and adds its
+/// own torque to the drive's, held over the period: SLIT2FNN then learns
+/// from the drive (feedback-error learning) and adds `−τ_NN`.
+///
+/// ```toml
+/// [drive]
+/// ticks = 4
+/// [drive.controller]
+/// kind = "pid"
+/// kp = 80.0
+/// kd = 5.0
+/// ki = 50.0
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Drive {
+    /// The drive's controller: `pd`, `pid`, `pd-gravity` or
+    /// `computed-torque` with its settings. Default PD with the default
+    /// gains ([`PdGains::default`]).
+    pub controller: ControllerSpec,
+    /// Drive periods per control period. Default 1. Range: 1 to 100.
+    pub ticks: u32,
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Self {
+            controller: ControllerSpec::Pd(PdGains::default()),
+            ticks: 1,
+        }
+    }
+}
+
+impl Drive {
+    /// Largest [`ticks`](Self::ticks).
+    pub const MAX_TICKS: u32 = 100;
+
+    /// Checks the drive's controller and its rate.
+    pub fn validate(&self) -> Result<(), Error> {
+        check(
+            "drive ticks",
+            f64::from(self.ticks),
+            (1..=Self::MAX_TICKS).contains(&self.ticks),
+            "1 to 100 drive periods per control period",
+        )?;
+        match self.controller.kind() {
+            ControllerKind::Pd
+            | ControllerKind::Pid
+            | ControllerKind::PdGravity
+            | ControllerKind::ComputedTorque => self.controller.validate(),
+            other => Err(Error::UnknownName {
+                what: "drive controller",
+                name: other.name().to_string(),
+                allowed: "pd, pid, pd-gravity, computed-torque",
+            }),
+        }
+    }
+}
+
+/// How often the actuator limited each joint's torque during a run, and
+/// the largest torque asked of it: in the [`Report`](crate::Report) of a
+/// run with an [`Actuator`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ActuatorStats {
+    /// Control periods in which saturation or the slew limit changed the
+    /// joint's torque, per joint.
+    pub limited_periods: [u64; 3],
+    /// The largest `|τ|` commanded (before the limits), per joint, N·m.
+    pub peak_command_nm: [f64; 3],
+}
+
+/// The actuator in operation: the delay line of commands, the last applied
+/// torque (for the slew limit), the last measured angle (for the rate)
+/// and what it limited.
+#[derive(Debug, Clone)]
+pub(crate) struct ActuatorState {
+    cfg: Actuator,
+    resolution: Option<f64>,
+    delay: VecDeque<Vector3<f64>>,
+    applied: Vector3<f64>,
+    last_q: Option<Vector3<f64>>,
+    /// Joints limited during the current control period.
+    limited_now: [bool; 3],
+    /// Joints limited during the previous control period (what the drive
+    /// reports).
+    limited_prev: [bool; 3],
+    pub(crate) stats: ActuatorStats,
+}
+
+impl ActuatorState {
+    pub(crate) fn new(cfg: Actuator) -> Self {
+        Self {
+            cfg,
+            resolution: cfg.encoder_resolution_rad(),
+            delay: std::iter::repeat_n(Vector3::zeros(), cfg.delay_periods as usize).collect(),
+            applied: Vector3::zeros(),
+            last_q: None,
+            limited_now: [false; 3],
+            limited_prev: [false; 3],
+            stats: ActuatorStats::default(),
+        }
+    }
+
+    /// What the encoder reports for the (noisy) angle `q` and rate `qd`,
+    /// `h` seconds after the previous measurement.
+    pub(crate) fn measure(
+        &mut self,
+        q: Vector3<f64>,
+        qd: Vector3<f64>,
+        h: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let Some(res) = self.resolution else {
+            return (q, qd);
+        };
+        let qm = q.map(|v| (v / res).round() * res);
+        // At the first measurement the robot is at rest: no difference
+        // yet, the drive reports 0.
+        let qdm = self.last_q.map_or(Vector3::zeros(), |prev| (qm - prev) / h);
+        self.last_q = Some(qm);
+        (qm, qdm)
+    }
+
+    /// The controller's command of this period in, the one due now out
+    /// (`delay_periods` periods old).
+    pub(crate) fn delay(&mut self, command: Vector3<f64>) -> Vector3<f64> {
+        if self.cfg.delay_periods == 0 {
+            return command;
+        }
+        self.delay.push_back(command);
+        self.delay.pop_front().unwrap_or(command)
+    }
+
+    /// The torque applied for `want` over one drive period of `h` s:
+    /// saturated, then slew-limited from the last applied torque.
+    pub(crate) fn limit(&mut self, want: Vector3<f64>, h: f64) -> Vector3<f64> {
+        let mut tau = want;
+        for k in 0..3 {
+            self.stats.peak_command_nm[k] = self.stats.peak_command_nm[k].max(want[k].abs());
+            if let Some(l) = self.cfg.torque_limit_nm {
+                tau[k] = tau[k].clamp(-l, l);
+            }
+            if let Some(s) = self.cfg.slew_nm_per_s {
+                let step = s * h;
+                tau[k] = tau[k].clamp(self.applied[k] - step, self.applied[k] + step);
+            }
+            if tau[k] != want[k] {
+                self.limited_now[k] = true;
+            }
+        }
+        self.applied = tau;
+        tau
+    }
+
+    /// Closes a control period: counts what was limited and makes it the
+    /// status the next period reports.
+    pub(crate) fn end_period(&mut self) {
+        for k in 0..3 {
+            if self.limited_now[k] {
+                self.stats.limited_periods[k] += 1;
+            }
+        }
+        self.limited_prev = self.limited_now;
+        self.limited_now = [false; 3];
+    }
+
+    /// The status the drive reports to the controller: the joints limited
+    /// in the previous period, if it reports them.
+    pub(crate) fn saturated(&self) -> [bool; 3] {
+        if self.cfg.report_saturation {
+            self.limited_prev
+        } else {
+            [false; 3]
+        }
+    }
+}
