@@ -154,6 +154,30 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         robot: Option<PathBuf>,
     },
+    /// The retrofit study: sims 1-3 and pick-and-place with an existing PD
+    /// drive, alone and with SLIT2FNN beside it, on an ideal actuator, a
+    /// 2^14-count encoder, one period of delay, a torque limit that binds,
+    /// all three, and a 4x faster drive loop (docs/RETROFIT.md).
+    ///
+    /// Examples:
+    ///   delta-cli retrofit
+    ///   delta-cli retrofit --encoder-counts 4096 --delay 2 --limit-fraction 0.8
+    ///   delta-cli retrofit --json > retrofit.json
+    #[command(verbatim_doc_comment)]
+    Retrofit {
+        /// Encoder counts per revolution of the encoder case
+        #[arg(long)]
+        encoder_counts: Option<u32>,
+        /// Delay of the delay case, control periods
+        #[arg(long, value_name = "PERIODS")]
+        delay: Option<u32>,
+        /// Torque limit as a fraction of the drive's peak torque on the ideal actuator, (0, 1]
+        #[arg(long, value_parser = units::number)]
+        limit_fraction: Option<f64>,
+        /// Print the rows as JSON instead
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the default robot and controller settings and a run description
     /// as TOML, or write them to files.
     ///
@@ -242,7 +266,21 @@ fn with_defaults(cmd: clap::Command) -> clap::Command {
         ("kd", net.kd.to_string()),
         ("beta", net.beta.to_string()),
     ];
-    let mut cmd = cmd;
+    let study = delta_run::RetrofitStudy::default();
+    let retrofit = [
+        ("encoder_counts", study.encoder_counts.to_string()),
+        ("delay", study.delay_periods.to_string()),
+        ("limit_fraction", study.limit_fraction.to_string()),
+    ];
+    let mut cmd = cmd.mut_subcommand("retrofit", |mut s| {
+        for (id, value) in &retrofit {
+            s = s.mut_arg(*id, |a| {
+                let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+                a.help(format!("{help} [default: {value}]"))
+            });
+        }
+        s
+    });
     for sub in ["run", "compare", "sweep"] {
         cmd = cmd.mut_subcommand(sub, |mut s| {
             for (id, value) in &defaults {

@@ -6,6 +6,7 @@ mod overrides;
 mod paper;
 mod plots;
 mod reproduce;
+mod retrofit;
 mod sweep;
 
 pub use compare::*;
@@ -14,4 +15,5 @@ pub use overrides::*;
 pub use paper::*;
 pub use plots::*;
 pub use reproduce::*;
+pub use retrofit::*;
 pub use sweep::*;

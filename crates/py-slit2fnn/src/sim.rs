@@ -381,6 +381,11 @@ pub(crate) fn simulate<'py>(
         Some(mut ctl) => {
             ctl.reset_py(py)?;
             match spec.switch_at_s {
+                // Beside a drive, the drive alone before the switch.
+                Some(_) if spec.drive.is_some() => {
+                    let mut none = delta_dyn::NoTorque;
+                    job.run_with(&never, Some(&mut rec), &mut none, Some(&mut ctl))
+                }
                 // Sim 2's first half: PD with the default gains (the
                 // caller's controller has none the description knows).
                 Some(_) => {
@@ -494,7 +499,11 @@ pub(crate) fn membership_curves<'py>(
 /// `controller` (a name), `controller_config` (dict of sections), `robot`
 /// (DeltaRobot or dict), `payload` (kg), `payload_at` (s), `duration` (s),
 /// `dt` (s), `substeps`, `switch_at` (s), `noise` (rad), `seed`, `kp`,
-/// `kd`, `beta`.
+/// `kd`, `beta`; a retrofit (docs/RETROFIT.md): `torque_limit` (N·m),
+/// `slew` (N·m/s), `encoder_counts`, `delay` (control periods),
+/// `report_saturation` (bool), `actuator` (a dict of the section),
+/// `drive` (a controller name or dict), `drive_ticks`, `drive_kp`,
+/// `drive_kd`.
 #[pyfunction]
 #[pyo3(signature = (spec = None, **options))]
 pub(crate) fn run_spec<'py>(

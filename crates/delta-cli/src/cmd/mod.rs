@@ -5,6 +5,7 @@ mod compare;
 mod defaults;
 mod inspect;
 mod reproduce;
+mod retrofit;
 mod run;
 mod sweep;
 
@@ -73,6 +74,12 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
             sweep::Target { out, emit_specs },
             cancel,
         ),
+        Command::Retrofit {
+            encoder_counts,
+            delay,
+            limit_fraction,
+            json,
+        } => retrofit::retrofit(encoder_counts, delay, limit_fraction, json, cancel),
         Command::Reproduce { out, json, robot } => {
             reproduce::reproduce(out.as_deref(), json, robot.as_deref(), cancel)
         }

@@ -172,6 +172,9 @@ pub struct ActuatorStats {
     pub limited_periods: [u64; 3],
     /// The largest `|τ|` commanded (before the limits), per joint, N·m.
     pub peak_command_nm: [f64; 3],
+    /// When the actuator first limited the joint's torque, s (`None`:
+    /// never).
+    pub first_limited_s: [Option<f64>; 3],
 }
 
 /// The actuator in operation: the delay line of commands, the last applied
@@ -235,9 +238,9 @@ impl ActuatorState {
         self.delay.pop_front().unwrap_or(command)
     }
 
-    /// The torque applied for `want` over one drive period of `h` s:
-    /// saturated, then slew-limited from the last applied torque.
-    pub(crate) fn limit(&mut self, want: Vector3<f64>, h: f64) -> Vector3<f64> {
+    /// The torque applied for `want` over one drive period of `h` s from
+    /// `t`: saturated, then slew-limited from the last applied torque.
+    pub(crate) fn limit(&mut self, want: Vector3<f64>, t: f64, h: f64) -> Vector3<f64> {
         let mut tau = want;
         for k in 0..3 {
             self.stats.peak_command_nm[k] = self.stats.peak_command_nm[k].max(want[k].abs());
@@ -250,6 +253,7 @@ impl ActuatorState {
             }
             if tau[k] != want[k] {
                 self.limited_now[k] = true;
+                self.stats.first_limited_s[k].get_or_insert(t);
             }
         }
         self.applied = tau;

@@ -492,7 +492,7 @@ impl<'a> Stepper<'a> {
                 None => command,
             };
             let applied = match self.actuator.as_mut() {
-                Some(a) => a.limit(want, h_tick),
+                Some(a) => a.limit(want, tj, h_tick),
                 None => want,
             };
             let tau = applied + run.disturbance_at(tj);
