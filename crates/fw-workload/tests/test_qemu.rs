@@ -4,7 +4,7 @@
 //!
 //! Needs `qemu-system-arm` and the `thumbv7em-none-eabihf` target, which
 //! `./scripts/test` installs.
-use fw_workload::{JOINTS, Joint, run};
+use fw_workload::{JOINTS, Joint, RETROFIT_STEPS, run, run_retrofit};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -16,6 +16,7 @@ fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/firmware-qemu")
 }
 
+/// Builds both firmware programs; returns the folder of their ELFs.
 fn build_firmware() -> PathBuf {
     let dir = firmware_dir();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -33,11 +34,13 @@ fn build_firmware() -> PathBuf {
         status.success(),
         "the firmware build failed (is the thumbv7em-none-eabihf target installed? `rustup target add thumbv7em-none-eabihf`)"
     );
-    dir.join("target/thumbv7em-none-eabihf/release/firmware-qemu")
+    dir.join("target/thumbv7em-none-eabihf/release")
 }
 
-/// Runs QEMU with `-icount shift=0` (one virtual ns per instruction, so
-/// SysTick counts instructions) and returns what the firmware printed.
+/// Runs QEMU with `-icount shift=0,sleep=off` (one virtual ns per
+/// instruction, so SysTick counts instructions; a sleeping core jumps to
+/// the next timer deadline instead of waiting in real time, so interrupt
+/// timing is deterministic) and returns what the firmware printed.
 fn run_qemu(elf: &Path) -> String {
     let mut child = Command::new("qemu-system-arm")
         .args(["-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
@@ -45,7 +48,7 @@ fn run_qemu(elf: &Path) -> String {
             "-semihosting-config",
             "enable=on,target=native",
             "-icount",
-            "shift=0",
+            "shift=0,sleep=off",
         ])
         .arg("-kernel")
         .arg(elf)
@@ -92,6 +95,24 @@ fn is_record(line: &str) -> bool {
     ["sample ", "outputs ", "params ", "theta "]
         .iter()
         .any(|p| line.starts_with(p))
+}
+
+fn is_retrofit_record(line: &str) -> bool {
+    [
+        "rsample ",
+        "routputs ",
+        "rparams ",
+        "rsaturated ",
+        "rtheta ",
+    ]
+    .iter()
+    .any(|p| line.starts_with(p))
+}
+
+/// The firmware programs are built once for both tests.
+fn firmware() -> &'static Path {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(build_firmware)
 }
 
 fn field(out: &str, key: &str, n: usize) -> u64 {
@@ -166,7 +187,7 @@ impl Elf {
 
 #[test]
 fn firmware_record_equals_the_host_record_bit_for_bit() {
-    let elf_path = build_firmware();
+    let elf_path = firmware().join("firmware-qemu");
     let out = run_qemu(&elf_path);
     assert!(
         out.lines().any(|l| l == "end"),
@@ -235,4 +256,52 @@ fn firmware_record_equals_the_host_record_bit_for_bit() {
         allocator.is_empty(),
         "no allocator may be linked: {allocator:?}"
     );
+}
+
+#[test]
+fn retrofit_interrupt_firmware_equals_the_host_bit_for_bit() {
+    let out = run_qemu(&firmware().join("retrofit"));
+    assert!(
+        out.lines().any(|l| l == "end"),
+        "the firmware did not finish:\n{out}"
+    );
+    let mut host = Vec::new();
+    run_retrofit(|l| host.push(l.to_string())).expect("the host retrofit runs");
+    let fw: Vec<&str> = out.lines().filter(|l| is_retrofit_record(l)).collect();
+    assert_eq!(fw.len(), host.len(), "record lengths differ:\n{out}");
+    for (a, b) in fw.iter().zip(&host) {
+        assert_eq!(*a, b.as_str(), "firmware and host records differ");
+    }
+    // Every period's interrupt ran, none found its predecessor unconsumed.
+    assert_eq!(field(&out, "isr_ticks_sum ", 4), u64::from(RETROFIT_STEPS));
+    assert_eq!(field(&out, "isr_ticks_sum ", 8), 0, "overruns:\n{out}");
+
+    // Measurements, for the notes and docs/RETROFIT.md (figures, not
+    // asserted).
+    let per_tick = field(&out, "calib_ticks ", 2) as f64 / field(&out, "calib_ticks ", 0) as f64;
+    let n = f64::from(RETROFIT_STEPS);
+    let isr = field(&out, "isr_ticks_sum ", 0) as f64 * per_tick / n;
+    let isr_max = field(&out, "isr_ticks_sum ", 2) as f64 * per_tick;
+    let thread = field(&out, "thread_ticks_sum ", 0) as f64 * per_tick / n;
+    eprintln!(
+        "retrofit interrupt (3 joints: drive PD + SLIT2FNN f32 + limit): {isr:.0} instructions on average, {isr_max:.0} at most (resolution {per_tick:.0}); the same step from thread mode {thread:.0}"
+    );
+    eprintln!(
+        "interrupt stack high-water mark (exception frame with FPU context + handler): {} bytes",
+        field(&out, "isr_stack_bytes ", 0)
+    );
+    // A 168 MHz Cortex-M4F has 168,000 cycles per 1 ms period. Most
+    // instructions of this code take 1 cycle (FPU arithmetic, ALU), loads
+    // and stores 1-2, VDIV/VSQRT 14, taken branches 2-4: 1-2 cycles per
+    // instruction bounds it, with zero-wait-state code memory (an STM32F4
+    // runs from flash through its ART cache), plus 12 cycles of exception
+    // entry and up to 17 more for lazy FPU stacking.
+    for cpi in [1.0, 2.0] {
+        let cycles = isr_max * cpi + 29.0;
+        eprintln!(
+            "at 168 MHz with {cpi} cycles per instruction: {cycles:.0} cycles, {:.1} % of the 1 kHz period (margin {:.1} %)",
+            100.0 * cycles / 168_000.0,
+            100.0 - 100.0 * cycles / 168_000.0
+        );
+    }
 }

@@ -1,0 +1,90 @@
+//! What both firmware programs share: SysTick timing calibrated in
+//! instructions, stack painting, and the error that stops a program.
+#![no_std]
+
+use core::arch::asm;
+
+/// SysTick's largest reload (it counts down, modulo 2²⁴).
+pub const RELOAD: u32 = 0x00ff_ffff;
+
+/// SysTick ticks from `t0` to `t1` (it counts down, modulo 2²⁴).
+pub fn ticks_between(t0: u32, t1: u32) -> u32 {
+    t0.wrapping_sub(t1) & RELOAD
+}
+
+/// Runs `n` iterations of a two-instruction loop (`subs`, `bne`): the
+/// calibration of ticks against instructions.
+#[inline(never)]
+pub fn known_loop(n: u32) {
+    // SAFETY: a register-only countdown loop; no memory is touched.
+    unsafe {
+        asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) n => _, options(nomem, nostack));
+    }
+}
+
+const PAINT: u32 = 0x5afe_c0de;
+/// Words painted below the stack pointer (16 KiB).
+pub const WINDOW_WORDS: usize = 4096;
+
+/// A painted stack window (only [`paint`] makes one).
+#[derive(Debug, Clone, Copy)]
+pub struct Painted {
+    bottom: *mut u32,
+}
+
+/// Fills the 16 KiB below the current stack pointer with a pattern and
+/// returns the window. Call it with interrupts masked, or when none can
+/// fire before it returns.
+#[inline(never)]
+pub fn paint() -> Painted {
+    let sp = cortex_m::register::msp::read() as *mut u32;
+    // SAFETY: the window lies below this leaf function's stack pointer and
+    // far above the statics (4 MiB of RAM), in memory no live object uses:
+    // every frame is above `sp`, and no interrupt runs while it is painted.
+    unsafe {
+        let bottom = sp.sub(WINDOW_WORDS);
+        for k in 0..WINDOW_WORDS {
+            bottom.add(k).write_volatile(PAINT);
+        }
+        Painted { bottom }
+    }
+}
+
+impl Painted {
+    /// The lowest overwritten word of the window, as bytes below `top`.
+    pub fn used_below(&self, top: usize) -> usize {
+        for k in 0..WINDOW_WORDS {
+            // SAFETY: reads back the window `paint` wrote, which stays
+            // mapped RAM below the stack.
+            let w = unsafe { self.bottom.add(k).read_volatile() };
+            if w != PAINT {
+                return top - (self.bottom as usize + 4 * k);
+            }
+        }
+        0
+    }
+}
+
+/// What can stop the firmware.
+#[derive(Debug)]
+pub enum Error {
+    /// The controller refused a step.
+    Controller(it2fnn::Error),
+    /// The core peripherals were already taken.
+    Peripherals,
+}
+
+impl From<it2fnn::Error> for Error {
+    fn from(e: it2fnn::Error) -> Self {
+        Error::Controller(e)
+    }
+}
+
+impl core::fmt::Display for Error {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Error::Controller(e) => write!(f, "{e}"),
+            Error::Peripherals => write!(f, "core peripherals already taken"),
+        }
+    }
+}
