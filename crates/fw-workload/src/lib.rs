@@ -7,7 +7,7 @@
 //! the host compute the same bits. The record ([`Line`]s) they both print is
 //! compared line by line by `tests/test_qemu.rs`.
 //!
-//! [`retrofit`] is the second workload: the same plants under an existing
+//! [`RetrofitLoop`] is the second workload: the same plants under an existing
 //! drive's PD with SLIT2FNN beside it, as a 1 kHz timer interrupt runs it.
 #![no_std]
 
