@@ -5,6 +5,28 @@
 // A binary exports nothing: `pub` marks what sibling modules use.
 #![allow(unreachable_pub)]
 
+// Printing that cannot panic: a closed stdout or stderr (`delta-cli ... |
+// head`) loses the text, not the run's files (`println!` would panic).
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+        let _ = std::io::stdout().flush();
+    }};
+}
+macro_rules! errln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+
 mod args;
 mod cmd;
 mod table;
@@ -318,7 +340,7 @@ fn main() {
     let code = match cmd::dispatch(cli.command, &cancel) {
         Ok(code) => code,
         Err(f) => {
-            eprintln!("error: {}", f.message);
+            errln!("error: {}", f.message);
             f.code
         }
     };

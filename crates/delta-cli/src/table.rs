@@ -29,7 +29,7 @@ fn rmse_row(label: &str, width: usize, r: &Rmse) -> String {
 
 /// The table `run` prints.
 pub fn print_report(r: &Report) {
-    println!(
+    outln!(
         "scenario {} | controller {} | {:.3} s at {:.3} ms | payload {:.3} kg",
         r.scenario,
         r.controller,
@@ -37,9 +37,9 @@ pub fn print_report(r: &Report) {
         r.dt_s * 1e3,
         r.payload_kg
     );
-    println!("{}", header(18, ""));
-    println!("{}", rmse_row("RMSE (rad | m)", 18, &r.metrics.rmse));
-    println!(
+    outln!("{}", header(18, ""));
+    outln!("{}", rmse_row("RMSE (rad | m)", 18, &r.metrics.rmse));
+    outln!(
         "{}",
         row(
             "max |e| (rad | m)",
@@ -50,14 +50,14 @@ pub fn print_report(r: &Report) {
     );
     if r.window.from_s > 0.0 {
         let label = format!("RMSE from {:.1} s", r.window.from_s);
-        println!("{}", rmse_row(&label, 18, &r.window.rmse));
+        outln!("{}", rmse_row(&label, 18, &r.window.rmse));
     }
     match r.takeover_time_s {
-        Some(t) => println!("takeover: the network carries the load from {t:.3} s"),
-        None => println!("takeover: n/a"),
+        Some(t) => outln!("takeover: the network carries the load from {t:.3} s"),
+        None => outln!("takeover: n/a"),
     }
     if let Some(g) = &r.guard_counts {
-        println!(
+        outln!(
             "guards: q_regularized {} q_clamped {} alpha_projected {} c_bounded {} fou_repaired {} breakpoint {} f_bounded {} saturation_frozen {}",
             g.q_regularized,
             g.q_clamped,
@@ -72,13 +72,14 @@ pub fn print_report(r: &Report) {
     if let Some(a) = &r.actuator {
         let [l1, l2, l3] = a.limited_periods;
         let [p1, p2, p3] = a.peak_command_nm;
-        println!(
+        outln!(
             "actuator: limited in {l1} / {l2} / {l3} periods, peak command {p1:.3e} / {p2:.3e} / {p3:.3e} N·m"
         );
     }
-    println!(
+    outln!(
         "wall time {:.3} s ({:.0}x real time)",
-        r.wall_time_s, r.real_time_factor
+        r.wall_time_s,
+        r.real_time_factor
     );
 }
 
@@ -87,14 +88,14 @@ pub fn print_comparison(reports: &[Report]) {
     let Some(first) = reports.first() else {
         return;
     };
-    println!(
+    outln!(
         "scenario {} | {:.3} s at {:.3} ms | payload {:.3} kg",
         first.scenario,
         first.duration_s,
         first.dt_s * 1e3,
         first.payload_kg
     );
-    println!(
+    outln!(
         "{:<22}{}",
         "controller (RMSE)",
         &header(0, &format!("{:>10}", "takeover"))
@@ -103,23 +104,23 @@ pub fn print_comparison(reports: &[Report]) {
         let take = r
             .takeover_time_s
             .map_or("n/a".to_string(), |t| format!("{t:.3} s"));
-        println!("{}{take:>10}", rmse_row(&r.controller, 22, &r.metrics.rmse));
+        outln!("{}{take:>10}", rmse_row(&r.controller, 22, &r.metrics.rmse));
     }
 }
 
 /// The tables `reproduce` prints.
 pub fn print_reproduction(tables: &[SimTable]) {
     for t in tables {
-        println!("\n{} ({})", t.sim, t.window);
-        println!("{}", header(28, ""));
-        println!(
+        outln!("\n{} ({})", t.sim, t.window);
+        outln!("{}", header(28, ""));
+        outln!(
             "{}",
             rmse_row(&format!("{} (ours)", t.pd.controller), 28, &t.pd.ours)
         );
         if let Some(p) = &t.pd.paper {
-            println!("{}", rmse_row("pd (paper)", 28, p));
+            outln!("{}", rmse_row("pd (paper)", 28, p));
         }
-        println!(
+        outln!(
             "{}",
             rmse_row(
                 &format!("{} (ours)", t.slit2fnn.controller),
@@ -128,37 +129,37 @@ pub fn print_reproduction(tables: &[SimTable]) {
             )
         );
         if let Some(p) = &t.slit2fnn.paper {
-            println!("{}", rmse_row("slit2fnn (paper)", 28, p));
+            outln!("{}", rmse_row("slit2fnn (paper)", 28, p));
         }
         let pct = |v: &[f64; 6]| {
             v.iter()
                 .map(|x| format!("{:>10.0}%", x))
                 .collect::<String>()
         };
-        println!("{:<28}{}", "improvement (ours)", pct(&t.improvement_pct));
+        outln!("{:<28}{}", "improvement (ours)", pct(&t.improvement_pct));
         if let Some(p) = &t.paper_improvement_pct {
-            println!("{:<28}{}", "improvement (paper)", pct(p));
+            outln!("{:<28}{}", "improvement (paper)", pct(p));
         }
         match t.slit2fnn.takeover_time_s {
-            Some(x) => println!(
+            Some(x) => outln!(
                 "takeover: {x:.3} s after the network joined (paper: about {PAPER_TAKEOVER_S:.1} s)"
             ),
-            None => println!("takeover: none (paper: about {PAPER_TAKEOVER_S:.1} s)"),
+            None => outln!("takeover: none (paper: about {PAPER_TAKEOVER_S:.1} s)"),
         }
     }
 }
 
 /// What `inspect` prints.
 pub fn print_inspection(name: &str, out: &Inspection) {
-    println!("{name}: {:.3} s to {:.3} s", out.start_s, out.end_s);
+    outln!("{name}: {:.3} s to {:.3} s", out.start_s, out.end_s);
     for (topic, (schema, n)) in &out.channels {
-        println!("  {topic:<18} {schema:<26} {n:>8} messages");
+        outln!("  {topic:<18} {schema:<26} {n:>8} messages");
     }
     for (t, _) in TOPICS.iter().filter(|t| !out.channels.contains_key(t.0)) {
-        println!("  {t:<18} (no messages)");
+        outln!("  {t:<18} (no messages)");
     }
-    println!("metrics recomputed from {} logged samples:", out.samples);
-    println!(
+    outln!("metrics recomputed from {} logged samples:", out.samples);
+    outln!(
         "{}",
         row(
             "RMSE (rad | m)",

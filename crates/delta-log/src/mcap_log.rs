@@ -166,7 +166,7 @@ impl McapSink {
         log_rate_hz: Option<f64>,
         metadata: BTreeMap<String, String>,
     ) -> Result<Self, delta_dyn::Error> {
-        let file = AtomicFile::create(path)?;
+        let file = AtomicFile::create_seekable(path)?;
         let out = BufWriter::new(file.handle().map_err(mcap_err)?);
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))

@@ -7,7 +7,7 @@ use crate::plots::write_plots;
 use delta_dyn::{Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun};
 use delta_log::{AtomicFile, McapSink};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// What to write besides the [`Report`] a run returns.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -103,14 +103,6 @@ impl std::fmt::Debug for Job {
     }
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    a == b
-        || std::path::absolute(a)
-            .ok()
-            .zip(std::path::absolute(b).ok())
-            .is_some_and(|(x, y)| x == y)
-}
-
 impl Job {
     /// Checks `outputs` and opens them for `run`: the log rate, that no two
     /// outputs share a path, the folders; creates the plot folder and the
@@ -125,22 +117,17 @@ impl Job {
                 allowed: "(0, inf) Hz",
             });
         }
-        let files = [&outputs.mcap, &outputs.summary, &outputs.plots];
-        for (i, a) in files.iter().enumerate() {
-            for b in &files[i + 1..] {
-                if let (Some(a), Some(b)) = (a, b)
-                    && same_file(a, b)
-                {
-                    return Err(Error::Io {
-                        path: a.display().to_string(),
-                        source: std::io::Error::new(
-                            std::io::ErrorKind::InvalidInput,
-                            "asked for as two different outputs",
-                        ),
-                    });
-                }
-            }
-        }
+        delta_log::check_distinct_outputs(&[
+            ("the log: --out, mcap=", outputs.mcap.as_deref()),
+            (
+                "the summary: --summary, summary=",
+                outputs.summary.as_deref(),
+            ),
+            (
+                "the plots folder: --plots, plots=",
+                outputs.plots.as_deref(),
+            ),
+        ])?;
         let plots = match &outputs.plots {
             Some(dir) => {
                 std::fs::create_dir_all(dir).map_err(|source| Error::Io {

@@ -507,7 +507,12 @@ impl RowWriter {
 /// Writes `rows` to `out` (CSV, or JSON lines for `.json`/`.jsonl`),
 /// complete or not at all.
 pub fn write_rows(out: &Path, rows: &[Row]) -> Result<(), Error> {
-    let mut file = AtomicFile::create(out)?;
+    write_rows_to(AtomicFile::create(out)?, out, rows)
+}
+
+/// As [`write_rows`], to a file opened before (to check an output before
+/// the runs that fill it).
+pub fn write_rows_to(mut file: AtomicFile, out: &Path, rows: &[Row]) -> Result<(), Error> {
     let handle = file.handle().map_err(|source| Error::Io {
         path: out.display().to_string(),
         source,

@@ -25,27 +25,33 @@ pub fn compare(
         &tuning.tuning(),
     );
     c.validate().map_err(input)?;
+    // The outputs are checked and opened before any run.
+    delta_log::check_distinct_outputs(&[("--json", json.as_deref()), ("--csv", csv.as_deref())])
+        .map_err(input)?;
+    let open = |p: &Option<PathBuf>| p.as_deref().map(AtomicFile::create).transpose();
+    let (json_file, csv_file) = (open(&json).map_err(input)?, open(&csv).map_err(input)?);
     let Some(reports) = c.run(cancel).map_err(Fail::run)? else {
-        eprintln!("interrupted");
+        errln!("interrupted");
         return Ok(INTERRUPTED);
     };
     for (k, unused) in &c.unused_tuning {
-        eprintln!("note: --{} does not apply to {k}", unused.join(", --"));
+        errln!("note: --{} does not apply to {k}", unused.join(", --"));
     }
     table::print_comparison(&reports);
-    if let Some(p) = json {
+    if let Some(mut f) = json_file {
         let mut b = serde_json::to_vec_pretty(&reports)
             .map_err(|e| Fail::run(delta_dyn::Error::Sink(e.to_string())))?;
         b.push(b'\n');
-        AtomicFile::write(&p, &b).map_err(Fail::run)?;
+        f.write_all(&b).map_err(Fail::run)?;
+        f.commit().map_err(Fail::run)?;
     }
-    if let Some(p) = csv {
+    if let (Some(f), Some(p)) = (csv_file, csv) {
         let rows: Vec<Row> = reports
             .iter()
             .enumerate()
             .map(|(i, r)| Row::new(i, &r.controller, &SweepPoint::default(), base.seed, Ok(r)))
             .collect();
-        delta_run::write_rows(&p, &rows).map_err(Fail::run)?;
+        delta_run::write_rows_to(f, &p, &rows).map_err(Fail::run)?;
     }
     Ok(0)
 }

@@ -40,28 +40,26 @@ pub fn defaults(
             ),
         ),
     ];
-    let paths: Vec<&Path> = files.iter().filter_map(|f| f.1).collect();
-    for (i, a) in paths.iter().enumerate() {
-        if paths[i + 1..].contains(a) {
-            return Err(Fail::input(
-                delta_dyn::Error::Io {
-                    path: a.display().to_string(),
-                    source: std::io::Error::new(
-                        std::io::ErrorKind::InvalidInput,
-                        "asked for as two different files",
-                    ),
-                },
-                None,
-            ));
-        }
-    }
-    let any_file = !paths.is_empty();
-    for (name, path, text) in files {
+    delta_log::check_distinct_outputs(&[
+        ("--robot-file", files[0].1),
+        ("--controller-file", files[1].1),
+        ("--spec-file", files[2].1),
+    ])
+    .map_err(input)?;
+    let any_file = files.iter().any(|f| f.1.is_some());
+    // Every file opened before any is written: one that cannot be is an
+    // error before the others change.
+    let mut open = Vec::new();
+    for (name, path, text) in &files {
         match path {
-            Some(p) => AtomicFile::write(p, text.as_bytes()).map_err(input)?,
-            None if !any_file => println!("# ---- {name} ----\n{text}"),
+            Some(p) => open.push((AtomicFile::create(p).map_err(input)?, text)),
+            None if !any_file => outln!("# ---- {name} ----\n{text}"),
             None => {}
         }
+    }
+    for (mut f, text) in open {
+        f.write_all(text.as_bytes()).map_err(input)?;
+        f.commit().map_err(input)?;
     }
     Ok(0)
 }

@@ -17,7 +17,7 @@ pub fn reproduce(
     let Some(tables) =
         delta_run::reproduce(&params, out, &super::source(), cancel).map_err(Fail::run)?
     else {
-        eprintln!("interrupted: the runs done so far are in the output folder");
+        errln!("interrupted: the runs done so far are in the output folder");
         return Ok(INTERRUPTED);
     };
     if json {
@@ -26,7 +26,7 @@ pub fn reproduce(
     }
     table::print_reproduction(&tables);
     if let Some(d) = out {
-        println!("\nlogs and figures: {}", d.display());
+        outln!("\nlogs and figures: {}", d.display());
     }
     Ok(0)
 }

@@ -32,13 +32,13 @@ pub fn retrofit(
         f
     })?;
     let Some(rows) = study.run(cancel).map_err(Fail::run)? else {
-        eprintln!("interrupted");
+        errln!("interrupted");
         return Ok(INTERRUPTED);
     };
     if json {
         super::print_json(&rows)?;
     } else {
-        print!("{}", retrofit_markdown(&rows));
+        out!("{}", retrofit_markdown(&rows));
     }
     Ok(0)
 }

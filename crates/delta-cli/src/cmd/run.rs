@@ -28,7 +28,7 @@ pub fn run(
     over.controller = controller;
     let spec = over.spec_to_run().map_err(input)?;
     if print_spec {
-        print!("{}", spec.to_toml().map_err(input)?);
+        out!("{}", spec.to_toml().map_err(input)?);
         return Ok(0);
     }
     let outputs = Outputs {
@@ -51,11 +51,11 @@ pub fn run(
     match job.run(cancel, None).map_err(Fail::run)? {
         Outcome::Interrupted { at_s, log } => {
             match log {
-                Some(p) => eprintln!(
+                Some(p) => errln!(
                     "interrupted at t = {at_s:.3} s: wrote a valid log of the first {at_s:.3} s to {}",
                     p.display()
                 ),
-                None => eprintln!("interrupted at t = {at_s:.3} s"),
+                None => errln!("interrupted at t = {at_s:.3} s"),
             }
             Ok(INTERRUPTED)
         }
@@ -63,16 +63,16 @@ pub fn run(
             report, written, ..
         } => {
             if let Some(p) = &written.mcap {
-                println!(
+                outln!(
                     "log: {} (open it in Foxglove: File > Open local file)",
                     p.display()
                 );
             }
             if let Some(p) = &written.summary {
-                println!("summary: {}", p.display());
+                outln!("summary: {}", p.display());
             }
             if let Some(dir) = &outputs.plots {
-                println!("plots: {} files in {}", written.plots.len(), dir.display());
+                outln!("plots: {} files in {}", written.plots.len(), dir.display());
             }
             table::print_report(&report);
             Ok(0)

@@ -45,7 +45,7 @@ pub fn sweep(
     };
     if let Some(p) = &target.emit_specs {
         let n = emit(&plan, p).map_err(input)?;
-        println!("sweep: {n} run descriptions written to {}", p.display());
+        outln!("sweep: {n} run descriptions written to {}", p.display());
         return Ok(0);
     }
     let Some(out) = target.out.as_deref() else {
@@ -60,14 +60,14 @@ pub fn sweep(
     let s = delta_run::run_sweep(&runs, out, cancel, &|done| bar.set_position(done as u64))
         .map_err(Fail::run)?;
     bar.finish_and_clear();
-    println!(
+    outln!(
         "sweep: {} runs ({} failed) written to {}",
         s.done,
         s.failed,
         out.display()
     );
     if s.interrupted {
-        eprintln!(
+        errln!(
             "interrupted: {} of {} runs done; their rows are in {}",
             s.done,
             runs.len(),

@@ -1,0 +1,166 @@
+//! Outputs replace only the user's regular files: a symbolic link stays a
+//! link (its target is written), a FIFO or a device is written in place,
+//! a folder is an error, a replaced file keeps its mode, and a discarded
+//! or dropped write leaves nothing.
+#![cfg(unix)]
+use delta_log::{AtomicFile, check_distinct_outputs, landing_path};
+use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+use std::path::PathBuf;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("delta-log-atomic-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn entries(d: &PathBuf) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_symbolic_link_stays_a_link_and_its_target_is_written() {
+    let d = dir("link");
+    std::fs::write(d.join("real.json"), "old").unwrap();
+    std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
+    AtomicFile::write(&d.join("link.json"), b"new").unwrap();
+    let m = std::fs::symlink_metadata(d.join("link.json")).unwrap();
+    assert!(m.file_type().is_symlink(), "the link was replaced");
+    assert_eq!(std::fs::read_to_string(d.join("real.json")).unwrap(), "new");
+    // A dangling link: its target is created, the link kept.
+    std::os::unix::fs::symlink("later.json", d.join("dangling.json")).unwrap();
+    AtomicFile::write(&d.join("dangling.json"), b"made").unwrap();
+    assert!(
+        std::fs::symlink_metadata(d.join("dangling.json"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("later.json")).unwrap(),
+        "made"
+    );
+    // A loop of links is an error, not a hang.
+    std::os::unix::fs::symlink("b", d.join("a")).unwrap();
+    std::os::unix::fs::symlink("a", d.join("b")).unwrap();
+    assert!(AtomicFile::write(&d.join("a"), b"x").is_err());
+    assert_eq!(
+        entries(&d),
+        [
+            "a",
+            "b",
+            "dangling.json",
+            "later.json",
+            "link.json",
+            "real.json"
+        ]
+    );
+}
+
+#[test]
+fn a_replaced_file_keeps_its_mode() {
+    let d = dir("mode");
+    let p = d.join("s.json");
+    std::fs::write(&p, "old").unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o600)).unwrap();
+    AtomicFile::write(&p, b"new").unwrap();
+    let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o600);
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+}
+
+#[test]
+fn a_fifo_is_written_in_place_not_replaced() {
+    let d = dir("fifo");
+    let p = d.join("pipe");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&p)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let reader = {
+        let p = p.clone();
+        std::thread::spawn(move || std::fs::read(p).unwrap())
+    };
+    AtomicFile::write(&p, b"through the pipe").unwrap();
+    assert_eq!(reader.join().unwrap(), b"through the pipe");
+    assert!(std::fs::symlink_metadata(&p).unwrap().file_type().is_fifo());
+    // A seeking writer (MCAP) is staged and copied in.
+    let reader = {
+        let p = p.clone();
+        std::thread::spawn(move || std::fs::read(p).unwrap())
+    };
+    let mut f = AtomicFile::create_seekable(&p).unwrap();
+    f.write_all(b"staged").unwrap();
+    assert_ne!(f.tmp_path(), p.as_path());
+    f.commit().unwrap();
+    assert_eq!(reader.join().unwrap(), b"staged");
+    assert!(std::fs::symlink_metadata(&p).unwrap().file_type().is_fifo());
+    assert_eq!(entries(&d), ["pipe"]);
+}
+
+#[test]
+fn a_device_stays_a_device_and_its_errors_are_reported() {
+    AtomicFile::write(std::path::Path::new("/dev/null"), b"gone").unwrap();
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+    if std::path::Path::new("/dev/full").exists() {
+        let e = AtomicFile::write(std::path::Path::new("/dev/full"), b"x").unwrap_err();
+        assert!(e.to_string().contains("/dev/full"), "{e}");
+        assert!(
+            std::fs::metadata("/dev/full")
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    }
+}
+
+#[test]
+fn a_folder_is_an_error_and_an_abandoned_write_leaves_nothing() {
+    let d = dir("folder");
+    let e = AtomicFile::create(&d).unwrap_err().to_string();
+    assert!(e.contains("is a folder"), "{e}");
+    let e = AtomicFile::create(&d.join("no/such/x.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("does not exist"), "{e}");
+    let mut f = AtomicFile::create(&d.join("x.json")).unwrap();
+    f.write_all(b"half").unwrap();
+    drop(f);
+    let f = AtomicFile::create(&d.join("y.json")).unwrap();
+    f.discard();
+    assert!(entries(&d).is_empty(), "{:?}", entries(&d));
+}
+
+#[test]
+fn two_outputs_landing_on_one_file_are_refused_naming_both() {
+    let d = dir("same");
+    std::fs::write(d.join("real.json"), "x").unwrap();
+    std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
+    let (a, b) = (d.join("link.json"), d.join("./real.json"));
+    assert_eq!(landing_path(&a), landing_path(&b));
+    let e = check_distinct_outputs(&[
+        ("--out", Some(&a)),
+        ("--summary", None),
+        ("--csv", Some(&b)),
+    ])
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--out") && e.contains("--csv"), "{e}");
+    assert!(
+        check_distinct_outputs(&[("--out", Some(&a)), ("--csv", Some(&d.join("other.json")))])
+            .is_ok()
+    );
+}
