@@ -191,6 +191,18 @@ impl ScenarioArgs {
         })
     }
 
+    /// What to change when a field the user did not give is out of range
+    /// because of one they did (a preset's payload step after a shortened
+    /// run).
+    pub fn hint_for(&self, field: &str) -> Option<&'static str> {
+        match field {
+            "payload event at_s" => Some(
+                "the base's payload step; move it with --payload-at or lengthen --duration",
+            ),
+            _ => None,
+        }
+    }
+
     /// The flag that set a description's field, if the user gave it: for
     /// error messages in the user's words.
     pub fn flag_for(&self, field: &str) -> Option<&'static str> {
@@ -201,6 +213,12 @@ impl ScenarioArgs {
             "duration_s" => given(self.duration.is_some(), "--duration"),
             "dt_s" => given(self.dt.is_some(), "--dt"),
             "substeps" => given(self.substeps.is_some(), "--substeps"),
+            "control steps" | "plant steps" => match (self.duration, self.dt) {
+                (Some(_), Some(_)) => Some("--duration and --dt"),
+                (Some(_), None) => Some("--duration"),
+                (None, Some(_)) => Some("--dt"),
+                (None, None) => given(self.substeps.is_some(), "--substeps"),
+            },
             "switch_at_s" => given(self.switch_at.is_some(), "--switch-at"),
             "noise q_std_rad" | "noise qd_std_rad_s" => given(self.noise.is_some(), "--noise"),
             "actuator torque_limit_nm" => given(self.torque_limit.is_some(), "--torque-limit"),

@@ -250,10 +250,15 @@ impl Fail {
     /// one set the rejected field.
     pub fn input(e: Error, scenario: Option<&ScenarioArgs>) -> Self {
         let mut message = e.to_string();
-        if let (Error::InvalidParam { field, .. }, Some(a)) = (&e, scenario)
-            && let Some(flag) = a.flag_for(field)
-        {
-            message.push_str(&format!(" (set by {flag})"));
+        if let (Error::InvalidParam { field, .. }, Some(a)) = (&e, scenario) {
+            match a.flag_for(field) {
+                Some(flag) => message.push_str(&format!(" (set by {flag})")),
+                None => {
+                    if let Some(hint) = a.hint_for(field) {
+                        message.push_str(&format!(" ({hint})"));
+                    }
+                }
+            }
         }
         Self { code: 2, message }
     }

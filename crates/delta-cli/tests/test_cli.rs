@@ -565,6 +565,8 @@ fn a_log_replays_bit_for_bit_with_spec_from() {
         "5",
         "--duration",
         "3s",
+        "--payload-at",
+        "2s",
         "--beta",
         "3",
         "--out",

@@ -5,8 +5,20 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
+    /// The simulated robot left its valid configurations during a run
+    /// (the closed loop went unstable): when, how large the torques had
+    /// grown, and what failed.
+    #[error("the simulation failed at t = {} s with torques up to {} N·m: {cause}; the closed loop is unstable here (a smaller payload, lower gains or a shorter dt keep it stable)", Short(*time), Short(*torque_nm))]
+    PlantFailed {
+        /// When, s.
+        time: f64,
+        /// The largest |τ| applied at that step, N·m.
+        torque_nm: f64,
+        /// The kinematic or dynamic error of the plant.
+        cause: Box<Error>,
+    },
     /// A robot or scenario parameter is outside its allowed range.
-    #[error("invalid parameter: `{field}` = {value} is outside {allowed}")]
+    #[error("invalid parameter: `{field}` = {} is outside {allowed}", Short(*value))]
     InvalidParam {
         /// The parameter's name (its TOML key).
         field: &'static str,
@@ -16,7 +28,7 @@ pub enum Error {
         allowed: &'static str,
     },
     /// No arm configuration reaches this tool-centre point.
-    #[error("unreachable point ({:.4}, {:.4}, {:.4}) m: arm {arm} cannot reach it", point[0], point[1], point[2])]
+    #[error("unreachable point ({}, {}, {}) m: arm {arm} cannot reach it", Short(point[0]), Short(point[1]), Short(point[2]))]
     Unreachable {
         /// The point, m.
         point: [f64; 3],
@@ -24,7 +36,7 @@ pub enum Error {
         arm: usize,
     },
     /// A joint angle lies outside the configured limits.
-    #[error("joint {joint} at {position:.4} rad is outside its limits [{min}, {max}] rad")]
+    #[error("joint {joint} at {} rad is outside its limits [{}, {}] rad", Short(*position), Short(*min), Short(*max))]
     OutOfLimit {
         /// The joint (1-based).
         joint: usize,
@@ -45,13 +57,13 @@ pub enum Error {
     },
     /// The three forearm spheres do not meet: these joint angles have no
     /// platform position.
-    #[error("forward kinematics has no solution at q = ({:.4}, {:.4}, {:.4}) rad", q[0], q[1], q[2])]
+    #[error("forward kinematics has no solution at q = ({}, {}, {}) rad", Short(q[0]), Short(q[1]), Short(q[2]))]
     NoAssembly {
         /// The joint angles, rad.
         q: [f64; 3],
     },
     /// A trajectory leaves the reachable, well-conditioned workspace.
-    #[error("trajectory leaves the workspace at t = {time:.4} s, at ({:.4}, {:.4}, {:.4}) m: {reason}", point[0], point[1], point[2])]
+    #[error("trajectory leaves the workspace at t = {} s, at ({}, {}, {}) m: {reason}", Short(*time), Short(point[0]), Short(point[1]), Short(point[2]))]
     LeavesWorkspace {
         /// When, s.
         time: f64,
@@ -108,7 +120,7 @@ pub enum Error {
     #[error("controller: {0}")]
     Controller(#[from] it2fnn::Error),
     /// The simulation produced a non-finite state (it diverged).
-    #[error("simulation diverged at t = {time:.4} s: {what} is not finite")]
+    #[error("simulation diverged at t = {} s: {what} is not finite", Short(*time))]
     Diverged {
         /// When, s.
         time: f64,
@@ -184,14 +196,78 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// A number as messages print it: as typed when short (`0.5`, `2000`,
+/// `1e-300` prints `1e-300`), otherwise in short scientific notation
+/// (`3.0000e-1`, `1.0000e308`), never hundreds of digits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        let plain = format!("{v}");
+        if plain.len() <= 10 {
+            return f.write_str(&plain);
+        }
+        let sci = format!("{v:e}");
+        if sci.len() <= 10 {
+            f.write_str(&sci)
+        } else {
+            write!(f, "{v:.4e}")
+        }
+    }
+}
+
+/// The largest input file read (robot, controller and run TOML, waypoint
+/// CSV, JSON): 64 MiB, far above any real one (a run file with a million
+/// waypoints is about 60 MB), so that `/dev/zero` or a wrong path to a
+/// disk image is an error, not gigabytes in memory.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads a text input file, at most [`MAX_INPUT_BYTES`] (one-line errors
+/// naming the file).
+pub fn read_input(path: &std::path::Path) -> Result<String, Error> {
+    read_bounded(path, MAX_INPUT_BYTES).and_then(|b| {
+        String::from_utf8(b).map_err(|_| Error::Parse {
+            path: path.display().to_string(),
+            message: "not UTF-8 text".into(),
+        })
+    })
+}
+
+/// Reads at most `limit` bytes of a file: more is an error.
+pub fn read_bounded(path: &std::path::Path, limit: u64) -> Result<Vec<u8>, Error> {
+    use std::io::Read;
+    let io = |source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let f = std::fs::File::open(path).map_err(io)?;
+    if f.metadata().map_err(io)?.is_dir() {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a folder, not a file",
+        )));
+    }
+    let mut bytes = Vec::new();
+    f.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "larger than {} MiB, more than any input of this tool",
+                limit >> 20
+            ),
+        )));
+    }
+    Ok(bytes)
+}
+
 /// Reads a TOML file into `T`, with one-line errors naming the file.
 pub(crate) fn load_toml<T: serde::de::DeserializeOwned>(
     path: &std::path::Path,
 ) -> Result<T, Error> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let text = read_input(path)?;
     parse_toml(&name, &text)
 }

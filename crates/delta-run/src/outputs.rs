@@ -108,14 +108,17 @@ impl Job {
     /// outputs share a path, the folders; creates the plot folder and the
     /// temporary files. Nothing is simulated yet.
     pub fn new(run: ValidRun, outputs: &Outputs) -> Result<Self, Error> {
-        if let Some(r) = outputs.log_rate_hz
-            && !(r.is_finite() && r > 0.0)
-        {
-            return Err(Error::InvalidParam {
-                field: "log_rate_hz",
-                value: r,
-                allowed: "(0, inf) Hz",
-            });
+        if let Some(r) = outputs.log_rate_hz {
+            // At least one message per run, at most one per control step.
+            let spec = run.spec();
+            let ok = r.is_finite() && r * spec.duration_s >= 1.0 && r * spec.dt_s <= 1.0 + 1e-9;
+            if !ok {
+                return Err(Error::InvalidParam {
+                    field: "log_rate_hz",
+                    value: r,
+                    allowed: "[1 / duration_s, 1 / dt_s] Hz: from one message per run to every control step",
+                });
+            }
         }
         delta_log::check_distinct_outputs(&[
             ("the log: --out, mcap=", outputs.mcap.as_deref()),

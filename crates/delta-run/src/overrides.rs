@@ -45,10 +45,7 @@ pub fn load_spec(path: &Path) -> Result<RunSpec, Error> {
         return delta_log::spec_from_log(path);
     }
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let text = delta_dyn::read_input(path)?;
     let named = |e: Error| match e {
         Error::Parse { message, .. } => Error::Parse {
             path: name.clone(),
@@ -329,6 +326,26 @@ impl RunOverrides {
         }
         s.actuator = self.actuator.apply(s.actuator);
         s.drive = self.drive.apply(s.drive)?;
+        // A payload or a switch asked for must happen inside the run (a
+        // description's own events past its end are left alone: a replay
+        // of a log's first second keeps the log's later payload step).
+        let inside = |field, t: f64| {
+            if t < s.duration_s {
+                Ok(())
+            } else {
+                Err(Error::InvalidParam {
+                    field,
+                    value: t,
+                    allowed: "[0, duration_s) s: inside the run",
+                })
+            }
+        };
+        if self.payload_kg.is_some_and(|kg| kg > 0.0) || self.payload_at_s.is_some() {
+            inside("payload event at_s", s.payload_step().1)?;
+        }
+        if let Some(t) = self.switch_at_s {
+            inside("switch_at_s", t)?;
+        }
         Ok((s, unused))
     }
 

@@ -267,7 +267,8 @@ impl SweepPlan {
             s.perturb_plant(p.friction_scale.unwrap_or(1.0), p.mass_scale.unwrap_or(1.0));
         }
         if let Some(q) = p.noise_std_rad {
-            s.noise = (q > 0.0).then(|| Noise::from_q_std(q));
+            // 0 is no noise; a negative value is refused by the run's checks.
+            s.noise = (q != 0.0).then(|| Noise::from_q_std(q));
         }
         // Every controller sees the same noise at the same point.
         s.seed = self.base.seed.wrapping_add(pi as u64);

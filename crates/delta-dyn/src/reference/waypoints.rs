@@ -121,10 +121,7 @@ impl Waypoints {
     pub fn read_csv_points(path: impl AsRef<std::path::Path>) -> Result<Vec<[f64; 4]>, Error> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: name.clone(),
-            source,
-        })?;
+        let text = crate::read_input(path)?;
         Self::csv_points(&text).map_err(|e| match e {
             Error::Csv { line, message, .. } => Error::Csv {
                 path: name,

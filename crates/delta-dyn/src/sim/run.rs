@@ -40,6 +40,17 @@ impl core::fmt::Debug for ValidRun {
     }
 }
 
+/// Most control steps of a run (`duration_s / dt_s`).
+pub const MAX_STEPS: f64 = 1e8;
+/// Most plant integration steps of a run (control steps × substeps ×
+/// drive ticks): about half an hour of computing on one core.
+pub const MAX_PLANT_STEPS: f64 = 1e9;
+/// Most plant integration steps per control period.
+pub const MAX_SUBSTEPS: u32 = 1000;
+/// Most points at which the reference is checked against the workspace
+/// before a run (more are checked as the run goes).
+const MAX_WORKSPACE_CHECKS: f64 = 1e6;
+
 /// Every check of a run description, in one place.
 fn check_spec(s: &RunSpec) -> Result<(), Error> {
     check("duration_s", s.duration_s, s.duration_s > 0.0, "(0, inf) s")?;
@@ -52,8 +63,25 @@ fn check_spec(s: &RunSpec) -> Result<(), Error> {
     check(
         "substeps",
         f64::from(s.substeps),
-        s.substeps >= 1,
-        "1 or more",
+        (1..=MAX_SUBSTEPS).contains(&s.substeps),
+        "1 to 1000",
+    )?;
+    // Bounded work: a run that could not end in hours is refused before
+    // it starts (and no step count overflows).
+    let steps = s.duration_s / s.dt_s;
+    check(
+        "control steps",
+        steps,
+        steps <= MAX_STEPS,
+        "at most 1e8 control steps (duration_s / dt_s: 27.8 h at 1 kHz)",
+    )?;
+    let ticks = s.drive.as_ref().map_or(1, |d| d.ticks.max(1));
+    let plant = steps * f64::from(s.substeps) * f64::from(ticks);
+    check(
+        "plant steps",
+        plant,
+        plant <= MAX_PLANT_STEPS,
+        "at most 1e9 plant steps (duration_s / dt_s × substeps × drive ticks)",
     )?;
     check(
         "payload_kg",
@@ -138,7 +166,10 @@ impl ValidRun {
             Some(t) => t,
             None => spec.trajectory.build()?,
         };
-        check_workspace(&robot, trajectory.as_ref(), spec.duration_s, spec.dt_s)?;
+        // At every control step, or at 1e6 points of a longer run (the run
+        // itself stops with the time where its reference leaves).
+        let every = spec.dt_s.max(spec.duration_s / MAX_WORKSPACE_CHECKS);
+        check_workspace(&robot, trajectory.as_ref(), spec.duration_s, every)?;
         Ok(Self {
             spec,
             robot,
@@ -502,8 +533,16 @@ impl<'a> Stepper<'a> {
                     what: "torque",
                 });
             }
+            let failed = |cause| Error::PlantFailed {
+                time: tj,
+                torque_nm: tau.amax(),
+                cause: Box::new(cause),
+            };
             if j == 0 {
-                let x = run.robot.forward_kinematics(&self.state.q)?;
+                let x = run
+                    .robot
+                    .forward_kinematics(&self.state.q)
+                    .map_err(failed)?;
                 let sample = Sample {
                     t,
                     q: self.state.q,
@@ -529,7 +568,8 @@ impl<'a> Stepper<'a> {
                 self.state = run
                     .spec
                     .integrator
-                    .step(&run.robot, &self.state, &tau, payload, h)?;
+                    .step(&run.robot, &self.state, &tau, payload, h)
+                    .map_err(failed)?;
             }
             if !(self
                 .state
