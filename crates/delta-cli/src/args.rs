@@ -196,9 +196,9 @@ impl ScenarioArgs {
     /// run).
     pub fn hint_for(&self, field: &str) -> Option<&'static str> {
         match field {
-            "payload event at_s" => Some(
-                "the base's payload step; move it with --payload-at or lengthen --duration",
-            ),
+            "payload event at_s" => {
+                Some("the base's payload step; move it with --payload-at or lengthen --duration")
+            }
             _ => None,
         }
     }

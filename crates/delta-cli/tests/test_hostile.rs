@@ -1,0 +1,379 @@
+//! Hostile but fair inputs to the binary, one test per class: each ends
+//! with one clear line and the documented exit code (2 bad input, 1 run
+//! failed), never a panic, a hang, a replaced special file or an output
+//! left half-written.
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_delta-cli"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("delta-cli-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+/// Fails with `code`, one short line on stderr containing every needle,
+/// no panic, no number of more than 12 digits in a row, within `limit`.
+fn refused(args: &[&str], code: i32, needles: &[&str]) {
+    let start = Instant::now();
+    let o = run(args);
+    let took = start.elapsed();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: one line, got: {err}");
+    assert!(
+        lines[0].len() < 400,
+        "{args:?}: a short line, got {} chars",
+        lines[0].len()
+    );
+    let longest_digits = lines[0]
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(longest_digits <= 12, "{args:?}: unreadable number in {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
+    }
+    assert!(took < Duration::from_secs(20), "{args:?} took {took:?}");
+}
+
+fn entries(d: &PathBuf) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+// Class 1: special files are not replaced.
+#[cfg(unix)]
+#[test]
+fn outputs_keep_links_fifos_devices_and_modes() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let d = tmp("special");
+    std::fs::write(d.join("real.json"), "old").unwrap();
+    std::fs::set_permissions(d.join("real.json"), std::fs::Permissions::from_mode(0o600)).unwrap();
+    std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
+    let link = d.join("link.json");
+    let o = run(&[
+        "run",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.1s",
+        "--summary",
+        link.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    let real = d.join("real.json");
+    assert!(
+        std::fs::read_to_string(&real)
+            .unwrap()
+            .contains("\"scenario\"")
+    );
+    assert_eq!(
+        std::fs::metadata(&real).unwrap().permissions().mode() & 0o777,
+        0o600
+    );
+    // A FIFO receives the log and stays a FIFO.
+    let fifo = d.join("log.mcap");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let reader = {
+        let f = fifo.clone();
+        std::thread::spawn(move || std::fs::read(f).unwrap())
+    };
+    let o = run(&[
+        "run",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.2s",
+        "--out",
+        fifo.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = reader.join().unwrap();
+    assert!(
+        bytes.starts_with(b"\x89MCAP0\r\n"),
+        "an MCAP log came through"
+    );
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    // A device stays a device; /dev/full's error is reported as such.
+    let o = run(&[
+        "run",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.1s",
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+    if std::path::Path::new("/dev/full").exists() {
+        refused(
+            &[
+                "run",
+                "--preset",
+                "sim1",
+                "--duration",
+                "0.1s",
+                "--summary",
+                "/dev/full",
+            ],
+            1,
+            &["/dev/full", "No space left"],
+        );
+        assert!(
+            std::fs::metadata("/dev/full")
+                .unwrap()
+                .file_type()
+                .is_char_device()
+        );
+    }
+    assert_eq!(entries(&d), ["link.json", "log.mcap", "real.json"]);
+}
+
+// Class 2: no input reaches a panic; a closed stdout loses text, not files.
+#[cfg(unix)]
+#[test]
+fn odd_names_and_a_closed_stdout_do_not_panic() {
+    use std::os::unix::ffi::OsStrExt;
+    let d = tmp("names");
+    let name = d.join(std::ffi::OsStr::from_bytes(b"\xff\xfe.mcap"));
+    let o = bin()
+        .args(["run", "--preset", "sim1", "--duration", "0.1s", "--out"])
+        .arg(&name)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(name.exists());
+    // stdout closed before the table is printed: the summary still lands.
+    let summary = d.join("s.json");
+    let mut child = bin()
+        .args([
+            "compare",
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.2s",
+            "--json",
+        ])
+        .arg(&summary)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(o.status.success(), "{err}");
+    assert!(summary.exists());
+}
+
+// Class 5 and 6: absurd counts and unbounded work are refused at once.
+#[test]
+fn unbounded_work_and_reads_are_refused_before_starting() {
+    refused(
+        &["run", "--duration", "1e12s"],
+        2,
+        &["control steps", "--duration"],
+    );
+    refused(&["run", "--dt", "1e-300s"], 2, &["control steps", "--dt"]);
+    refused(
+        &["run", "--substeps", "4294967295"],
+        2,
+        &["substeps", "--substeps"],
+    );
+    refused(
+        &["run", "--substeps", "900", "--duration", "2000s"],
+        2,
+        &["plant steps"],
+    );
+    refused(&["run", "--robot", "/dev/zero"], 2, &["/dev/zero", "MiB"]);
+    refused(
+        &[
+            "sweep",
+            "--monte-carlo",
+            "1000000000",
+            "--out",
+            "/tmp/never.csv",
+        ],
+        2,
+        &["1e8"],
+    );
+    assert!(!std::path::Path::new("/tmp/never.csv").exists());
+}
+
+// Class 10: one path for two outputs.
+#[test]
+fn two_outputs_on_one_path_are_refused_naming_both() {
+    let d = tmp("same");
+    let x = d.join("x.json");
+    let x = x.to_str().unwrap();
+    refused(
+        &[
+            "compare",
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.1s",
+            "--json",
+            x,
+            "--csv",
+            x,
+        ],
+        2,
+        &["--json", "--csv"],
+    );
+    refused(
+        &[
+            "run",
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.1s",
+            "--out",
+            x,
+            "--summary",
+            x,
+        ],
+        2,
+        &["--out", "--summary"],
+    );
+    refused(
+        &["defaults", "--robot-file", x, "--spec-file", x],
+        2,
+        &["--robot-file", "--spec-file"],
+    );
+    // Late checks (class 9): an unwritable output fails before any run.
+    let start = Instant::now();
+    refused(
+        &[
+            "compare",
+            "--preset",
+            "sim1",
+            "--json",
+            "/nonexistent/x.json",
+        ],
+        2,
+        &["/nonexistent"],
+    );
+    assert!(start.elapsed() < Duration::from_secs(5));
+    assert!(entries(&d).is_empty());
+}
+
+// Class 11: a divergence says when, how large and why.
+#[test]
+fn a_divergence_names_its_time_and_cause() {
+    for args in [
+        &["run", "--payload", "1e6kg"][..],
+        &["run", "--dt", "0.5s"][..],
+        &["run", "--controller", "pd", "--kp", "1e308"][..],
+    ] {
+        refused(
+            args,
+            1,
+            &["the simulation failed at t =", "N·m", "unstable"],
+        );
+    }
+}
+
+// Class 12 and 14: short numbers, and requests that could never happen.
+#[test]
+fn requests_past_the_end_and_odd_rates_are_refused() {
+    refused(&["run", "--payload", "2000kg"], 1, &["simulation failed"]);
+    refused(
+        &["run", "--payload", "1kg", "--payload-at", "100s"],
+        2,
+        &["--payload-at", "inside the run"],
+    );
+    refused(
+        &["run", "--switch-at", "8s"],
+        2,
+        &["--switch-at", "inside the run"],
+    );
+    refused(
+        &[
+            "run",
+            "--preset",
+            "sim3",
+            "--duration",
+            "3s",
+            "--payload",
+            "1kg",
+        ],
+        2,
+        &["payload step", "--payload-at"],
+    );
+    refused(
+        &[
+            "run",
+            "--duration",
+            "1s",
+            "--log-rate",
+            "1e-300",
+            "--out",
+            "/tmp/never.mcap",
+        ],
+        2,
+        &["log_rate_hz", "1e-300"],
+    );
+    refused(&["run", "--payload=-1e300kg"], 2, &["-1e300", "--payload"]);
+    // A sweep whose every run fails exits 1; the rows say why.
+    let d = tmp("sweep");
+    let out = d.join("n.csv");
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.1s",
+        "--noise-std=-1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(std::fs::read_to_string(&out).unwrap().contains("q_std_rad"));
+}
