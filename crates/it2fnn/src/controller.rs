@@ -111,6 +111,17 @@ fn input<F: Real>(name: &'static str, x: F, ok: bool, allowed: &'static str) -> 
     }
 }
 
+/// The longest step a controller takes, s: `dt` is in `(0, MAX_DT_S]`. A
+/// control period is milliseconds; a step of seconds is a caller's unit
+/// error (ms for s), and one Euler step of the learning laws over it would
+/// move every consequent by `β·dt` at once.
+pub const MAX_DT_S: f64 = 1.0;
+
+fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
+    let max = F::from(MAX_DT_S).unwrap_or_else(F::one);
+    input("dt", dt, dt > F::zero() && dt <= max, "(0, 1] s")
+}
+
 impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// A type-2 controller with the initial network of `config`.
     pub fn new(config: Config<F>) -> Result<Self, Error> {
@@ -161,11 +172,12 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// with the current network, then, unless frozen, takes one Euler step
     /// of the learning laws.
     ///
-    /// On an error (non-finite input, `dt ≤ 0`, or an update that would
-    /// overflow) nothing is changed.
+    /// On an error (a non-finite input, `dt` outside `(0, 1]` s
+    /// ([`MAX_DT_S`]), an output or an update that would overflow) nothing
+    /// is changed.
     pub fn step(&mut self, e: F, de: F, dt: F) -> Result<Output<F>, Error> {
         self.check_inputs(e, de)?;
-        input("dt", dt, dt > F::zero(), "(0, inf)")?;
+        check_dt(dt)?;
         let tau_pd = self.config.kp * e + self.config.kd * de;
         input(
             "tau_pd",
@@ -206,11 +218,12 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// # Ok::<(), it2fnn::Error>(())
     /// ```
     ///
-    /// On an error (a non-finite input, `dt ≤ 0`, an update that would
-    /// overflow) nothing is changed.
+    /// On an error (a non-finite input, `dt` outside `(0, 1]` s
+    /// ([`MAX_DT_S`]), an output or an update that would overflow) nothing
+    /// is changed.
     pub fn step_feedback(&mut self, fb: Feedback<F>, dt: F) -> Result<F, Error> {
         self.check_inputs(fb.e, fb.de)?;
-        input("dt", dt, dt > F::zero(), "(0, inf)")?;
+        check_dt(dt)?;
         input("tau_fb", fb.tau_fb, true, "finite values")?;
         self.learn_beside(fb.e, fb.de, fb.tau_fb, dt, fb.saturated)
     }
@@ -220,6 +233,14 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     fn learn_beside(&mut self, e: F, de: F, tau_fb: F, dt: F, saturated: bool) -> Result<F, Error> {
         let layers = self.params.forward(e, de);
         let tau_nn = layers.tau_nn;
+        // What the drive applies must be a number: checked before anything
+        // is learned, so a refused step changes nothing.
+        input(
+            "tau",
+            tau_fb - tau_nn,
+            true,
+            "finite values (τ_fb − τ_NN overflowed)",
+        )?;
         if saturated && !self.frozen {
             self.stats.saturation_frozen = self.stats.saturation_frozen.saturating_add(1);
         } else if !self.frozen {

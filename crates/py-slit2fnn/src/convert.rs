@@ -67,7 +67,19 @@ pub(crate) fn dict_to_json(d: &Bound<'_, PyDict>) -> PyResult<Value> {
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err("keys must be strings"))?;
-        m.insert(key, to_json(&v)?);
+        let value = to_json(&v).map_err(|e| {
+            // Name the key: `beta`: nan is not a finite number.
+            let py = d.py();
+            let msg = e.value(py).to_string();
+            if e.is_instance_of::<PyValueError>(py) {
+                PyValueError::new_err(format!("`{key}`: {msg}"))
+            } else if e.is_instance_of::<PyTypeError>(py) {
+                PyTypeError::new_err(format!("`{key}`: {msg}"))
+            } else {
+                e
+            }
+        })?;
+        m.insert(key, value);
     }
     Ok(Value::Object(m))
 }

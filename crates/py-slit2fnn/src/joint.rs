@@ -105,6 +105,29 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
     }
 
     fn load_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()> {
+        // A key this controller does not have is a mistake (a state from
+        // another version, a typo), not something to ignore.
+        const KEYS: [&str; 10] = [
+            "c_e_lower",
+            "c_e_upper",
+            "alpha_e_lower",
+            "alpha_e_upper",
+            "c_de_lower",
+            "c_de_upper",
+            "alpha_de_lower",
+            "alpha_de_upper",
+            "f",
+            "q",
+        ];
+        for k in d.keys() {
+            let k: String = k.extract()?;
+            if !KEYS.contains(&k.as_str()) {
+                return Err(PyKeyError::new_err(format!(
+                    "state has an unknown key `{k}`: allowed are {}",
+                    KEYS.join(", ")
+                )));
+            }
+        }
         let mut p: Params<f64, I, J> = *self.params();
         let e = [
             read_vec::<I>(d, "c_e_lower")?,

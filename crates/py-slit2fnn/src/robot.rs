@@ -85,6 +85,14 @@ fn triples<'py>(
         })
         .collect::<Result<Vec<_>, _>>()
         .map_err(value_error)?;
+    // Finite inputs can still overflow (1e308 squared): an error, never a
+    // NaN handed back.
+    if let Some(i) = out.iter().position(|r| !r.iter().all(|x| x.is_finite())) {
+        return Err(value_error(format!(
+            "the result at row {i} is not finite: the inputs ({}, {}, {}) are too large for this model",
+            args[0].0, args[1].0, args[2].0
+        )));
+    }
     Ok(vec_out(py, out, b))
 }
 

@@ -1,0 +1,159 @@
+"""Hostile inputs to the Python module: numpy scalar types are numbers, a
+bad value names its keyword, overflowing results are errors, not NaNs,
+unknown state keys are refused; and property tests: any call with random
+keywords, arrays of odd dtypes, shapes and strides, NaN and inf returns
+finite values or raises ValueError / TypeError (never another exception,
+never a crash)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import slit2fnn
+
+FINITE_OR_NOT = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, 1e-300, 1e306, -2e306, 1e308, 1e-3, 0.01]),
+)
+
+
+def test_numpy_scalars_are_numbers():
+    a = slit2fnn.Slit2fnn(beta=np.float32(2))
+    b = slit2fnn.Slit2fnn(beta=2.0)
+    assert a.step(0.01, 0.0, 1e-3) == b.step(0.01, 0.0, 1e-3)
+    r = slit2fnn.DeltaRobot(arm_mass_kg=np.int64(2))
+    assert r.to_dict()["arm_mass_kg"] == 2.0
+    res = slit2fnn.simulate(preset="sim1", duration=np.float64(0.1), payload=np.int32(1))
+    assert res["payload_kg"] == 1.0
+
+
+def test_a_bad_keyword_value_names_the_keyword():
+    with pytest.raises(ValueError, match="beta"):
+        slit2fnn.Slit2fnn(beta=float("nan"))
+    with pytest.raises(ValueError, match="arm_mass_kg"):
+        slit2fnn.DeltaRobot(arm_mass_kg=float("inf"))
+
+
+def test_the_step_refuses_long_steps_and_keeps_its_state():
+    j = slit2fnn.Slit2fnn()
+    before = j.state
+    for dt in (1e307, 1000.0, 1.0000001, 0.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="dt"):
+            j.step(0.01, 0.0, dt)
+    after = j.state
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    try:
+        assert all(math.isfinite(x) for x in j.step(2e306, 0.0, 1e-3))
+    except ValueError:
+        pass
+    assert all(math.isfinite(x) for x in j.step(0.01, 0.0, 1e-3))
+
+
+def test_overflowing_dynamics_is_an_error_not_nan():
+    r = slit2fnn.DeltaRobot()
+    big = np.full(3, 1e308)
+    with pytest.raises(ValueError, match="not finite"):
+        r.inverse_dynamics(np.zeros(3), big, big)
+
+
+def test_load_state_refuses_unknown_keys_and_keeps_its_state():
+    j = slit2fnn.Slit2fnn()
+    s = j.state
+    s["bogus"] = 1
+    with pytest.raises(KeyError, match="bogus"):
+        j.load_state(s)
+    del s["bogus"]
+    j.load_state(s)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(FINITE_OR_NOT, FINITE_OR_NOT, FINITE_OR_NOT), min_size=1, max_size=30))
+def test_any_step_sequence_is_finite_or_a_value_error(steps):
+    j = slit2fnn.Slit2fnn()
+    for e, de, dt in steps:
+        before = j.state
+        try:
+            out = j.step(e, de, dt)
+        except ValueError:
+            after = j.state
+            assert all(np.array_equal(before[k], after[k], equal_nan=True) for k in before)
+            continue
+        assert all(math.isfinite(x) for x in out)
+
+
+ARRAYS = st.one_of(
+    st.lists(FINITE_OR_NOT, min_size=0, max_size=7).map(np.array),
+    st.lists(FINITE_OR_NOT, min_size=3, max_size=3).map(lambda v: np.array(v, dtype=np.float32)),
+    st.lists(st.integers(-5, 5), min_size=3, max_size=3).map(lambda v: np.array(v, dtype=np.int16)),
+    st.lists(FINITE_OR_NOT, min_size=6, max_size=6).map(lambda v: np.array(v)[::2]),
+    st.lists(FINITE_OR_NOT, min_size=9, max_size=9).map(lambda v: np.array(v).reshape(3, 3)),
+    st.lists(FINITE_OR_NOT, min_size=9, max_size=9).map(lambda v: np.asfortranarray(np.array(v).reshape(3, 3))),
+    st.just(np.array(["a", "b", "c"])),
+    st.just(np.zeros((2, 2, 2))),
+    st.just([0.1, 0.2, 0.3]),
+    st.just("not an array"),
+)
+
+
+def _finite(x):
+    return bool(np.all(np.isfinite(np.asarray(x, dtype=float))))
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sampled_from(["forward_kinematics", "inverse_kinematics", "jacobian", "mass_matrix", "gravity_torque",
+                     "inverse_dynamics", "forward_dynamics"]),
+    ARRAYS, ARRAYS, ARRAYS,
+)
+def test_robot_calls_are_finite_or_raise_value_or_type_errors(name, a, b, c):
+    r = slit2fnn.DeltaRobot()
+    f = getattr(r, name)
+    nargs = {"inverse_dynamics": 3, "forward_dynamics": 3}.get(name, 1)
+    try:
+        out = f(*(a, b, c)[:nargs])
+    except (ValueError, TypeError):
+        return
+    assert _finite(out), (name, a, b, c, out)
+
+
+KEYWORDS = {
+    "duration": st.one_of(st.floats(allow_nan=True), st.integers(-5, 5), st.just("1s")),
+    "dt": st.one_of(st.floats(), st.just(1e-3), st.just(0)),
+    "payload": st.one_of(st.floats(), st.integers(-3, 10)),
+    "payload_at": st.floats(),
+    "substeps": st.one_of(st.integers(-3, 5000), st.floats()),
+    "switch_at": st.floats(),
+    "noise": st.floats(),
+    "seed": st.one_of(st.integers(-3, 2**70), st.floats()),
+    "kp": st.floats(),
+    "beta": st.floats(),
+    "torque_limit": st.floats(),
+    "encoder_counts": st.integers(-3, 2**33),
+    "delay": st.integers(-3, 5000),
+    "drive": st.sampled_from(["pd", "pid", "slit2fnn", "nope", 3]),
+    "controller": st.sampled_from(["pd", "slit2fnn", "none", "t1fnn", "bad", 7, {"kind": "pid", "ki": -1}]),
+    "trajectory": st.sampled_from(["circle", "helix", "pick-place:0.5", "pick-place:-1", "nope", 5]),
+    "preset": st.sampled_from(["sim1", "sim2", "sim9", 3]),
+}
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.dictionaries(st.sampled_from(sorted(KEYWORDS)), st.nothing(), max_size=0).flatmap(
+    lambda _: st.fixed_dictionaries({}, optional={k: v for k, v in KEYWORDS.items()})))
+def test_simulate_with_random_keywords_is_finite_or_raises(kw):
+    # Keep every run short: a valid random run still finishes quickly.
+    kw = dict(kw)
+    if not isinstance(kw.get("duration"), (int, float)) or not (0 < kw.get("duration", 0.05) <= 0.05):
+        kw.setdefault("duration", 0.05)
+        if isinstance(kw["duration"], (int, float)) and not (0 < kw["duration"] <= 0.05):
+            kw["duration"] = 0.05
+    try:
+        res = slit2fnn.simulate(**kw)
+    except (ValueError, TypeError):
+        return
+    for key in ("rmse_joint_rad", "q", "tau"):
+        assert _finite(res[key]), (kw, key)
