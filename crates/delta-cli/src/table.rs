@@ -158,14 +158,11 @@ pub fn print_inspection(name: &str, out: &Inspection) {
     for (t, _) in TOPICS.iter().filter(|t| !out.channels.contains_key(t.0)) {
         outln!("  {t:<18} (no messages)");
     }
-    outln!("metrics recomputed from {} logged samples:", out.samples);
-    outln!(
-        "{}",
-        row(
-            "RMSE (rad | m)",
-            18,
-            &out.rmse_joint_rad,
-            &out.rmse_position_m
-        )
-    );
+    match (&out.rmse_joint_rad, &out.rmse_position_m) {
+        (Some(q), Some(x)) => {
+            outln!("metrics recomputed from {} logged samples:", out.samples);
+            outln!("{}", row("RMSE (rad | m)", 18, q, x));
+        }
+        _ => outln!("metrics: none (no /joint_state and /tcp messages of this tool in the log)"),
+    }
 }

@@ -292,7 +292,7 @@ fn bad_inputs_give_one_clear_line() {
         &["run", "--out", missing.to_str().unwrap()],
         "does not exist",
     );
-    user_error(&["inspect", csv.to_str().unwrap()], "not a valid MCAP");
+    user_error(&["inspect", csv.to_str().unwrap()], "not an MCAP file");
     assert!(!missing.exists());
 }
 

@@ -143,7 +143,7 @@ pub enum Error {
         time: f64,
     },
     /// A sink failed to record a sample.
-    #[error("sink: {0}")]
+    #[error("{0}")]
     Sink(String),
 }
 

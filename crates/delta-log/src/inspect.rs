@@ -15,10 +15,13 @@ pub struct Inspection {
     pub end_s: f64,
     /// Every metadata record's entries, as `record.key`.
     pub metadata: BTreeMap<String, String>,
-    /// RMSE of `q_ref − q` per joint recomputed from `/joint_state`, rad.
-    pub rmse_joint_rad: [f64; 3],
+    /// RMSE of `q_ref − q` per joint recomputed from `/joint_state`, rad
+    /// (none when the log has no such messages of this tool's schema).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rmse_joint_rad: Option<[f64; 3]>,
     /// RMSE of `x_ref − x` per axis recomputed from `/tcp`, m.
-    pub rmse_position_m: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rmse_position_m: Option<[f64; 3]>,
     /// `/joint_state` messages.
     pub samples: u64,
 }
@@ -46,9 +49,10 @@ pub fn spec_from_log(file: &Path) -> Result<delta_dyn::RunSpec, Error> {
 /// metrics recomputed from the logged messages.
 pub fn inspect(file: &Path) -> Result<Inspection, Error> {
     let name = file.display().to_string();
-    let bytes = std::fs::read(file).map_err(|source| Error::Io {
+    let bytes = delta_dyn::read_bounded(file, MAX_LOG_BYTES)?;
+    check_integrity(&bytes).map_err(|message| Error::Parse {
         path: name.clone(),
-        source,
+        message,
     })?;
     let bad = |e: mcap::McapError| Error::Parse {
         path: name.clone(),
@@ -58,7 +62,12 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
     let mut channels = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
     let (mut se_q, mut se_x, mut nq, mut nx) = ([0.0f64; 3], [0.0f64; 3], 0u64, 0u64);
-    for m in mcap::MessageStream::new(&bytes).map_err(bad)? {
+    let stream = mcap::MessageStream::new_with_options(
+        &bytes,
+        mcap::read::Options::ValidateChunkCrcs.into(),
+    )
+    .map_err(bad)?;
+    for m in stream {
         let m = m.map_err(bad)?;
         start = start.min(m.log_time);
         end = end.max(m.log_time);
@@ -79,7 +88,15 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
                 a.get(2)?.as_f64()?,
             ])
         };
-        if m.channel.topic == "/joint_state" || m.channel.topic == "/tcp" {
+        // Only this tool's messages count (another tool's /joint_state is
+        // listed, not decoded).
+        let ours = m
+            .channel
+            .schema
+            .as_ref()
+            .is_some_and(|s| s.name.starts_with("slit2fnn/"))
+            || m.channel.message_encoding == "json";
+        if ours && (m.channel.topic == "/joint_state" || m.channel.topic == "/tcp") {
             let joints = m.channel.topic == "/joint_state";
             // Logs before 0.1's CDR channels hold JSON.
             let (x, r) = if m.channel.message_encoding == "cdr" {
@@ -129,9 +146,87 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
         },
         end_s: end as f64 * 1e-9,
         metadata,
-        rmse_joint_rad: se_q.map(|s| (s / nq.max(1) as f64).sqrt()),
-        rmse_position_m: se_x.map(|s| (s / nx.max(1) as f64).sqrt()),
+        rmse_joint_rad: rmse(se_q, nq),
+        rmse_position_m: rmse(se_x, nx),
         samples: nq,
     };
     Ok(out)
+}
+
+/// RMSE of `n` squared errors summed in `se`: none without samples, or
+/// when they do not give a number.
+fn rmse(se: [f64; 3], n: u64) -> Option<[f64; 3]> {
+    let r = se.map(|s| (s / n as f64).sqrt());
+    (n > 0 && r.iter().all(|x| x.is_finite())).then_some(r)
+}
+
+/// The largest log `inspect` reads (it holds the file in memory): 4 GiB.
+pub const MAX_LOG_BYTES: u64 = 4 << 30;
+/// The largest chunk it decompresses: 64 MiB (this tool writes chunks of
+/// under 1 MiB; a larger declared size is a damaged or crafted file).
+const MAX_CHUNK_BYTES: u64 = 64 << 20;
+const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+/// The checks `mcap`'s readers leave out: the magic at both ends (a
+/// truncated log said only "bad magic number"), the data section's and
+/// the summary's CRCs (a flipped byte anywhere is found), and the declared
+/// size of every chunk before anything is decompressed.
+fn check_integrity(b: &[u8]) -> Result<(), String> {
+    if b.len() < 8 || &b[..8] != MAGIC {
+        return Err("not an MCAP file (it does not start with the MCAP magic)".into());
+    }
+    // Footer: opcode 0x02, length 20, summary_start, summary_offset_start,
+    // summary_crc; then the magic.
+    const FOOTER: usize = 1 + 8 + 20;
+    if b.len() < 8 + FOOTER + 8 || &b[b.len() - 8..] != MAGIC || b[b.len() - 8 - FOOTER] != 0x02 {
+        return Err(format!(
+            "the log is truncated or damaged at its end ({} bytes, no MCAP footer): a run killed while writing leaves such a file",
+            b.len()
+        ));
+    }
+    let f = b.len() - 8 - FOOTER;
+    let u64_at = |i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap_or([0; 8]));
+    let u32_at = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap_or([0; 4]));
+    let summary_start = u64_at(f + 9) as usize;
+    let summary_crc = u32_at(f + 25);
+    if summary_start > f {
+        return Err("damaged MCAP footer (summary past the end)".into());
+    }
+    if summary_start != 0 && summary_crc != 0 {
+        let got = crc32fast::hash(&b[summary_start..f + 25]);
+        if got != summary_crc {
+            return Err(format!(
+                "damaged log: the summary's CRC is {got:08x}, the footer says {summary_crc:08x}"
+            ));
+        }
+    }
+    // DataEnd (opcode 0x0f, length 4, data_section_crc) just before the
+    // summary (or the footer).
+    let end = if summary_start != 0 { summary_start } else { f };
+    if end < 8 + 13 || b[end - 13] != 0x0f {
+        return Err("damaged log: no data end record before the summary".into());
+    }
+    let data_crc = u32_at(end - 4);
+    if data_crc != 0 {
+        let got = crc32fast::hash(&b[..end - 13]);
+        if got != data_crc {
+            return Err(format!(
+                "damaged log: the data section's CRC is {got:08x}, the log says {data_crc:08x}"
+            ));
+        }
+    }
+    // Every chunk's declared size, before any is decompressed.
+    for r in mcap::read::LinearReader::new(b).map_err(|e| format!("not a valid MCAP file: {e}"))? {
+        if let mcap::records::Record::Chunk { header, .. } =
+            r.map_err(|e| format!("not a valid MCAP file: {e}"))?
+            && header.uncompressed_size > MAX_CHUNK_BYTES
+        {
+            return Err(format!(
+                "damaged log: a chunk declares {} MiB uncompressed (this tool reads at most {} MiB per chunk)",
+                header.uncompressed_size >> 20,
+                MAX_CHUNK_BYTES >> 20
+            ));
+        }
+    }
+    Ok(())
 }

@@ -150,9 +150,46 @@ pub fn run_metadata(spec: &delta_dyn::RunSpec, source: &str) -> BTreeMap<String,
     m
 }
 
-/// An I/O or MCAP error as a one-line message.
-pub fn mcap_err(e: impl std::fmt::Display) -> delta_dyn::Error {
-    delta_dyn::Error::Sink(format!("MCAP log: {e}"))
+/// An I/O or MCAP error as a one-line message (the operating system's
+/// reason included: `mcap`'s own text for an I/O error names none, so a
+/// full disk said only "I/O error from writing").
+pub fn mcap_err(e: impl Into<McapOrIo>) -> delta_dyn::Error {
+    let text = match e.into() {
+        McapOrIo::Io(io) => io.to_string(),
+        McapOrIo::Mcap(mcap::McapError::Io(io)) => io.to_string(),
+        McapOrIo::Mcap(other) => other.to_string(),
+        McapOrIo::Json(j) => j.to_string(),
+    };
+    delta_dyn::Error::Sink(format!("writing the MCAP log: {text}"))
+}
+
+/// What [`mcap_err`] takes.
+#[derive(Debug)]
+pub enum McapOrIo {
+    /// An error of the `mcap` crate.
+    Mcap(mcap::McapError),
+    /// An I/O error.
+    Io(std::io::Error),
+    /// A message that did not serialize.
+    Json(serde_json::Error),
+}
+
+impl From<serde_json::Error> for McapOrIo {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Json(e)
+    }
+}
+
+impl From<mcap::McapError> for McapOrIo {
+    fn from(e: mcap::McapError) -> Self {
+        Self::Mcap(e)
+    }
+}
+
+impl From<std::io::Error> for McapOrIo {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
 }
 
 impl McapSink {

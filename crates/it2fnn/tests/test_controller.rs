@@ -57,7 +57,7 @@ fn bad_inputs_are_rejected_and_change_nothing() {
         assert_eq!(ctl.stats(), &stats);
     }
     let msg = ctl.step(0.0, 0.0, -1.0).unwrap_err().to_string();
-    assert_eq!(msg, "invalid input: `dt` = -1 is outside (0, inf)");
+    assert_eq!(msg, "invalid input: `dt` = -1 is outside (0, 1] s");
     assert!(matches!(
         ctl.forward(f64::NAN, 0.0),
         Err(Error::InvalidInput { input: "e", .. })

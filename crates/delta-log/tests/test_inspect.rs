@@ -1,0 +1,130 @@
+//! `inspect` on damaged, truncated, crafted and foreign files: a flipped
+//! byte anywhere is found, a truncated log says so, a chunk declaring
+//! gigabytes is refused before anything is allocated, another tool's
+//! `/joint_state` is listed but gives no metrics.
+use delta_dyn::{Cancel, Preset, RunSpec};
+use delta_log::{McapSink, inspect, run_metadata};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("delta-log-inspect-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn a_log(path: &std::path::Path) -> Vec<u8> {
+    let spec = RunSpec {
+        duration_s: 0.2,
+        ..RunSpec::preset(Preset::Sim1)
+    };
+    let run = spec.clone().validate().unwrap();
+    let mut sink = McapSink::create(
+        path,
+        run.robot().clone(),
+        spec.dt_s,
+        None,
+        run_metadata(&spec, "test"),
+    )
+    .unwrap();
+    run.run(&mut sink, &Cancel::new()).unwrap();
+    sink.finish().unwrap();
+    std::fs::read(path).unwrap()
+}
+
+#[test]
+fn every_flipped_byte_and_a_truncation_are_found() {
+    let d = dir("flip");
+    let good = a_log(&d.join("good.mcap"));
+    let ins = inspect(&d.join("good.mcap")).unwrap();
+    assert!(ins.rmse_joint_rad.is_some() && ins.samples == 200);
+    let m = d.join("m.mcap");
+    // Every 61st byte (about 1,000 positions over the file), one bit each.
+    for i in (0..good.len()).step_by(61) {
+        let mut b = good.clone();
+        b[i] ^= 1 << (i % 8);
+        std::fs::write(&m, &b).unwrap();
+        let r = inspect(&m);
+        assert!(
+            r.is_err(),
+            "a flip at byte {i} of {} went unnoticed",
+            good.len()
+        );
+    }
+    for cut in [0, 7, 100, good.len() / 2, good.len() - 1] {
+        std::fs::write(&m, &good[..cut]).unwrap();
+        let e = inspect(&m).unwrap_err().to_string();
+        assert!(
+            e.contains("truncated") || e.contains("not an MCAP file"),
+            "{cut}: {e}"
+        );
+    }
+}
+
+#[test]
+fn a_chunk_declaring_gigabytes_is_refused_before_decompressing() {
+    let d = dir("crafted");
+    let mut b = a_log(&d.join("good.mcap"));
+    // The first chunk record (opcode 0x06) after the header: its
+    // uncompressed_size is at +1 (opcode) +8 (length) +16 (times).
+    let mut i = 8;
+    loop {
+        let op = b[i];
+        let len = u64::from_le_bytes(b[i + 1..i + 9].try_into().unwrap()) as usize;
+        if op == 0x06 {
+            break;
+        }
+        i += 9 + len;
+    }
+    b[i + 25..i + 33].copy_from_slice(&(4u64 << 30).to_le_bytes());
+    // A crafted file skips the data CRC (0 = not computed).
+    let f = b.len() - 8 - 29;
+    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
+    let end = if summary_start != 0 { summary_start } else { f };
+    b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+    let p = d.join("crafted.mcap");
+    std::fs::write(&p, &b).unwrap();
+    let e = inspect(&p).unwrap_err().to_string();
+    assert!(e.contains("MiB"), "{e}");
+}
+
+#[test]
+fn another_tools_joint_state_gives_no_metrics() {
+    let d = dir("foreign");
+    let p = d.join("foreign.mcap");
+    {
+        let f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        let mut w = mcap::Writer::new(f).unwrap();
+        let schema = w
+            .add_schema(
+                "sensor_msgs/msg/JointState",
+                "ros2msg",
+                b"float64[] position",
+            )
+            .unwrap();
+        let ch = w
+            .add_channel(schema, "/joint_state", "cdr", &BTreeMap::new())
+            .unwrap();
+        for k in 0..10u64 {
+            let data = [0xffu8; 64];
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: k as u32,
+                    log_time: k * 1_000_000,
+                    publish_time: k * 1_000_000,
+                },
+                &data,
+            )
+            .unwrap();
+        }
+        w.finish().unwrap();
+    }
+    let ins = inspect(&p).unwrap();
+    assert_eq!(ins.channels["/joint_state"].1, 10);
+    assert_eq!(ins.rmse_joint_rad, None);
+    assert_eq!(ins.rmse_position_m, None);
+    let json = serde_json::to_string(&ins).unwrap();
+    assert!(!json.contains("null") && !json.contains("inf"), "{json}");
+}
