@@ -1,2 +1,5 @@
 //! Cross-crate integration tests of the slit2fnn workspace live beside this
-//! file as `test_*.rs`; this library is empty.
+//! file as `test_*.rs`; this library holds the properties the fuzz targets
+//! check ([`fuzz_checks`]), shared by `fuzz/` and the corpus replay.
+
+pub mod fuzz_checks;

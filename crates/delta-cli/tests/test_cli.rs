@@ -417,7 +417,12 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
 #[test]
 fn an_interrupted_log_is_never_corrupt() {
     let d = tmp("kill");
-    for (signal, name) in [("-KILL", "killed.mcap"), ("-INT", "interrupted.mcap")] {
+    for (signal, name) in [
+        ("-KILL", "killed.mcap"),
+        ("-INT", "interrupted.mcap"),
+        ("-TERM", "terminated.mcap"),
+        ("-HUP", "hungup.mcap"),
+    ] {
         let log = d.join(name);
         let child = bin()
             .args(["run", "--duration", "600s", "--out", log.to_str().unwrap()])
@@ -457,7 +462,63 @@ fn an_interrupted_log_is_never_corrupt() {
                 n > 0 && mcap::Summary::read(&bytes).unwrap().is_some(),
                 "a complete, readable file"
             );
+            assert!(
+                !d.join(&partial).exists(),
+                "{signal}: the temporary file is gone"
+            );
         }
+    }
+}
+
+/// Class 7 of the hostile-input issue: a sweep interrupted by any catchable
+/// signal ends with its rows so far and no temporary file.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_sweep_leaves_its_rows_and_no_temporary_file() {
+    for signal in ["-INT", "-TERM", "-HUP"] {
+        let d = tmp(&format!("sweep{signal}"));
+        let out = d.join("mc.csv");
+        let child = bin()
+            .args([
+                "sweep",
+                "--preset",
+                "sim1",
+                "--monte-carlo",
+                "100000",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let partial = d.join(format!(".mc.partial-{}.csv", child.id()));
+        let t0 = std::time::Instant::now();
+        while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 2_000 {
+            assert!(
+                t0.elapsed().as_secs() < 60,
+                "the sweep never started writing"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(130), "{signal}: {err}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.lines().count() > 1, "{signal}: the rows done are kept");
+        let names: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            names.len(),
+            1,
+            "{signal}: only the output remains: {names:?}"
+        );
     }
 }
 

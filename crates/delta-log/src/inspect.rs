@@ -48,9 +48,14 @@ pub fn spec_from_log(file: &Path) -> Result<delta_dyn::RunSpec, Error> {
 /// Reads an MCAP log back: channels, counts, time range, metadata and the
 /// metrics recomputed from the logged messages.
 pub fn inspect(file: &Path) -> Result<Inspection, Error> {
-    let name = file.display().to_string();
     let bytes = delta_dyn::read_bounded(file, MAX_LOG_BYTES)?;
-    check_integrity(&bytes).map_err(|message| Error::Parse {
+    inspect_bytes(&file.display().to_string(), &bytes)
+}
+
+/// As [`inspect`], for a log in memory named `name` in messages.
+pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
+    let name = name.to_string();
+    check_integrity(bytes).map_err(|message| Error::Parse {
         path: name.clone(),
         message,
     })?;
@@ -58,7 +63,7 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
         path: name.clone(),
         message: format!("not a valid MCAP file: {e}"),
     };
-    let summary = mcap::Summary::read(&bytes).map_err(bad)?;
+    let summary = mcap::Summary::read(bytes).map_err(bad)?;
     let mut channels = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
     let (mut se_q, mut se_x, mut nq, mut nx) = ([0.0f64; 3], [0.0f64; 3], 0u64, 0u64);
@@ -131,7 +136,7 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
     let mut metadata = BTreeMap::new();
     if let Some(sm) = &summary {
         for idx in &sm.metadata_indexes {
-            let m = mcap::read::metadata(&bytes, idx).map_err(bad)?;
+            let m = mcap::read::metadata(bytes, idx).map_err(bad)?;
             for (k, v) in m.metadata {
                 metadata.insert(format!("{}.{k}", m.name), v);
             }
@@ -215,17 +220,178 @@ fn check_integrity(b: &[u8]) -> Result<(), String> {
             ));
         }
     }
-    // Every chunk's declared size, before any is decompressed.
-    for r in mcap::read::LinearReader::new(b).map_err(|e| format!("not a valid MCAP file: {e}"))? {
-        if let mcap::records::Record::Chunk { header, .. } =
-            r.map_err(|e| format!("not a valid MCAP file: {e}"))?
-            && header.uncompressed_size > MAX_CHUNK_BYTES
-        {
+    // Every declared length, before anything is read or decompressed.
+    check_lengths(b)?;
+    Ok(())
+}
+
+/// Checks every length prefix of every record (strings, byte arrays,
+/// maps; inside uncompressed or zstd chunks too) against the bytes the
+/// record has, before `mcap` reads any: its reader reserves a field's
+/// declared length before reading it, so a 4-byte length in a crafted
+/// file would otherwise ask for gigabytes.
+fn check_lengths(b: &[u8]) -> Result<(), String> {
+    records(&b[8..b.len() - 8], true)
+}
+
+/// A bounded reader over one record's body.
+struct Body<'a> {
+    b: &'a [u8],
+    what: u8,
+}
+
+impl<'a> Body<'a> {
+    fn err(&self, field: &str) -> String {
+        format!(
+            "damaged log: a record (opcode 0x{:02x}) declares a {field} longer than the record",
+            self.what
+        )
+    }
+    fn take(&mut self, n: u64, field: &str) -> Result<&'a [u8], String> {
+        if n > self.b.len() as u64 {
+            return Err(self.err(field));
+        }
+        let (h, t) = self.b.split_at(n as usize);
+        self.b = t;
+        Ok(h)
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        let h = self.take(4, "field")?;
+        Ok(u32::from_le_bytes(h.try_into().unwrap_or([0; 4])))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        let h = self.take(8, "field")?;
+        Ok(u64::from_le_bytes(h.try_into().unwrap_or([0; 8])))
+    }
+    fn skip(&mut self, n: u64) -> Result<(), String> {
+        self.take(n, "field").map(drop)
+    }
+    /// A u32-length-prefixed string or byte array.
+    fn string(&mut self) -> Result<&'a [u8], String> {
+        let n = self.u32()?;
+        self.take(u64::from(n), "string")
+    }
+    /// A u32-byte-length map of string to string.
+    fn string_map(&mut self) -> Result<(), String> {
+        let n = self.u32()?;
+        let mut m = Body {
+            b: self.take(u64::from(n), "map")?,
+            what: self.what,
+        };
+        while !m.b.is_empty() {
+            m.string()?;
+            m.string()?;
+        }
+        Ok(())
+    }
+    /// A u32-byte-length array or map of fixed-size entries.
+    fn fixed(&mut self) -> Result<(), String> {
+        let n = self.u32()?;
+        self.skip(u64::from(n))
+    }
+}
+
+fn records(mut b: &[u8], top: bool) -> Result<(), String> {
+    while !b.is_empty() {
+        if b.len() < 9 {
+            return Err("damaged log: a record is cut short".into());
+        }
+        let op = b[0];
+        let len = u64::from_le_bytes(b[1..9].try_into().unwrap_or([0; 8]));
+        if len > (b.len() - 9) as u64 {
             return Err(format!(
-                "damaged log: a chunk declares {} MiB uncompressed (this tool reads at most {} MiB per chunk)",
-                header.uncompressed_size >> 20,
-                MAX_CHUNK_BYTES >> 20
+                "damaged log: a record (opcode 0x{op:02x}) declares {len} bytes, more than the file has"
             ));
+        }
+        let mut r = Body {
+            b: &b[9..9 + len as usize],
+            what: op,
+        };
+        b = &b[9 + len as usize..];
+        match op {
+            0x01 => {
+                r.string()?;
+                r.string()?;
+            }
+            0x03 => {
+                r.skip(2)?;
+                r.string()?;
+                r.string()?;
+                r.string()?;
+            }
+            0x04 => {
+                r.skip(4)?;
+                r.string()?;
+                r.string()?;
+                r.string_map()?;
+            }
+            0x06 if top => {
+                r.skip(16)?;
+                let size = r.u64()?;
+                r.skip(4)?;
+                let compression = r.string()?.to_vec();
+                let n = r.u64()?;
+                let data = r.take(n, "chunk")?;
+                if size > MAX_CHUNK_BYTES {
+                    return Err(format!(
+                        "damaged log: a chunk declares {} MiB uncompressed (this tool reads at most {} MiB per chunk)",
+                        size >> 20,
+                        MAX_CHUNK_BYTES >> 20
+                    ));
+                }
+                let inner = match compression.as_slice() {
+                    b"" => std::borrow::Cow::Borrowed(data),
+                    b"zstd" => std::borrow::Cow::Owned(
+                        zstd::bulk::decompress(data, size as usize).map_err(|e| {
+                            format!("damaged log: a chunk does not decompress: {e}")
+                        })?,
+                    ),
+                    other => {
+                        return Err(format!(
+                            "a chunk is compressed with `{}`: inspect reads zstd and uncompressed chunks",
+                            String::from_utf8_lossy(other)
+                        ));
+                    }
+                };
+                records(&inner, false)?;
+            }
+            0x07 => {
+                r.skip(2)?;
+                r.fixed()?;
+            }
+            0x08 => {
+                r.skip(32)?;
+                r.fixed()?;
+                r.skip(8)?;
+                r.string()?;
+            }
+            0x09 => {
+                r.skip(16)?;
+                r.string()?;
+                r.string()?;
+                let n = r.u64()?;
+                r.skip(n)?;
+            }
+            0x0a => {
+                r.skip(40)?;
+                r.string()?;
+                r.string()?;
+            }
+            0x0b => {
+                r.skip(8 + 2 + 4 * 4 + 16)?;
+                r.fixed()?;
+            }
+            0x0c => {
+                r.string()?;
+                r.string_map()?;
+            }
+            0x0d => {
+                r.skip(16)?;
+                r.string()?;
+            }
+            // Messages (payload is the rest), footer, summary offsets,
+            // data end, and records of later versions: fixed fields or none.
+            _ => {}
         }
     }
     Ok(())
