@@ -90,21 +90,21 @@ pub fn controller(data: &[u8]) {
 /// parsed description writes and reads back to itself.
 pub fn descriptions(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    for parsed in [
+    for s in [
         delta_dyn::RunSpec::from_toml_str(&text),
         delta_dyn::RunSpec::from_json_str(&text),
-    ] {
-        if let Ok(s) = parsed {
-            if let Ok(t) = s.to_toml() {
-                let back = delta_dyn::RunSpec::from_toml_str(&t).expect("its own TOML parses");
-                assert_eq!(format!("{back:?}"), format!("{s:?}"), "TOML round trip");
-            }
-            let back =
-                delta_dyn::RunSpec::from_json_str(&s.to_json()).expect("its own JSON parses");
-            assert_eq!(format!("{back:?}"), format!("{s:?}"), "JSON round trip");
-            // Validation only (no run: a valid description may be long).
-            let _ = s.validate();
+    ]
+    .into_iter()
+    .flatten()
+    {
+        if let Ok(t) = s.to_toml() {
+            let back = delta_dyn::RunSpec::from_toml_str(&t).expect("its own TOML parses");
+            assert_eq!(format!("{back:?}"), format!("{s:?}"), "TOML round trip");
         }
+        let back = delta_dyn::RunSpec::from_json_str(&s.to_json()).expect("its own JSON parses");
+        assert_eq!(format!("{back:?}"), format!("{s:?}"), "JSON round trip");
+        // Validation only (no run: a valid description may be long).
+        let _ = s.validate();
     }
     if let Ok(p) = delta_dyn::DeltaParams::from_toml_str(&text) {
         let _ = delta_dyn::Delta::new(p);

@@ -67,11 +67,9 @@ pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     let mut channels = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
     let (mut se_q, mut se_x, mut nq, mut nx) = ([0.0f64; 3], [0.0f64; 3], 0u64, 0u64);
-    let stream = mcap::MessageStream::new_with_options(
-        bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )
-    .map_err(bad)?;
+    let stream =
+        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::ValidateChunkCrcs.into())
+            .map_err(bad)?;
     for m in stream {
         let m = m.map_err(bad)?;
         start = start.min(m.log_time);
