@@ -353,7 +353,7 @@ fn requests_past_the_end_and_odd_rates_are_refused() {
             "/tmp/never.mcap",
         ],
         2,
-        &["log_rate_hz", "1e-300"],
+        &["log_rate_hz", "1e-300", "--log-rate"],
     );
     refused(&["run", "--payload=-1e300kg"], 2, &["-1e300", "--payload"]);
     // A sweep whose every run fails exits 1; the rows say why.

@@ -47,7 +47,20 @@ pub fn run(
         .into(),
     };
     // Every check and every output opened before the run starts.
-    let job = Job::new(spec.validate().map_err(input)?, &outputs).map_err(input)?;
+    let job = Job::new(spec.validate().map_err(input)?, &outputs).map_err(|e| {
+        let rate = matches!(
+            &e,
+            delta_dyn::Error::InvalidParam {
+                field: "log_rate_hz",
+                ..
+            }
+        );
+        let mut f = input(e);
+        if rate {
+            f.message.push_str(" (set by --log-rate)");
+        }
+        f
+    })?;
     match job.run(cancel, None).map_err(Fail::run)? {
         Outcome::Interrupted { at_s, log } => {
             match log {
