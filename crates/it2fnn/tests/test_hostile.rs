@@ -55,6 +55,12 @@ fn the_issues_examples_are_refused_or_bounded() {
 }
 
 proptest! {
+    // A fixed seed: the test command sees the same sequences every run
+    // (the `controller` fuzz target explores; PROPTEST_CASES=5000 passed).
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(1),
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn accepted_steps_are_finite_and_refused_ones_change_nothing(
         steps in prop::collection::vec((extreme(), extreme(), step_dt(), extreme(), any::<bool>(), any::<bool>()), 1..60),

@@ -3,7 +3,8 @@ bad value names its keyword, overflowing results are errors, not NaNs,
 unknown state keys are refused; and property tests: any call with random
 keywords, arrays of odd dtypes, shapes and strides, NaN and inf returns
 finite values or raises ValueError / TypeError (never another exception,
-never a crash)."""
+never a crash). The property tests are derandomized: the test command sees
+the same examples every run (the fuzz targets explore)."""
 
 import math
 
@@ -69,7 +70,7 @@ def test_load_state_refuses_unknown_keys_and_keeps_its_state():
     j.load_state(s)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(FINITE_OR_NOT, FINITE_OR_NOT, FINITE_OR_NOT), min_size=1, max_size=30))
 def test_any_step_sequence_is_finite_or_a_value_error(steps):
     j = slit2fnn.Slit2fnn()
@@ -103,7 +104,7 @@ def _finite(x):
 
 
 @pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, derandomize=True)
 @given(
     st.sampled_from(["forward_kinematics", "inverse_kinematics", "jacobian", "mass_matrix", "gravity_torque",
                      "inverse_dynamics", "forward_dynamics"]),
@@ -141,7 +142,7 @@ KEYWORDS = {
 }
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.dictionaries(st.sampled_from(sorted(KEYWORDS)), st.nothing(), max_size=0).flatmap(
     lambda _: st.fixed_dictionaries({}, optional={k: v for k, v in KEYWORDS.items()})))
 def test_simulate_with_random_keywords_is_finite_or_raises(kw):
