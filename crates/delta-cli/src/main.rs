@@ -221,6 +221,25 @@ enum Command {
         #[arg(long, value_enum)]
         preset: Option<Preset>,
     },
+    /// Write the robot as a MuJoCo model (MJCF): arms on hinges, the
+    /// platform on slides, the forearms as tendons held at their length by
+    /// equality constraints, motors on the shoulders (see docs/MUJOCO.md).
+    ///
+    /// Examples:
+    ///   delta-cli export --mjcf robot.xml
+    ///   delta-cli export --mjcf robot.xml --robot robot.toml --payload 2kg
+    #[command(verbatim_doc_comment)]
+    Export {
+        /// Write the MJCF model here
+        #[arg(long, value_name = "FILE")]
+        mjcf: PathBuf,
+        /// Robot parameters (TOML, see `delta-cli defaults`)
+        #[arg(long, value_name = "FILE")]
+        robot: Option<PathBuf>,
+        /// Payload on the platform (kg or g), a body of that mass
+        #[arg(long, value_parser = units::mass, allow_hyphen_values = true, default_value = "0kg")]
+        payload: f64,
+    },
     /// Describe an MCAP log: channels, message counts, time range, metrics
     /// recomputed from the logged data.
     ///

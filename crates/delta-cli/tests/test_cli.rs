@@ -808,3 +808,30 @@ fn flags_are_independent_of_the_trajectory() {
     assert_eq!(run(&["compare", "--dt", "0s"]).status.code(), Some(2));
     user_error(&["run", "--duration", "-1s"], "--duration");
 }
+
+#[test]
+fn export_writes_the_library_model_for_the_given_robot_and_payload() {
+    let d = tmp("export");
+    let robot = d.join("robot.toml");
+    std::fs::write(&robot, "arm_length_m = 0.32\nplatform_mass_kg = 0.8\n").unwrap();
+    let xml = d.join("robot.xml");
+    let (x, r) = (xml.to_str().unwrap(), robot.to_str().unwrap());
+    ok(&["export", "--mjcf", x, "--robot", r, "--payload", "500g"]);
+    let params = delta_dyn::DeltaParams::from_toml_file(&robot).unwrap();
+    let want = delta_dyn::Delta::new(params).unwrap().to_mjcf(0.5).unwrap();
+    assert_eq!(std::fs::read_to_string(&xml).unwrap(), want);
+    // The robot file and the payload are what the model holds.
+    assert!(want.contains(r#"fromto="0 0 0 0.32 0 0""#), "{want}");
+    assert!(want.contains(r#"<body name="payload"><inertial pos="0 0 0" mass="0.5""#));
+    // The default robot without payload has no payload body.
+    ok(&["export", "--mjcf", x]);
+    let plain = std::fs::read_to_string(&xml).unwrap();
+    assert!(!plain.contains("payload\""), "{plain}");
+    user_error(
+        &["export", "--mjcf", x, "--payload", "-1kg"],
+        "set by --payload",
+    );
+    user_error(&["export", "--mjcf", d.to_str().unwrap()], "folder");
+    // A failed export left the last good file.
+    assert_eq!(std::fs::read_to_string(&xml).unwrap(), plain);
+}

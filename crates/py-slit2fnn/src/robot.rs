@@ -230,6 +230,17 @@ impl PyDeltaRobot {
         triples(py, [("q", &q), ("qd", &qd), ("tau", &tau)], f)
     }
 
+    /// The robot with `payload` kg on the platform as a MuJoCo model (MJCF
+    /// text): arms on hinges, the platform on three slides, the forearms as
+    /// tendons held at their length by equality constraints, motors on the
+    /// shoulders. Load it with ``mujoco.MjModel.from_xml_string``; the
+    /// keyframe ``home`` is the paper's home.
+    #[pyo3(signature = (payload = 0.0))]
+    fn to_mjcf(&self, payload: f64) -> PyResult<String> {
+        payload_ok(payload)?;
+        self.robot.to_mjcf(payload).map_err(value_error)
+    }
+
     fn __repr__(&self) -> String {
         let p = self.robot.params();
         format!(

@@ -3,6 +3,7 @@
 
 mod compare;
 mod defaults;
+mod export;
 mod inspect;
 mod reproduce;
 mod retrofit;
@@ -94,6 +95,11 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
             spec_file.as_deref(),
             preset,
         ),
+        Command::Export {
+            mjcf,
+            robot,
+            payload,
+        } => export::export(&mjcf, robot.as_deref(), payload),
         Command::Inspect { file, json } => inspect::inspect(&file, json),
     }
 }

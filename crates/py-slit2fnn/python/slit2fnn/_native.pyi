@@ -32,6 +32,8 @@ class DeltaRobot:
         """Torque (N·m) for q (rad), qd (rad/s), qdd (rad/s²)."""
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, payload: float = 0.0) -> np.ndarray:
         """Acceleration (rad/s²) under tau (N·m)."""
+    def to_mjcf(self, payload: float = 0.0) -> str:
+        """The robot as a MuJoCo MJCF model (text), ``payload`` kg on the platform."""
 
 class Slit2fnn:
     """One joint's PD + IT2FNN; kwargs: mfs_e, mfs_de (2..5) and it2fnn Config fields."""
