@@ -136,7 +136,9 @@ proptest! {
         let (qd, tau) = (Vector3::from(qd), Vector3::from(tau));
         let qdd = r.forward_dynamics(&q, &qd, &tau, payload).unwrap();
         let back = r.inverse_dynamics(&q, &qd, &qdd, payload).unwrap();
-        prop_assert!((back - tau).norm() < 1e-9 * (1.0 + tau.norm()), "{back} vs {tau}");
+        // Two different solutions of the same mechanics (forward: the
+        // forearm forces; inverse: Codourey's A(q)): they agree to rounding.
+        prop_assert!((back - tau).norm() < 1e-11 * (1.0 + tau.norm()), "{back} vs {tau}");
     }
 }
 

@@ -14,6 +14,7 @@
 //! friction.
 
 use crate::error::{Error, check};
+use crate::model::kinematics::Arms;
 use crate::{Delta, KinState};
 use nalgebra::{Matrix3, Vector3};
 
@@ -41,7 +42,7 @@ pub struct DynTerms {
 impl Delta {
     /// Platform mass with its forearm share and the payload, kg.
     pub fn moving_mass(&self, payload_kg: f64) -> f64 {
-        self.params().platform_effective_mass() + payload_kg
+        self.lumped.platform_mass + payload_kg
     }
 
     /// Joint friction `F_v q̇ + F_c q̇ / √(q̇² + ω_s²)`, N·m: the Coulomb sign
@@ -58,9 +59,7 @@ impl Delta {
     /// Generalized gravity force of the arms and elbows, `G_L`, N·m, from
     /// `cos q`.
     fn arm_gravity(&self, cos_q: &Vector3<f64>) -> Vector3<f64> {
-        let p = self.params();
-        let w = p.gravity_m_s2 * p.arm_length_m * (0.5 * p.arm_mass_kg + p.elbow_effective_mass());
-        cos_q * w
+        cos_q * self.lumped.arm_weight
     }
 
     /// All terms of the equation of motion at `(q, q̇)` given the kinematics
@@ -69,7 +68,7 @@ impl Delta {
         let p = self.params();
         let mn = self.moving_mass(payload_kg);
         let jt = k.j.transpose();
-        let mass = Matrix3::from_diagonal_element(p.arm_inertia()) + jt * k.j * mn;
+        let mass = Matrix3::from_diagonal_element(self.lumped.arm_inertia) + jt * k.j * mn;
         let coriolis = jt * k.jdot_qdot(qd) * mn;
         // T_g = −Jᵀ G_n − G_L with G_n = −m_n g ẑ.
         let gravity = jt * Vector3::new(0.0, 0.0, mn * p.gravity_m_s2) - self.arm_gravity(&k.cos_q);
@@ -119,6 +118,23 @@ impl Delta {
     }
 
     /// `q̈(q, q̇, τ)` (Eq. 4 solved for q̈), rad/s².
+    ///
+    /// Solved without forming `J`, `S⁻¹` or `A`: the same mechanics with the
+    /// forearm forces `λ` as unknowns. The arms obey `I_L q̈ = τ' + D λ`
+    /// with `τ' = τ − F(q̇) + G_L`, the platform `m_n Ẍ = −m_n g ẑ − Sᵀ λ`,
+    /// and the chain `S Ẍ = D q̈ + c` (the derivative of `S Ẋ = D q̇`, with
+    /// `c_i = s_i · E_i'' q̇_i² − |Ẋ − E_i' q̇_i|²`), so
+    ///
+    /// ```text
+    /// (S Sᵀ / m_n + D² / I_L) λ = −(D τ' / I_L + c + g S ẑ),   q̈ = (τ' + D λ) / I_L
+    /// ```
+    ///
+    /// a symmetric positive definite 3×3 system and `Ẋ` by Cramer's rule
+    /// (`S⁻¹`'s columns are `s_1 × s_2`, `s_2 × s_0`, `s_0 × s_1` over
+    /// `det S`). Eliminating `λ` gives back `A q̈ = τ − T_cc q̇ − T_g − F`
+    /// (Eqs. 2–4); this form costs about half the instructions
+    /// (`docs/PERFORMANCE.md`) and agrees with it to rounding (a few ulps;
+    /// `crates/delta-dyn/tests/test_dynamics.rs`).
     pub fn forward_dynamics(
         &self,
         q: &Vector3<f64>,
@@ -126,22 +142,65 @@ impl Delta {
         tau: &Vector3<f64>,
         payload_kg: f64,
     ) -> Result<Vector3<f64>, Error> {
-        let t = self.terms(&self.kin(q)?, qd, payload_kg);
-        let rhs = tau - t.coriolis - t.gravity - t.friction;
-        // A is symmetric positive definite (I_L > 0 on the diagonal).
-        let chol = t.mass.cholesky().ok_or(Error::Singular {
+        let p = self.params();
+        let sc = q.map(f64::sin_cos);
+        let x = self.fk_sc(q, &sc)?;
+        let Arms { s, de, dde, d } = self.arms(&x, &sc);
+        let (mn, il) = (self.moving_mass(payload_kg), self.lumped.arm_inertia);
+        let singular = || Error::Singular {
             condition: f64::INFINITY,
-            limit: self.params().max_condition,
-        })?;
-        let qdd = chol.solve(&rhs);
+            limit: p.max_condition,
+        };
+        // Ẋ = S⁻¹ D q̇ by Cramer's rule.
+        let cols = [s[1].cross(&s[2]), s[2].cross(&s[0]), s[0].cross(&s[1])];
+        let det = s[0].dot(&cols[0]);
+        if det == 0.0 {
+            return Err(singular());
+        }
+        let xd =
+            (cols[0] * (d[0] * qd[0]) + cols[1] * (d[1] * qd[1]) + cols[2] * (d[2] * qd[2])) / det;
+        let g = p.gravity_m_s2;
+        let tp =
+            tau - self.friction(qd) + self.arm_gravity(&Vector3::new(sc[0].1, sc[1].1, sc[2].1));
+        let rhs = Vector3::from_fn(|i, _| {
+            let sd = xd - de[i] * qd[i];
+            let c = s[i].dot(&dde[i]) * qd[i] * qd[i] - sd.norm_squared();
+            -(d[i] * tp[i] / il + c + g * s[i].z)
+        });
+        // M = S Sᵀ / m_n + D² / I_L is symmetric positive definite (S
+        // regular): solved through its adjugate.
+        let m = |i: usize, j: usize| s[i].dot(&s[j]) / mn;
+        let (m00, m11, m22) = (
+            m(0, 0) + d[0] * d[0] / il,
+            m(1, 1) + d[1] * d[1] / il,
+            m(2, 2) + d[2] * d[2] / il,
+        );
+        let (m01, m02, m12) = (m(0, 1), m(0, 2), m(1, 2));
+        let (a, b, c) = (
+            m11 * m22 - m12 * m12,
+            m02 * m12 - m01 * m22,
+            m01 * m12 - m02 * m11,
+        );
+        let (e, f, h) = (
+            m00 * m22 - m02 * m02,
+            m01 * m02 - m00 * m12,
+            m00 * m11 - m01 * m01,
+        );
+        let det_m = m00 * a + m01 * b + m02 * c;
+        if !(det_m > 0.0) {
+            return Err(singular());
+        }
+        let lambda = Vector3::new(
+            a * rhs[0] + b * rhs[1] + c * rhs[2],
+            b * rhs[0] + e * rhs[1] + f * rhs[2],
+            c * rhs[0] + f * rhs[1] + h * rhs[2],
+        ) / det_m;
+        let qdd = (tp + d.component_mul(&lambda)) / il;
         if qdd.iter().all(|v| v.is_finite()) {
             Ok(qdd)
         } else {
             // Only next to a parallel singularity, where J blows up.
-            Err(Error::Singular {
-                condition: f64::INFINITY,
-                limit: self.params().max_condition,
-            })
+            Err(singular())
         }
     }
 }

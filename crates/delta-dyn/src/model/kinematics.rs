@@ -20,6 +20,20 @@ pub struct Delta {
     u: [Vector3<f64>; 3],
     /// Lateral unit vector of each arm's plane, `ẑ × u`.
     v: [Vector3<f64>; 3],
+    /// The lumped masses the dynamics use at every evaluation.
+    pub(crate) lumped: Lumped,
+}
+
+/// The lumped-mass constants of the dynamics, computed once from the
+/// parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Lumped {
+    /// `I_L`, kg·m² ([`DeltaParams::arm_inertia`]).
+    pub arm_inertia: f64,
+    /// The platform's effective mass without payload, kg.
+    pub platform_mass: f64,
+    /// `g L_a (m_a / 2 + m_e)`: `G_L = w cos q`, N·m.
+    pub arm_weight: f64,
 }
 
 /// The kinematic quantities at one configuration, shared by the Jacobian
@@ -65,10 +79,48 @@ impl KinState {
     /// The Frobenius condition number `‖J‖_F ‖J⁻¹‖_F` (∞ when singular),
     /// with `J⁻¹ = D⁻¹ S`: row `i` of `J⁻¹` is `s_i / (s_i · E_i')`.
     pub fn condition(&self) -> f64 {
+        let d = Vector3::from_fn(|i, _| self.s[i].dot(&self.de[i]));
+        Arms {
+            s: self.s,
+            de: self.de,
+            dde: self.dde,
+            d,
+        }
+        .condition()
+    }
+}
+
+/// The per-arm vectors of one configuration: what the Jacobian, its
+/// derivative and the dynamics are made of.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Arms {
+    /// Forearm vectors `s_i`, m.
+    pub s: [Vector3<f64>; 3],
+    /// `∂E_i/∂q_i`, m/rad.
+    pub de: [Vector3<f64>; 3],
+    /// `∂²E_i/∂q_i²`, m/rad².
+    pub dde: [Vector3<f64>; 3],
+    /// `D = diag(s_i · E_i')`, m²/rad.
+    pub d: Vector3<f64>,
+}
+
+impl Arms {
+    /// The Frobenius condition number `‖J‖_F ‖J⁻¹‖_F` (∞ when singular)
+    /// without forming `J`: `J = S⁻¹ D` has the columns
+    /// `(s_1 × s_2) d_0 / det S`, … (Cramer's rule) and `J⁻¹ = D⁻¹ S` the
+    /// rows `s_i / d_i`.
+    pub(crate) fn condition(&self) -> f64 {
+        let s = &self.s;
+        let cols = [s[1].cross(&s[2]), s[2].cross(&s[0]), s[0].cross(&s[1])];
+        let det = s[0].dot(&cols[0]);
+        let j_sq: f64 = (0..3)
+            .map(|i| cols[i].norm_squared() * self.d[i] * self.d[i])
+            .sum::<f64>()
+            / (det * det);
         let inv_sq: f64 = (0..3)
-            .map(|i| self.s[i].norm_squared() / self.s[i].dot(&self.de[i]).powi(2))
+            .map(|i| s[i].norm_squared() / (self.d[i] * self.d[i]))
             .sum();
-        let c = self.j.norm() * inv_sq.sqrt();
+        let c = (j_sq * inv_sq).sqrt();
         if c.is_finite() { c } else { f64::INFINITY }
     }
 }
@@ -83,10 +135,18 @@ impl Delta {
             (Vector3::new(c, s, 0.0), Vector3::new(-s, c, 0.0))
         };
         let [f0, f1, f2] = params.shoulder_angles_deg.map(frame);
+        let lumped = Lumped {
+            arm_inertia: params.arm_inertia(),
+            platform_mass: params.platform_effective_mass(),
+            arm_weight: params.gravity_m_s2
+                * params.arm_length_m
+                * (0.5 * params.arm_mass_kg + params.elbow_effective_mass()),
+        };
         let d = Self {
             params,
             u: [f0.0, f1.0, f2.0],
             v: [f0.1, f1.1, f2.1],
+            lumped,
         };
         let home = Vector3::from(HOME);
         let q = d
@@ -181,7 +241,11 @@ impl Delta {
         self.fk_sc(q, &q.map(f64::sin_cos))
     }
 
-    fn fk_sc(&self, q: &Vector3<f64>, sc: &Vector3<(f64, f64)>) -> Result<Vector3<f64>, Error> {
+    pub(crate) fn fk_sc(
+        &self,
+        q: &Vector3<f64>,
+        sc: &Vector3<(f64, f64)>,
+    ) -> Result<Vector3<f64>, Error> {
         let r = self.params.platform_radius_m;
         let lb = self.params.forearm_length_m;
         let c = [0, 1, 2].map(|i| self.elbow_sc(i, sc[i].0, sc[i].1) - self.u[i] * r);
@@ -219,6 +283,33 @@ impl Delta {
         self.kin_at_sc(q, x, &q.map(f64::sin_cos))
     }
 
+    /// The forearm vectors and elbow derivatives of every arm at the
+    /// tool-centre point `x`, from `sin q_i`, `cos q_i`.
+    pub(crate) fn arms(&self, x: &Vector3<f64>, sc: &Vector3<(f64, f64)>) -> Arms {
+        let p = &self.params;
+        let (la, off) = (p.arm_length_m, p.platform_radius_m - p.base_radius_m);
+        // Component by component (u_i is horizontal): the hot path of the
+        // dynamics, 3 evaluations per RK4 stage.
+        let arm = |i: usize| {
+            let (sn, cs) = sc[i];
+            let (ux, uy) = (self.u[i].x, self.u[i].y);
+            let radial = off - la * cs;
+            let s = Vector3::new(x.x + ux * radial, x.y + uy * radial, x.z + la * sn);
+            let de = Vector3::new(-la * sn * ux, -la * sn * uy, -la * cs);
+            let dde = Vector3::new(-la * cs * ux, -la * cs * uy, la * sn);
+            (s, de, dde)
+        };
+        let [a0, a1, a2] = [arm(0), arm(1), arm(2)];
+        let s = [a0.0, a1.0, a2.0];
+        let de = [a0.1, a1.1, a2.1];
+        Arms {
+            s,
+            de,
+            dde: [a0.2, a1.2, a2.2],
+            d: Vector3::new(s[0].dot(&de[0]), s[1].dot(&de[1]), s[2].dot(&de[2])),
+        }
+    }
+
     fn kin_at_sc(
         &self,
         q: &Vector3<f64>,
@@ -226,18 +317,7 @@ impl Delta {
         sc: &Vector3<(f64, f64)>,
     ) -> Result<KinState, Error> {
         let p = &self.params;
-        let (la, r) = (p.arm_length_m, p.platform_radius_m);
-        let mut s = [Vector3::zeros(); 3];
-        let mut de = [Vector3::zeros(); 3];
-        let mut dde = [Vector3::zeros(); 3];
-        let mut d = Vector3::zeros();
-        for i in 0..3 {
-            let (sn, cs) = sc[i];
-            s[i] = x + self.u[i] * r - self.elbow_sc(i, sn, cs);
-            de[i] = (self.u[i] * (-sn) - Vector3::z() * cs) * la;
-            dde[i] = (self.u[i] * (-cs) + Vector3::z() * sn) * la;
-            d[i] = s[i].dot(&de[i]);
-        }
+        let Arms { s, de, dde, d } = self.arms(x, sc);
         let sm = Matrix3::from_rows(&[s[0].transpose(), s[1].transpose(), s[2].transpose()]);
         let singular = || Error::Singular {
             condition: f64::INFINITY,

@@ -41,11 +41,37 @@ pub struct JointRef {
 
 /// The joint reference of `traj` at `t`.
 pub fn joint_reference(robot: &Delta, traj: &dyn Trajectory, t: f64) -> Result<JointRef, Error> {
+    reference(robot, traj, t, false)
+}
+
+/// The joint reference at `t`, and with `check` an error if it is within
+/// the joint limits but too close to a singularity (`max_condition`).
+fn reference(robot: &Delta, traj: &dyn Trajectory, t: f64, check: bool) -> Result<JointRef, Error> {
     let pose = traj.pose(t);
     let q = robot.inverse_kinematics(&pose.x)?;
-    let k = robot.kin_at(&q, &pose.x)?;
-    let qd = k.solve_joint(&pose.xd);
-    let qdd = k.solve_joint(&(pose.xdd - k.jdot_qdot(&qd)));
+    // Row by row, without S⁻¹: `S Ẋ = D q̇` gives q̇_i = s_i·Ẋ / d_i, and
+    // its derivative `S Ẍ = D q̈ + c` (c as in `forward_dynamics`, with the
+    // reference's own Ẋ) gives q̈_i = (s_i·Ẍ − c_i) / d_i.
+    let a = robot.arms(&pose.x, &q.map(f64::sin_cos));
+    let limit = robot.params().max_condition;
+    if a.d.iter().any(|&d| d == 0.0) {
+        return Err(Error::Singular {
+            condition: f64::INFINITY,
+            limit,
+        });
+    }
+    if check {
+        let condition = a.condition();
+        if !(condition <= limit) {
+            return Err(Error::Singular { condition, limit });
+        }
+    }
+    let qd = Vector3::from_fn(|i, _| a.s[i].dot(&pose.xd) / a.d[i]);
+    let qdd = Vector3::from_fn(|i, _| {
+        let sd = pose.xd - a.de[i] * qd[i];
+        let c = a.s[i].dot(&a.dde[i]) * qd[i] * qd[i] - sd.norm_squared();
+        (a.s[i].dot(&pose.xdd) - c) / a.d[i]
+    });
     Ok(JointRef {
         t,
         pose,
@@ -64,19 +90,42 @@ pub fn check_workspace(
     duration: f64,
     step: f64,
 ) -> Result<(), Error> {
+    walk(robot, traj, duration, step, |_| ())
+}
+
+/// As [`check_workspace`], keeping the joint reference of every point
+/// (`t = k step`, the last at `duration`): a run whose control period is
+/// `step` reads its references from here instead of computing them again.
+pub fn workspace_references(
+    robot: &Delta,
+    traj: &dyn Trajectory,
+    duration: f64,
+    step: f64,
+) -> Result<Vec<JointRef>, Error> {
+    let mut refs = Vec::with_capacity((duration / step).ceil() as usize + 1);
+    walk(robot, traj, duration, step, |r| refs.push(r))?;
+    Ok(refs)
+}
+
+fn walk(
+    robot: &Delta,
+    traj: &dyn Trajectory,
+    duration: f64,
+    step: f64,
+    mut keep: impl FnMut(JointRef),
+) -> Result<(), Error> {
     let n = (duration / step).ceil() as usize;
     for k in 0..=n {
         let t = (k as f64 * step).min(duration);
-        let x = traj.pose(t).x;
-        let res = robot
-            .inverse_kinematics(&x)
-            .and_then(|q| robot.kin_at_checked(&q, &x));
-        if let Err(reason) = res {
-            return Err(Error::LeavesWorkspace {
-                time: t,
-                point: x.into(),
-                reason: Box::new(reason),
-            });
+        match reference(robot, traj, t, true) {
+            Ok(r) => keep(r),
+            Err(reason) => {
+                return Err(Error::LeavesWorkspace {
+                    time: t,
+                    point: traj.pose(t).x.into(),
+                    reason: Box::new(reason),
+                });
+            }
         }
     }
     Ok(())

@@ -6,7 +6,7 @@ use crate::error::{Error, check};
 use crate::{
     ActuatorState, Cancel, ControlInput, ControlOutput, Controller, Delta, Event, Gaussian,
     JointRef, MetricsAccumulator, NoTorque, Pd, Report, RunSpec, Sample, Sink, State, Takeover,
-    Trajectory, check_payload, check_workspace, joint_reference,
+    Trajectory, check_payload, check_workspace, joint_reference, workspace_references,
 };
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
@@ -30,6 +30,9 @@ pub struct ValidRun {
     spec: RunSpec,
     robot: Delta,
     trajectory: Arc<dyn Trajectory>,
+    /// The joint reference at every control step, from the workspace
+    /// check (runs of at most [`MAX_KEPT_REFERENCES`] steps).
+    references: Option<Arc<[JointRef]>>,
 }
 
 impl core::fmt::Debug for ValidRun {
@@ -50,6 +53,11 @@ pub const MAX_SUBSTEPS: u32 = 1000;
 /// Most points at which the reference is checked against the workspace
 /// before a run (more are checked as the run goes).
 const MAX_WORKSPACE_CHECKS: f64 = 1e6;
+
+/// Most control steps whose joint references a valid run keeps from its
+/// workspace check (152 bytes each: 15 MB at most), so that the loop does
+/// not compute them again; longer runs compute them as they go.
+pub const MAX_KEPT_REFERENCES: usize = 100_000;
 
 /// Every check of a run description, in one place.
 fn check_spec(s: &RunSpec) -> Result<(), Error> {
@@ -169,11 +177,19 @@ impl ValidRun {
         // At every control step, or at 1e6 points of a longer run (the run
         // itself stops with the time where its reference leaves).
         let every = spec.dt_s.max(spec.duration_s / MAX_WORKSPACE_CHECKS);
-        check_workspace(&robot, trajectory.as_ref(), spec.duration_s, every)?;
+        let steps = (spec.duration_s / spec.dt_s).round();
+        let references = if every == spec.dt_s && steps <= MAX_KEPT_REFERENCES as f64 {
+            let r = workspace_references(&robot, trajectory.as_ref(), spec.duration_s, every)?;
+            Some(r.into())
+        } else {
+            check_workspace(&robot, trajectory.as_ref(), spec.duration_s, every)?;
+            None
+        };
         Ok(Self {
             spec,
             robot,
             trajectory,
+            references,
         })
     }
 
@@ -195,6 +211,15 @@ impl ValidRun {
     /// Control steps in the run.
     pub fn steps(&self) -> usize {
         (self.spec.duration_s / self.spec.dt_s).round() as usize
+    }
+
+    /// The joint reference of step `k` at `t = k dt`: kept from the
+    /// workspace check, or computed.
+    fn reference(&self, k: usize, t: f64) -> Result<JointRef, Error> {
+        match self.references.as_deref().and_then(|r| r.get(k)) {
+            Some(r) => Ok(*r),
+            None => joint_reference(&self.robot, self.trajectory.as_ref(), t),
+        }
     }
 
     /// The payload at `t`, kg: the last payload event at or before `t`, or
@@ -380,7 +405,7 @@ impl<'a> Stepper<'a> {
             takeover: Takeover::default(),
             max_payload: spec.payload_kg,
             payload: spec.payload_kg,
-            reference: joint_reference(&run.robot, traj, 0.0)?,
+            reference: run.reference(0, 0.0)?,
             measured: (q0, Vector3::zeros()),
             actuator: spec.actuator.map(ActuatorState::new),
             drive: match &spec.drive {
@@ -462,7 +487,7 @@ impl<'a> Stepper<'a> {
         let h = self.tick_s();
         self.payload = self.run.payload_at(t);
         self.max_payload = self.max_payload.max(self.payload);
-        self.reference = joint_reference(&self.run.robot, self.run.trajectory.as_ref(), t)?;
+        self.reference = self.run.reference(self.k, t)?;
         self.measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
         let saturated = self.saturated();
         if let Some((drive, _)) = self.drive.as_mut() {
