@@ -174,6 +174,7 @@ fn sim3_slit2fnn_samples_and_log_are_unchanged() {
         run.spec().dt_s,
         None,
         Default::default(),
+        Default::default(),
     )
     .unwrap();
     let mut rec = Recorder::new();

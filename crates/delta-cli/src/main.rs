@@ -75,6 +75,9 @@ enum Command {
         /// Logging rate of the MCAP channels (Hz); the simulation still runs at full rate
         #[arg(long, value_parser = units::number, allow_hyphen_values = true)]
         log_rate: Option<f64>,
+        /// Compression of the MCAP log: none (fastest, largest), lz4, zstd (smallest)
+        #[arg(long, value_parser = str::parse::<delta_run::LogCompression>, default_value = "none")]
+        log_compression: delta_run::LogCompression,
         /// Write the summary as JSON
         #[arg(long, value_name = "FILE.json")]
         summary: Option<PathBuf>,

@@ -2,6 +2,7 @@
 
 use delta_dyn::Error;
 use std::collections::BTreeMap;
+use std::io::Read;
 use std::path::Path;
 
 /// What `inspect` reports.
@@ -344,9 +345,26 @@ fn records(mut b: &[u8], top: bool) -> Result<(), String> {
                             format!("damaged log: a chunk does not decompress: {e}")
                         })?,
                     ),
+                    b"lz4" => {
+                        // At most the declared size (and one byte more, to
+                        // see a chunk that lies about it).
+                        let mut out = Vec::with_capacity(size as usize);
+                        lz4::Decoder::new(data)
+                            .and_then(|d| d.take(size + 1).read_to_end(&mut out))
+                            .map_err(|e| {
+                                format!("damaged log: a chunk does not decompress: {e}")
+                            })?;
+                        if out.len() as u64 != size {
+                            return Err(format!(
+                                "damaged log: a chunk decompresses to {} bytes, not the {size} it declares",
+                                out.len()
+                            ));
+                        }
+                        std::borrow::Cow::Owned(out)
+                    }
                     other => {
                         return Err(format!(
-                            "a chunk is compressed with `{}`: inspect reads zstd and uncompressed chunks",
+                            "a chunk is compressed with `{}`: inspect reads lz4, zstd and uncompressed chunks",
                             String::from_utf8_lossy(other)
                         ));
                     }

@@ -12,6 +12,53 @@ use std::collections::BTreeMap;
 use std::collections::VecDeque;
 use std::io::{BufWriter, Write};
 
+/// How the chunks of a log are compressed.
+///
+/// Measured on sim 3 fully logged at 1 kHz (`docs/PERFORMANCE.md`): none
+/// 9.0 MB, about 2.4 × the unlogged run's wall time; lz4 5.4 MB, about
+/// 3.5 ×; zstd (level 1) 4.4 MB, about 4 ×. The compressors are fed the
+/// records a few bytes at a time by the `mcap` crate, so their cost is
+/// per write as much as per byte. Foxglove, Python's `mcap` and
+/// `delta-cli inspect` read all three.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogCompression {
+    /// Uncompressed chunks (default: the fastest, the largest).
+    #[default]
+    None,
+    /// LZ4 frames.
+    Lz4,
+    /// Zstandard, level 1.
+    Zstd,
+}
+
+impl LogCompression {
+    /// Every variant with its name.
+    pub const ALL: [(Self, &'static str); 3] = [
+        (Self::None, "none"),
+        (Self::Lz4, "lz4"),
+        (Self::Zstd, "zstd"),
+    ];
+
+    /// The name (`none`, `lz4`, `zstd`).
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(c, _)| *c == self)
+            .map_or("none", |(_, n)| n)
+    }
+}
+
+impl core::str::FromStr for LogCompression {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(c, _)| *c)
+            .ok_or_else(|| format!("`{s}` is not a log compression: none, lz4 or zstd"))
+    }
+}
+
 /// Poses kept in the path messages.
 const PATH_POSES: usize = 500;
 
@@ -81,7 +128,7 @@ pub fn schema(name: &str) -> Value {
     }
 }
 
-/// Streams a run into an MCAP file.
+/// Writes a run into an MCAP file, on the thread of [`McapSink`]'s writer.
 ///
 /// The numeric channels are written in CDR ([`crate::cdr`]), the others
 /// serialized straight from typed structs ([`crate::messages`]), all into
@@ -89,7 +136,7 @@ pub fn schema(name: &str) -> Value {
 /// hot path. The
 /// tool paths keep each pose's JSON once and join the last
 /// 500 for each path message.
-pub struct McapSink {
+struct McapWriter {
     /// `None` once the log is finished.
     writer: Option<mcap::Writer<BufWriter<std::fs::File>>>,
     file: AtomicFile,
@@ -107,7 +154,7 @@ pub struct McapSink {
     path_act: VecDeque<Vec<u8>>,
     buf: Vec<u8>,
     /// Time of the last sample written, s.
-    pub last_t: f64,
+    last_t: f64,
     /// Messages written per topic, in the order of [`TOPICS`].
     counts: [u64; TOPICS.len()],
 }
@@ -192,26 +239,27 @@ impl From<std::io::Error> for McapOrIo {
     }
 }
 
-impl McapSink {
-    /// A log at `path` (written to a temporary file beside it) for a run
-    /// of `robot` at control period `dt_s`, logging the numeric channels at
-    /// `log_rate_hz` (None = every step), the 3-D scene at up to 50 Hz.
-    pub fn create(
+impl McapWriter {
+    fn create(
         path: &std::path::Path,
         robot: Delta,
         dt_s: f64,
         log_rate_hz: Option<f64>,
         metadata: BTreeMap<String, String>,
+        compression: LogCompression,
     ) -> Result<Self, delta_dyn::Error> {
         let file = AtomicFile::create_seekable(path)?;
         let out = BufWriter::new(file.handle().map_err(mcap_err)?);
         let mut writer = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            // zstd level 1 on the writing thread: measured on sim 3 against
-            // the crate's default (level 3 on a pool of compression
-            // threads), as fast on wall time, a smaller file (5.18 vs
-            // 5.55 MB), and no extra thread per log for sweeps that log
-            // every run.
+            .compression(match compression {
+                LogCompression::None => None,
+                LogCompression::Lz4 => Some(mcap::Compression::Lz4),
+                LogCompression::Zstd => Some(mcap::Compression::Zstd),
+            })
+            // Level 1 (zstd) on the writer thread: measured on sim 3
+            // against the crate's default (level 3 on a pool of
+            // compression threads), as fast on wall time, a smaller file,
+            // and no extra threads per log for sweeps that log every run.
             .compression_level(1)
             .compression_threads(0)
             .profile("")
@@ -271,7 +319,7 @@ impl McapSink {
     }
 
     /// Messages written per topic.
-    pub fn counts(&self) -> BTreeMap<&'static str, u64> {
+    fn counts(&self) -> BTreeMap<&'static str, u64> {
         TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
     }
 
@@ -348,20 +396,14 @@ impl McapSink {
         messages::SceneUpdate::delta(s, 2.0 * p.platform_radius_m, [base, arms, forearms])
     }
 
-    /// Completes the file and renames it over the requested path (the
-    /// same as [`Sink::finish`], for an owned log).
-    pub fn finish(mut self) -> Result<(), delta_dyn::Error> {
-        Sink::finish(&mut self)
-    }
-
     /// Removes the partial file (the requested path is left untouched).
-    pub fn abandon(self) {
+    fn abandon(self) {
         drop(self.writer);
         self.file.discard();
     }
 }
 
-impl Sink for McapSink {
+impl Sink for McapWriter {
     /// Writes the summary section, flushes (so that an error of the last
     /// write is reported, not lost in a drop) and renames the file over the
     /// requested path. A second call does nothing.
@@ -430,5 +472,168 @@ impl Sink for McapSink {
         }
         self.last_t = s.t;
         Ok(())
+    }
+}
+
+/// Samples handed to the writer thread at a time.
+const BATCH: usize = 256;
+
+/// Batches in flight at most (the simulation waits beyond: bounded memory,
+/// about 0.8 MB).
+const IN_FLIGHT: usize = 8;
+
+/// What the writer thread gives back: the writer and its first error.
+type Written = (McapWriter, Result<(), delta_dyn::Error>);
+
+/// Streams a run into an MCAP file, serialized and compressed on a writer
+/// thread of its own: the simulation hands over batches of samples and
+/// goes on, so a logged run takes about the longer of the two, not their
+/// sum (`docs/PERFORMANCE.md`).
+///
+/// The file is written to a temporary file beside the requested path and
+/// renamed over it by [`finish`](Sink::finish); dropped without it (or
+/// [`abandon`](Self::abandon)ed), nothing appears at the path. A write
+/// error on the writer thread stops the run at its next sample.
+pub struct McapSink {
+    batch: Vec<Sample>,
+    to_writer: Option<std::sync::mpsc::SyncSender<Vec<Sample>>>,
+    worker: Option<std::thread::JoinHandle<Written>>,
+    failed: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    /// The writer, back from its thread.
+    done: Option<McapWriter>,
+    counts: BTreeMap<&'static str, u64>,
+}
+
+impl McapSink {
+    /// A log at `path` (written to a temporary file beside it) for a run
+    /// of `robot` at control period `dt_s`, logging the numeric channels at
+    /// `log_rate_hz` (None = every step), the 3-D scene at up to 50 Hz,
+    /// chunks compressed as `compression` says. The file and its first records are written before this returns, so
+    /// a path that cannot be written is an error here.
+    pub fn create(
+        path: &std::path::Path,
+        robot: Delta,
+        dt_s: f64,
+        log_rate_hz: Option<f64>,
+        metadata: BTreeMap<String, String>,
+        compression: LogCompression,
+    ) -> Result<Self, delta_dyn::Error> {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let mut writer = McapWriter::create(path, robot, dt_s, log_rate_hz, metadata, compression)?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(IN_FLIGHT);
+        let failed = std::sync::Arc::new(AtomicBool::new(false));
+        let flag = failed.clone();
+        let worker = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || {
+                for batch in rx {
+                    for s in &batch {
+                        if let Err(e) = writer.record(s) {
+                            flag.store(true, Ordering::Release);
+                            return (writer, Err(e));
+                        }
+                    }
+                }
+                (writer, Ok(()))
+            })
+            .map_err(|e| delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")))?;
+        Ok(Self {
+            batch: Vec::with_capacity(BATCH),
+            to_writer: Some(tx),
+            worker: Some(worker),
+            failed,
+            done: None,
+            counts: BTreeMap::new(),
+        })
+    }
+
+    /// Sends what is batched, stops the writer thread and takes the writer
+    /// back with its error, if any.
+    fn join(&mut self) -> Result<(), delta_dyn::Error> {
+        if let Some(tx) = self.to_writer.take() {
+            if !self.batch.is_empty() {
+                // A closed channel means the writer stopped: its error is
+                // returned below.
+                let _ = tx.send(std::mem::take(&mut self.batch));
+            }
+        }
+        let Some(worker) = self.worker.take() else {
+            return match self.done {
+                Some(_) => Ok(()),
+                None => Err(delta_dyn::Error::Sink("the MCAP log writer stopped".into())),
+            };
+        };
+        match worker.join() {
+            Ok((w, result)) => {
+                self.counts = w.counts();
+                self.done = Some(w);
+                result
+            }
+            Err(_) => Err(delta_dyn::Error::Sink("the MCAP log writer stopped".into())),
+        }
+    }
+
+    /// Messages written per topic, once the log is finished (empty
+    /// before).
+    pub fn counts(&self) -> BTreeMap<&'static str, u64> {
+        self.counts.clone()
+    }
+
+    /// Completes the file and renames it over the requested path (the
+    /// same as [`Sink::finish`], for an owned log).
+    pub fn finish(mut self) -> Result<(), delta_dyn::Error> {
+        Sink::finish(&mut self)
+    }
+
+    /// Removes the partial file (the requested path is left untouched).
+    pub fn abandon(mut self) {
+        let _ = self.join();
+        if let Some(w) = self.done.take() {
+            w.abandon();
+        }
+    }
+}
+
+impl Sink for McapSink {
+    fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
+        if self.failed.load(std::sync::atomic::Ordering::Acquire) {
+            return Err(self
+                .join()
+                .err()
+                .unwrap_or_else(|| delta_dyn::Error::Sink("the MCAP log writer stopped".into())));
+        }
+        self.batch.push(*s);
+        if self.batch.len() == BATCH {
+            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+            let sent = match &self.to_writer {
+                Some(tx) => tx.send(full).is_ok(),
+                None => false,
+            };
+            if !sent {
+                return Err(self.join().err().unwrap_or_else(|| {
+                    delta_dyn::Error::Sink("the MCAP log is already finished".into())
+                }));
+            }
+        }
+        Ok(())
+    }
+
+    /// Waits for the writer thread, writes the summary section, flushes
+    /// (so that an error of the last write is reported, not lost in a
+    /// drop) and renames the file over the requested path. A second call
+    /// does nothing.
+    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+        self.join()?;
+        match self.done.as_mut() {
+            Some(w) => w.finish(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for McapSink {
+    /// Stops the writer thread; the writer then drops its temporary file.
+    fn drop(&mut self) {
+        let _ = self.join();
     }
 }

@@ -3,7 +3,7 @@
 //! gigabytes is refused before anything is allocated, another tool's
 //! `/joint_state` is listed but gives no metrics.
 use delta_dyn::{Cancel, Preset, RunSpec};
-use delta_log::{McapSink, inspect, run_metadata};
+use delta_log::{LogCompression, McapSink, inspect, run_metadata};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-fn a_log(path: &std::path::Path) -> Vec<u8> {
+fn a_log(path: &std::path::Path, compression: LogCompression) -> Vec<u8> {
     let spec = RunSpec {
         duration_s: 0.2,
         ..RunSpec::preset(Preset::Sim1)
@@ -26,6 +26,7 @@ fn a_log(path: &std::path::Path) -> Vec<u8> {
         spec.dt_s,
         None,
         run_metadata(&spec, "test"),
+        compression,
     )
     .unwrap();
     run.run(&mut sink, &Cancel::new()).unwrap();
@@ -35,8 +36,14 @@ fn a_log(path: &std::path::Path) -> Vec<u8> {
 
 #[test]
 fn every_flipped_byte_and_a_truncation_are_found() {
-    let d = dir("flip");
-    let good = a_log(&d.join("good.mcap"));
+    for (c, name) in LogCompression::ALL {
+        flips_and_truncations(c, name);
+    }
+}
+
+fn flips_and_truncations(c: LogCompression, name: &str) {
+    let d = dir(&format!("flip-{name}"));
+    let good = a_log(&d.join("good.mcap"), c);
     let ins = inspect(&d.join("good.mcap")).unwrap();
     assert!(ins.rmse_joint_rad.is_some() && ins.samples == 200);
     let m = d.join("m.mcap");
@@ -48,7 +55,7 @@ fn every_flipped_byte_and_a_truncation_are_found() {
         let r = inspect(&m);
         assert!(
             r.is_err(),
-            "a flip at byte {i} of {} went unnoticed",
+            "{name}: a flip at byte {i} of {} went unnoticed",
             good.len()
         );
     }
@@ -57,15 +64,21 @@ fn every_flipped_byte_and_a_truncation_are_found() {
         let e = inspect(&m).unwrap_err().to_string();
         assert!(
             e.contains("truncated") || e.contains("not an MCAP file"),
-            "{cut}: {e}"
+            "{name} {cut}: {e}"
         );
     }
 }
 
 #[test]
 fn a_chunk_declaring_gigabytes_is_refused_before_decompressing() {
-    let d = dir("crafted");
-    let mut b = a_log(&d.join("good.mcap"));
+    for (c, name) in LogCompression::ALL {
+        crafted(c, name);
+    }
+}
+
+fn crafted(c: LogCompression, name: &str) {
+    let d = dir(&format!("crafted-{name}"));
+    let mut b = a_log(&d.join("good.mcap"), c);
     // The first chunk record (opcode 0x06) after the header: its
     // uncompressed_size is at +1 (opcode) +8 (length) +16 (times).
     let mut i = 8;
@@ -86,7 +99,7 @@ fn a_chunk_declaring_gigabytes_is_refused_before_decompressing() {
     let p = d.join("crafted.mcap");
     std::fs::write(&p, &b).unwrap();
     let e = inspect(&p).unwrap_err().to_string();
-    assert!(e.contains("MiB"), "{e}");
+    assert!(e.contains("MiB"), "{name}: {e}");
 }
 
 #[test]
@@ -127,4 +140,37 @@ fn another_tools_joint_state_gives_no_metrics() {
     assert_eq!(ins.rmse_position_m, None);
     let json = serde_json::to_string(&ins).unwrap();
     assert!(!json.contains("null") && !json.contains("inf"), "{json}");
+}
+
+#[test]
+fn every_compression_holds_the_same_messages() {
+    let d = dir("compressions");
+    let runs: Vec<_> = LogCompression::ALL
+        .iter()
+        .map(|&(c, name)| {
+            let p = d.join(format!("{name}.mcap"));
+            let bytes = a_log(&p, c);
+            (name, bytes.len(), inspect(&p).unwrap())
+        })
+        .collect();
+    let (_, _, first) = &runs[0];
+    for (name, _, ins) in &runs {
+        assert_eq!(ins.samples, first.samples, "{name}");
+        assert_eq!(ins.rmse_joint_rad, first.rmse_joint_rad, "{name}");
+        assert_eq!(ins.channels, first.channels, "{name}");
+        assert_eq!(ins.rmse_position_m, first.rmse_position_m, "{name}");
+    }
+    // Compression does what it is for.
+    assert!(
+        runs[1].1 < runs[0].1 && runs[2].1 < runs[1].1,
+        "{:?}",
+        runs.iter().map(|r| r.1).collect::<Vec<_>>()
+    );
+    assert_eq!("zstd".parse::<LogCompression>(), Ok(LogCompression::Zstd));
+    assert!(
+        "gzip"
+            .parse::<LogCompression>()
+            .unwrap_err()
+            .contains("none, lz4 or zstd")
+    );
 }

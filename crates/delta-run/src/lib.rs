@@ -10,6 +10,8 @@ mod retrofit;
 mod sweep;
 
 pub use compare::*;
+/// How a log is compressed ([`Outputs::log_compression`]).
+pub use delta_log::LogCompression;
 pub use outputs::*;
 pub use overrides::*;
 pub use paper::*;

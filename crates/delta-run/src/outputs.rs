@@ -5,7 +5,7 @@
 
 use crate::plots::write_plots;
 use delta_dyn::{Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun};
-use delta_log::{AtomicFile, McapSink};
+use delta_log::{AtomicFile, LogCompression, McapSink};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -17,6 +17,9 @@ pub struct Outputs {
     /// Rate of the log's numeric channels, Hz (None: every control step).
     /// Range: > 0.
     pub log_rate_hz: Option<f64>,
+    /// How the log's chunks are compressed. Default none (the fastest;
+    /// [`LogCompression`] has the measured sizes and costs).
+    pub log_compression: LogCompression,
     /// The report as JSON.
     pub summary: Option<PathBuf>,
     /// A folder for PNG figures (created if missing).
@@ -156,6 +159,7 @@ impl Job {
                     run.spec().dt_s,
                     outputs.log_rate_hz,
                     meta,
+                    outputs.log_compression,
                 )?;
                 Some((sink, p.clone()))
             }

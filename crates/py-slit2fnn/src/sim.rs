@@ -274,6 +274,12 @@ pub(crate) fn parse_with(
             "beta" => tuning.beta = Some(number(&key, v)?),
             "mcap" => out.mcap = Some(path(&key, v)?),
             "log_rate" => out.log_rate_hz = Some(number(&key, v)?),
+            "log_compression" => {
+                let name: String = v.extract().map_err(|_| {
+                    PyTypeError::new_err("log_compression: a string, none, lz4 or zstd")
+                })?;
+                out.log_compression = name.parse().map_err(value_error)?;
+            }
             "summary" => out.summary = Some(path(&key, v)?),
             "plots" => out.plots = Some(path(&key, v)?),
             other => {

@@ -344,12 +344,14 @@ def test_threads_run_concurrently_with_identical_results():
     assert len(ticks) > 3
 
 
-def test_mcap_from_python_reads_back(tmp_path):
+@pytest.mark.parametrize("compression", [None, "none", "lz4", "zstd"])
+def test_mcap_from_python_reads_back(tmp_path, compression):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
     path = tmp_path / "run.mcap"
-    res = slit2fnn.simulate(trajectory="helix", duration=1.0, mcap=str(path))
+    options = {} if compression is None else {"log_compression": compression}
+    res = slit2fnn.simulate(trajectory="helix", duration=1.0, mcap=str(path), **options)
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
@@ -386,5 +388,7 @@ def test_simulate_rejects_bad_input():
         slit2fnn.simulate(controller_config={"pdd": {}})
     with pytest.raises(ValueError, match="does not exist"):
         slit2fnn.simulate(duration=0.1, mcap="/no/such/dir/run.mcap")
+    with pytest.raises(ValueError, match="none, lz4 or zstd"):
+        slit2fnn.simulate(duration=0.1, mcap=str(Path("/tmp") / "x.mcap"), log_compression="gzip")
     r = slit2fnn.simulate(duration=0.5, robot={"arm_mass_kg": 1.5}, controller_config={"pd": {"kp": 100.0}}, controller="pd", noise=1e-4, seed=3)
     assert r["duration_s"] == 0.5

@@ -23,6 +23,7 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
             controller,
             out,
             log_rate,
+            log_compression,
             summary,
             plots,
             print_spec,
@@ -33,6 +34,7 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
             run::RunOutputs {
                 out,
                 log_rate,
+                log_compression,
                 summary,
                 plots,
             },

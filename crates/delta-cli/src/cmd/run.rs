@@ -11,6 +11,7 @@ use std::path::PathBuf;
 pub struct RunOutputs {
     pub out: Option<PathBuf>,
     pub log_rate: Option<f64>,
+    pub log_compression: delta_run::LogCompression,
     pub summary: Option<PathBuf>,
     pub plots: Option<PathBuf>,
 }
@@ -34,6 +35,7 @@ pub fn run(
     let outputs = Outputs {
         mcap: o.out,
         log_rate_hz: o.log_rate,
+        log_compression: o.log_compression,
         summary: o.summary,
         plots: o.plots,
         source: super::source(),

@@ -80,6 +80,7 @@ def simulate(
     beta: Optional[float] = None,
     mcap: Optional[Path] = None,
     log_rate: Optional[float] = None,
+    log_compression: Optional[str] = None,
     summary: Optional[Path] = None,
     plots: Optional[Path] = None,
 ) -> Dict[str, Any]:
