@@ -835,3 +835,16 @@ fn export_writes_the_library_model_for_the_given_robot_and_payload() {
     // A failed export left the last good file.
     assert_eq!(std::fs::read_to_string(&xml).unwrap(), plain);
 }
+
+#[test]
+fn retrofit_names_the_flag_of_a_bad_value() {
+    user_error(
+        &["retrofit", "--encoder-counts", "1"],
+        "(set by --encoder-counts)",
+    );
+    user_error(&["retrofit", "--delay", "5000"], "(set by --delay)");
+    user_error(
+        &["retrofit", "--limit-fraction", "2"],
+        "(set by --limit-fraction)",
+    );
+}

@@ -18,15 +18,18 @@ pub fn retrofit(
         delay_periods: delay.unwrap_or(d.delay_periods),
         limit_fraction: limit_fraction.unwrap_or(d.limit_fraction),
     };
-    let flag = |field: &str| match field {
-        "actuator encoder_counts" => "--encoder-counts",
-        "actuator delay_periods" => "--delay",
-        _ => "--limit-fraction",
-    };
     study.validate().map_err(|e| {
+        let flag = match &e {
+            delta_dyn::Error::InvalidParam { field, .. } => match *field {
+                "actuator encoder_counts" => Some("--encoder-counts"),
+                "actuator delay_periods" => Some("--delay"),
+                "limit_fraction" => Some("--limit-fraction"),
+                _ => None,
+            },
+            _ => None,
+        };
         let mut f = Fail::input(e, None);
-        if let Some(field) = f.message.split('`').nth(1) {
-            let flag = flag(field);
+        if let Some(flag) = flag {
             f.message.push_str(&format!(" (set by {flag})"));
         }
         f

@@ -1,0 +1,150 @@
+//! Workloads for instruction counts and same-run timing ratios
+//! (`scripts/perf`, `docs/PERFORMANCE.md`): `perf_probe WORKLOAD N` runs the
+//! workload N times and prints the wall time per iteration. Under
+//! `valgrind --tool=callgrind`, the instructions of N iterations minus
+//! those of 0 iterations, over N, are the instructions per iteration, the
+//! same on any machine whatever it is doing.
+//!
+//! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` (one `Slit2fnn::step`
+//! on a recorded closed loop), `fd` (forward dynamics along sim 1), `rk4`
+//! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
+//! `sim3` / `sim3-log` (sim 3 without and with a full-rate MCAP log).
+use delta_dyn::{
+    Cancel, ControllerKind, Delta, DeltaParams, Integrator, NullSink, Preset, RunSpec, State,
+    Vector3,
+};
+use delta_run::Outputs;
+use it2fnn::{Config, Real, Slit2fnn};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// (e, ė) of 10 s of a gravity-loaded arm tracking a sinusoid under the
+/// controller (the inputs a controller really sees: learning, then
+/// carrying the load), as `crates/it2fnn/benches/step.rs` records them.
+fn record<F: Real, const I: usize, const J: usize>() -> Vec<(F, F)> {
+    let (m, l, g, b, dt) = (1.0, 0.3, 9.81, 0.1, 1e-3);
+    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
+    let (mut th, mut om) = (0.5f64, 0.0f64);
+    let w = std::f64::consts::PI;
+    (0..10_000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            let e = F::lit(0.5 + 0.3 * (w * t).sin() - th);
+            let de = F::lit(0.3 * w * (w * t).cos() - om);
+            let tau = ctl.step(e, de, F::lit(dt)).expect("finite").tau.to_f64();
+            om += dt * (tau - m * g * l * th.sin() - b * om) / (m * l * l);
+            th += dt * om;
+            (e, de)
+        })
+        .collect()
+}
+
+fn steps<F: Real, const I: usize, const J: usize>(n: usize) {
+    let inputs = record::<F, I, J>();
+    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
+    let dt = F::lit(1e-3);
+    let t0 = Instant::now();
+    for k in 0..n {
+        let i = k % inputs.len();
+        if i == 0 {
+            ctl.reset();
+        }
+        let (e, de) = inputs[i];
+        black_box(ctl.step(black_box(e), black_box(de), dt).ok());
+    }
+    report(t0, n);
+}
+
+/// States along sim 1's reference with the PD torque at each.
+fn states(robot: &Delta) -> Vec<(State, Vector3<f64>)> {
+    let run = RunSpec::preset(Preset::Sim1).validate().expect("sim1");
+    let traj = run.trajectory();
+    (0..1000)
+        .map(|k| {
+            let t = k as f64 * 8e-3;
+            let p = traj.pose(t);
+            let q = robot.inverse_kinematics(&p.x).expect("on the path");
+            let j = robot.jacobian(&q).expect("regular");
+            let qd = j.try_inverse().expect("regular") * p.xd;
+            (
+                State { q, qd },
+                Vector3::new(3.0, -2.0, 1.0) * (k % 7) as f64,
+            )
+        })
+        .collect()
+}
+
+fn report(t0: Instant, n: usize) {
+    let s = t0.elapsed().as_secs_f64();
+    println!(
+        "{:.3} ns/iter",
+        if n > 0 { s / n as f64 * 1e9 } else { 0.0 }
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let (Some(work), Some(n)) = (
+        args.get(1),
+        args.get(2).and_then(|n| n.parse::<usize>().ok()),
+    ) else {
+        eprintln!("usage: perf_probe WORKLOAD N");
+        std::process::exit(2);
+    };
+    let robot = Delta::new(DeltaParams::default()).expect("default robot");
+    let cancel = Cancel::new();
+    let sim = |p: Preset, pd: bool| {
+        let mut s = RunSpec::preset(p);
+        if pd {
+            s.controller = ControllerKind::Pd.default_spec();
+        }
+        s.validate().expect("preset")
+    };
+    match work.as_str() {
+        "step-f64" => steps::<f64, 2, 2>(n),
+        "step-f32" => steps::<f32, 2, 2>(n),
+        "step-f64-3x3" => steps::<f64, 3, 3>(n),
+        "fd" | "rk4" => {
+            let st = states(&robot);
+            let t0 = Instant::now();
+            for k in 0..n {
+                let (s, tau) = &st[k % st.len()];
+                if work == "fd" {
+                    black_box(robot.forward_dynamics(&s.q, &s.qd, tau, 0.0).ok());
+                } else {
+                    black_box(Integrator::Rk4.step(&robot, s, tau, 0.0, 1e-3).ok());
+                }
+            }
+            report(t0, n);
+        }
+        "sim1" | "sim1-pd" => {
+            let run = sim(Preset::Sim1, work == "sim1-pd");
+            let t0 = Instant::now();
+            for _ in 0..n {
+                black_box(run.run(&mut NullSink, &cancel).expect("runs"));
+            }
+            report(t0, n);
+        }
+        // Both through the run path of `delta-cli run` (validation
+        // included), the same but for the log.
+        "sim3" | "sim3-log" => {
+            let dir = std::env::temp_dir().join(format!("perf-probe-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).expect("temp folder");
+            let outputs = Outputs {
+                mcap: (work == "sim3-log").then(|| dir.join("sim3.mcap")),
+                ..Outputs::default()
+            };
+            let t0 = Instant::now();
+            for _ in 0..n {
+                let spec = RunSpec::preset(Preset::Sim3);
+                black_box(delta_run::run(spec, &outputs, &cancel).expect("runs"));
+            }
+            report(t0, n);
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        other => {
+            eprintln!("unknown workload `{other}`");
+            std::process::exit(2);
+        }
+    }
+}
