@@ -377,3 +377,62 @@ fn requests_past_the_end_and_odd_rates_are_refused() {
     );
     assert!(std::fs::read_to_string(&out).unwrap().contains("q_std_rad"));
 }
+
+#[test]
+fn a_figure_that_cannot_be_written_says_why_in_words() {
+    // Class 8: a figure on a full device (a link to /dev/full among the
+    // figures): the cause in words, not the image backend's debug text,
+    // and the device still a device.
+    if !std::path::Path::new("/dev/full").exists() {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    }
+    let d = tmp("plots-full");
+    let plots = d.join("figs");
+    std::fs::create_dir_all(&plots).unwrap();
+    std::os::unix::fs::symlink("/dev/full", plots.join("joint_errors.png")).unwrap();
+    let p = plots.to_str().unwrap();
+    refused(
+        &[
+            "run",
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.2s",
+            "--plots",
+            p,
+        ],
+        1,
+        &["joint_errors.png", "No space left on device"],
+    );
+    let err = String::from_utf8_lossy(
+        &run(&[
+            "run",
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.2s",
+            "--plots",
+            p,
+        ])
+        .stderr,
+    )
+    .to_string();
+    assert!(
+        !err.contains("ImageError") && !err.contains("IoError"),
+        "{err}"
+    );
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::metadata("/dev/full")
+            .unwrap()
+            .file_type()
+            .is_char_device()
+    );
+    assert!(
+        std::fs::symlink_metadata(plots.join("joint_errors.png"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+}

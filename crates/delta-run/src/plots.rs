@@ -7,6 +7,7 @@ use crate::Learned;
 use delta_dyn::{Error, Sample};
 use delta_log::AtomicFile;
 use plotters::coord::types::RangedCoordf64;
+use plotters::drawing::DrawingAreaErrorKind;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -26,8 +27,22 @@ fn font() {
 }
 
 /// A drawing error; [`atomic_figure`] names the figure's file.
-fn err(e: impl std::fmt::Display) -> Error {
-    Error::Sink(e.to_string())
+/// A drawing error in words: the I/O or encoding cause, not the backend's
+/// debug text (`ImageError(IoError(Custom { .. }))`).
+fn err(e: DrawingAreaErrorKind<plotters_bitmap::BitMapBackendError>) -> Error {
+    use plotters_backend::DrawingErrorKind;
+    use plotters_bitmap::BitMapBackendError as B;
+    Error::Sink(match e {
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(b)) => match b {
+            B::IOError(io) => io.to_string(),
+            B::ImageError(image) => image.to_string(),
+            other => other.to_string(),
+        },
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::FontError(f)) => {
+            format!("font: {f}")
+        }
+        other => other.to_string(),
+    })
 }
 
 const COLORS: [RGBColor; 3] = [

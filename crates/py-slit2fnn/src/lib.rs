@@ -15,6 +15,13 @@ use pyo3::prelude::*;
 /// The native module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // NumPy's C API is loaded with the module. rust-numpy panics when its
+    // first use is interrupted (a Ctrl-C pending while it imports NumPy
+    // raised a PanicException from the first `simulate` of a process); here
+    // an interrupted import is an ordinary KeyboardInterrupt from `import
+    // slit2fnn`, and every later use finds the API loaded.
+    m.py().import("numpy")?;
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<robot::PyDeltaRobot>()?;
     m.add_class::<joint::PySlit2fnn>()?;
     m.add_class::<joint::PyT1fnn>()?;

@@ -362,8 +362,6 @@ pub(crate) fn simulate<'py>(
     spec: Option<&Bound<'py, PyAny>>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    // NumPy's C API, loaded before any signal can interrupt its first use.
-    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
     let (over, outputs, user) = parse(spec, options)?;
     let spec = user.complete(over.spec().map_err(value_error)?)?;
     // User code's own exception wins over the error it caused.

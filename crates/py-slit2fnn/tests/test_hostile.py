@@ -158,3 +158,41 @@ def test_simulate_with_random_keywords_is_finite_or_raises(kw):
         return
     for key in ("rmse_joint_rad", "q", "tau"):
         assert _finite(res[key]), (kw, key)
+
+
+CHILD = """
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started with SIGINT ignored
+import slit2fnn
+print("ready", flush=True)
+try:
+    slit2fnn.simulate(duration=20000.0{extra})
+    print("finished")
+except KeyboardInterrupt:
+    print("KeyboardInterrupt")
+except BaseException as e:
+    print("other", type(e).__name__, e)
+"""
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.05, 0.3, 1.5])
+@pytest.mark.parametrize("extra", ["", ", controller='pd'", ", mcap=LOG"])
+def test_ctrl_c_in_the_first_simulate_of_a_process_is_a_keyboard_interrupt(tmp_path, delay, extra):
+    # The first simulate of a process, interrupted at any point (validation
+    # of the 2e7-step run's workspace walk, NumPy's first use, the run):
+    # KeyboardInterrupt, never a PanicException, and no temporary file.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = CHILD.format(extra=extra.replace("LOG", repr(str(tmp_path / "run.mcap"))))
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert out.strip() == "KeyboardInterrupt", (out, err)
+    assert "PanicException" not in err and "panicked" not in err, err
+    assert not [f for f in os.listdir(tmp_path) if f.startswith(".")], os.listdir(tmp_path)
