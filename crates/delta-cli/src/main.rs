@@ -7,17 +7,28 @@
 
 // Printing that cannot panic: a closed stdout or stderr (`delta-cli ... |
 // head`) loses the text, not the run's files (`println!` would panic).
+// Messages and tables go to standard output, or to standard error when
+// standard output carries a file the user asked for (`--out /dev/stdout`).
+// A closed stream is ignored (`delta-cli … | head`).
 macro_rules! outln {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($t)*);
+        if crate::stdout_is_output() {
+            let _ = writeln!(std::io::stderr(), $($t)*);
+        } else {
+            let _ = writeln!(std::io::stdout(), $($t)*);
+        }
     }};
 }
 macro_rules! out {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($t)*);
-        let _ = std::io::stdout().flush();
+        if crate::stdout_is_output() {
+            let _ = write!(std::io::stderr(), $($t)*);
+        } else {
+            let _ = write!(std::io::stdout(), $($t)*);
+            let _ = std::io::stdout().flush();
+        }
     }};
 }
 macro_rules! errln {
@@ -348,7 +359,46 @@ fn with_defaults(cmd: clap::Command) -> clap::Command {
     cmd
 }
 
+/// Set when an argument names the file standard output writes to.
+static STDOUT_IS_OUTPUT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether standard output carries one of the command's files.
+pub fn stdout_is_output() -> bool {
+    STDOUT_IS_OUTPUT.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Whether `path` is the file (pipe, device, regular file) standard output
+/// writes to: `/dev/stdout`, `/proc/self/fd/1`, or the file it is
+/// redirected to.
+fn names_stdout(path: &std::ffi::OsStr) -> bool {
+    use std::os::fd::AsFd;
+    use std::os::unix::fs::MetadataExt;
+    let Ok(target) = std::fs::metadata(path) else {
+        return false;
+    };
+    let Ok(fd) = std::io::stdout().as_fd().try_clone_to_owned() else {
+        return false;
+    };
+    let Ok(out) = std::fs::File::from(fd).metadata() else {
+        return false;
+    };
+    target.dev() == out.dev() && target.ino() == out.ino()
+}
+
 fn main() {
+    // An output on standard output (`--out /dev/stdout | …`): the messages
+    // and tables move to standard error so that they do not corrupt it.
+    let names = std::env::args_os().skip(1).any(|a| {
+        let bytes = std::os::unix::ffi::OsStrExt::as_bytes(a.as_os_str());
+        let value = match bytes.iter().position(|&b| b == b'=') {
+            Some(i) if bytes.starts_with(b"--") => &bytes[i + 1..],
+            _ => bytes,
+        };
+        !value.is_empty()
+            && !value.starts_with(b"-")
+            && names_stdout(std::os::unix::ffi::OsStrExt::from_bytes(value))
+    });
+    STDOUT_IS_OUTPUT.store(names, std::sync::atomic::Ordering::Relaxed);
     let matches = with_defaults(Cli::command()).get_matches();
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(c) => c,

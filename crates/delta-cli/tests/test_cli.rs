@@ -848,3 +848,57 @@ fn retrofit_names_the_flag_of_a_bad_value() {
         "(set by --limit-fraction)",
     );
 }
+
+#[test]
+fn an_interrupted_reproduce_leaves_complete_files_only() {
+    // Each signal once the first log is on disk: exit 130, every log left
+    // opens, no temporary file anywhere in the folder.
+    for signal in ["-INT", "-TERM", "-HUP"] {
+        let d = tmp(&format!("reproduce{signal}")).join("repro");
+        let child = bin()
+            .args(["reproduce", "--out", d.to_str().unwrap()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        let any_log = |d: &Path| {
+            std::fs::read_dir(d).is_ok_and(|r| {
+                r.flatten()
+                    .any(|e| e.file_name().to_string_lossy().ends_with(".mcap"))
+            })
+        };
+        while !any_log(&d) {
+            assert!(t0.elapsed().as_secs() < 120, "reproduce never wrote a log");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(130), "{signal}: {err}");
+        let mut stack = vec![d.clone()];
+        while let Some(dir) = stack.pop() {
+            for e in std::fs::read_dir(&dir).unwrap().flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                assert!(
+                    !name.starts_with('.'),
+                    "{signal}: a temporary file {name} in {}",
+                    dir.display()
+                );
+                if e.file_type().unwrap().is_dir() {
+                    stack.push(e.path());
+                } else if name.ends_with(".mcap") {
+                    let ins = run(&["inspect", e.path().to_str().unwrap()]);
+                    assert!(
+                        ins.status.success(),
+                        "{signal}: {name}: {}",
+                        String::from_utf8_lossy(&ins.stderr)
+                    );
+                }
+            }
+        }
+    }
+}

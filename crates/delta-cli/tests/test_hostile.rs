@@ -436,3 +436,41 @@ fn a_figure_that_cannot_be_written_says_why_in_words() {
             .is_symlink()
     );
 }
+
+#[test]
+fn an_output_on_standard_output_is_not_mixed_with_the_table() {
+    // `--out /dev/stdout > f` (or into a pipe): stdout carries the file
+    // alone; the messages and the table go to stderr.
+    let d = tmp("stdout-output");
+    for (flag, name) in [("--out", "log.mcap"), ("--summary", "summary.json")] {
+        let f = d.join(name);
+        let o = bin()
+            .args([
+                "run",
+                "--preset",
+                "sim1",
+                "--duration",
+                "0.2s",
+                flag,
+                "/dev/stdout",
+            ])
+            .stdout(Stdio::from(std::fs::File::create(&f).unwrap()))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{flag}: {err}");
+        assert!(err.contains("RMSE"), "{flag}: the table on stderr: {err}");
+        let bytes = std::fs::read(&f).unwrap();
+        if flag == "--out" {
+            let ins = run(&["inspect", f.to_str().unwrap()]);
+            assert!(
+                ins.status.success(),
+                "{}",
+                String::from_utf8_lossy(&ins.stderr)
+            );
+        } else {
+            let v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+            assert!(v["rmse_joint_rad"].is_array(), "{v}");
+        }
+    }
+}
