@@ -474,3 +474,23 @@ fn an_output_on_standard_output_is_not_mixed_with_the_table() {
         }
     }
 }
+
+#[test]
+fn a_bad_unused_controller_section_is_refused_naming_it() {
+    let d = tmp("unused-section");
+    let f = d.join("ctl.toml");
+    std::fs::write(&f, "[pid]\nkp = -5.0\n").unwrap();
+    refused(
+        &[
+            "run",
+            "--preset",
+            "sim1",
+            "--controller",
+            "pd",
+            "--controller-config",
+            f.to_str().unwrap(),
+        ],
+        2,
+        &["[pid]", "`kp` = -5"],
+    );
+}

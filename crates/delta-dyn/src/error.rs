@@ -145,6 +145,15 @@ pub enum Error {
     /// A sink failed to record a sample.
     #[error("{0}")]
     Sink(String),
+    /// A section of a settings file (`[pid]` of the controller settings)
+    /// holds a bad value.
+    #[error("[{section}] {source}")]
+    InSection {
+        /// The section's name.
+        section: &'static str,
+        /// What is wrong in it.
+        source: Box<Error>,
+    },
 }
 
 /// Checks a parameter: finite and `ok`.

@@ -282,9 +282,12 @@ impl ControllerConfig {
 
     /// Checks every section, used or not.
     pub fn validate(&self) -> Result<(), Error> {
-        ControllerKind::ALL
-            .iter()
-            .try_for_each(|&k| self.spec(k).validate())
+        ControllerKind::ALL.iter().try_for_each(|&k| {
+            self.spec(k).validate().map_err(|e| Error::InSection {
+                section: k.name(),
+                source: Box::new(e),
+            })
+        })
     }
 
     /// Parses TOML and checks every section.
