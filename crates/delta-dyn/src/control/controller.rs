@@ -86,6 +86,11 @@ pub trait Controller: Send {
     fn learning(&self) -> Option<[JointLearning; 3]> {
         None
     }
+    /// Whether [`learning`](Self::learning) is `Some`, without computing
+    /// it (a run asks every step; override it where `learning` costs).
+    fn learns(&self) -> bool {
+        self.learning().is_some()
+    }
     /// Each joint's whole network (its MFs, consequents and `q`), for
     /// controllers that learn: what was learned, for plots.
     fn networks(&self) -> Option<[NetworkView; 3]> {

@@ -158,6 +158,10 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
         }))
     }
 
+    fn learns(&self) -> bool {
+        true
+    }
+
     fn learning(&self) -> Option<[JointLearning; 3]> {
         Some(self.joints.each_ref().map(|c| {
             let p = c.params();

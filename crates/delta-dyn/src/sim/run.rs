@@ -298,6 +298,7 @@ impl ValidRun {
         cancel: &Cancel,
     ) -> Result<Report, Error> {
         let mut step = Stepper::new(std::borrow::Cow::Borrowed(self))?;
+        let reads_learning = sink.reads_learning();
         let switch_at = if second.is_some() {
             self.spec.switch_at_s
         } else {
@@ -313,7 +314,12 @@ impl ValidRun {
                 _ => &mut *first,
             };
             let out = ctl.control(&step.input())?;
-            step.apply(&out, usize::from(switched), ctl.learning(), sink)?;
+            let learning = if reads_learning {
+                ctl.learning()
+            } else {
+                ctl.learns().then(|| [crate::JointLearning::default(); 3])
+            };
+            step.apply(&out, usize::from(switched), learning, sink)?;
         }
         let last: &dyn Controller = match (switch_at, second.as_deref()) {
             (Some(_), Some(c)) => c,

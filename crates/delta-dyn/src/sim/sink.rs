@@ -41,6 +41,15 @@ pub trait Sink {
     /// Records one sample. An error stops the run and is returned by it.
     fn record(&mut self, sample: &Sample) -> Result<(), Error>;
 
+    /// Whether the sink reads [`Sample::learning`]'s values (default yes).
+    /// A run computes them (24 divisions a step for SLIT2FNN) only for a
+    /// sink that does; for one that does not, a learning controller's
+    /// samples carry zeros (`Some`, so that whether a network runs is
+    /// still known).
+    fn reads_learning(&self) -> bool {
+        true
+    }
+
     /// Completes what the sink writes (for a file: flush and rename it into
     /// place), once its run has succeeded; its error is the caller's to
     /// report. A sink dropped without `finish` must leave nothing
@@ -57,6 +66,10 @@ pub struct NullSink;
 impl Sink for NullSink {
     fn record(&mut self, _: &Sample) -> Result<(), Error> {
         Ok(())
+    }
+
+    fn reads_learning(&self) -> bool {
+        false
     }
 }
 
@@ -107,5 +120,9 @@ impl<S: ?Sized + Sink> Sink for Tee<'_, S> {
 
     fn finish(&mut self) -> Result<(), Error> {
         self.0.iter_mut().try_for_each(|k| k.finish())
+    }
+
+    fn reads_learning(&self) -> bool {
+        self.0.iter().any(|k| k.reads_learning())
     }
 }
