@@ -142,6 +142,20 @@ impl Delta {
         tau: &Vector3<f64>,
         payload_kg: f64,
     ) -> Result<Vector3<f64>, Error> {
+        Ok(self
+            .forward_dynamics_and_position(q, qd, tau, payload_kg)?
+            .0)
+    }
+
+    /// As [`forward_dynamics`](Self::forward_dynamics), also returning the
+    /// tool-centre point at `q` (m), which it computes on the way.
+    pub fn forward_dynamics_and_position(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+        payload_kg: f64,
+    ) -> Result<(Vector3<f64>, Vector3<f64>), Error> {
         let p = self.params();
         let sc = q.map(f64::sin_cos);
         let x = self.fk_sc(q, &sc)?;
@@ -197,7 +211,7 @@ impl Delta {
         ) / det_m;
         let qdd = (tp + d.component_mul(&lambda)) / il;
         if qdd.iter().all(|v| v.is_finite()) {
-            Ok(qdd)
+            Ok((qdd, x))
         } else {
             // Only next to a parallel singularity, where J blows up.
             Err(singular())

@@ -36,30 +36,45 @@ impl Integrator {
         payload_kg: f64,
         dt: f64,
     ) -> Result<State, Error> {
+        Ok(self.step_and_position(robot, s, tau, payload_kg, dt)?.0)
+    }
+
+    /// As [`step`](Self::step), also returning the tool-centre point at
+    /// `s` (m), which the first evaluation of the dynamics computes anyway.
+    pub fn step_and_position(
+        &self,
+        robot: &Delta,
+        s: &State,
+        tau: &Vector3<f64>,
+        payload_kg: f64,
+        dt: f64,
+    ) -> Result<(State, Vector3<f64>), Error> {
         let acc =
             |q: &Vector3<f64>, qd: &Vector3<f64>| robot.forward_dynamics(q, qd, tau, payload_kg);
-        match self {
+        let (a0, x0) = robot.forward_dynamics_and_position(&s.q, &s.qd, tau, payload_kg)?;
+        let state = match self {
             Integrator::Rk4 => {
                 let k1v = s.qd;
-                let k1a = acc(&s.q, &s.qd)?;
+                let k1a = a0;
                 let k2v = s.qd + k1a * (0.5 * dt);
                 let k2a = acc(&(s.q + k1v * (0.5 * dt)), &k2v)?;
                 let k3v = s.qd + k2a * (0.5 * dt);
                 let k3a = acc(&(s.q + k2v * (0.5 * dt)), &k3v)?;
                 let k4v = s.qd + k3a * dt;
                 let k4a = acc(&(s.q + k3v * dt), &k4v)?;
-                Ok(State {
+                State {
                     q: s.q + (k1v + (k2v + k3v) * 2.0 + k4v) * (dt / 6.0),
                     qd: s.qd + (k1a + (k2a + k3a) * 2.0 + k4a) * (dt / 6.0),
-                })
+                }
             }
             Integrator::SemiImplicitEuler => {
-                let qd = s.qd + acc(&s.q, &s.qd)? * dt;
-                Ok(State {
+                let qd = s.qd + a0 * dt;
+                State {
                     q: s.q + qd * dt,
                     qd,
-                })
+                }
             }
-        }
+        };
+        Ok((state, x0))
     }
 }

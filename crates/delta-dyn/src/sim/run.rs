@@ -569,10 +569,13 @@ impl<'a> Stepper<'a> {
                 torque_nm: tau.amax(),
                 cause: Box::new(cause),
             };
+            let integrator = run.spec.integrator;
+            let mut done = 0;
             if j == 0 {
-                let x = run
-                    .robot
-                    .forward_kinematics(&self.state.q)
+                // The first stage's forward kinematics is the sample's tool
+                // position (the same bits): not computed twice.
+                let (next, x) = integrator
+                    .step_and_position(&run.robot, &self.state, &tau, payload, h)
                     .map_err(failed)?;
                 let sample = Sample {
                     t,
@@ -594,11 +597,11 @@ impl<'a> Stepper<'a> {
                 self.all.add(&sample);
                 self.window.add(&sample);
                 self.takeover.add(&sample);
+                self.state = next;
+                done = 1;
             }
-            for _ in 0..substeps {
-                self.state = run
-                    .spec
-                    .integrator
+            for _ in done..substeps {
+                self.state = integrator
                     .step(&run.robot, &self.state, &tau, payload, h)
                     .map_err(failed)?;
             }
