@@ -65,6 +65,45 @@ impl Painted {
     }
 }
 
+/// Ends the program under QEMU (semihosting): success, or the error
+/// printed and failure.
+pub fn exit_with(result: Result<(), Error>) -> ! {
+    let code = match result {
+        Ok(()) => cortex_m_semihosting::debug::EXIT_SUCCESS,
+        Err(e) => {
+            cortex_m_semihosting::hprintln!("error {}", e);
+            cortex_m_semihosting::debug::EXIT_FAILURE
+        }
+    };
+    cortex_m_semihosting::debug::exit(code);
+    // Reached only without a debugger or QEMU to end the run.
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Starts SysTick free-running from the core clock at its largest reload
+/// and prints the calibration line (`calib_ticks T calib_instructions N`):
+/// the ticks of a loop of known length, from which the host turns ticks
+/// into instructions.
+pub fn calibrate(syst: &mut cortex_m::peripheral::SYST) {
+    use cortex_m::peripheral::{SYST, syst::SystClkSource};
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(RELOAD);
+    syst.clear_current();
+    syst.enable_counter();
+    // 2 instructions per iteration, plus a few for the call.
+    let n = 1_000_000u32;
+    let t0 = SYST::get_current();
+    known_loop(n);
+    let t1 = SYST::get_current();
+    cortex_m_semihosting::hprintln!(
+        "calib_ticks {} calib_instructions {}",
+        ticks_between(t0, t1),
+        2 * n
+    );
+}
+
 /// What can stop the firmware.
 #[derive(Debug)]
 pub enum Error {

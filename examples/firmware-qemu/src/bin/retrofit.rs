@@ -10,10 +10,10 @@
 
 use core::cell::RefCell;
 use cortex_m::interrupt::{self, Mutex};
-use cortex_m::peripheral::{SYST, syst::SystClkSource};
+use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
-use cortex_m_semihosting::{debug, hprintln};
-use firmware_qemu::{Error, RELOAD, known_loop, paint, ticks_between};
+use cortex_m_semihosting::hprintln;
+use firmware_qemu::{Error, calibrate, exit_with, paint, ticks_between};
 use fw_workload::{RETROFIT_STEPS, RetrofitLine, RetrofitLoop, RetrofitRecord, SAMPLE_EVERY};
 use panic_halt as _;
 
@@ -78,23 +78,12 @@ fn SysTick() {
 
 #[entry]
 fn main() -> ! {
-    let code = match body() {
-        Ok(()) => debug::EXIT_SUCCESS,
-        Err(e) => {
-            hprintln!("error {}", e);
-            debug::EXIT_FAILURE
-        }
-    };
-    debug::exit(code);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    exit_with(body())
 }
 
 fn body() -> Result<(), Error> {
     let mut cp = cortex_m::Peripherals::take().ok_or(Error::Peripherals)?;
     let syst: &mut SYST = &mut cp.SYST;
-    syst.set_clock_source(SystClkSource::Core);
 
     hprintln!(
         "fwrec retrofit v1 steps={} period_ticks={}",
@@ -102,18 +91,7 @@ fn body() -> Result<(), Error> {
         PERIOD_TICKS
     );
     // Calibration, free-running, before the interrupt is on.
-    syst.set_reload(RELOAD);
-    syst.clear_current();
-    syst.enable_counter();
-    let n = 1_000_000u32;
-    let t0 = SYST::get_current();
-    known_loop(n);
-    let t1 = SYST::get_current();
-    hprintln!(
-        "calib_ticks {} calib_instructions {}",
-        ticks_between(t0, t1),
-        2 * n
-    );
+    calibrate(syst);
     // The same steps called from thread mode: the handler's own cost is
     // the difference.
     let mut l = RetrofitLoop::new()?;
