@@ -497,16 +497,9 @@ impl<'a> Stepper<'a> {
         self.measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
         let saturated = self.saturated();
         if let Some((drive, _)) = self.drive.as_mut() {
-            let input = ControlInput {
-                t,
-                dt: h,
-                q: self.measured.0,
-                qd: self.measured.1,
-                reference: &self.reference,
-                tau_fb: None,
-                saturated,
-            };
-            self.tau_fb = Some(drive.control(&input)?.tau);
+            let (q, qd) = self.measured;
+            let tau = drive_command(drive.as_mut(), t, h, (q, qd), &self.reference, saturated)?;
+            self.tau_fb = Some(tau);
         }
         Ok(())
     }
@@ -637,17 +630,8 @@ impl<'a> Stepper<'a> {
             return Ok(None);
         };
         let reference = joint_reference(&run.robot, run.trajectory.as_ref(), t)?;
-        let (q, qd) = measure(&self.state, &mut self.noise, &mut self.actuator, h);
-        let input = ControlInput {
-            t,
-            dt: h,
-            q,
-            qd,
-            reference: &reference,
-            tau_fb: None,
-            saturated,
-        };
-        Ok(Some(drive.control(&input)?.tau))
+        let measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
+        drive_command(drive.as_mut(), t, h, measured, &reference, saturated).map(Some)
     }
 
     /// The report of the steps applied, for a controller named `controller`
@@ -693,6 +677,27 @@ impl<'a> Stepper<'a> {
             },
         }
     }
+}
+
+/// The drive's command at `t` from what it measures, its period `h` s.
+fn drive_command(
+    drive: &mut dyn Controller,
+    t: f64,
+    h: f64,
+    (q, qd): (Vector3<f64>, Vector3<f64>),
+    reference: &JointRef,
+    saturated: [bool; 3],
+) -> Result<Vector3<f64>, Error> {
+    let input = ControlInput {
+        t,
+        dt: h,
+        q,
+        qd,
+        reference,
+        tau_fb: None,
+        saturated,
+    };
+    Ok(drive.control(&input)?.tau)
 }
 
 /// What the sensors report of `state`: the angle and rate with the sensor
