@@ -171,23 +171,27 @@ impl Delta {
         if det == 0.0 {
             return Err(singular());
         }
-        let xd =
-            (cols[0] * (d[0] * qd[0]) + cols[1] * (d[1] * qd[1]) + cols[2] * (d[2] * qd[2])) / det;
+        // Two divisions in all (here and for λ): a division costs as much
+        // as ten products on the hot path.
+        let xd = (cols[0] * (d[0] * qd[0]) + cols[1] * (d[1] * qd[1]) + cols[2] * (d[2] * qd[2]))
+            * (1.0 / det);
         let g = p.gravity_m_s2;
         let tp =
             tau - self.friction(qd) + self.arm_gravity(&Vector3::new(sc[0].1, sc[1].1, sc[2].1));
+        // The system times m_n I_L: (I_L S Sᵀ + m_n D²) λ =
+        // −m_n (D τ' + I_L (c + g S ẑ)), the same λ without dividing.
         let rhs = Vector3::from_fn(|i, _| {
             let sd = xd - de[i] * qd[i];
             let c = s[i].dot(&dde[i]) * qd[i] * qd[i] - sd.norm_squared();
-            -(d[i] * tp[i] / il + c + g * s[i].z)
+            -mn * (d[i] * tp[i] + il * (c + g * s[i].z))
         });
-        // M = S Sᵀ / m_n + D² / I_L is symmetric positive definite (S
-        // regular): solved through its adjugate.
-        let m = |i: usize, j: usize| s[i].dot(&s[j]) / mn;
+        // M is symmetric positive definite (S regular): solved through its
+        // adjugate.
+        let m = |i: usize, j: usize| il * s[i].dot(&s[j]);
         let (m00, m11, m22) = (
-            m(0, 0) + d[0] * d[0] / il,
-            m(1, 1) + d[1] * d[1] / il,
-            m(2, 2) + d[2] * d[2] / il,
+            m(0, 0) + mn * d[0] * d[0],
+            m(1, 1) + mn * d[1] * d[1],
+            m(2, 2) + mn * d[2] * d[2],
         );
         let (m01, m02, m12) = (m(0, 1), m(0, 2), m(1, 2));
         let (a, b, c) = (
@@ -208,8 +212,8 @@ impl Delta {
             a * rhs[0] + b * rhs[1] + c * rhs[2],
             b * rhs[0] + e * rhs[1] + f * rhs[2],
             c * rhs[0] + f * rhs[1] + h * rhs[2],
-        ) / det_m;
-        let qdd = (tp + d.component_mul(&lambda)) / il;
+        ) * (1.0 / det_m);
+        let qdd = (tp + d.component_mul(&lambda)) * self.lumped.inv_arm_inertia;
         if qdd.iter().all(|v| v.is_finite()) {
             Ok((qdd, x))
         } else {

@@ -30,6 +30,8 @@ pub struct Delta {
 pub(crate) struct Lumped {
     /// `I_L`, kg·m² ([`DeltaParams::arm_inertia`]).
     pub arm_inertia: f64,
+    /// `1 / I_L`, 1/(kg·m²).
+    pub inv_arm_inertia: f64,
     /// The platform's effective mass without payload, kg.
     pub platform_mass: f64,
     /// `g L_a (m_a / 2 + m_e)`: `G_L = w cos q`, N·m.
@@ -137,6 +139,7 @@ impl Delta {
         let [f0, f1, f2] = params.shoulder_angles_deg.map(frame);
         let lumped = Lumped {
             arm_inertia: params.arm_inertia(),
+            inv_arm_inertia: 1.0 / params.arm_inertia(),
             platform_mass: params.platform_effective_mass(),
             arm_weight: params.gravity_m_s2
                 * params.arm_length_m
@@ -253,7 +256,8 @@ impl Delta {
         // Trilateration in the frame of the three centres.
         let d21 = c[1] - c[0];
         let d = d21.norm();
-        let ex = d21 / d;
+        // Reciprocals, not three divisions each (the dynamics' hot path).
+        let ex = d21 * (1.0 / d);
         let d31 = c[2] - c[0];
         let i = ex.dot(&d31);
         let ey_raw = d31 - ex * i;
@@ -261,11 +265,12 @@ impl Delta {
         if !(d > 0.0 && jn > 1e-12 * d) {
             return Err(none());
         }
-        let ey = ey_raw / jn;
+        let inv_j = 1.0 / jn;
+        let ey = ey_raw * inv_j;
         let ez = ex.cross(&ey);
         // Equal radii: x = d/2, y = (i² + j² − 2 i x) / (2 j).
         let xx = d / 2.0;
-        let yy = (i * i + jn * jn - 2.0 * i * xx) / (2.0 * jn);
+        let yy = (i * i + jn * jn - 2.0 * i * xx) * (0.5 * inv_j);
         let zz2 = lb * lb - xx * xx - yy * yy;
         if !(zz2 >= 0.0) {
             return Err(none());
