@@ -15,7 +15,7 @@ use std::io::{BufWriter, Write};
 /// How the chunks of a log are compressed.
 ///
 /// Measured on sim 3 fully logged at 1 kHz (`docs/PERFORMANCE.md`): none
-/// 9.0 MB, about 2.4 × the unlogged run's wall time; lz4 5.4 MB, about
+/// 9.0 MB, 2.2–3.0 × the unlogged run's wall time; lz4 5.4 MB, about
 /// 3.5 ×; zstd (level 1) 4.4 MB, about 4 ×. The compressors are fed the
 /// records a few bytes at a time by the `mcap` crate, so their cost is
 /// per write as much as per byte. Foxglove, Python's `mcap` and

@@ -132,9 +132,9 @@ impl Delta {
     /// a symmetric positive definite 3×3 system and `Ẋ` by Cramer's rule
     /// (`S⁻¹`'s columns are `s_1 × s_2`, `s_2 × s_0`, `s_0 × s_1` over
     /// `det S`). Eliminating `λ` gives back `A q̈ = τ − T_cc q̇ − T_g − F`
-    /// (Eqs. 2–4); this form costs about half the instructions
-    /// (`docs/PERFORMANCE.md`) and agrees with it to rounding (a few ulps;
-    /// `crates/delta-dyn/tests/test_dynamics.rs`).
+    /// (Eqs. 2–4); this form takes a quarter fewer instructions and 2
+    /// divisions instead of 29, about 40 % less time (`docs/PERFORMANCE.md`),
+    /// and agrees with it to rounding (`crates/delta-dyn/tests/test_dynamics.rs`).
     pub fn forward_dynamics(
         &self,
         q: &Vector3<f64>,
