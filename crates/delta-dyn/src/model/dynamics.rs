@@ -159,15 +159,15 @@ impl Delta {
         let p = self.params();
         let sc = q.map(f64::sin_cos);
         let x = self.fk_sc(q, &sc)?;
-        let Arms { s, de, dde, d } = self.arms(&x, &sc);
+        let arms = self.arms(&x, &sc);
+        let Arms { s, d, .. } = arms;
         let (mn, il) = (self.moving_mass(payload_kg), self.lumped.arm_inertia);
         let singular = || Error::Singular {
             condition: f64::INFINITY,
             limit: p.max_condition,
         };
         // Ẋ = S⁻¹ D q̇ by Cramer's rule.
-        let cols = [s[1].cross(&s[2]), s[2].cross(&s[0]), s[0].cross(&s[1])];
-        let det = s[0].dot(&cols[0]);
+        let (cols, det) = arms.s_inverse_columns();
         if det == 0.0 {
             return Err(singular());
         }
@@ -181,8 +181,7 @@ impl Delta {
         // The system times m_n I_L: (I_L S Sᵀ + m_n D²) λ =
         // −m_n (D τ' + I_L (c + g S ẑ)), the same λ without dividing.
         let rhs = Vector3::from_fn(|i, _| {
-            let sd = xd - de[i] * qd[i];
-            let c = s[i].dot(&dde[i]) * qd[i] * qd[i] - sd.norm_squared();
+            let c = arms.chain_term(i, &xd, qd[i]);
             -mn * (d[i] * tp[i] + il * (c + g * s[i].z))
         });
         // M is symmetric positive definite (S regular): solved through its

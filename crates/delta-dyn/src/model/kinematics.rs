@@ -107,14 +107,30 @@ pub(crate) struct Arms {
 }
 
 impl Arms {
+    /// `S⁻¹` by Cramer's rule: its columns `s_1 × s_2`, `s_2 × s_0`,
+    /// `s_0 × s_1` (still to be divided by `det S`) and `det S`.
+    pub(crate) fn s_inverse_columns(&self) -> ([Vector3<f64>; 3], f64) {
+        let s = &self.s;
+        let cols = [s[1].cross(&s[2]), s[2].cross(&s[0]), s[0].cross(&s[1])];
+        let det = s[0].dot(&cols[0]);
+        (cols, det)
+    }
+
+    /// `c_i = s_i · E_i'' q̇_i² − |Ẋ − E_i' q̇_i|²`, the velocity term of the
+    /// chain's acceleration `S Ẍ = D q̈ + c`, for arm `i` at rate `qd_i`
+    /// with the tool-centre velocity `xd`.
+    pub(crate) fn chain_term(&self, i: usize, xd: &Vector3<f64>, qd_i: f64) -> f64 {
+        let sd = xd - self.de[i] * qd_i;
+        self.s[i].dot(&self.dde[i]) * qd_i * qd_i - sd.norm_squared()
+    }
+
     /// The Frobenius condition number `‖J‖_F ‖J⁻¹‖_F` (∞ when singular)
     /// without forming `J`: `J = S⁻¹ D` has the columns
     /// `(s_1 × s_2) d_0 / det S`, … (Cramer's rule) and `J⁻¹ = D⁻¹ S` the
     /// rows `s_i / d_i`.
     pub(crate) fn condition(&self) -> f64 {
         let s = &self.s;
-        let cols = [s[1].cross(&s[2]), s[2].cross(&s[0]), s[0].cross(&s[1])];
-        let det = s[0].dot(&cols[0]);
+        let (cols, det) = self.s_inverse_columns();
         let j_sq: f64 = (0..3)
             .map(|i| cols[i].norm_squared() * self.d[i] * self.d[i])
             .sum::<f64>()

@@ -68,8 +68,7 @@ fn reference(robot: &Delta, traj: &dyn Trajectory, t: f64, check: bool) -> Resul
     }
     let qd = Vector3::from_fn(|i, _| a.s[i].dot(&pose.xd) / a.d[i]);
     let qdd = Vector3::from_fn(|i, _| {
-        let sd = pose.xd - a.de[i] * qd[i];
-        let c = a.s[i].dot(&a.dde[i]) * qd[i] * qd[i] - sd.norm_squared();
+        let c = a.chain_term(i, &pose.xd, qd[i]);
         (a.s[i].dot(&pose.xdd) - c) / a.d[i]
     });
     Ok(JointRef {
