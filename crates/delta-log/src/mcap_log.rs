@@ -475,6 +475,11 @@ impl Sink for McapWriter {
     }
 }
 
+/// The error of a log whose writer thread is gone without one of its own.
+fn writer_stopped() -> delta_dyn::Error {
+    delta_dyn::Error::Sink("the MCAP log writer stopped".into())
+}
+
 /// Samples handed to the writer thread at a time.
 const BATCH: usize = 256;
 
@@ -560,7 +565,7 @@ impl McapSink {
         let Some(worker) = self.worker.take() else {
             return match self.done {
                 Some(_) => Ok(()),
-                None => Err(delta_dyn::Error::Sink("the MCAP log writer stopped".into())),
+                None => Err(writer_stopped()),
             };
         };
         match worker.join() {
@@ -569,8 +574,13 @@ impl McapSink {
                 self.done = Some(w);
                 result
             }
-            Err(_) => Err(delta_dyn::Error::Sink("the MCAP log writer stopped".into())),
+            Err(_) => Err(writer_stopped()),
         }
+    }
+
+    /// The writer's error once it has stopped (joined for it).
+    fn stopped_error(&mut self) -> delta_dyn::Error {
+        self.join().err().unwrap_or_else(writer_stopped)
     }
 
     /// Messages written per topic, once the log is finished (empty
@@ -597,22 +607,18 @@ impl McapSink {
 impl Sink for McapSink {
     fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
         if self.failed.load(std::sync::atomic::Ordering::Acquire) {
-            return Err(self
-                .join()
-                .err()
-                .unwrap_or_else(|| delta_dyn::Error::Sink("the MCAP log writer stopped".into())));
+            return Err(self.stopped_error());
         }
         self.batch.push(*s);
         if self.batch.len() == BATCH {
             let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
-            let sent = match &self.to_writer {
-                Some(tx) => tx.send(full).is_ok(),
-                None => false,
+            let Some(tx) = &self.to_writer else {
+                return Err(delta_dyn::Error::Sink(
+                    "the MCAP log is already finished".into(),
+                ));
             };
-            if !sent {
-                return Err(self.join().err().unwrap_or_else(|| {
-                    delta_dyn::Error::Sink("the MCAP log is already finished".into())
-                }));
+            if tx.send(full).is_err() {
+                return Err(self.stopped_error());
             }
         }
         Ok(())
