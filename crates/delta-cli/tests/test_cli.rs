@@ -42,6 +42,15 @@ fn user_error(args: &[&str], needle: &str) {
     assert!(lines.len() <= 3, "{args:?}: a short message, got: {err}");
 }
 
+/// Sends `signal` (`-INT`, `-TERM`, …) to `child` and waits for its end.
+fn signal_and_wait(child: std::process::Child, signal: &str) -> Output {
+    Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
@@ -438,11 +447,7 @@ fn an_interrupted_log_is_never_corrupt() {
             assert!(t0.elapsed().as_secs() < 60, "the run never started writing");
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
-        Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        let out = child.wait_with_output().unwrap();
+        let out = signal_and_wait(child, signal);
         let err = String::from_utf8_lossy(&out.stderr);
         if signal == "-KILL" {
             assert!(
@@ -501,11 +506,7 @@ fn an_interrupted_sweep_leaves_its_rows_and_no_temporary_file() {
             );
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
-        Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        let o = child.wait_with_output().unwrap();
+        let o = signal_and_wait(child, signal);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(130), "{signal}: {err}");
         let text = std::fs::read_to_string(&out).unwrap();
@@ -872,11 +873,7 @@ fn an_interrupted_reproduce_leaves_complete_files_only() {
             assert!(t0.elapsed().as_secs() < 120, "reproduce never wrote a log");
             std::thread::sleep(std::time::Duration::from_millis(10));
         }
-        Command::new("kill")
-            .args([signal, &child.id().to_string()])
-            .status()
-            .unwrap();
-        let o = child.wait_with_output().unwrap();
+        let o = signal_and_wait(child, signal);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(130), "{signal}: {err}");
         let mut stack = vec![d.clone()];

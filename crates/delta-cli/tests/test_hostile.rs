@@ -23,7 +23,8 @@ fn run(args: &[&str]) -> Output {
 
 /// Fails with `code`, one short line on stderr containing every needle,
 /// no panic, no number of more than 12 digits in a row, within `limit`.
-fn refused(args: &[&str], code: i32, needles: &[&str]) {
+/// Returns the line.
+fn refused(args: &[&str], code: i32, needles: &[&str]) -> String {
     let start = Instant::now();
     let o = run(args);
     let took = start.elapsed();
@@ -47,6 +48,7 @@ fn refused(args: &[&str], code: i32, needles: &[&str]) {
         assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
     }
     assert!(took < Duration::from_secs(20), "{args:?} took {took:?}");
+    lines[0].to_string()
 }
 
 fn entries(d: &PathBuf) -> Vec<String> {
@@ -392,7 +394,7 @@ fn a_figure_that_cannot_be_written_says_why_in_words() {
     std::fs::create_dir_all(&plots).unwrap();
     std::os::unix::fs::symlink("/dev/full", plots.join("joint_errors.png")).unwrap();
     let p = plots.to_str().unwrap();
-    refused(
+    let err = refused(
         &[
             "run",
             "--preset",
@@ -405,19 +407,6 @@ fn a_figure_that_cannot_be_written_says_why_in_words() {
         1,
         &["joint_errors.png", "No space left on device"],
     );
-    let err = String::from_utf8_lossy(
-        &run(&[
-            "run",
-            "--preset",
-            "sim1",
-            "--duration",
-            "0.2s",
-            "--plots",
-            p,
-        ])
-        .stderr,
-    )
-    .to_string();
     assert!(
         !err.contains("ImageError") && !err.contains("IoError"),
         "{err}"
