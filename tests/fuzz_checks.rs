@@ -47,7 +47,9 @@ pub fn controller(data: &[u8]) {
     while let (Some(e), Some(de), Some(dt), Some(fb), Some(flags)) =
         (r.f64(), r.f64(), r.f64(), r.f64(), r.byte())
     {
-        let before = format!("{c:?}");
+        // A copy, printed only when the step is refused: formatting the
+        // whole state on every step was most of the target's time.
+        let before = c.clone();
         let res = if flags & 1 == 0 {
             c.step(e, de, dt).map(|o| {
                 assert!(
@@ -68,7 +70,13 @@ pub fn controller(data: &[u8]) {
             .map(|nn| assert!(nn.is_finite() && (fb - nn).is_finite(), "{nn} beside {fb}"))
         };
         if res.is_err() {
-            assert_eq!(format!("{c:?}"), before, "a refused step changed the state");
+            // Debug prints every float so that it reads back to the same
+            // bits (and tells -0.0 from 0.0, which `==` does not).
+            assert_eq!(
+                format!("{c:?}"),
+                format!("{before:?}"),
+                "a refused step changed the state"
+            );
         }
         if flags & 4 != 0 {
             c.freeze();
