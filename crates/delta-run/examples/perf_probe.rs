@@ -6,7 +6,7 @@
 //! same on any machine whatever it is doing.
 //!
 //! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` (one `Slit2fnn::step`
-//! on a recorded closed loop), `fd` (forward dynamics along sim 1), `rk4`
+//! on a recorded closed loop), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
 //! `sim3` / `sim3-log` (sim 3 without and with a full-rate MCAP log).
 use delta_dyn::{
@@ -39,7 +39,10 @@ fn record<F: Real, const I: usize, const J: usize>() -> Vec<(F, F)> {
         .collect()
 }
 
-fn steps<F: Real, const I: usize, const J: usize>(n: usize) {
+/// `n` learning steps on the recorded inputs or, with `forward_only`, `n`
+/// forward passes of the initial network (what a step costs without its
+/// learning).
+fn steps<F: Real, const I: usize, const J: usize>(n: usize, forward_only: bool) {
     let inputs = record::<F, I, J>();
     let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
     let dt = F::lit(1e-3);
@@ -50,7 +53,11 @@ fn steps<F: Real, const I: usize, const J: usize>(n: usize) {
             ctl.reset();
         }
         let (e, de) = inputs[i];
-        black_box(ctl.step(black_box(e), black_box(de), dt).ok());
+        if forward_only {
+            black_box(ctl.forward(black_box(e), black_box(de)).ok());
+        } else {
+            black_box(ctl.step(black_box(e), black_box(de), dt).ok());
+        }
     }
     report(t0, n);
 }
@@ -101,9 +108,10 @@ fn main() {
         s.validate().expect("preset")
     };
     match work.as_str() {
-        "step-f64" => steps::<f64, 2, 2>(n),
-        "step-f32" => steps::<f32, 2, 2>(n),
-        "step-f64-3x3" => steps::<f64, 3, 3>(n),
+        "step-f64" => steps::<f64, 2, 2>(n, false),
+        "step-f32" => steps::<f32, 2, 2>(n, false),
+        "step-f64-3x3" => steps::<f64, 3, 3>(n, false),
+        "forward-f64" => steps::<f64, 2, 2>(n, true),
         "fd" | "rk4" => {
             let st = states(&robot);
             let t0 = Instant::now();

@@ -65,6 +65,7 @@ pub struct Layers<F, const I: usize, const J: usize> {
 /// positive (the valid-FOU invariant), so both normalizations divide by a
 /// positive sum.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn infer<F: Real, const I: usize, const J: usize>(
     x: [F; 2],
     mu_e: ([F; I], [F; I]),

@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::firing::Layers;
 use crate::membership::{TrapezoidIt2, mf_sign};
 use crate::network::Params;
-use crate::real::{Real, clamp};
+use crate::real::{Real, clamp_counted};
 
 /// How often each guard acted since construction or the last
 /// [`reset`](GuardStats::reset). Counters saturate at `u64::MAX`.
@@ -79,10 +79,6 @@ impl core::ops::AddAssign for GuardStats {
     }
 }
 
-fn bump(counter: &mut u64) {
-    *counter = counter.saturating_add(1);
-}
-
 /// Smoothed sign of Eq. (61): `τ_PD / (|τ_PD| + δ)`.
 #[inline]
 pub fn smooth_sign<F: Real>(tau_pd: F, delta: F) -> F {
@@ -119,39 +115,79 @@ pub enum Kind {
     Type1,
 }
 
-/// One Euler step of Eqs. (31)–(38) for the MFs of one input.
+/// How often each guard acted in one learning step: local counters, added
+/// to the saturating [`GuardStats`] once at the end of the step instead of
+/// a saturating add in memory per event.
+#[derive(Default)]
+struct StepCounts {
+    breakpoint: u32,
+    c_bounded: u32,
+    alpha_projected: u32,
+    fou_repaired: u32,
+}
+
+/// `clamp(a, 0, ρ c)`, the α projection of `docs/MODEL.md` §6, counting
+/// when it acted.
+#[inline(always)]
+fn project_alpha<F: Real>(a: F, c: F, g: &Guards<F>, n: &mut StepCounts) -> F {
+    clamp_counted(a, F::zero(), g.alpha_max_ratio * c, &mut n.alpha_projected)
+}
+
+/// One Euler step of Eqs. (31)–(38) for the MFs of one input, each MF
+/// followed at once by its guards, in order: `c` bounds, α projection,
+/// FOU repair (then α projection again, which a zero gap cannot break).
+/// Each MF's update reads only its own state before the step, so one pass
+/// MF by MF gives what all the updates and then all the guards would.
 #[allow(clippy::too_many_arguments)]
-fn step_mfs<F: Real, const N: usize>(
+#[inline(always)]
+fn learn_mfs<F: Real, const N: usize>(
     mfs: &mut [TrapezoidIt2<F>; N],
+    bounds: &[[F; 2]; N],
     x: F,
     x_dot: F,
     beta_sgn: F,
     dt: F,
     kind: Kind,
     g: &Guards<F>,
-    stats: &mut GuardStats,
+    n: &mut StepCounts,
 ) {
-    for (k, m) in mfs.iter_mut().enumerate() {
+    for (k, (m, &[lo, hi])) in mfs.iter_mut().zip(bounds).enumerate() {
         let s = mf_sign::<F>(k);
         let n_lower = m.lower_numerator(s, x);
         let n_upper = m.upper_numerator(s, x);
-        for (n, c) in [(n_lower, m.c_lower), (n_upper, m.c_upper)] {
-            if n.abs() <= g.breakpoint_tol * c {
-                bump(&mut stats.breakpoint);
-            }
-        }
+        n.breakpoint += u32::from(n_lower.abs() <= g.breakpoint_tol * m.c_lower)
+            + u32::from(n_upper.abs() <= g.breakpoint_tol * m.c_upper);
         // Eqs. (35)–(38); all rates from the state before the step.
         let dc_lower = c_rate(m.c_lower, n_lower, beta_sgn);
         let dc_upper = c_rate(m.c_upper, n_upper, beta_sgn);
+        let (mut a_lower, mut a_upper) = (m.alpha_lower, m.alpha_upper);
         if kind == Kind::Type2 {
             // Eqs. (31)–(34): they keep each ramp numerator constant.
             let da_lower = dc_lower + s * x_dot;
             let da_upper = -dc_upper - s * x_dot;
-            m.alpha_lower = m.alpha_lower + dt * da_lower;
-            m.alpha_upper = m.alpha_upper + dt * da_upper;
+            a_lower = a_lower + dt * da_lower;
+            a_upper = a_upper + dt * da_upper;
         }
-        m.c_lower = m.c_lower + dt * dc_lower;
-        m.c_upper = m.c_upper + dt * dc_upper;
+        // The guards.
+        let c_lower = clamp_counted(m.c_lower + dt * dc_lower, lo, hi, &mut n.c_bounded);
+        let c_upper = clamp_counted(m.c_upper + dt * dc_upper, lo, hi, &mut n.c_bounded);
+        let mut next = TrapezoidIt2 {
+            c_lower,
+            c_upper,
+            alpha_lower: project_alpha(a_lower, c_lower, g, n),
+            alpha_upper: project_alpha(a_upper, c_upper, g, n),
+        };
+        if !next.fou_valid() {
+            let mean = (c_lower + c_upper) / F::lit(2.0);
+            n.fou_repaired += 1;
+            next = TrapezoidIt2 {
+                c_lower: mean,
+                c_upper: mean,
+                alpha_lower: project_alpha(next.alpha_lower, mean, g, n),
+                alpha_upper: project_alpha(next.alpha_upper, mean, g, n),
+            };
+        }
+        *m = next;
     }
 }
 
@@ -171,42 +207,6 @@ impl<F: Real, const I: usize, const J: usize> CBounds<F, I, J> {
         Self {
             e: core::array::from_fn(|k| cfg.c_bounds(1, k)),
             de: core::array::from_fn(|k| cfg.c_bounds(2, k)),
-        }
-    }
-}
-
-/// The guards on one input's MFs, in order: `c` bounds, α projection, FOU
-/// repair (then α projection again, which a zero gap cannot break).
-fn guard_mfs<F: Real, const N: usize>(
-    mfs: &mut [TrapezoidIt2<F>; N],
-    bounds: &[[F; 2]; N],
-    g: &Guards<F>,
-    stats: &mut GuardStats,
-) {
-    let project_alpha = |a: &mut F, c: F, stats: &mut GuardStats| {
-        let p = clamp(*a, F::zero(), g.alpha_max_ratio * c);
-        if p != *a {
-            *a = p;
-            bump(&mut stats.alpha_projected);
-        }
-    };
-    for (m, &[lo, hi]) in mfs.iter_mut().zip(bounds) {
-        for c in [&mut m.c_lower, &mut m.c_upper] {
-            let b = clamp(*c, lo, hi);
-            if b != *c {
-                *c = b;
-                bump(&mut stats.c_bounded);
-            }
-        }
-        project_alpha(&mut m.alpha_lower, m.c_lower, stats);
-        project_alpha(&mut m.alpha_upper, m.c_upper, stats);
-        if !m.fou_valid() {
-            let mean = (m.c_lower + m.c_upper) / F::lit(2.0);
-            m.c_lower = mean;
-            m.c_upper = mean;
-            bump(&mut stats.fou_repaired);
-            project_alpha(&mut m.alpha_lower, mean, stats);
-            project_alpha(&mut m.alpha_upper, mean, stats);
         }
     }
 }
@@ -239,6 +239,7 @@ pub(crate) struct LearnInput<F> {
 ///
 /// Updates `p` and `stats`, or returns an error and touches neither if the
 /// update overflowed.
+#[inline(always)]
 pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     params: &mut Params<F, I, J>,
     layers: &Layers<F, I, J>,
@@ -272,60 +273,61 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     let gain = dt * beta_sgn / d_f;
     let mut f = params.f;
     let f_max = cfg.guards.f_max;
-    let mut f_bounded = 0u64;
+    let mut f_bounded = 0u32;
     for i in 0..I {
         for j in 0..J {
             let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
-            f[i][j] = f[i][j] - gain * w;
-            finite_or("f", f[i][j])?;
-            let b = clamp(f[i][j], -f_max, f_max);
-            if b != f[i][j] {
-                f[i][j] = b;
-                f_bounded += 1;
-            }
+            let fij = f[i][j] - gain * w;
+            finite_or("f", fij)?;
+            f[i][j] = clamp_counted(fij, -f_max, f_max, &mut f_bounded);
         }
     }
     // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²). The type-1 network
     // has S = 0 and no use for q.
     let eps = cfg.guards.q_epsilon;
     let mut q_new = q;
+    let mut q_regularized = 0;
     if kind == Kind::Type2 {
         q_new = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
         finite_or("q", q_new)?;
-        if big_s.abs() < eps {
-            bump(&mut stats.q_regularized);
-        }
+        q_regularized = u32::from(big_s.abs() < eps);
     }
 
     // Nothing below can fail: update in place.
     params.f = f;
-    stats.f_bounded = stats.f_bounded.saturating_add(f_bounded);
     let g = &cfg.guards;
-    step_mfs(
+    let mut n = StepCounts::default();
+    learn_mfs(
         &mut params.mf_e,
+        &bounds.e,
         layers.x[0],
         x_dot[0],
         beta_sgn,
         dt,
         kind,
         g,
-        stats,
+        &mut n,
     );
-    step_mfs(
+    learn_mfs(
         &mut params.mf_de,
+        &bounds.de,
         layers.x[1],
         x_dot[1],
         beta_sgn,
         dt,
         kind,
         g,
-        stats,
+        &mut n,
     );
-    guard_mfs(&mut params.mf_e, &bounds.e, g, stats);
-    guard_mfs(&mut params.mf_de, &bounds.de, g, stats);
-    params.q = clamp(q_new, F::zero(), F::one());
-    if params.q != q_new {
-        bump(&mut stats.q_clamped);
-    }
+    let mut q_clamped = 0;
+    params.q = clamp_counted(q_new, F::zero(), F::one(), &mut q_clamped);
+    let add = |a: &mut u64, b: u32| *a = a.saturating_add(u64::from(b));
+    add(&mut stats.f_bounded, f_bounded);
+    add(&mut stats.breakpoint, n.breakpoint);
+    add(&mut stats.c_bounded, n.c_bounded);
+    add(&mut stats.alpha_projected, n.alpha_projected);
+    add(&mut stats.fou_repaired, n.fou_repaired);
+    add(&mut stats.q_clamped, q_clamped);
+    add(&mut stats.q_regularized, q_regularized);
     Ok(())
 }

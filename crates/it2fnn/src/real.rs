@@ -51,3 +51,22 @@ pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
         lo
     }
 }
+
+/// [`clamp`], adding 1 to `count` when it acted (`x` outside `[lo, hi]`,
+/// or NaN): how the guards count. Counted from the comparisons the clamp
+/// makes anyway (no third compare of the result with `x`: each float
+/// compare is four instructions on a Cortex-M4F).
+#[inline]
+pub(crate) fn clamp_counted<F: Real>(x: F, lo: F, hi: F, count: &mut u32) -> F {
+    if x >= lo {
+        if x <= hi {
+            x
+        } else {
+            *count += 1;
+            hi
+        }
+    } else {
+        *count += 1;
+        lo
+    }
+}
