@@ -93,6 +93,9 @@ pub fn controller(data: &[u8]) {
     }
 }
 
+/// The steps of a description's workspace walk [`descriptions`] validates.
+const WALKED_STEPS: f64 = 200.0;
+
 /// The run description, robot and controller parsers (TOML and JSON): an
 /// error or a description that validates or is refused, never a panic; a
 /// parsed description writes and reads back to itself.
@@ -111,8 +114,21 @@ pub fn descriptions(data: &[u8]) {
         }
         let back = delta_dyn::RunSpec::from_json_str(&s.to_json()).expect("its own JSON parses");
         assert_eq!(format!("{back:?}"), format!("{s:?}"), "JSON round trip");
-        // Validation only (no run: a valid description may be long).
-        let _ = s.validate();
+        // Validation only (no run: a valid description may be long). Its
+        // workspace check walks every step, so a long valid description
+        // only repeats the same code for milliseconds (a few such inputs
+        // held the target near 400 executions/s): one between
+        // `WALKED_STEPS` and the step limit is validated over its first
+        // `WALKED_STEPS` steps; longer ones are refused before any walk
+        // and are validated as they are.
+        let steps = s.duration_s / s.dt_s;
+        if steps > WALKED_STEPS && steps <= delta_dyn::MAX_STEPS {
+            let mut short = s.clone();
+            short.duration_s = WALKED_STEPS * s.dt_s;
+            let _ = short.validate();
+        } else {
+            let _ = s.validate();
+        }
     }
     if let Ok(p) = delta_dyn::DeltaParams::from_toml_str(&text) {
         let _ = delta_dyn::Delta::new(p);
