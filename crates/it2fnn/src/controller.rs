@@ -175,7 +175,34 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// On an error (a non-finite input, `dt` outside `(0, 1]` s
     /// ([`MAX_DT_S`]), an output or an update that would overflow) nothing
     /// is changed.
+    #[inline]
     pub fn step(&mut self, e: F, de: F, dt: F) -> Result<Output<F>, Error> {
+        self.step_with_saturation(e, de, dt, false)
+    }
+
+    /// [`step`](Self::step) told whether the actuator saturated (did not
+    /// apply the torque last commanded): while `saturated`, learning is
+    /// frozen — anti-windup, as in [`step_feedback`](Self::step_feedback)
+    /// with this controller's own PD as the drive — and the step is
+    /// counted as `saturation_frozen`. With `saturated` false it is `step`.
+    ///
+    /// ```
+    /// use it2fnn::{Config, Slit2fnn};
+    ///
+    /// let mut ctl = Slit2fnn::<f64>::new(Config::default())?;
+    /// let out = ctl.step_with_saturation(0.01, 0.0, 1e-3, true)?;
+    /// assert_eq!(out.tau, 80.0 * 0.01); // the PD, τ_NN still 0
+    /// assert_eq!(ctl.stats().saturation_frozen, 1);
+    /// assert_eq!(ctl.params().f, [[0.0; 2]; 2]); // nothing learned
+    /// # Ok::<(), it2fnn::Error>(())
+    /// ```
+    pub fn step_with_saturation(
+        &mut self,
+        e: F,
+        de: F,
+        dt: F,
+        saturated: bool,
+    ) -> Result<Output<F>, Error> {
         self.check_inputs(e, de)?;
         check_dt(dt)?;
         let tau_pd = self.config.kp * e + self.config.kd * de;
@@ -185,7 +212,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
             true,
             "finite values (K_P e + K_D de overflowed)",
         )?;
-        let tau_nn = self.learn_beside(e, de, tau_pd, dt, false)?;
+        let tau_nn = self.learn_beside(e, de, tau_pd, dt, saturated)?;
         Ok(Output {
             tau: tau_pd - tau_nn,
             tau_pd,

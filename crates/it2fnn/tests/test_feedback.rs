@@ -1,7 +1,7 @@
-//! Feedback-error learning beside an existing controller: `step` is
-//! `step_feedback` with the controller's own PD, bit for bit; learning
-//! freezes while the actuator saturates (anti-windup), and `f_max` bounds
-//! the consequents. A pendulum whose torque limit binds for seconds shows
+//! Feedback-error learning beside an existing controller: `step` (and
+//! `step_with_saturation`) is `step_feedback` with the controller's own
+//! PD, bit for bit; learning freezes while the actuator saturates
+//! (anti-windup), and `f_max` bounds the consequents. A pendulum whose torque limit binds for seconds shows
 //! both with and without.
 use it2fnn::{Config, Error, Feedback, Guards, Slit2fnn};
 
@@ -68,6 +68,37 @@ fn step_is_step_feedback_with_its_own_pd_to_the_bit() {
             .unwrap();
         assert_eq!(o.tau_nn.to_bits(), nn.to_bits());
     }
+}
+
+#[test]
+fn step_with_saturation_is_step_feedback_with_its_own_pd_and_the_flag() {
+    let cfg = Config::default();
+    let mut a = Slit2fnn::<f64, 2, 3>::new(cfg).unwrap();
+    let mut b = a.clone();
+    let mut frozen = 0;
+    for (k, (e, de)) in inputs(5000).enumerate() {
+        // Saturated in bursts, as an actuator at its limit is.
+        let saturated = (k / 50) % 3 == 1;
+        frozen += u64::from(saturated);
+        let o = a.step_with_saturation(e, de, 1e-3, saturated).unwrap();
+        let tau_fb = cfg.kp * e + cfg.kd * de;
+        let nn = b
+            .step_feedback(
+                Feedback {
+                    e,
+                    de,
+                    tau_fb,
+                    saturated,
+                },
+                1e-3,
+            )
+            .unwrap();
+        assert_eq!(o.tau_nn.to_bits(), nn.to_bits());
+        assert_eq!(o.tau_pd.to_bits(), tau_fb.to_bits());
+        assert_eq!(o.tau.to_bits(), (tau_fb - nn).to_bits());
+    }
+    assert_eq!(a.snapshot(), b.snapshot());
+    assert_eq!(a.stats().saturation_frozen, frozen);
 }
 
 #[test]

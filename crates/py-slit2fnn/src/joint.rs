@@ -11,7 +11,13 @@ use pyo3::types::PyDict;
 
 /// What Python needs of a `Slit2fnn<f64, I, J>` whatever `I` and `J`.
 trait Joint: Send + Sync {
-    fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error>;
+    fn step(
+        &mut self,
+        e: f64,
+        de: f64,
+        dt: f64,
+        saturated: bool,
+    ) -> Result<it2fnn::Output<f64>, it2fnn::Error>;
     fn step_feedback(&mut self, fb: it2fnn::Feedback<f64>, dt: f64) -> Result<f64, it2fnn::Error>;
     fn forward<'py>(&self, py: Python<'py>, e: f64, de: f64) -> PyResult<Bound<'py, PyDict>>;
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>>;
@@ -60,8 +66,14 @@ fn read_vec<const N: usize>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; 
 }
 
 impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
-    fn step(&mut self, e: f64, de: f64, dt: f64) -> Result<it2fnn::Output<f64>, it2fnn::Error> {
-        Slit2fnn::step(self, e, de, dt)
+    fn step(
+        &mut self,
+        e: f64,
+        de: f64,
+        dt: f64,
+        saturated: bool,
+    ) -> Result<it2fnn::Output<f64>, it2fnn::Error> {
+        Slit2fnn::step_with_saturation(self, e, de, dt, saturated)
     }
 
     fn step_feedback(&mut self, fb: it2fnn::Feedback<f64>, dt: f64) -> Result<f64, it2fnn::Error> {
@@ -287,9 +299,18 @@ macro_rules! joint_class {
             }
 
             /// One control step at e (rad), de (rad/s), dt (s): returns
-            /// (tau, tau_pd, tau_nn) in N·m, with tau = tau_pd − tau_nn.
-            fn step(&mut self, e: f64, de: f64, dt: f64) -> PyResult<(f64, f64, f64)> {
-                let o = self.inner.step(e, de, dt).map_err(value_error)?;
+            /// (tau, tau_pd, tau_nn) in N·m, with tau = tau_pd − tau_nn;
+            /// `saturated` (the actuator did not apply what it was last
+            /// commanded) freezes learning for the step (anti-windup).
+            #[pyo3(signature = (e, de, dt, saturated = false))]
+            fn step(
+                &mut self,
+                e: f64,
+                de: f64,
+                dt: f64,
+                saturated: bool,
+            ) -> PyResult<(f64, f64, f64)> {
+                let o = self.inner.step(e, de, dt, saturated).map_err(value_error)?;
                 Ok((o.tau, o.tau_pd, o.tau_nn))
             }
 

@@ -117,6 +117,24 @@ def test_step_returns_the_three_torques():
     assert c.mfs == (2, 2) and slit2fnn.Slit2fnn(mfs_e=5, mfs_de=3).mfs == (5, 3)
 
 
+def test_saturated_steps_freeze_learning_like_step_feedback_beside_its_own_pd():
+    a, b = slit2fnn.Slit2fnn(mfs_e=3), slit2fnn.Slit2fnn(mfs_e=3)
+    for k in range(600):
+        t = k * 1e-3
+        e, de = 0.03 * math.sin(2.0 * t), 0.06 * math.cos(2.0 * t)
+        saturated = (k // 40) % 3 == 1
+        tau, tau_pd, tau_nn = a.step(e, de, 1e-3, saturated=saturated)
+        assert tau_pd == 80.0 * e + 5.0 * de and tau == tau_pd - tau_nn
+        assert b.step_feedback(e, de, tau_pd, 1e-3, saturated=saturated) == tau_nn
+    frozen = sum((k // 40) % 3 == 1 for k in range(600))
+    assert a.guard_counts["saturation_frozen"] == frozen == b.guard_counts["saturation_frozen"]
+    assert a.state["f"].tolist() == b.state["f"].tolist()
+    # A saturated step learns nothing: the consequents stay as they were.
+    f = a.state["f"].copy()
+    a.step(0.05, 0.0, 1e-3, saturated=True)
+    assert (a.state["f"] == f).all()
+
+
 def test_forward_returns_every_layer():
     c = slit2fnn.Slit2fnn(mfs_e=3, mfs_de=2)
     for _ in range(50):

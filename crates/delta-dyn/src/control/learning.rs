@@ -113,24 +113,10 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
                     out.tau[k] = -nn;
                     out.tau_nn[k] = nn;
                 }
-                // The paper's controller with its own PD; identical to
-                // `step` (bit for bit) unless the actuator saturated.
-                None if i.saturated[k] => {
-                    let cfg = c.config();
-                    let tau_pd = cfg.kp * e + cfg.kd * de;
-                    let feedback = Feedback {
-                        e,
-                        de,
-                        tau_fb: tau_pd,
-                        saturated: true,
-                    };
-                    let nn = c.step_feedback(feedback, i.dt)?;
-                    out.tau[k] = tau_pd - nn;
-                    out.tau_pd[k] = tau_pd;
-                    out.tau_nn[k] = nn;
-                }
+                // The paper's controller with its own PD, learning frozen
+                // while the actuator saturates.
                 None => {
-                    let o = c.step(e, de, i.dt)?;
+                    let o = c.step_with_saturation(e, de, i.dt, i.saturated[k])?;
                     out.tau[k] = o.tau;
                     out.tau_pd[k] = o.tau_pd;
                     out.tau_nn[k] = o.tau_nn;

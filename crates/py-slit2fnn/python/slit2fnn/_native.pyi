@@ -38,8 +38,10 @@ class DeltaRobot:
 class Slit2fnn:
     """One joint's PD + IT2FNN; kwargs: mfs_e, mfs_de (2..5) and it2fnn Config fields."""
     def __init__(self, **config: Any) -> None: ...
-    def step(self, e: float, de: float, dt: float) -> Tuple[float, float, float]:
-        """(tau, tau_pd, tau_nn) in N·m for e (rad), de (rad/s), dt (s)."""
+    def step(self, e: float, de: float, dt: float, saturated: bool = False) -> Tuple[float, float, float]:
+        """(tau, tau_pd, tau_nn) in N·m for e (rad), de (rad/s), dt (s); ``saturated`` freezes learning for the step."""
+    def step_feedback(self, e: float, de: float, tau_fb: float, dt: float, saturated: bool = False) -> float:
+        """tau_nn (N·m) beside an existing controller commanding ``tau_fb`` (apply tau_fb − tau_nn)."""
     def forward(self, e: float, de: float) -> Dict[str, Any]: ...
     @property
     def state(self) -> Dict[str, Any]: ...
