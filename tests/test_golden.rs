@@ -168,15 +168,7 @@ fn sim3_slit2fnn_samples_and_log_are_unchanged() {
     let dir = std::env::temp_dir().join(format!("slit2fnn-golden-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("sim3.mcap");
-    let mut log = delta_log::McapSink::create(
-        &path,
-        run.robot().clone(),
-        run.spec().dt_s,
-        None,
-        Default::default(),
-        Default::default(),
-    )
-    .unwrap();
+    let mut log = delta_log::McapSink::create(&path, delta_log::LogOptions::for_run(&run)).unwrap();
     let mut rec = Recorder::new();
     {
         let mut tee = Tee(vec![&mut rec as &mut dyn Sink, &mut log]);

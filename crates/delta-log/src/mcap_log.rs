@@ -239,15 +239,62 @@ impl From<std::io::Error> for McapOrIo {
     }
 }
 
+/// How a run is logged: everything an MCAP log needs besides its path and
+/// its samples.
+///
+/// ```no_run
+/// use delta_dyn::{Cancel, Preset, RunSpec};
+/// use delta_log::{LogCompression, LogOptions, McapSink};
+///
+/// let run = RunSpec::preset(Preset::Sim3).validate()?;
+/// let options = LogOptions {
+///     log_rate_hz: Some(100.0),
+///     compression: LogCompression::Zstd,
+///     ..LogOptions::for_run(&run)
+/// };
+/// let mut log = McapSink::create("sim3.mcap".as_ref(), options)?;
+/// run.run(&mut log, &Cancel::new())?;
+/// log.finish()?;
+/// # Ok::<(), delta_dyn::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct LogOptions {
+    /// The robot of the run (its geometry draws the 3-D scene).
+    pub robot: Delta,
+    /// The run's control period, s.
+    pub dt_s: f64,
+    /// Rate of the numeric channels, Hz; None: every control step (the
+    /// 3-D scene is logged at up to 50 Hz whatever this is).
+    pub log_rate_hz: Option<f64>,
+    /// The run's metadata, stored as the log's `run` metadata record
+    /// ([`run_metadata`] gives the description and its source).
+    pub metadata: BTreeMap<String, String>,
+    /// How the chunks are compressed. Default none.
+    pub compression: LogCompression,
+}
+
+impl LogOptions {
+    /// A log of every step of `run`, uncompressed, without metadata.
+    pub fn for_run(run: &delta_dyn::ValidRun) -> Self {
+        Self {
+            robot: run.robot().clone(),
+            dt_s: run.spec().dt_s,
+            log_rate_hz: None,
+            metadata: BTreeMap::new(),
+            compression: LogCompression::default(),
+        }
+    }
+}
+
 impl McapWriter {
-    fn create(
-        path: &std::path::Path,
-        robot: Delta,
-        dt_s: f64,
-        log_rate_hz: Option<f64>,
-        metadata: BTreeMap<String, String>,
-        compression: LogCompression,
-    ) -> Result<Self, delta_dyn::Error> {
+    fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
+        let LogOptions {
+            robot,
+            dt_s,
+            log_rate_hz,
+            metadata,
+            compression,
+        } = options;
         let file = AtomicFile::create_seekable(path)?;
         let out = BufWriter::new(file.handle().map_err(mcap_err)?);
         let mut writer = mcap::WriteOptions::new()
@@ -510,21 +557,13 @@ pub struct McapSink {
 }
 
 impl McapSink {
-    /// A log at `path` (written to a temporary file beside it) for a run
-    /// of `robot` at control period `dt_s`, logging the numeric channels at
-    /// `log_rate_hz` (None = every step), the 3-D scene at up to 50 Hz,
-    /// chunks compressed as `compression` says. The file and its first records are written before this returns, so
-    /// a path that cannot be written is an error here.
-    pub fn create(
-        path: &std::path::Path,
-        robot: Delta,
-        dt_s: f64,
-        log_rate_hz: Option<f64>,
-        metadata: BTreeMap<String, String>,
-        compression: LogCompression,
-    ) -> Result<Self, delta_dyn::Error> {
+    /// A log at `path` (written to a temporary file beside it) of a run as
+    /// `options` describe it. The file and its first records are written
+    /// before this returns, so a path that cannot be written is an error
+    /// here.
+    pub fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
         use std::sync::atomic::{AtomicBool, Ordering};
-        let mut writer = McapWriter::create(path, robot, dt_s, log_rate_hz, metadata, compression)?;
+        let mut writer = McapWriter::create(path, options)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(IN_FLIGHT);
         let failed = std::sync::Arc::new(AtomicBool::new(false));
         let flag = failed.clone();

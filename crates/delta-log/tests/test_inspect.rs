@@ -3,7 +3,7 @@
 //! gigabytes is refused before anything is allocated, another tool's
 //! `/joint_state` is listed but gives no metrics.
 use delta_dyn::{Cancel, Preset, RunSpec};
-use delta_log::{LogCompression, McapSink, inspect, run_metadata};
+use delta_log::{LogCompression, LogOptions, McapSink, inspect, run_metadata};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -20,15 +20,12 @@ fn a_log(path: &std::path::Path, compression: LogCompression) -> Vec<u8> {
         ..RunSpec::preset(Preset::Sim1)
     };
     let run = spec.clone().validate().unwrap();
-    let mut sink = McapSink::create(
-        path,
-        run.robot().clone(),
-        spec.dt_s,
-        None,
-        run_metadata(&spec, "test"),
+    let options = LogOptions {
+        metadata: run_metadata(&spec, "test"),
         compression,
-    )
-    .unwrap();
+        ..LogOptions::for_run(&run)
+    };
+    let mut sink = McapSink::create(path, options).unwrap();
     run.run(&mut sink, &Cancel::new()).unwrap();
     sink.finish().unwrap();
     std::fs::read(path).unwrap()

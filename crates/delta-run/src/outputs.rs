@@ -5,7 +5,7 @@
 
 use crate::plots::write_plots;
 use delta_dyn::{Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun};
-use delta_log::{AtomicFile, LogCompression, McapSink};
+use delta_log::{AtomicFile, LogCompression, LogOptions, McapSink};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -153,14 +153,13 @@ impl Job {
             Some(p) => {
                 let mut meta = delta_log::run_metadata(run.spec(), &outputs.source);
                 meta.extend(outputs.metadata.clone());
-                let sink = McapSink::create(
-                    p,
-                    run.robot().clone(),
-                    run.spec().dt_s,
-                    outputs.log_rate_hz,
-                    meta,
-                    outputs.log_compression,
-                )?;
+                let options = LogOptions {
+                    log_rate_hz: outputs.log_rate_hz,
+                    metadata: meta,
+                    compression: outputs.log_compression,
+                    ..LogOptions::for_run(&run)
+                };
+                let sink = McapSink::create(p, options)?;
                 Some((sink, p.clone()))
             }
             None => None,
