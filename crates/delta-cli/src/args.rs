@@ -190,22 +190,12 @@ impl ScenarioArgs {
             },
         })
     }
+}
 
-    /// What to change when a field the user did not give is out of range
-    /// because of one they did (a preset's payload step after a shortened
-    /// run).
-    pub fn hint_for(&self, field: &str) -> Option<&'static str> {
-        match field {
-            "payload event at_s" => {
-                Some("the base's payload step; move it with --payload-at or lengthen --duration")
-            }
-            _ => None,
-        }
-    }
-
+impl crate::Flags for ScenarioArgs {
     /// The flag that set a description's field, if the user gave it: for
     /// error messages in the user's words.
-    pub fn flag_for(&self, field: &str) -> Option<&'static str> {
+    fn flag_for(&self, field: &str) -> Option<&'static str> {
         let given = |o: bool, flag| o.then_some(flag);
         match field {
             "payload_kg" | "payload event kg" => given(self.payload.is_some(), "--payload"),
@@ -226,6 +216,18 @@ impl ScenarioArgs {
             "actuator encoder_counts" => given(self.encoder_counts.is_some(), "--encoder-counts"),
             "actuator delay_periods" => given(self.delay.is_some(), "--delay"),
             "drive ticks" => given(self.drive_ticks.is_some(), "--drive-ticks"),
+            _ => None,
+        }
+    }
+
+    /// What to change when a field the user did not give is out of range
+    /// because of one they did (a preset's payload step after a shortened
+    /// run).
+    fn hint_for(&self, field: &str) -> Option<&'static str> {
+        match field {
+            "payload event at_s" => {
+                Some("the base's payload step; move it with --payload-at or lengthen --duration")
+            }
             _ => None,
         }
     }

@@ -278,21 +278,66 @@ pub struct Fail {
     pub message: String,
 }
 
+/// Which of a command's flags set what an error names, for messages in the
+/// user's words ("(set by --payload)").
+pub trait Flags {
+    /// The flag that set a description's `field`, if the user gave it.
+    fn flag_for(&self, field: &str) -> Option<&'static str>;
+    /// The flag that gave a sweep's `axis`.
+    fn axis_flag(&self, _axis: &str) -> Option<&'static str> {
+        None
+    }
+    /// What to change when a field the user did not give is out of range
+    /// because of one they did.
+    fn hint_for(&self, _field: &str) -> Option<&'static str> {
+        None
+    }
+}
+
+/// No flag sets anything (the inputs are files).
+impl Flags for () {
+    fn flag_for(&self, _: &str) -> Option<&'static str> {
+        None
+    }
+}
+
+/// A command's own table, field → flag (a field it sets only from a flag
+/// the user gave).
+impl<const N: usize> Flags for [(&'static str, &'static str); N] {
+    fn flag_for(&self, field: &str) -> Option<&'static str> {
+        self.iter()
+            .find(|(f, _)| *f == field)
+            .map(|&(_, flag)| flag)
+    }
+}
+
+/// The first of two that knows.
+impl<A: Flags, B: Flags> Flags for (&A, B) {
+    fn flag_for(&self, field: &str) -> Option<&'static str> {
+        self.0.flag_for(field).or_else(|| self.1.flag_for(field))
+    }
+    fn axis_flag(&self, axis: &str) -> Option<&'static str> {
+        self.0.axis_flag(axis).or_else(|| self.1.axis_flag(axis))
+    }
+    fn hint_for(&self, field: &str) -> Option<&'static str> {
+        self.0.hint_for(field).or_else(|| self.1.hint_for(field))
+    }
+}
+
 impl Fail {
     /// Bad input (exit code 2), the message naming the user's flag where
-    /// one set the rejected field.
-    pub fn input(e: Error, scenario: Option<&ScenarioArgs>) -> Self {
+    /// one set the rejected field or sweep axis.
+    pub fn input(e: Error, flags: &impl Flags) -> Self {
         let mut message = e.to_string();
-        if let (Error::InvalidParam { field, .. }, Some(a)) = (&e, scenario) {
-            match a.flag_for(field) {
-                Some(flag) => message.push_str(&format!(" (set by {flag})")),
-                None => {
-                    if let Some(hint) = a.hint_for(field) {
-                        message.push_str(&format!(" ({hint})"));
-                    }
-                }
-            }
-        }
+        let named = match &e {
+            Error::InvalidParam { field, .. } => flags
+                .flag_for(field)
+                .map(|f| format!(" (set by {f})"))
+                .or_else(|| flags.hint_for(field).map(|h| format!(" ({h})"))),
+            Error::InAxis { axis, .. } => flags.axis_flag(axis).map(|f| format!(" (set by {f})")),
+            _ => None,
+        };
+        message.push_str(&named.unwrap_or_default());
         Self { code: 2, message }
     }
 

@@ -182,7 +182,7 @@ fn sweep_reports_failed_runs_in_their_rows() {
         "--payloads",
         "0,2",
         "--kd",
-        "5,-1",
+        "5,1e308",
         "--duration",
         "500ms",
         "--out",
@@ -191,15 +191,16 @@ fn sweep_reports_failed_runs_in_their_rows() {
     let text = std::fs::read_to_string(&out).unwrap();
     let rows: Vec<&str> = text.lines().skip(1).collect();
     assert_eq!(rows.len(), 8, "2 controllers x 2 payloads x 2 kd: {text}");
-    let failed: Vec<&&str> = rows.iter().filter(|r| r.contains("kd")).collect();
+    // A K_D of 1e308 is allowed (≥ 0) and makes each of its runs fail.
+    let failed = |r: &&&str| r.contains("the simulation failed");
     assert_eq!(
-        failed.len(),
+        rows.iter().filter(failed).count(),
         4,
-        "the kd = -1 runs fail with an error naming kd: {text}"
+        "the kd = 1e308 runs fail, saying why: {text}"
     );
     assert!(
         rows.iter()
-            .filter(|r| !r.contains("kd"))
+            .filter(|r| !failed(r))
             .all(|r| r.split(',').nth(10).is_some_and(|v| !v.is_empty()))
     );
     let mc = d.join("mc.jsonl");

@@ -367,7 +367,8 @@ fn requests_past_the_end_and_odd_rates_are_refused() {
         "sim1",
         "--duration",
         "0.1s",
-        "--noise-std=-1",
+        "--kp",
+        "1e308",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -377,7 +378,69 @@ fn requests_past_the_end_and_odd_rates_are_refused() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert!(std::fs::read_to_string(&out).unwrap().contains("q_std_rad"));
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("the simulation failed")
+    );
+}
+
+#[test]
+fn a_sweep_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
+    // Every axis, a grid value or a range's end out of what a run allows:
+    // exit 2 before anything runs or is written, naming the flag.
+    let d = tmp("sweep-axes");
+    let out = d.join("rows.csv");
+    let o = out.to_str().unwrap();
+    for (args, words) in [
+        (
+            &["--noise-std=-1"][..],
+            &["noise_std_rad", "-1", "--noise-std"][..],
+        ),
+        (
+            &["--monte-carlo", "4", "--noise-std=-2..0.1"],
+            &["-2", "--noise-std"],
+        ),
+        (&["--payloads=0,-3"], &["payload_kg", "-3", "--payloads"]),
+        (&["--mass-scale", "0,1"], &["mass_scale", "--mass-scale"]),
+        (
+            &["--friction-scale=-1"],
+            &["friction_scale", "--friction-scale"],
+        ),
+        (&["--beta", "0,2"], &["beta", "--beta"]),
+        (
+            &["--kp=-1,80", "--controllers", "pd,slit2fnn"],
+            &["kp", "--kp"],
+        ),
+        (&["--kd=-5"], &["kd", "--kd"]),
+    ] {
+        let mut all = vec!["sweep", "--preset", "sim1", "--out", o];
+        all.extend_from_slice(args);
+        refused(&all, 2, words);
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+    // `--emit-specs` is checked the same way.
+    let specs = d.join("specs.jsonl");
+    refused(
+        &[
+            "sweep",
+            "--preset",
+            "sim1",
+            "--beta",
+            "0",
+            "--emit-specs",
+            specs.to_str().unwrap(),
+        ],
+        2,
+        &["--beta"],
+    );
+    assert!(!specs.exists());
+    // A too large Monte Carlo names its flag.
+    refused(
+        &["sweep", "--monte-carlo", "1000000000", "--out", o],
+        2,
+        &["1e8", "--monte-carlo"],
+    );
 }
 
 #[test]

@@ -154,6 +154,18 @@ pub enum Error {
         /// What is wrong in it.
         source: Box<Error>,
     },
+    /// A value of a sweep's axis makes its runs' descriptions invalid: the
+    /// sweep is refused before any run.
+    #[error("sweep axis `{axis}` = {}: {source}", Short(*value))]
+    InAxis {
+        /// The axis (a field of `delta_run::SweepValues`: `payload_kg`,
+        /// `noise_std_rad`, …).
+        axis: &'static str,
+        /// The value, as given.
+        value: f64,
+        /// What its runs would be refused for.
+        source: Box<Error>,
+    },
 }
 
 /// Checks a parameter: finite and `ok`.

@@ -257,6 +257,18 @@ impl SweepPlan {
             allowed: "an index below the sweep's number of runs",
         })?;
         let p = self.point(pi);
+        let s = self.spec_at(controller, &p, pi);
+        Ok(SweepRun {
+            run: i,
+            controller,
+            point: p,
+            spec: s,
+        })
+    }
+
+    /// The description of the run of `controller` at point `p` (number
+    /// `pi`, which seeds its noise).
+    fn spec_at(&self, controller: ControllerKind, p: &SweepPoint, pi: usize) -> RunSpec {
         let mut s = self.base.clone();
         s.controller = controller_for(controller, &self.base.controller, self.config.as_ref());
         if let Some(kg) = p.payload_kg {
@@ -277,12 +289,43 @@ impl SweepPlan {
             kd: p.kd,
             beta: p.beta,
         });
-        Ok(SweepRun {
-            run: i,
-            controller,
-            point: p,
-            spec: s,
-        })
+        s
+    }
+
+    /// Checks the smallest and the largest value of every axis (a grid's
+    /// values, a range's ends) with every controller against what a run's
+    /// description allows ([`RunSpec::check_parameters`]), before any run:
+    /// a sweep whose axis holds a bad value is refused as a whole, naming
+    /// the axis ([`Error::InAxis`]). What each axis sets is allowed on an
+    /// interval (a payload ≥ 0, a scale > 0, gains ≥ 0, …), so the two
+    /// ends stand for every value between them.
+    pub fn check_axes(&self) -> Result<(), Error> {
+        for (k, (axis, values)) in self.axes.each().into_iter().enumerate() {
+            let (lo, hi) = match values {
+                None => continue,
+                Some(Axis::Range(lo, hi)) => (*lo, *hi),
+                Some(Axis::Values(v)) => v
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                        (lo.min(x), hi.max(x))
+                    }),
+            };
+            for value in [lo, hi] {
+                let mut v = [None; 7];
+                v[k] = Some(value);
+                let p = SweepPoint::from_array(v);
+                for &c in &self.controllers {
+                    self.spec_at(c, &p, 0)
+                        .check_parameters()
+                        .map_err(|e| Error::InAxis {
+                            axis,
+                            value,
+                            source: Box::new(e),
+                        })?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Every point, in order.
@@ -290,9 +333,12 @@ impl SweepPlan {
         Ok((0..self.points_len()?).map(|pi| self.point(pi)).collect())
     }
 
-    /// Every run of the sweep, in order.
+    /// Every run of the sweep, in order, once its axes are checked
+    /// ([`check_axes`](Self::check_axes)).
     pub fn expand(&self) -> Result<Vec<SweepRun>, Error> {
-        (0..self.len()?).map(|i| self.run_at(i)).collect()
+        let n = self.len()?;
+        self.check_axes()?;
+        (0..n).map(|i| self.run_at(i)).collect()
     }
 }
 

@@ -104,7 +104,8 @@ fn sweep_rows_equal_single_runs_and_failures_are_rows() {
         base: base(),
         controllers: vec![ControllerKind::Slit2fnn],
         axes: SweepAxes {
-            kd: Some(Axis::Values(vec![5.0, -1.0])),
+            // Allowed (≥ 0), and the run fails.
+            kd: Some(Axis::Values(vec![5.0, 1e308])),
             ..SweepAxes::default()
         },
         ..SweepPlan::default()
@@ -125,7 +126,11 @@ fn sweep_rows_equal_single_runs_and_failures_are_rows() {
         Some(alone.report().unwrap().metrics.rmse.joint_rad[0])
     );
     assert!(
-        rows[1].error.as_deref().unwrap().contains("kd"),
+        rows[1]
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("the simulation failed"),
         "{:?}",
         rows[1]
     );
@@ -276,4 +281,57 @@ fn a_plan_travels_as_json() {
     let back: SweepPlan = serde_json::from_str(&text).unwrap();
     assert_eq!(back, plan);
     assert_eq!(back.expand().unwrap(), plan.expand().unwrap());
+}
+
+#[test]
+fn an_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
+    let plan = |axes: SweepAxes| SweepPlan {
+        base: base(),
+        controllers: vec![ControllerKind::Pd, ControllerKind::Slit2fnn],
+        axes,
+        monte_carlo: Some(3),
+        ..SweepPlan::default()
+    };
+    // A range's end, a grid's smallest or largest value: the error names
+    // the axis and the value, and holds why a run would be refused.
+    for (axes, axis, value) in [
+        (
+            SweepAxes {
+                noise_std_rad: Some(Axis::Range(-1e-3, 1e-3)),
+                ..SweepAxes::default()
+            },
+            "noise_std_rad",
+            -1e-3,
+        ),
+        (
+            SweepAxes {
+                payload_kg: Some(Axis::Values(vec![1.0, -2.0, 3.0])),
+                ..SweepAxes::default()
+            },
+            "payload_kg",
+            -2.0,
+        ),
+        (
+            SweepAxes {
+                kd: Some(Axis::Values(vec![5.0, -0.5])),
+                ..SweepAxes::default()
+            },
+            "kd",
+            -0.5,
+        ),
+    ] {
+        match plan(axes).expand() {
+            Err(delta_dyn::Error::InAxis {
+                axis: a, value: v, ..
+            }) => assert_eq!((a, v), (axis, value)),
+            other => panic!("{axis}: {other:?}"),
+        }
+    }
+    // Values inside every range pass, and the runs are the same as without
+    // the check.
+    let ok = plan(SweepAxes {
+        noise_std_rad: Some(Axis::Range(0.0, 1e-3)),
+        ..SweepAxes::default()
+    });
+    assert_eq!(ok.expand().unwrap().len(), 6);
 }

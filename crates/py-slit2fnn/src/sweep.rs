@@ -90,6 +90,18 @@ pub(crate) fn sweep_plan(
         monte_carlo,
     };
     plan.len().map_err(value_error)?;
+    // A bad axis value is refused before any run, naming the keyword.
+    plan.check_axes().map_err(|e| match &e {
+        Error::InAxis { axis, .. } => {
+            let key = match *axis {
+                "payload_kg" => "payloads",
+                "noise_std_rad" => "noise_std",
+                other => other,
+            };
+            value_error(format!("`{key}`: {e}"))
+        }
+        _ => value_error(e),
+    })?;
     serde_json::to_string(&plan).map_err(value_error)
 }
 

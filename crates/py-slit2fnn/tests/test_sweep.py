@@ -179,5 +179,10 @@ def test_bad_sweeps_are_clear_errors():
         slit2fnn.sweep_plan(preset="sim1", mcap="x.mcap")
     with pytest.raises(ValueError, match="unknown controller"):
         slit2fnn.sweep_plan(controllers="pd,lqr")
+    # An axis value its runs would refuse, before any run, naming the keyword.
+    for key, value in [("noise_std", "-1"), ("payloads", [0.0, -2.0]), ("kd", "-1..5"),
+                       ("mass_scale", [0.0]), ("beta", "0")]:
+        with pytest.raises(ValueError, match=f"`{key}`"):
+            slit2fnn.sweep_plan(preset="sim1", monte_carlo=3, **{key: value})
     with pytest.raises(ValueError, match="batch_size"):
         slit2fnn.sweep(batch_size=0, **PLAN)

@@ -15,7 +15,7 @@ pub fn compare(
     csv: Option<PathBuf>,
     cancel: &Cancel,
 ) -> Result<i32, Fail> {
-    let input = |e| Fail::input(e, Some(a));
+    let input = |e| Fail::input(e, a);
     let over = a.overrides(Default::default()).map_err(input)?;
     let base = over.spec().map_err(input)?;
     let c = Comparison::new(

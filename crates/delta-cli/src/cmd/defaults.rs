@@ -12,7 +12,7 @@ pub fn defaults(
     spec_file: Option<&Path>,
     preset: Option<Preset>,
 ) -> Result<i32, Fail> {
-    let input = |e| Fail::input(e, None);
+    let input = |e| Fail::input(e, &());
     let spec = preset.map_or_else(RunSpec::default, RunSpec::preset);
     let files = [
         (

@@ -6,19 +6,7 @@ use delta_log::AtomicFile;
 use std::path::Path;
 
 pub fn export(mjcf: &Path, robot: Option<&Path>, payload_kg: f64) -> Result<i32, Fail> {
-    let input = |e: Error| {
-        let flag = match &e {
-            Error::InvalidParam {
-                field: "payload_kg",
-                ..
-            } => " (set by --payload)",
-            _ => "",
-        };
-        Fail {
-            code: 2,
-            message: format!("{e}{flag}"),
-        }
-    };
+    let input = |e: Error| Fail::input(e, &[("payload_kg", "--payload")]);
     let params = robot
         .map(DeltaParams::from_toml_file)
         .transpose()

@@ -11,7 +11,7 @@ pub fn reproduce(
     cancel: &Cancel,
 ) -> Result<i32, Fail> {
     let params = match robot {
-        Some(p) => DeltaParams::from_toml_file(p).map_err(|e| Fail::input(e, None))?,
+        Some(p) => DeltaParams::from_toml_file(p).map_err(|e| Fail::input(e, &()))?,
         None => DeltaParams::default(),
     };
     let Some(tables) =

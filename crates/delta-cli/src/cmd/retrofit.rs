@@ -18,22 +18,12 @@ pub fn retrofit(
         delay_periods: delay.unwrap_or(d.delay_periods),
         limit_fraction: limit_fraction.unwrap_or(d.limit_fraction),
     };
-    study.validate().map_err(|e| {
-        let flag = match &e {
-            delta_dyn::Error::InvalidParam { field, .. } => match *field {
-                "actuator encoder_counts" => Some("--encoder-counts"),
-                "actuator delay_periods" => Some("--delay"),
-                "limit_fraction" => Some("--limit-fraction"),
-                _ => None,
-            },
-            _ => None,
-        };
-        let mut f = Fail::input(e, None);
-        if let Some(flag) = flag {
-            f.message.push_str(&format!(" (set by {flag})"));
-        }
-        f
-    })?;
+    let flags = [
+        ("actuator encoder_counts", "--encoder-counts"),
+        ("actuator delay_periods", "--delay"),
+        ("limit_fraction", "--limit-fraction"),
+    ];
+    study.validate().map_err(|e| Fail::input(e, &flags))?;
     let Some(rows) = study.run(cancel).map_err(Fail::run)? else {
         errln!("interrupted");
         return Ok(INTERRUPTED);

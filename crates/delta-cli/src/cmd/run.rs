@@ -24,7 +24,8 @@ pub fn run(
     print_spec: bool,
     cancel: &Cancel,
 ) -> Result<i32, Fail> {
-    let input = |e| Fail::input(e, Some(a));
+    let flags = (a, [("log_rate_hz", "--log-rate")]);
+    let input = |e| Fail::input(e, &flags);
     let mut over = a.overrides(tuning.tuning()).map_err(input)?;
     over.controller = controller;
     let spec = over.spec_to_run().map_err(input)?;
@@ -49,20 +50,7 @@ pub fn run(
         .into(),
     };
     // Every check and every output opened before the run starts.
-    let job = Job::new(spec.validate().map_err(input)?, &outputs).map_err(|e| {
-        let rate = matches!(
-            &e,
-            delta_dyn::Error::InvalidParam {
-                field: "log_rate_hz",
-                ..
-            }
-        );
-        let mut f = input(e);
-        if rate {
-            f.message.push_str(" (set by --log-rate)");
-        }
-        f
-    })?;
+    let job = Job::new(spec.validate().map_err(input)?, &outputs).map_err(input)?;
     match job.run(cancel, None).map_err(Fail::run)? {
         Outcome::Interrupted { at_s, log } => {
             match log {

@@ -16,6 +16,30 @@ pub struct Target {
     pub emit_specs: Option<PathBuf>,
 }
 
+/// The flags of the sweep's own inputs: its axes (`delta_run::SweepValues`'
+/// fields) and its size.
+struct SweepFlags {
+    monte_carlo: bool,
+}
+
+impl crate::Flags for SweepFlags {
+    fn flag_for(&self, field: &str) -> Option<&'static str> {
+        (field == "runs (points x controllers)" && self.monte_carlo).then_some("--monte-carlo")
+    }
+    fn axis_flag(&self, axis: &str) -> Option<&'static str> {
+        Some(match axis {
+            "payload_kg" => "--payloads",
+            "friction_scale" => "--friction-scale",
+            "mass_scale" => "--mass-scale",
+            "noise_std_rad" => "--noise-std",
+            "beta" => "--beta",
+            "kp" => "--kp",
+            "kd" => "--kd",
+            _ => return None,
+        })
+    }
+}
+
 /// Runs the sweep; returns the exit code: 0 when some run succeeded (the
 /// failed ones' rows say why), 1 when every run failed.
 pub fn sweep(
@@ -26,7 +50,13 @@ pub fn sweep(
     target: Target,
     cancel: &Cancel,
 ) -> Result<i32, Fail> {
-    let input = |e| Fail::input(e, Some(a));
+    let flags = (
+        a,
+        SweepFlags {
+            monte_carlo: monte_carlo.is_some(),
+        },
+    );
+    let input = |e| Fail::input(e, &flags);
     let over = a.overrides(Default::default()).map_err(input)?;
     let base = over.spec().map_err(input)?;
     let controllers = if controllers.is_empty() {
@@ -85,6 +115,7 @@ pub fn sweep(
 /// Writes every run of `plan` as a JSON line, complete or not at all.
 fn emit(plan: &SweepPlan, path: &std::path::Path) -> Result<usize, delta_dyn::Error> {
     let n = plan.len()?;
+    plan.check_axes()?;
     let io = |source| delta_dyn::Error::Io {
         path: path.display().to_string(),
         source,

@@ -60,7 +60,7 @@ const MAX_WORKSPACE_CHECKS: f64 = 1e6;
 pub const MAX_KEPT_REFERENCES: usize = 100_000;
 
 /// Every check of a run description, in one place.
-fn check_spec(s: &RunSpec) -> Result<(), Error> {
+pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
     check("duration_s", s.duration_s, s.duration_s > 0.0, "(0, inf) s")?;
     check(
         "dt_s",

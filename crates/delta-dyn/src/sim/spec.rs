@@ -265,6 +265,24 @@ impl RunSpec {
         ValidRun::new(self)
     }
 
+    /// The checks of [`validate`](Self::validate) that do not walk the
+    /// reference: every parameter's range, the step counts and the robot's
+    /// parameters. Microseconds, where `validate` walks every step: a sweep
+    /// checks the values of its axes with it before running any.
+    ///
+    /// ```
+    /// use delta_dyn::RunSpec;
+    ///
+    /// let spec = RunSpec { payload_kg: -1.0, ..RunSpec::default() };
+    /// let e = spec.check_parameters().unwrap_err();
+    /// assert!(e.to_string().contains("`payload_kg` = -1"), "{e}");
+    /// assert!(RunSpec::default().check_parameters().is_ok());
+    /// ```
+    pub fn check_parameters(&self) -> Result<(), Error> {
+        crate::sim::run::check_spec(self)?;
+        crate::Delta::new(self.robot.clone()).map(drop)
+    }
+
     /// Parses TOML (missing keys take their defaults; unknown keys are
     /// errors). Not validated: see [`validate`](Self::validate).
     pub fn from_toml_str(text: &str) -> Result<Self, Error> {
