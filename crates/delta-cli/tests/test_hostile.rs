@@ -435,12 +435,26 @@ fn a_sweep_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
         &["--beta"],
     );
     assert!(!specs.exists());
-    // A too large Monte Carlo names its flag.
+    // A too large Monte Carlo, or an empty one, names its flag.
     refused(
         &["sweep", "--monte-carlo", "1000000000", "--out", o],
         2,
         &["1e8", "--monte-carlo"],
     );
+    refused(
+        &[
+            "sweep",
+            "--monte-carlo",
+            "0",
+            "--payloads",
+            "0..5",
+            "--out",
+            o,
+        ],
+        2,
+        &["monte_carlo", "--monte-carlo"],
+    );
+    assert!(!out.exists());
 }
 
 #[test]

@@ -177,6 +177,15 @@ impl SweepPlan {
     /// axis lengths (ranges need a Monte Carlo).
     pub fn points_len(&self) -> Result<usize, Error> {
         if let Some(n) = self.monte_carlo {
+            // Zero draws is a slip, not a sweep: refused like any count
+            // outside its range.
+            if n == 0 {
+                return Err(Error::InvalidParam {
+                    field: "monte_carlo",
+                    value: 0.0,
+                    allowed: "1 to 1e8 draws per controller",
+                });
+            }
             return Ok(n);
         }
         let mut n = 1usize;

@@ -175,6 +175,8 @@ def test_bad_sweeps_are_clear_errors():
         slit2fnn.sweep_plan(preset="sim1", payloads="0..5")
     with pytest.raises(ValueError, match="1e8"):
         slit2fnn.sweep_plan(preset="sim1", monte_carlo=10**9)
+    with pytest.raises(ValueError, match="monte_carlo"):
+        slit2fnn.sweep_plan(preset="sim1", monte_carlo=0, payloads="0..5")
     with pytest.raises(TypeError, match="out"):
         slit2fnn.sweep_plan(preset="sim1", mcap="x.mcap")
     with pytest.raises(ValueError, match="unknown controller"):

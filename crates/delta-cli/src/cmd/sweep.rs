@@ -24,7 +24,8 @@ struct SweepFlags {
 
 impl crate::Flags for SweepFlags {
     fn flag_for(&self, field: &str) -> Option<&'static str> {
-        (field == "runs (points x controllers)" && self.monte_carlo).then_some("--monte-carlo")
+        let counted = field == "monte_carlo" || field == "runs (points x controllers)";
+        (counted && self.monte_carlo).then_some("--monte-carlo")
     }
     fn axis_flag(&self, axis: &str) -> Option<&'static str> {
         Some(match axis {
