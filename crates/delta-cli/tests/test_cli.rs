@@ -1,21 +1,9 @@
 //! End-to-end tests of the `delta-cli` binary.
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{bin, run, tmp};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_delta-cli"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("delta-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
 
 fn ok(args: &[&str]) -> String {
     let o = run(args);

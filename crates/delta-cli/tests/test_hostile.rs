@@ -2,24 +2,12 @@
 //! with one clear line and the documented exit code (2 bad input, 1 run
 //! failed), never a panic, a hang, a replaced special file or an output
 //! left half-written.
+mod common;
+
+use common::{bin, run, tmp};
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_delta-cli"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("delta-cli-hostile-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
 
 /// Fails with `code`, one short line on stderr containing every needle,
 /// no panic, no number of more than 12 digits in a row, within `limit`.
