@@ -335,6 +335,9 @@ impl Fail {
                 .map(|f| format!(" (set by {f})"))
                 .or_else(|| flags.hint_for(field).map(|h| format!(" ({h})"))),
             Error::InAxis { axis, .. } => flags.axis_flag(axis).map(|f| format!(" (set by {f})")),
+            Error::RangeWithoutDraws { axis, .. } => flags
+                .axis_flag(axis)
+                .map(|f| format!(" (set by {f}; add --monte-carlo N or give a comma list)")),
             _ => None,
         };
         message.push_str(&named.unwrap_or_default());

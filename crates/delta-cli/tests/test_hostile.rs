@@ -423,6 +423,14 @@ fn a_sweep_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
         &["--beta"],
     );
     assert!(!specs.exists());
+    // A range without a number of draws names the axis' flag and the way
+    // out, not a field and a NaN.
+    let line = refused(
+        &["sweep", "--payloads", "0..5", "--out", o],
+        2,
+        &["--payloads", "0 to 5", "--monte-carlo N"],
+    );
+    assert!(!line.contains("NaN"), "{line}");
     // A too large Monte Carlo, or an empty one, names its flag.
     refused(
         &["sweep", "--monte-carlo", "1000000000", "--out", o],

@@ -154,6 +154,17 @@ pub enum Error {
         /// What is wrong in it.
         source: Box<Error>,
     },
+    /// A sweep's axis is a range but the sweep has no number of Monte
+    /// Carlo draws: a grid takes lists of values.
+    #[error("sweep axis `{axis}` is a range ({} to {}), which needs a number of Monte Carlo draws (a grid takes a list of values)", Short(*lo), Short(*hi))]
+    RangeWithoutDraws {
+        /// The axis (a field of `delta_run::SweepValues`).
+        axis: &'static str,
+        /// The range's ends.
+        lo: f64,
+        /// The range's ends.
+        hi: f64,
+    },
     /// A value of a sweep's axis makes its runs' descriptions invalid: the
     /// sweep is refused before any run.
     #[error("sweep axis `{axis}` = {}: {source}", Short(*value))]

@@ -193,12 +193,8 @@ impl SweepPlan {
             match a {
                 None => {}
                 Some(Axis::Values(v)) => n = n.saturating_mul(v.len()),
-                Some(Axis::Range(..)) => {
-                    return Err(Error::InvalidParam {
-                        field: name,
-                        value: f64::NAN,
-                        allowed: "a comma list without --monte-carlo (ranges need --monte-carlo N)",
-                    });
+                &Some(Axis::Range(lo, hi)) => {
+                    return Err(Error::RangeWithoutDraws { axis: name, lo, hi });
                 }
             }
         }

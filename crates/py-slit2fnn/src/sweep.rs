@@ -89,20 +89,27 @@ pub(crate) fn sweep_plan(
         axes,
         monte_carlo,
     };
-    plan.len().map_err(value_error)?;
-    // A bad axis value is refused before any run, naming the keyword.
-    plan.check_axes().map_err(|e| match &e {
-        Error::InAxis { axis, .. } => {
-            let key = match *axis {
-                "payload_kg" => "payloads",
-                "noise_std_rad" => "noise_std",
-                other => other,
-            };
-            value_error(format!("`{key}`: {e}"))
+    plan.len().map_err(|e| match &e {
+        Error::RangeWithoutDraws { axis, .. } => {
+            value_error(format!("`{}`: {e} (give monte_carlo=N)", python_key(axis)))
         }
         _ => value_error(e),
     })?;
+    // A bad axis value is refused before any run, naming the keyword.
+    plan.check_axes().map_err(|e| match &e {
+        Error::InAxis { axis, .. } => value_error(format!("`{}`: {e}", python_key(axis))),
+        _ => value_error(e),
+    })?;
     serde_json::to_string(&plan).map_err(value_error)
+}
+
+/// The keyword of a sweep axis (`delta_run::SweepValues`' field).
+fn python_key(axis: &str) -> &str {
+    match axis {
+        "payload_kg" => "payloads",
+        "noise_std_rad" => "noise_std",
+        other => other,
+    }
 }
 
 fn plan_of(plan: &str) -> PyResult<SweepPlan> {

@@ -171,7 +171,7 @@ def test_the_command_line(tmp_path):
 
 
 def test_bad_sweeps_are_clear_errors():
-    with pytest.raises(ValueError, match="monte-carlo"):
+    with pytest.raises(ValueError, match="`payloads`.*monte_carlo=N"):
         slit2fnn.sweep_plan(preset="sim1", payloads="0..5")
     with pytest.raises(ValueError, match="1e8"):
         slit2fnn.sweep_plan(preset="sim1", monte_carlo=10**9)
