@@ -454,6 +454,21 @@ fn a_sweep_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
 }
 
 #[test]
+fn an_output_folder_that_cannot_be_made_is_bad_input_before_any_run() {
+    // Under a regular file: exit 2, naming the path, at once.
+    let d = tmp("folder-under-file");
+    let file = d.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let under = file.join("out");
+    let line = refused(
+        &["reproduce", "--out", under.to_str().unwrap()],
+        2,
+        &["out"],
+    );
+    assert!(line.contains(under.to_str().unwrap()), "{line}");
+}
+
+#[test]
 fn a_figure_that_cannot_be_written_says_why_in_words() {
     // Class 8: a figure on a full device (a link to /dev/full among the
     // figures): the cause in words, not the image backend's debug text,

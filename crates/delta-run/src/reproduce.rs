@@ -54,6 +54,16 @@ pub fn run_label(sim: Preset, controller: &str) -> String {
     format!("{}-{controller}", sim.name())
 }
 
+/// Creates the output folder of [`reproduce`] (with its parents) if it
+/// does not exist, as `reproduce` does first: a caller that tells bad input
+/// from a failed run calls it before.
+pub fn create_output_folder(d: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(d).map_err(|source| Error::Io {
+        path: d.display().to_string(),
+        source,
+    })
+}
+
 /// Runs sims 1, 2, 3 with PD and SLIT2FNN on `robot` (sim 2 once: PD
 /// alone, then SLIT2FNN joins), through the one run function, each run's
 /// MCAP log (`out/sim1-pd.mcap`, …) and figures (`out/sim1-pd/`) into
@@ -67,10 +77,7 @@ pub fn reproduce(
     cancel: &Cancel,
 ) -> Result<Option<Vec<SimTable>>, Error> {
     if let Some(d) = out {
-        std::fs::create_dir_all(d).map_err(|source| Error::Io {
-            path: d.display().to_string(),
-            source,
-        })?;
+        create_output_folder(d)?;
     }
     let one = |sim: Preset, kind: ControllerKind| -> Result<Option<(Report, Recorder)>, Error> {
         let spec = RunSpec {

@@ -14,6 +14,10 @@ pub fn reproduce(
         Some(p) => DeltaParams::from_toml_file(p).map_err(|e| Fail::input(e, &()))?,
         None => DeltaParams::default(),
     };
+    // A folder that cannot be made is bad input, found before any run.
+    if let Some(d) = out {
+        delta_run::create_output_folder(d).map_err(|e| Fail::input(e, &()))?;
+    }
     let Some(tables) =
         delta_run::reproduce(&params, out, &super::source(), cancel).map_err(Fail::run)?
     else {
