@@ -210,6 +210,12 @@ impl crate::Flags for ScenarioArgs {
                 (None, None) => given(self.substeps.is_some(), "--substeps"),
             },
             "switch_at_s" => given(self.switch_at.is_some(), "--switch-at"),
+            "pick-place cycle_s" => match (self.trajectory.is_some(), self.dt.is_some()) {
+                (true, true) => Some("--trajectory and --dt"),
+                (true, false) => Some("--trajectory"),
+                (false, true) => Some("--dt"),
+                (false, false) => None,
+            },
             "noise q_std_rad" | "noise qd_std_rad_s" => given(self.noise.is_some(), "--noise"),
             "actuator torque_limit_nm" => given(self.torque_limit.is_some(), "--torque-limit"),
             "actuator slew_nm_per_s" => given(self.slew.is_some(), "--slew"),

@@ -346,6 +346,17 @@ fn requests_past_the_end_and_odd_rates_are_refused() {
         &["log_rate_hz", "1e-300", "--log-rate"],
     );
     refused(&["run", "--payload=-1e300kg"], 2, &["-1e300", "--payload"]);
+    // A cycle too short to be sampled at the control period.
+    refused(
+        &["run", "--trajectory", "pick-place:1e-9"],
+        2,
+        &["cycle_s", "1e-9", "ten control periods", "--trajectory"],
+    );
+    refused(
+        &["run", "--trajectory", "pick-place:0.5", "--dt", "0.1s"],
+        2,
+        &["cycle_s", "--trajectory and --dt"],
+    );
     // A sweep whose every run fails exits 1; the rows say why.
     let d = tmp("sweep");
     let out = d.join("n.csv");

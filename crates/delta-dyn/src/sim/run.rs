@@ -97,6 +97,17 @@ pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
         s.payload_kg >= 0.0,
         "[0, inf) kg",
     )?;
+    // A reference has to be sampled: a pick-and-place cycle of fewer than
+    // ten control periods aliases into a motion that is not the one asked
+    // for (a 1 ns cycle read every 1 ms is a robot standing still).
+    if let crate::TrajectorySpec::PickPlace(p) = &s.trajectory {
+        check(
+            "pick-place cycle_s",
+            p.cycle_s,
+            p.cycle_s >= 10.0 * s.dt_s,
+            "[10 dt_s, inf) s: at least ten control periods a cycle",
+        )?;
+    }
     if let Some(t) = s.switch_at_s {
         check("switch_at_s", t, t >= 0.0, "[0, inf) s")?;
     }
