@@ -301,10 +301,17 @@ impl SweepPlan {
     /// values, a range's ends) with every controller against what a run's
     /// description allows ([`RunSpec::check_parameters`]), before any run:
     /// a sweep whose axis holds a bad value is refused as a whole, naming
-    /// the axis ([`Error::InAxis`]). What each axis sets is allowed on an
+    /// the axis ([`Error::InAxis`]), and one whose base no run could take,
+    /// with the base's error. What each axis sets is allowed on an
     /// interval (a payload ≥ 0, a scale > 0, gains ≥ 0, …), so the two
     /// ends stand for every value between them.
     pub fn check_axes(&self) -> Result<(), Error> {
+        // The base first, so that an axis is not blamed for what no run
+        // could take anyway (its error is the base's own).
+        for &c in &self.controllers {
+            self.spec_at(c, &SweepPoint::default(), 0)
+                .check_parameters()?;
+        }
         for (k, (axis, values)) in self.axes.each().into_iter().enumerate() {
             let (lo, hi) = match values {
                 None => continue,

@@ -327,6 +327,16 @@ fn an_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
             other => panic!("{axis}: {other:?}"),
         }
     }
+    // A base no run could take is the base's error, not the axis'.
+    let mut bad_base = plan(SweepAxes {
+        payload_kg: Some(Axis::Values(vec![0.0, 1.0])),
+        ..SweepAxes::default()
+    });
+    bad_base.base.dt_s = 0.0;
+    match bad_base.expand() {
+        Err(delta_dyn::Error::InvalidParam { field, .. }) => assert_eq!(field, "dt_s"),
+        other => panic!("{other:?}"),
+    }
     // Values inside every range pass, and the runs are the same as without
     // the check.
     let ok = plan(SweepAxes {
