@@ -324,7 +324,17 @@ fn records(mut b: &[u8], top: bool) -> Result<(), String> {
                 r.string()?;
                 r.string_map()?;
             }
-            0x06 if top => {
+            // The MCAP specification puts only schemas, channels and
+            // messages in a chunk; `mcap` would still parse a chunk found
+            // there, reserving its compression name's declared length
+            // (found by the inspect fuzz target: 1.9 GB from a 27 KB file).
+            0x06 if !top => {
+                return Err(
+                    "damaged log: a chunk holds another chunk (a chunk holds schemas, channels and messages only)"
+                        .into(),
+                );
+            }
+            0x06 => {
                 r.skip(16)?;
                 let size = r.u64()?;
                 r.skip(4)?;

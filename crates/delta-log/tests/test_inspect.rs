@@ -100,6 +100,46 @@ fn crafted(c: LogCompression, name: &str) {
 }
 
 #[test]
+fn a_chunk_inside_a_chunk_is_refused_before_mcap_reads_it() {
+    let d = dir("nested");
+    let mut b = a_log(&d.join("good.mcap"), LogCompression::None);
+    // A chunk (opcode 0x06) whose only record is a chunk declaring a
+    // compression name of 1.8 GiB in 32 bytes: `mcap` reserves the
+    // declared length of a nested chunk's string before reading it.
+    let mut nested = vec![0x06];
+    nested.extend_from_slice(&32u64.to_le_bytes());
+    nested.extend_from_slice(&[0; 28]);
+    nested.extend_from_slice(&0x7000_0000u32.to_le_bytes());
+    let mut outer = vec![0x06];
+    outer.extend_from_slice(&((16 + 8 + 4 + 4 + 8 + nested.len()) as u64).to_le_bytes());
+    outer.extend_from_slice(&[0; 16]);
+    outer.extend_from_slice(&(nested.len() as u64).to_le_bytes());
+    outer.extend_from_slice(&[0; 4 + 4]);
+    outer.extend_from_slice(&(nested.len() as u64).to_le_bytes());
+    outer.extend_from_slice(&nested);
+    // Right after the header record; the footer's offsets follow, and the
+    // crafted file skips the CRCs (0 = not computed).
+    let header_len = u64::from_le_bytes(b[9..17].try_into().unwrap()) as usize;
+    let at = 8 + 9 + header_len;
+    b.splice(at..at, outer.iter().copied());
+    let f = b.len() - 8 - 29;
+    for field in [f + 9, f + 17] {
+        let v = u64::from_le_bytes(b[field..field + 8].try_into().unwrap());
+        if v != 0 {
+            b[field..field + 8].copy_from_slice(&(v + outer.len() as u64).to_le_bytes());
+        }
+    }
+    b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
+    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
+    let end = if summary_start != 0 { summary_start } else { f };
+    b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+    let p = d.join("nested.mcap");
+    std::fs::write(&p, &b).unwrap();
+    let e = inspect(&p).unwrap_err().to_string();
+    assert!(e.contains("a chunk holds another chunk"), "{e}");
+}
+
+#[test]
 fn another_tools_joint_state_gives_no_metrics() {
     let d = dir("foreign");
     let p = d.join("foreign.mcap");
