@@ -8,7 +8,7 @@ pub enum Error {
     /// The simulated robot left its valid configurations during a run
     /// (the closed loop went unstable): when, how large the torques had
     /// grown, and what failed.
-    #[error("the simulation failed at t = {} s with torques up to {} N·m: {cause}; the closed loop is unstable here (a smaller payload, lower gains or a shorter dt keep it stable)", Short(*time), Short(*torque_nm))]
+    #[error("the simulation failed at t = {} s with torques up to {} N·m: {cause}; the closed loop is unstable here (a smaller payload, less sensor noise, lower gains or a shorter dt keep it stable)", Short(*time), Short(*torque_nm))]
     PlantFailed {
         /// When, s.
         time: f64,
