@@ -465,6 +465,58 @@ fn a_sweep_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
 }
 
 #[test]
+fn a_rows_file_of_no_known_format_is_refused_and_compare_csv_is_csv() {
+    // A sweep's rows are CSV or JSON lines by the file's name: another
+    // name was CSV without a word. Exit 2 before any run, nothing written.
+    let d = tmp("row-format");
+    for name in ["rows.txt", "rows.parquet", "rows.JSONX"] {
+        let out = d.join(name);
+        let line = refused(
+            &[
+                "sweep",
+                "--preset",
+                "sim1",
+                "--duration",
+                "0.05s",
+                "--payloads",
+                "0,1",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            2,
+            &[name, ".csv", ".jsonl"],
+        );
+        assert!(!out.exists(), "{line}");
+    }
+    // `compare --csv` writes CSV whatever the name (it was JSON lines for
+    // a name ending in .json).
+    let csv = d.join("table.json");
+    let o = run(&[
+        "compare",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.05s",
+        "--controllers",
+        "pd",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(
+        !header.starts_with('{') && header.contains(',') && header.contains("controller"),
+        "{header}"
+    );
+}
+
+#[test]
 fn an_output_folder_that_cannot_be_made_is_bad_input_before_any_run() {
     // Under a regular file: exit 2, naming the path, at once.
     let d = tmp("folder-under-file");

@@ -530,20 +530,59 @@ pub struct SweepSummary {
     pub interrupted: bool,
 }
 
-/// Where rows go: CSV with a header, or JSON lines for `.json` and
-/// `.jsonl` files; each row flushed as it is written.
+/// How a rows file is written: CSV with a header, or one JSON object per
+/// line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RowFormat {
+    /// CSV with a header row.
+    Csv,
+    /// JSON lines: one object per row.
+    JsonLines,
+}
+
+impl RowFormat {
+    /// The format a rows file's name asks for: `.json` and `.jsonl` are
+    /// JSON lines, `.csv` (or no extension) CSV; any other extension is
+    /// refused (a sweep's `rows.txt` or `rows.parquet` would otherwise be
+    /// CSV without saying so).
+    ///
+    /// ```
+    /// use delta_run::RowFormat;
+    /// use std::path::Path;
+    /// assert_eq!(RowFormat::for_path(Path::new("mc.jsonl")).unwrap(), RowFormat::JsonLines);
+    /// assert_eq!(RowFormat::for_path(Path::new("rows.csv")).unwrap(), RowFormat::Csv);
+    /// assert!(RowFormat::for_path(Path::new("rows.txt")).is_err());
+    /// ```
+    pub fn for_path(out: &Path) -> Result<Self, Error> {
+        match out
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        {
+            None => Ok(RowFormat::Csv),
+            Some(e) if e == "csv" => Ok(RowFormat::Csv),
+            Some(e) if e == "json" || e == "jsonl" => Ok(RowFormat::JsonLines),
+            Some(_) => Err(Error::UnknownName {
+                what: "format of the rows file",
+                name: out.display().to_string(),
+                allowed: ".csv, or .json / .jsonl for JSON lines",
+            }),
+        }
+    }
+}
+
+/// Where rows go, each row flushed as it is written.
 enum RowWriter {
     Csv(Box<csv::Writer<std::io::BufWriter<std::fs::File>>>),
     Json(std::io::BufWriter<std::fs::File>),
 }
 
 impl RowWriter {
-    fn new(out: &Path, file: std::fs::File) -> Self {
+    fn new(format: RowFormat, file: std::fs::File) -> Self {
         let w = std::io::BufWriter::new(file);
-        if out.extension().is_some_and(|e| e == "json" || e == "jsonl") {
-            RowWriter::Json(w)
-        } else {
-            RowWriter::Csv(Box::new(csv::Writer::from_writer(w)))
+        match format {
+            RowFormat::JsonLines => RowWriter::Json(w),
+            RowFormat::Csv => RowWriter::Csv(Box::new(csv::Writer::from_writer(w))),
         }
     }
 
@@ -563,20 +602,26 @@ impl RowWriter {
     }
 }
 
-/// Writes `rows` to `out` (CSV, or JSON lines for `.json`/`.jsonl`),
-/// complete or not at all.
+/// Writes `rows` to `out` in the format its name asks for
+/// ([`RowFormat::for_path`]), complete or not at all.
 pub fn write_rows(out: &Path, rows: &[Row]) -> Result<(), Error> {
-    write_rows_to(AtomicFile::create(out)?, out, rows)
+    let format = RowFormat::for_path(out)?;
+    write_rows_to(AtomicFile::create(out)?, out, format, rows)
 }
 
-/// As [`write_rows`], to a file opened before (to check an output before
-/// the runs that fill it).
-pub fn write_rows_to(mut file: AtomicFile, out: &Path, rows: &[Row]) -> Result<(), Error> {
+/// As [`write_rows`], in `format`, to a file opened before (to check an
+/// output before the runs that fill it).
+pub fn write_rows_to(
+    mut file: AtomicFile,
+    out: &Path,
+    format: RowFormat,
+    rows: &[Row],
+) -> Result<(), Error> {
     let handle = file.handle().map_err(|source| Error::Io {
         path: out.display().to_string(),
         source,
     })?;
-    let mut w = RowWriter::new(out, handle);
+    let mut w = RowWriter::new(format, handle);
     for r in rows {
         w.write(r)
             .map_err(|m| Error::Sink(format!("{}: {m}", out.display())))?;
@@ -585,8 +630,8 @@ pub fn write_rows_to(mut file: AtomicFile, out: &Path, rows: &[Row]) -> Result<(
     file.commit()
 }
 
-/// Runs `runs` on all cores, writing each row to `out` as it finishes
-/// (the file appears at `out` when the sweep ends, or is cancelled: then
+/// Runs `runs` on all cores, writing each row to `out` as it finishes, in
+/// the format its name asks for ([`RowFormat::for_path`]) (the file appears at `out` when the sweep ends, or is cancelled: then
 /// with the rows done). A write error stops the sweep. `progress(done)`
 /// is called after each row.
 pub fn run_sweep(
@@ -595,12 +640,17 @@ pub fn run_sweep(
     cancel: &Cancel,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SweepSummary, Error> {
+    let format = RowFormat::for_path(out)?;
     let mut file = AtomicFile::create(out)?;
     let handle = file.handle().map_err(|source| Error::Io {
         path: out.display().to_string(),
         source,
     })?;
-    let state = Mutex::new((RowWriter::new(out, handle), SweepSummary::default(), None));
+    let state = Mutex::new((
+        RowWriter::new(format, handle),
+        SweepSummary::default(),
+        None,
+    ));
     // A write error stops the runs not started yet.
     let stop = Cancel::new();
     runs.par_iter().for_each(|r| {

@@ -35,6 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_specs, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::run_rows, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_row_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_row_format, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -234,3 +234,14 @@ pub(crate) fn run_rows<'py>(
 pub(crate) fn sweep_row_fields() -> Vec<String> {
     delta_run::row_fields()
 }
+
+/// The format of a rows file by its name: `"csv"` or `"jsonl"` (JSON
+/// lines); `ValueError` for a name of no known format
+/// (`delta_run::RowFormat::for_path`, the rule of `delta-cli sweep`).
+#[pyfunction]
+pub(crate) fn sweep_row_format(out: PathBuf) -> PyResult<&'static str> {
+    match delta_run::RowFormat::for_path(&out).map_err(value_error)? {
+        delta_run::RowFormat::JsonLines => Ok("jsonl"),
+        _ => Ok("csv"),
+    }
+}

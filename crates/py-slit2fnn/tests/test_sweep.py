@@ -188,3 +188,14 @@ def test_bad_sweeps_are_clear_errors():
             slit2fnn.sweep_plan(preset="sim1", monte_carlo=3, **{key: value})
     with pytest.raises(ValueError, match="batch_size"):
         slit2fnn.sweep(batch_size=0, **PLAN)
+
+
+def test_a_rows_file_of_no_known_format_is_refused_before_any_run(tmp_path):
+    # It was CSV without a word; the CLI's rule, named as given, nothing written.
+    for name in ["rows.txt", "rows.parquet"]:
+        out = tmp_path / name
+        with pytest.raises(ValueError, match=rf"{name}.*\.csv.*\.jsonl"):
+            slit2fnn.sweep(out=out, **PLAN)
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    assert slit2fnn._native.sweep_row_format("a.JSONL") == "jsonl"
+    assert slit2fnn._native.sweep_row_format("a") == "csv"

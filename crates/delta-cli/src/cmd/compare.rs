@@ -51,7 +51,7 @@ pub fn compare(
             .enumerate()
             .map(|(i, r)| Row::new(i, &r.controller, &SweepPoint::default(), base.seed, Ok(r)))
             .collect();
-        delta_run::write_rows_to(f, &p, &rows).map_err(Fail::run)?;
+        delta_run::write_rows_to(f, &p, delta_run::RowFormat::Csv, &rows).map_err(Fail::run)?;
     }
     Ok(0)
 }

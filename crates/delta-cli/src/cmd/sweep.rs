@@ -82,6 +82,9 @@ pub fn sweep(
     let Some(out) = target.out.as_deref() else {
         return Ok(2); // clap requires --out without --emit-specs
     };
+    // Before the runs: a rows file named for no format they can be in is
+    // bad input.
+    delta_run::RowFormat::for_path(out).map_err(input)?;
     let runs = plan.expand().map_err(input)?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(runs.len() as u64)

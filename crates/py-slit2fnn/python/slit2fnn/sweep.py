@@ -3,8 +3,9 @@
 The runs are the expansion of a plan -- the same runs as ``delta-cli sweep``
 for the same arguments -- or run descriptions you give. Each run gives one
 plain row: the report's figures, the swept values and the run's seed (a run
-that fails is a row with its ``error``). Rows are appended to ``out`` (CSV,
-or JSON lines for ``.json``/``.jsonl``) as batches finish, so a crash loses
+that fails is a row with its ``error``). Rows are appended to ``out`` (CSV
+for ``.csv`` or no extension, JSON lines for ``.json``/``.jsonl``; another
+extension is a ``ValueError``) as batches finish, so a crash loses
 nothing finished, and a sweep started again with the same ``out`` skips the
 runs already written.
 
@@ -131,7 +132,9 @@ class _RowFile:
 
     def __init__(self, out, fingerprint, runs):
         self.path = os.fspath(out)
-        self.json = self.path.endswith((".json", ".jsonl"))
+        # CSV or JSON lines by the name, by the CLI's rule (another
+        # extension is a ValueError before any run).
+        self.json = _native.sweep_row_format(self.path) == "jsonl"
         self.sidecar = self.path + ".sweep.json"
         self.rows = {}
         if os.path.exists(self.path):
