@@ -31,6 +31,16 @@ fn a_log(path: &std::path::Path, compression: LogCompression) -> Vec<u8> {
     std::fs::read(path).unwrap()
 }
 
+/// A crafted file skips the data section's CRC (0 = not computed): it is
+/// the last field of the data end record, just before the summary (or the
+/// footer, 29 bytes before the closing magic).
+fn skip_data_crc(b: &mut [u8]) {
+    let f = b.len() - 8 - 29;
+    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
+    let end = if summary_start != 0 { summary_start } else { f };
+    b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+}
+
 #[test]
 fn every_flipped_byte_and_a_truncation_are_found() {
     for (c, name) in LogCompression::ALL {
@@ -88,11 +98,7 @@ fn crafted(c: LogCompression, name: &str) {
         i += 9 + len;
     }
     b[i + 25..i + 33].copy_from_slice(&(4u64 << 30).to_le_bytes());
-    // A crafted file skips the data CRC (0 = not computed).
-    let f = b.len() - 8 - 29;
-    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
-    let end = if summary_start != 0 { summary_start } else { f };
-    b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+    skip_data_crc(&mut b);
     let p = d.join("crafted.mcap");
     std::fs::write(&p, &b).unwrap();
     let e = inspect(&p).unwrap_err().to_string();
@@ -130,9 +136,7 @@ fn a_chunk_inside_a_chunk_is_refused_before_mcap_reads_it() {
         }
     }
     b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
-    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
-    let end = if summary_start != 0 { summary_start } else { f };
-    b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+    skip_data_crc(&mut b);
     let p = d.join("nested.mcap");
     std::fs::write(&p, &b).unwrap();
     let e = inspect(&p).unwrap_err().to_string();
