@@ -220,7 +220,7 @@ fn check_integrity(b: &[u8]) -> Result<(), String> {
         }
     }
     // Every declared length, before anything is read or decompressed.
-    check_lengths(b)?;
+    check_lengths(b, summary_start)?;
     Ok(())
 }
 
@@ -228,9 +228,17 @@ fn check_integrity(b: &[u8]) -> Result<(), String> {
 /// maps; inside uncompressed or zstd chunks too) against the bytes the
 /// record has, before `mcap` reads any: its reader reserves a field's
 /// declared length before reading it, so a 4-byte length in a crafted
-/// file would otherwise ask for gigabytes.
-fn check_lengths(b: &[u8]) -> Result<(), String> {
-    records(&b[8..b.len() - 8], true)
+/// file would otherwise ask for gigabytes. `mcap` reads the file twice,
+/// from the start and from where the footer says the summary starts (0:
+/// none), so both walks are checked: a summary start inside a record
+/// (found by the inspect fuzz target: a message's bytes read as a schema
+/// of 1.9 GB) is read at another alignment than the first walk's.
+fn check_lengths(b: &[u8], summary_start: usize) -> Result<(), String> {
+    records(&b[8..b.len() - 8], true)?;
+    if summary_start != 0 {
+        records(&b[summary_start..b.len() - 8], true)?;
+    }
+    Ok(())
 }
 
 /// A bounded reader over one record's body.

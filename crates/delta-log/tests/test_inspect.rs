@@ -144,6 +144,65 @@ fn a_chunk_inside_a_chunk_is_refused_before_mcap_reads_it() {
 }
 
 #[test]
+fn a_summary_start_inside_a_record_is_checked_where_mcap_reads_it() {
+    // `mcap` reads the summary from the footer's summary start: pointed
+    // into a message's bytes, they are read as records the walk from the
+    // start of the file saw as one message (the inspect fuzz target found
+    // a schema name of 1.9 GB read so).
+    let d = dir("summary-start");
+    let p = d.join("summary.mcap");
+    let mut fake = vec![0x0f];
+    fake.extend_from_slice(&4u64.to_le_bytes());
+    fake.extend_from_slice(&[0; 4]);
+    // A schema record (opcode 0x03) of 6 bytes whose name declares 1.8 GiB.
+    fake.push(0x03);
+    fake.extend_from_slice(&6u64.to_le_bytes());
+    fake.extend_from_slice(&[0; 2]);
+    fake.extend_from_slice(&0x7000_0000u32.to_le_bytes());
+    {
+        let f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .use_chunks(false)
+            .create(f)
+            .unwrap();
+        let ch = w
+            .add_channel(0, "/bytes", "application/octet-stream", &BTreeMap::new())
+            .unwrap();
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: 0,
+                log_time: 0,
+                publish_time: 0,
+            },
+            &fake,
+        )
+        .unwrap();
+        w.finish().unwrap();
+    }
+    let mut b = std::fs::read(&p).unwrap();
+    assert!(inspect(&p).is_ok(), "the log as written is valid");
+    let at = b
+        .windows(fake.len())
+        .position(|w| w == fake.as_slice())
+        .unwrap();
+    // The summary "starts" at the fake schema record (the data end record
+    // just before it is the message's first 13 bytes); the crafted footer
+    // skips the summary's CRC.
+    let f = b.len() - 8 - 29;
+    b[f + 9..f + 17].copy_from_slice(&((at + 13) as u64).to_le_bytes());
+    b[f + 17..f + 25].copy_from_slice(&0u64.to_le_bytes());
+    b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
+    std::fs::write(&p, &b).unwrap();
+    let e = inspect(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("opcode 0x03") && e.contains("longer than the record"),
+        "{e}"
+    );
+}
+
+#[test]
 fn another_tools_joint_state_gives_no_metrics() {
     let d = dir("foreign");
     let p = d.join("foreign.mcap");
