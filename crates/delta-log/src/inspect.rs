@@ -135,6 +135,10 @@ pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     let mut metadata = BTreeMap::new();
     if let Some(sm) = &summary {
         for idx in &sm.metadata_indexes {
+            check_metadata_index(bytes, idx).map_err(|message| Error::Parse {
+                path: name.clone(),
+                message,
+            })?;
             let m = mcap::read::metadata(bytes, idx).map_err(bad)?;
             for (k, v) in m.metadata {
                 metadata.insert(format!("{}.{k}", m.name), v);
@@ -239,6 +243,20 @@ fn check_lengths(b: &[u8], summary_start: usize) -> Result<(), String> {
         records(&b[summary_start..b.len() - 8], true)?;
     }
     Ok(())
+}
+
+/// Checks what a metadata index points at as the file's records are
+/// checked: `mcap::read::metadata` reads the record at the index's offset
+/// and length, a third place it reads from, adding the two unchecked (a
+/// crafted index would overflow, or be read at an alignment neither walk
+/// of [`check_lengths`] saw).
+fn check_metadata_index(b: &[u8], idx: &mcap::records::MetadataIndex) -> Result<(), String> {
+    let end = idx
+        .offset
+        .checked_add(idx.length)
+        .filter(|&e| e <= b.len() as u64)
+        .ok_or("damaged log: a metadata index points past the end of the file")?;
+    records(&b[idx.offset as usize..end as usize], true)
 }
 
 /// A bounded reader over one record's body.

@@ -203,6 +203,36 @@ fn a_summary_start_inside_a_record_is_checked_where_mcap_reads_it() {
 }
 
 #[test]
+fn a_metadata_index_is_checked_before_mcap_reads_what_it_points_at() {
+    // `mcap::read::metadata` reads at the index's offset + length, added
+    // unchecked: an offset near 2^64 overflowed (a panic), one inside a
+    // message was read at an alignment no check had seen.
+    let d = dir("metadata-index");
+    let good = a_log(&d.join("good.mcap"), LogCompression::None);
+    let f = good.len() - 8 - 29;
+    let summary_start = u64::from_le_bytes(good[f + 9..f + 17].try_into().unwrap()) as usize;
+    // The first metadata index record (opcode 0x0d) of the summary.
+    let mut i = summary_start;
+    while good[i] != 0x0d {
+        i += 9 + u64::from_le_bytes(good[i + 1..i + 9].try_into().unwrap()) as usize;
+    }
+    for (offset, needle) in [
+        (u64::MAX - 4, "points past the end"),
+        // Inside the header record's library string: read as a record
+        // there, its bytes declare more than the index's length holds.
+        (8 + 9 + 4 + 2, "damaged log"),
+    ] {
+        let mut b = good.clone();
+        b[i + 9..i + 17].copy_from_slice(&offset.to_le_bytes());
+        b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
+        let p = d.join("index.mcap");
+        std::fs::write(&p, &b).unwrap();
+        let e = inspect(&p).unwrap_err().to_string();
+        assert!(e.contains(needle), "{offset}: {e}");
+    }
+}
+
+#[test]
 fn another_tools_joint_state_gives_no_metrics() {
     let d = dir("foreign");
     let p = d.join("foreign.mcap");
