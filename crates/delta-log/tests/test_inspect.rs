@@ -31,14 +31,40 @@ fn a_log(path: &std::path::Path, compression: LogCompression) -> Vec<u8> {
     std::fs::read(path).unwrap()
 }
 
+/// Where the footer record starts: 29 bytes (opcode, length, summary
+/// start, summary offset start, summary CRC) before the closing magic.
+fn footer(b: &[u8]) -> usize {
+    b.len() - 8 - 29
+}
+
+/// The footer's summary start (0: no summary).
+fn summary_start(b: &[u8]) -> usize {
+    let f = footer(b);
+    u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize
+}
+
 /// A crafted file skips the data section's CRC (0 = not computed): it is
 /// the last field of the data end record, just before the summary (or the
-/// footer, 29 bytes before the closing magic).
+/// footer).
 fn skip_data_crc(b: &mut [u8]) {
-    let f = b.len() - 8 - 29;
-    let summary_start = u64::from_le_bytes(b[f + 9..f + 17].try_into().unwrap()) as usize;
-    let end = if summary_start != 0 { summary_start } else { f };
+    let end = match summary_start(b) {
+        0 => footer(b),
+        s => s,
+    };
     b[end - 4..end].copy_from_slice(&0u32.to_le_bytes());
+}
+
+/// A crafted file skips the summary's CRC, the footer's last field.
+fn skip_summary_crc(b: &mut [u8]) {
+    let f = footer(b);
+    b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
+}
+
+/// `b` written to `dir/name` and inspected: the error it must give.
+fn refusal(dir: &std::path::Path, name: &str, b: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, b).unwrap();
+    inspect(&p).unwrap_err().to_string()
 }
 
 #[test]
@@ -99,9 +125,7 @@ fn crafted(c: LogCompression, name: &str) {
     }
     b[i + 25..i + 33].copy_from_slice(&(4u64 << 30).to_le_bytes());
     skip_data_crc(&mut b);
-    let p = d.join("crafted.mcap");
-    std::fs::write(&p, &b).unwrap();
-    let e = inspect(&p).unwrap_err().to_string();
+    let e = refusal(&d, "crafted.mcap", &b);
     assert!(e.contains("MiB"), "{name}: {e}");
 }
 
@@ -128,18 +152,16 @@ fn a_chunk_inside_a_chunk_is_refused_before_mcap_reads_it() {
     let header_len = u64::from_le_bytes(b[9..17].try_into().unwrap()) as usize;
     let at = 8 + 9 + header_len;
     b.splice(at..at, outer.iter().copied());
-    let f = b.len() - 8 - 29;
+    let f = footer(&b);
     for field in [f + 9, f + 17] {
         let v = u64::from_le_bytes(b[field..field + 8].try_into().unwrap());
         if v != 0 {
             b[field..field + 8].copy_from_slice(&(v + outer.len() as u64).to_le_bytes());
         }
     }
-    b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
+    skip_summary_crc(&mut b);
     skip_data_crc(&mut b);
-    let p = d.join("nested.mcap");
-    std::fs::write(&p, &b).unwrap();
-    let e = inspect(&p).unwrap_err().to_string();
+    let e = refusal(&d, "nested.mcap", &b);
     assert!(e.contains("a chunk holds another chunk"), "{e}");
 }
 
@@ -190,12 +212,11 @@ fn a_summary_start_inside_a_record_is_checked_where_mcap_reads_it() {
     // The summary "starts" at the fake schema record (the data end record
     // just before it is the message's first 13 bytes); the crafted footer
     // skips the summary's CRC.
-    let f = b.len() - 8 - 29;
+    let f = footer(&b);
     b[f + 9..f + 17].copy_from_slice(&((at + 13) as u64).to_le_bytes());
     b[f + 17..f + 25].copy_from_slice(&0u64.to_le_bytes());
-    b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
-    std::fs::write(&p, &b).unwrap();
-    let e = inspect(&p).unwrap_err().to_string();
+    skip_summary_crc(&mut b);
+    let e = refusal(&d, "summary.mcap", &b);
     assert!(
         e.contains("opcode 0x03") && e.contains("longer than the record"),
         "{e}"
@@ -209,10 +230,8 @@ fn a_metadata_index_is_checked_before_mcap_reads_what_it_points_at() {
     // message was read at an alignment no check had seen.
     let d = dir("metadata-index");
     let good = a_log(&d.join("good.mcap"), LogCompression::None);
-    let f = good.len() - 8 - 29;
-    let summary_start = u64::from_le_bytes(good[f + 9..f + 17].try_into().unwrap()) as usize;
     // The first metadata index record (opcode 0x0d) of the summary.
-    let mut i = summary_start;
+    let mut i = summary_start(&good);
     while good[i] != 0x0d {
         i += 9 + u64::from_le_bytes(good[i + 1..i + 9].try_into().unwrap()) as usize;
     }
@@ -224,10 +243,8 @@ fn a_metadata_index_is_checked_before_mcap_reads_what_it_points_at() {
     ] {
         let mut b = good.clone();
         b[i + 9..i + 17].copy_from_slice(&offset.to_le_bytes());
-        b[f + 25..f + 29].copy_from_slice(&0u32.to_le_bytes());
-        let p = d.join("index.mcap");
-        std::fs::write(&p, &b).unwrap();
-        let e = inspect(&p).unwrap_err().to_string();
+        skip_summary_crc(&mut b);
+        let e = refusal(&d, "index.mcap", &b);
         assert!(e.contains(needle), "{offset}: {e}");
     }
 }
