@@ -56,14 +56,13 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
 /// As [`inspect`], for a log in memory named `name` in messages.
 pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     let name = name.to_string();
-    check_integrity(bytes).map_err(|message| Error::Parse {
+    // What the checks before `mcap` reads anything find.
+    let damaged = |message: String| Error::Parse {
         path: name.clone(),
         message,
-    })?;
-    let bad = |e: mcap::McapError| Error::Parse {
-        path: name.clone(),
-        message: format!("not a valid MCAP file: {e}"),
     };
+    check_integrity(bytes).map_err(damaged)?;
+    let bad = |e: mcap::McapError| damaged(format!("not a valid MCAP file: {e}"));
     let summary = mcap::Summary::read(bytes).map_err(bad)?;
     let mut channels = BTreeMap::new();
     let (mut start, mut end) = (u64::MAX, 0u64);
@@ -135,10 +134,7 @@ pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     let mut metadata = BTreeMap::new();
     if let Some(sm) = &summary {
         for idx in &sm.metadata_indexes {
-            check_metadata_index(bytes, idx).map_err(|message| Error::Parse {
-                path: name.clone(),
-                message,
-            })?;
+            check_metadata_index(bytes, idx).map_err(damaged)?;
             let m = mcap::read::metadata(bytes, idx).map_err(bad)?;
             for (k, v) in m.metadata {
                 metadata.insert(format!("{}.{k}", m.name), v);

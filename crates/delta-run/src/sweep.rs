@@ -631,9 +631,10 @@ pub fn write_rows_to(
 }
 
 /// Runs `runs` on all cores, writing each row to `out` as it finishes, in
-/// the format its name asks for ([`RowFormat::for_path`]) (the file appears at `out` when the sweep ends, or is cancelled: then
-/// with the rows done). A write error stops the sweep. `progress(done)`
-/// is called after each row.
+/// the format its name asks for ([`RowFormat::for_path`]). The file
+/// appears at `out` when the sweep ends, or is cancelled: then with the
+/// rows done. A write error stops the sweep. `progress(done)` is called
+/// after each row.
 pub fn run_sweep(
     runs: &[SweepRun],
     out: &Path,
