@@ -345,21 +345,31 @@ def test_threads_run_concurrently_with_identical_results():
     for a, b in zip(seq, par):
         assert a["rmse_joint_rad"] == b["rmse_joint_rad"]
         assert np.array_equal(a["q"], b["q"])
-    # The GIL is released: another Python thread makes progress meanwhile.
-    ticks = []
-    stop = threading.Event()
+    # The GIL is released during a run: another Python thread runs meanwhile.
+    # Shown by what that thread does rather than by how often it is scheduled
+    # (a ticker counting 1 ms waits saw 2 ticks in a 7 ms run under a loaded
+    # CI): it interrupts the run, which it could only do after a run holding
+    # the GIL had returned. The run is 200 s of simulated time (about 0.4 s
+    # here), a hundredfold margin over waking a thread.
+    import _thread
 
-    def ticker():
-        while not stop.is_set():
-            ticks.append(1)
-            stop.wait(0.001)
+    started = threading.Event()
 
-    th = threading.Thread(target=ticker)
+    def interrupter():
+        started.wait()
+        _thread.interrupt_main()
+
+    th = threading.Thread(target=interrupter)
     th.start()
-    slit2fnn.simulate(duration=4.0, controller="slit2fnn")
-    stop.set()
+    result, interrupted = None, False
+    try:
+        started.set()
+        result = slit2fnn.simulate(duration=200.0, controller="slit2fnn")
+        th.join()  # where the interrupt lands after a run that held the GIL
+    except KeyboardInterrupt:
+        interrupted = True
     th.join()
-    assert len(ticks) > 3
+    assert interrupted and result is None
 
 
 @pytest.mark.parametrize("compression", [None, "none", "lz4", "zstd"])
