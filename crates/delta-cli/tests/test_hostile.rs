@@ -10,7 +10,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// Fails with `code`, one short line on stderr containing every needle,
-/// no panic, no number of more than 12 digits in a row, within 20 s (a refusal is one process start, far below it).
+/// no panic, no number of more than 12 digits in a row, within 20 s (a
+/// refusal is one process start, far below it).
 /// Returns the line.
 fn refused(args: &[&str], code: i32, needles: &[&str]) -> String {
     let start = Instant::now();
