@@ -1,7 +1,9 @@
 //! Several controllers on the same scenario, one report each.
 
-use crate::{Outcome, Outputs, controller_for, run};
-use delta_dyn::{Cancel, ControllerConfig, ControllerKind, Error, Report, RunSpec, Tuning};
+use crate::{Job, Outcome, Outputs, controller_for};
+use delta_dyn::{
+    Cancel, ControllerConfig, ControllerKind, Error, Report, RunSpec, Tuning, WorkspaceChecks,
+};
 
 /// The runs of a comparison: `base` with each controller of `kinds`.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,18 +41,22 @@ impl Comparison {
     }
 
     /// Checks every run before any starts (the errors are the input's).
+    /// The controllers share one workspace walk.
     pub fn validate(&self) -> Result<(), Error> {
+        let checks = WorkspaceChecks::new();
         self.specs
             .iter()
-            .try_for_each(|s| s.clone().validate().map(drop))
+            .try_for_each(|s| checks.validate(s.clone()).map(drop))
     }
 
     /// Runs them through the one run function, in order; `None` when
     /// cancelled.
     pub fn run(&self, cancel: &Cancel) -> Result<Option<Vec<Report>>, Error> {
+        let checks = WorkspaceChecks::new();
         let mut reports = Vec::new();
         for s in &self.specs {
-            match run(s.clone(), &Outputs::default(), cancel)? {
+            let job = Job::new(checks.validate(s.clone())?, &Outputs::default())?;
+            match job.run(cancel, None)? {
                 Outcome::Completed { report, .. } => reports.push(*report),
                 Outcome::Interrupted { .. } => return Ok(None),
             }

@@ -4,7 +4,8 @@
 use crate::paper::{PAPER_SIM1_PD, PAPER_SIM1_SLIT2FNN, PAPER_SIM3_PD, PAPER_SIM3_SLIT2FNN};
 use crate::{Job, Outcome, Outputs};
 use delta_dyn::{
-    Cancel, ControllerKind, DeltaParams, Error, Preset, Recorder, Report, Rmse, RunSpec, metrics_of,
+    Cancel, ControllerKind, DeltaParams, Error, Preset, Recorder, Report, Rmse, RunSpec,
+    WorkspaceChecks, metrics_of,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -79,6 +80,8 @@ pub fn reproduce(
     if let Some(d) = out {
         create_output_folder(d)?;
     }
+    // A sim's controllers share its workspace walk.
+    let checks = WorkspaceChecks::new();
     let one = |sim: Preset, kind: ControllerKind| -> Result<Option<(Report, Recorder)>, Error> {
         let spec = RunSpec {
             robot: robot.clone(),
@@ -100,7 +103,7 @@ pub fn reproduce(
             ..Outputs::default()
         };
         let mut rec = Recorder::new();
-        match Job::new(spec.validate()?, &outputs)?.run(cancel, Some(&mut rec))? {
+        match Job::new(checks.validate(spec)?, &outputs)?.run(cancel, Some(&mut rec))? {
             Outcome::Completed { report, .. } => Ok(Some((*report, rec))),
             Outcome::Interrupted { .. } => Ok(None),
         }

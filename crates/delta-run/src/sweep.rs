@@ -5,6 +5,7 @@
 use crate::{Job, Outcome, Outputs, controller_for};
 use delta_dyn::{
     Cancel, ControllerConfig, ControllerKind, Error, Gaussian, Noise, Report, RunSpec, Tuning,
+    WorkspaceChecks,
 };
 use delta_log::AtomicFile;
 use rayon::prelude::*;
@@ -380,17 +381,22 @@ impl From<&SweepRun> for EmittedRun {
 }
 
 /// The row of one sweep run, run through the one run function (its MCAP
-/// log into `mcap_dir` as `run-000042.mcap` when given).
-pub fn sweep_row(r: &SweepRun, mcap_dir: Option<&Path>, cancel: &Cancel) -> Option<Row> {
+/// log into `mcap_dir` as `run-000042.mcap` when given), validated through
+/// `checks`, which the sweep's runs share (one workspace walk for them
+/// all).
+pub fn sweep_row(
+    r: &SweepRun,
+    mcap_dir: Option<&Path>,
+    cancel: &Cancel,
+    checks: &WorkspaceChecks,
+) -> Option<Row> {
     let outputs = Outputs {
         mcap: mcap_dir.map(|d| d.join(format!("run-{:06}.mcap", r.run))),
         source: "sweep".into(),
         ..Outputs::default()
     };
-    let result = r
-        .spec
-        .clone()
-        .validate()
+    let result = checks
+        .validate(r.spec.clone())
         .and_then(|v| Job::new(v, &outputs))
         .and_then(|j| j.run(cancel, None));
     match result {
@@ -654,11 +660,12 @@ pub fn run_sweep(
     ));
     // A write error stops the runs not started yet.
     let stop = Cancel::new();
+    let checks = WorkspaceChecks::new();
     runs.par_iter().for_each(|r| {
         if cancel.is_cancelled() || stop.is_cancelled() {
             return;
         }
-        let Some(row) = sweep_row(r, None, cancel) else {
+        let Some(row) = sweep_row(r, None, cancel, &checks) else {
             return;
         };
         let mut st = state.lock().unwrap_or_else(|p| p.into_inner());

@@ -5,7 +5,7 @@
 
 use crate::convert::{from_json, to_json, value_error};
 use crate::sim::{number, parse_with};
-use delta_dyn::{Cancel, ControllerKind, Error, RunSpec};
+use delta_dyn::{Cancel, ControllerKind, Error, RunSpec, WorkspaceChecks};
 use delta_run::{Axis, Row, SweepAxes, SweepPlan, SweepPoint, sweep_row};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -150,11 +150,12 @@ pub(crate) fn sweep_runs<'py>(
     }
     let out = py.detach(|| {
         let cancel = Cancel::new();
+        let checks = WorkspaceChecks::new();
         ids.iter()
             .filter_map(|&i| {
                 plan.run_at(i)
                     .ok()
-                    .and_then(|r| sweep_row(&r, mcap_dir.as_deref(), &cancel))
+                    .and_then(|r| sweep_row(&r, mcap_dir.as_deref(), &cancel, &checks))
             })
             .collect::<Vec<_>>()
     });
@@ -209,6 +210,7 @@ pub(crate) fn run_rows<'py>(
         .collect::<PyResult<_>>()?;
     let out = py.detach(|| {
         let cancel = Cancel::new();
+        let checks = WorkspaceChecks::new();
         specs
             .into_iter()
             .filter_map(|(id, spec)| match spec {
@@ -220,7 +222,7 @@ pub(crate) fn run_rows<'py>(
                         point: SweepPoint::default(),
                         spec,
                     };
-                    sweep_row(&r, mcap_dir.as_deref(), &cancel)
+                    sweep_row(&r, mcap_dir.as_deref(), &cancel, &checks)
                 }
             })
             .collect::<Vec<_>>()

@@ -268,6 +268,45 @@ impl DeltaParams {
         }
     }
 
+    /// Whether `other` has the same kinematics: the geometry, the joint
+    /// limits and the singularity bound, everything inverse kinematics and
+    /// the workspace check read (masses, friction and gravity are not).
+    /// Robots that agree here have the same joint references along any
+    /// trajectory, bit for bit ([`WorkspaceChecks`](crate::WorkspaceChecks)
+    /// shares them).
+    pub fn same_kinematics(&self, other: &Self) -> bool {
+        // Destructured, so that a new field does not compile until it is
+        // put on one side or the other.
+        let Self {
+            base_radius_m,
+            platform_radius_m,
+            arm_length_m,
+            forearm_length_m,
+            shoulder_angles_deg,
+            joint_min_rad,
+            joint_max_rad,
+            max_condition,
+            arm_mass_kg: _,
+            elbow_mass_kg: _,
+            forearm_mass_kg: _,
+            forearm_elbow_share: _,
+            platform_mass_kg: _,
+            motor_inertia_kgm2: _,
+            viscous_friction_nms: _,
+            coulomb_friction_nm: _,
+            coulomb_smoothing_rad_s: _,
+            gravity_m_s2: _,
+        } = self;
+        *base_radius_m == other.base_radius_m
+            && *platform_radius_m == other.platform_radius_m
+            && *arm_length_m == other.arm_length_m
+            && *forearm_length_m == other.forearm_length_m
+            && *shoulder_angles_deg == other.shoulder_angles_deg
+            && *joint_min_rad == other.joint_min_rad
+            && *joint_max_rad == other.joint_max_rad
+            && *max_condition == other.max_condition
+    }
+
     /// Both friction coefficients scaled by `factor`.
     pub fn with_friction_scale(&self, factor: f64) -> Self {
         Self {

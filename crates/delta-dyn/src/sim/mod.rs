@@ -1,7 +1,8 @@
 //! Runs: the description ([`RunSpec`]), its one validation
-//! ([`ValidRun`]), the closed loop, where samples go ([`Sink`]), metrics,
-//! sensor noise, the actuator and drive around the plant, cancellation and
-//! the [`Report`].
+//! ([`ValidRun`]; a batch's runs share their workspace walk through
+//! [`WorkspaceChecks`]), the closed loop, where samples go ([`Sink`]),
+//! metrics, sensor noise, the actuator and drive around the plant,
+//! cancellation and the [`Report`].
 
 mod actuator;
 mod cancel;
@@ -11,6 +12,7 @@ mod report;
 mod run;
 mod sink;
 mod spec;
+mod workspace_checks;
 
 pub use actuator::*;
 pub use cancel::*;
@@ -20,3 +22,4 @@ pub use report::*;
 pub use run::*;
 pub use sink::*;
 pub use spec::*;
+pub use workspace_checks::*;

@@ -204,6 +204,43 @@ impl ValidRun {
         })
     }
 
+    /// Whether `spec` has this run's trajectory, robot kinematics
+    /// ([`DeltaParams::same_kinematics`](crate::DeltaParams::same_kinematics)),
+    /// control period and duration: its workspace walk would find this
+    /// run's check and joint references, bit for bit. Never for a caller's
+    /// own trajectory (two of them cannot be compared).
+    pub(crate) fn same_workspace(&self, spec: &RunSpec) -> bool {
+        !matches!(spec.trajectory, crate::TrajectorySpec::External {})
+            && spec.trajectory == self.spec.trajectory
+            && spec.dt_s == self.spec.dt_s
+            && spec.duration_s == self.spec.duration_s
+            && spec.robot.same_kinematics(&self.spec.robot)
+    }
+
+    /// As [`new`](Self::new) for a `spec` of `known`'s workspace
+    /// ([`same_workspace`](Self::same_workspace)): every check but the
+    /// walk, whose result and references are `known`'s.
+    pub(crate) fn with_workspace_of(spec: RunSpec, known: &ValidRun) -> Result<Self, Error> {
+        debug_assert!(known.same_workspace(&spec));
+        check_spec(&spec)?;
+        let robot = Delta::new(spec.robot.clone())?;
+        Ok(Self {
+            spec,
+            robot,
+            trajectory: known.trajectory.clone(),
+            references: known.references.clone(),
+        })
+    }
+
+    /// Whether the two hold the same kept joint references (one walk).
+    #[cfg(test)]
+    pub(crate) fn shares_references_with(&self, other: &ValidRun) -> bool {
+        match (&self.references, &other.references) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
+
     /// The description.
     pub fn spec(&self) -> &RunSpec {
         &self.spec
