@@ -157,7 +157,7 @@ impl Delta {
         payload_kg: f64,
     ) -> Result<(Vector3<f64>, Vector3<f64>), Error> {
         let p = self.params();
-        let sc = q.map(f64::sin_cos);
+        let sc = crate::joint_sin_cos(q);
         let x = self.fk_sc(q, &sc)?;
         let arms = self.arms(&x, &sc);
         let Arms { s, d, .. } = arms;

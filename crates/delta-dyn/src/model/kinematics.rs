@@ -257,7 +257,7 @@ impl Delta {
     /// angles `q` (rad), the lower intersection of the three spheres of
     /// radius `L_b` centred at `E_i − r u_i`.
     pub fn forward_kinematics(&self, q: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
-        self.fk_sc(q, &q.map(f64::sin_cos))
+        self.fk_sc(q, &joint_sin_cos(q))
     }
 
     pub(crate) fn fk_sc(
@@ -301,7 +301,7 @@ impl Delta {
     /// (from [`forward_kinematics`](Self::forward_kinematics) or a known
     /// reference). Errors only if `S` or `D` is exactly singular.
     pub fn kin_at(&self, q: &Vector3<f64>, x: &Vector3<f64>) -> Result<KinState, Error> {
-        self.kin_at_sc(q, x, &q.map(f64::sin_cos))
+        self.kin_at_sc(q, x, &joint_sin_cos(q))
     }
 
     /// The forearm vectors and elbow derivatives of every arm at the
@@ -363,7 +363,7 @@ impl Delta {
 
     /// The kinematic quantities at `q`, through forward kinematics.
     pub fn kin(&self, q: &Vector3<f64>) -> Result<KinState, Error> {
-        let sc = q.map(f64::sin_cos);
+        let sc = joint_sin_cos(q);
         let x = self.fk_sc(q, &sc)?;
         self.kin_at_sc(q, &x, &sc)
     }
@@ -403,4 +403,14 @@ impl Delta {
     pub fn jdot_qdot(&self, q: &Vector3<f64>, qd: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
         Ok(self.kin_checked(q)?.jdot_qdot(qd))
     }
+}
+
+/// `(sin qᵢ, cos qᵢ)` of the joint angles, as every kinematic and dynamic
+/// quantity takes them ([`sin_cos3`](crate::sin_cos3)): one evaluation,
+/// so that the forward kinematics inside the dynamics and on their own
+/// give the same bits.
+#[inline]
+pub(crate) fn joint_sin_cos(q: &Vector3<f64>) -> Vector3<(f64, f64)> {
+    let [a, b, c] = crate::sin_cos3([q.x, q.y, q.z]);
+    Vector3::new(a, b, c)
 }

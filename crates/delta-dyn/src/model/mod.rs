@@ -6,9 +6,11 @@ mod integrator;
 mod kinematics;
 mod mjcf;
 mod params;
+mod trig;
 
 pub use dynamics::*;
 pub use integrator::*;
 pub use kinematics::*;
 pub use mjcf::*;
 pub use params::*;
+pub use trig::*;
