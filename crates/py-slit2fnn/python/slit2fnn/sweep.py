@@ -42,8 +42,9 @@ ROW_FIELDS = tuple(_native.sweep_row_fields())
 _INT_FIELDS = {"run", "seed", "guard_total"}
 _STR_FIELDS = {"controller", "error"}
 
-#: Runs per task by default: a sim-1 run takes about 15 ms, so a batch
-#: takes about a second, long against the scheduler's few milliseconds.
+#: Runs per task by default: a sim-1 run takes 6–8 ms of CPU (its
+#: workspace walk, shared by the batch's runs, once), so a batch takes
+#: about half a second, long against the scheduler's few milliseconds.
 DEFAULT_BATCH = 64
 
 
