@@ -7,6 +7,8 @@ never a crash). The property tests are derandomized: the test command sees
 the same examples every run (the fuzz targets explore)."""
 
 import math
+import os
+import sys
 
 import numpy as np
 import pytest
@@ -181,10 +183,8 @@ def test_ctrl_c_in_the_first_simulate_of_a_process_is_a_keyboard_interrupt(tmp_p
     # The first simulate of a process, interrupted at any point (validation
     # of the 2e7-step run's workspace walk, NumPy's first use, the run):
     # KeyboardInterrupt, never a PanicException, and no temporary file.
-    import os
     import signal
     import subprocess
-    import sys
     import time
 
     code = CHILD.format(extra=extra.replace("LOG", repr(str(tmp_path / "run.mcap"))))
@@ -196,3 +196,30 @@ def test_ctrl_c_in_the_first_simulate_of_a_process_is_a_keyboard_interrupt(tmp_p
     assert out.strip() == "KeyboardInterrupt", (out, err)
     assert "PanicException" not in err and "panicked" not in err, err
     assert not [f for f in os.listdir(tmp_path) if f.startswith(".")], os.listdir(tmp_path)
+
+
+FULL_CHILD = """
+import os, resource, signal, sys
+# The file-size limit refuses a write part-way through the log (EFBIG),
+# on the log's writer thread, as a full disk would.
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (2_000_000, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))
+import slit2fnn
+try:
+    slit2fnn.simulate(duration=120.0, mcap=sys.argv[1])
+    print("finished")
+except ValueError as e:
+    print("ValueError", e)
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_FSIZE and SIGXFSZ as on Linux")
+def test_a_log_write_failing_mid_run_is_one_error_with_the_systems_reason_and_leaves_nothing(tmp_path):
+    import subprocess
+
+    log = tmp_path / "run.mcap"
+    p = subprocess.run([sys.executable, "-c", FULL_CHILD, str(log)], capture_output=True, text=True, timeout=120)
+    out = p.stdout.strip()
+    assert out.startswith("ValueError writing the MCAP log: File too large"), (out, p.stderr)
+    assert "panicked" not in p.stderr, p.stderr
+    assert os.listdir(tmp_path) == []
