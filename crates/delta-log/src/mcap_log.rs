@@ -15,8 +15,9 @@ use std::io::{BufWriter, Write};
 /// How the chunks of a log are compressed.
 ///
 /// Measured on sim 3 fully logged at 1 kHz (`docs/PERFORMANCE.md`): none
-/// 9.0 MB, 2.2–3.0 × the unlogged run's wall time; lz4 5.4 MB, about
-/// 3.5 ×; zstd (level 1) 4.4 MB, about 4 ×. The compressors are fed the
+/// 9.0 MB, 3.2 × the unlogged run's wall time (median of 11 pairs, a
+/// fast day); at `76dfe84`, on a slower day, none 2.2–3.0 ×, lz4 5.4 MB
+/// about 3.5 ×, zstd (level 1) 4.4 MB about 4 ×. The compressors are fed the
 /// records a few bytes at a time by the `mcap` crate, so their cost is
 /// per write as much as per byte. Foxglove, Python's `mcap` and
 /// `delta-cli inspect` read all three.
@@ -61,6 +62,9 @@ impl core::str::FromStr for LogCompression {
 
 /// Poses kept in the path messages.
 const PATH_POSES: usize = 500;
+
+/// Room for one pose's JSON in a path (106–141 bytes in sim 3's log).
+const POSE_JSON_BYTES: usize = 160;
 
 /// Topics and the schema each uses: the numeric ones `ros2msg` / `cdr`
 /// ([`crate::cdr::SCHEMAS`]), the others `jsonschema` / `json`.
@@ -128,14 +132,8 @@ pub fn schema(name: &str) -> Value {
     }
 }
 
-/// Writes a run into an MCAP file, on the thread of [`McapSink`]'s writer.
-///
-/// The numeric channels are written in CDR ([`crate::cdr`]), the others
-/// serialized straight from typed structs ([`crate::messages`]), all into
-/// one reused buffer: no JSON value trees and no float formatting on the
-/// hot path. The
-/// tool paths keep each pose's JSON once and join the last
-/// 500 for each path message.
+/// Writes the messages of a run into an MCAP file, on the thread of
+/// [`McapSink`]'s writer: the file, its channels and the message counts.
 struct McapWriter {
     /// `None` once the log is finished.
     writer: Option<mcap::Writer<BufWriter<std::fs::File>>>,
@@ -143,6 +141,21 @@ struct McapWriter {
     /// Channel id per topic, in the order of [`TOPICS`].
     channels: [u16; TOPICS.len()],
     seq: u32,
+    /// Messages written per topic, in the order of [`TOPICS`].
+    counts: [u64; TOPICS.len()],
+}
+
+/// Turns samples into the log's messages, on the run's thread, so that
+/// the writer thread only writes. Measured on sim 3 logged at 1 kHz: 125 M
+/// instructions on the run's thread (77.5 M of them the simulation) and
+/// 77 M on the writer's, where the writer alone took 121 M before.
+///
+/// The numeric channels are written in CDR ([`crate::cdr`]), the others
+/// serialized straight from typed structs ([`crate::messages`]), all into
+/// one reused buffer: no JSON value trees and no float formatting on the
+/// hot path. The tool paths keep each pose's JSON once and join the last
+/// 500 for each path message.
+struct Encoder {
     robot: Delta,
     every: usize,
     scene_every: usize,
@@ -153,10 +166,28 @@ struct McapWriter {
     path_ref: VecDeque<Vec<u8>>,
     path_act: VecDeque<Vec<u8>>,
     buf: Vec<u8>,
-    /// Time of the last sample written, s.
-    last_t: f64,
-    /// Messages written per topic, in the order of [`TOPICS`].
-    counts: [u64; TOPICS.len()],
+}
+
+/// The messages of a batch of samples, serialized: their bytes end to
+/// end, and each one's topic, log time (s) and end in `bytes`.
+#[derive(Default)]
+struct Encoded {
+    bytes: Vec<u8>,
+    messages: Vec<(Topic, f64, usize)>,
+    samples: usize,
+}
+
+impl Encoded {
+    fn push(&mut self, topic: Topic, t: f64, data: &[u8]) {
+        self.bytes.extend_from_slice(data);
+        self.messages.push((topic, t, self.bytes.len()));
+    }
+
+    fn clear(&mut self) {
+        self.bytes.clear();
+        self.messages.clear();
+        self.samples = 0;
+    }
 }
 
 /// Index of each topic in [`TOPICS`].
@@ -287,7 +318,12 @@ impl LogOptions {
 }
 
 impl McapWriter {
-    fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
+    /// The file with its header, schemas, channels and metadata written,
+    /// and the encoder of its messages.
+    fn create(
+        path: &std::path::Path,
+        options: LogOptions,
+    ) -> Result<(Self, Encoder), delta_dyn::Error> {
         let LogOptions {
             robot,
             dt_s,
@@ -345,11 +381,7 @@ impl McapWriter {
             .map_err(mcap_err)?;
         let steps_per = |hz: f64| ((1.0 / (hz * dt_s)).round() as usize).max(1);
         let every = log_rate_hz.map_or(1, steps_per);
-        Ok(Self {
-            writer: Some(writer),
-            file,
-            channels,
-            seq: 0,
+        let encoder = Encoder {
             robot,
             every,
             scene_every: every.max(steps_per(50.0)),
@@ -360,9 +392,15 @@ impl McapWriter {
             path_ref: VecDeque::with_capacity(PATH_POSES + 1),
             path_act: VecDeque::with_capacity(PATH_POSES + 1),
             buf: Vec::with_capacity(4096),
-            last_t: 0.0,
+        };
+        let writer = Self {
+            writer: Some(writer),
+            file,
+            channels,
+            seq: 0,
             counts: [0; TOPICS.len()],
-        })
+        };
+        Ok((writer, encoder))
     }
 
     /// Messages written per topic.
@@ -370,8 +408,18 @@ impl McapWriter {
         TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
     }
 
-    /// Writes the message in `self.buf` on `topic` at log time `t`.
-    fn write(&mut self, topic: Topic, t: f64) -> Result<(), delta_dyn::Error> {
+    /// Writes the messages of `batch`.
+    fn write_all(&mut self, batch: &Encoded) -> Result<(), delta_dyn::Error> {
+        let mut start = 0;
+        for &(topic, t, end) in &batch.messages {
+            self.write(topic, t, &batch.bytes[start..end])?;
+            start = end;
+        }
+        Ok(())
+    }
+
+    /// Writes `data` as a message on `topic` at log time `t`.
+    fn write(&mut self, topic: Topic, t: f64, data: &[u8]) -> Result<(), delta_dyn::Error> {
         let ns = messages::nanos(t);
         let header = mcap::records::MessageHeader {
             channel_id: self.channels[topic as usize],
@@ -383,26 +431,53 @@ impl McapWriter {
         self.writer
             .as_mut()
             .ok_or_else(|| delta_dyn::Error::Sink("the MCAP log is already finished".into()))?
-            .write_to_known_channel(&header, &self.buf)
+            .write_to_known_channel(&header, data)
             .map_err(mcap_err)?;
         self.counts[topic as usize] += 1;
         Ok(())
     }
 
-    /// Serializes `msg` into the buffer and writes it.
+    /// Writes the summary section, flushes (so that an error of the last
+    /// write is reported, not lost in a drop) and renames the file over the
+    /// requested path. A second call does nothing.
+    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+        let Some(mut w) = self.writer.take() else {
+            return Ok(());
+        };
+        w.finish().map_err(mcap_err)?;
+        w.into_inner().flush().map_err(mcap_err)?;
+        self.file.commit()
+    }
+
+    /// Removes the partial file (the requested path is left untouched).
+    fn abandon(self) {
+        drop(self.writer);
+        self.file.discard();
+    }
+}
+
+impl Encoder {
+    /// Serializes `msg` into `out` on `topic` at `t`.
     fn send(
         &mut self,
+        out: &mut Encoded,
         topic: Topic,
         t: f64,
         msg: &impl serde::Serialize,
     ) -> Result<(), delta_dyn::Error> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, msg).map_err(mcap_err)?;
-        self.write(topic, t)
+        out.push(topic, t, &self.buf);
+        Ok(())
     }
 
     /// A path message: its head, then the kept poses joined.
-    fn send_path(&mut self, topic: Topic, t: f64) -> Result<(), delta_dyn::Error> {
+    fn send_path(
+        &mut self,
+        out: &mut Encoded,
+        topic: Topic,
+        t: f64,
+    ) -> Result<(), delta_dyn::Error> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, &messages::stamp(t)).map_err(mcap_err)?;
         let head = std::mem::take(&mut self.buf);
@@ -421,7 +496,8 @@ impl McapWriter {
             self.buf.extend_from_slice(p);
         }
         self.buf.extend_from_slice(b"]}");
-        self.write(topic, t)
+        out.push(topic, t, &self.buf);
+        Ok(())
     }
 
     fn scene(&self, s: &Sample) -> messages::SceneUpdate {
@@ -443,33 +519,14 @@ impl McapWriter {
         messages::SceneUpdate::delta(s, 2.0 * p.platform_radius_m, [base, arms, forearms])
     }
 
-    /// Removes the partial file (the requested path is left untouched).
-    fn abandon(self) {
-        drop(self.writer);
-        self.file.discard();
-    }
-}
-
-impl Sink for McapWriter {
-    /// Writes the summary section, flushes (so that an error of the last
-    /// write is reported, not lost in a drop) and renames the file over the
-    /// requested path. A second call does nothing.
-    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
-        let Some(mut w) = self.writer.take() else {
-            return Ok(());
-        };
-        w.finish().map_err(mcap_err)?;
-        w.into_inner().flush().map_err(mcap_err)?;
-        self.file.commit()
-    }
-
-    fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
+    /// The messages of sample `s`, into `out`.
+    fn record(&mut self, s: &Sample, out: &mut Encoded) -> Result<(), delta_dyn::Error> {
         let k = self.seen;
         self.seen += 1;
         if self.last_payload != Some(s.payload_kg) {
             if self.last_payload.is_some() {
                 let e = Event::new(s.t, "payload", format!("payload {} kg", s.payload_kg));
-                self.send(Topic::Events, s.t, &e)?;
+                self.send(out, Topic::Events, s.t, &e)?;
             }
             self.last_payload = Some(s.payload_kg);
         }
@@ -477,27 +534,27 @@ impl Sink for McapWriter {
             if self.last_controller.is_some() {
                 let description = format!("controller {} takes over", s.controller);
                 let e = Event::new(s.t, "controller-switch", description);
-                self.send(Topic::Events, s.t, &e)?;
+                self.send(out, Topic::Events, s.t, &e)?;
             }
             self.last_controller = Some(s.controller);
         }
         if k % self.every == 0 {
             cdr::joint_state(&mut self.buf, s);
-            self.write(Topic::JointState, s.t)?;
+            out.push(Topic::JointState, s.t, &self.buf);
             cdr::torque(&mut self.buf, s);
-            self.write(Topic::Torque, s.t)?;
+            out.push(Topic::Torque, s.t, &self.buf);
             cdr::tcp(&mut self.buf, s);
-            self.write(Topic::Tcp, s.t)?;
+            out.push(Topic::Tcp, s.t, &self.buf);
             if let Some(l) = &s.learning {
                 cdr::learning(&mut self.buf, s.t, l);
-                self.write(Topic::Learning, s.t)?;
+                out.push(Topic::Learning, s.t, &self.buf);
             }
         }
         if k % self.scene_every == 0 {
             let scene = self.scene(s);
-            self.send(Topic::Robot, s.t, &scene)?;
+            self.send(out, Topic::Robot, s.t, &scene)?;
             // The platform as a frame, so a 3D panel can follow it.
-            self.send(Topic::Tf, s.t, &messages::FrameTransform::platform(s))?;
+            self.send(out, Topic::Tf, s.t, &messages::FrameTransform::platform(s))?;
         }
         if k % self.every.max(20) == 0 {
             // The paths show the last PATH_POSES poses: bounded messages
@@ -506,7 +563,8 @@ impl Sink for McapWriter {
                 let mut pose = if path.len() == PATH_POSES {
                     path.pop_front().unwrap_or_default()
                 } else {
-                    Vec::new()
+                    // One allocation, not five doublings.
+                    Vec::with_capacity(POSE_JSON_BYTES)
                 };
                 pose.clear();
                 serde_json::to_writer(&mut pose, &Pose::at(x)).map_err(mcap_err)?;
@@ -514,10 +572,10 @@ impl Sink for McapWriter {
             }
         }
         if k % self.path_every == 0 {
-            self.send_path(Topic::PathReference, s.t)?;
-            self.send_path(Topic::PathActual, s.t)?;
+            self.send_path(out, Topic::PathReference, s.t)?;
+            self.send_path(out, Topic::PathActual, s.t)?;
         }
-        self.last_t = s.t;
+        out.samples += 1;
         Ok(())
     }
 }
@@ -527,28 +585,33 @@ fn writer_stopped() -> delta_dyn::Error {
     delta_dyn::Error::Sink("the MCAP log writer stopped".into())
 }
 
-/// Samples handed to the writer thread at a time.
+/// Samples whose messages are handed to the writer thread at a time.
 const BATCH: usize = 256;
 
 /// Batches in flight at most (the simulation waits beyond: bounded memory,
-/// about 0.8 MB).
+/// about 2.6 MB at sim 3's 1.1 KB of messages a sample).
 const IN_FLIGHT: usize = 8;
 
 /// What the writer thread gives back: the writer and its first error.
 type Written = (McapWriter, Result<(), delta_dyn::Error>);
 
-/// Streams a run into an MCAP file, serialized and compressed on a writer
-/// thread of its own: the simulation hands over batches of samples and
-/// goes on, so a logged run takes about the longer of the two, not their
-/// sum (`docs/PERFORMANCE.md`).
+/// Streams a run into an MCAP file on a writer thread of its own: the
+/// run's thread serializes each sample's messages and hands them over in
+/// batches, the writer thread writes (and compresses) them, so a logged
+/// run takes about the longer of the two, not their sum
+/// (`docs/PERFORMANCE.md`).
 ///
 /// The file is written to a temporary file beside the requested path and
 /// renamed over it by [`finish`](Sink::finish); dropped without it (or
 /// [`abandon`](Self::abandon)ed), nothing appears at the path. A write
 /// error on the writer thread stops the run at its next sample.
 pub struct McapSink {
-    batch: Vec<Sample>,
-    to_writer: Option<std::sync::mpsc::SyncSender<Vec<Sample>>>,
+    encoder: Encoder,
+    batch: Encoded,
+    to_writer: Option<std::sync::mpsc::SyncSender<Encoded>>,
+    /// Batches the writer has written, emptied, for reuse (their buffers
+    /// keep their capacity: no allocation per batch).
+    recycled: std::sync::mpsc::Receiver<Encoded>,
     worker: Option<std::thread::JoinHandle<Written>>,
     failed: std::sync::Arc<std::sync::atomic::AtomicBool>,
     /// The writer, back from its thread.
@@ -563,27 +626,32 @@ impl McapSink {
     /// here.
     pub fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
         use std::sync::atomic::{AtomicBool, Ordering};
-        let mut writer = McapWriter::create(path, options)?;
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(IN_FLIGHT);
+        let (mut writer, encoder) = McapWriter::create(path, options)?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Encoded>(IN_FLIGHT);
+        let (give_back, recycled) = std::sync::mpsc::channel::<Encoded>();
         let failed = std::sync::Arc::new(AtomicBool::new(false));
         let flag = failed.clone();
         let worker = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || {
-                for batch in rx {
-                    for s in &batch {
-                        if let Err(e) = writer.record(s) {
-                            flag.store(true, Ordering::Release);
-                            return (writer, Err(e));
-                        }
+                for mut batch in rx {
+                    if let Err(e) = writer.write_all(&batch) {
+                        flag.store(true, Ordering::Release);
+                        return (writer, Err(e));
                     }
+                    batch.clear();
+                    // The run may be over and the receiver gone: then the
+                    // buffer is simply dropped.
+                    let _ = give_back.send(batch);
                 }
                 (writer, Ok(()))
             })
             .map_err(|e| delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")))?;
         Ok(Self {
-            batch: Vec::with_capacity(BATCH),
+            encoder,
+            batch: Encoded::default(),
             to_writer: Some(tx),
+            recycled,
             worker: Some(worker),
             failed,
             done: None,
@@ -595,7 +663,7 @@ impl McapSink {
     /// back with its error, if any.
     fn join(&mut self) -> Result<(), delta_dyn::Error> {
         if let Some(tx) = self.to_writer.take() {
-            if !self.batch.is_empty() {
+            if !self.batch.messages.is_empty() {
                 // A closed channel means the writer stopped: its error is
                 // returned below.
                 let _ = tx.send(std::mem::take(&mut self.batch));
@@ -648,9 +716,22 @@ impl Sink for McapSink {
         if self.failed.load(std::sync::atomic::Ordering::Acquire) {
             return Err(self.stopped_error());
         }
-        self.batch.push(*s);
-        if self.batch.len() == BATCH {
-            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        if self.to_writer.is_none() {
+            return Err(delta_dyn::Error::Sink(
+                "the MCAP log is already finished".into(),
+            ));
+        }
+        self.encoder.record(s, &mut self.batch)?;
+        if self.batch.samples == BATCH {
+            // A batch the writer is done with, or one as large as this one
+            // (grown once, not by doubling: its reallocations were a tenth
+            // of the run's thread's logging work).
+            let next = self.recycled.try_recv().unwrap_or_else(|_| Encoded {
+                bytes: Vec::with_capacity(self.batch.bytes.len()),
+                messages: Vec::with_capacity(self.batch.messages.len()),
+                samples: 0,
+            });
+            let full = std::mem::replace(&mut self.batch, next);
             let Some(tx) = &self.to_writer else {
                 return Err(delta_dyn::Error::Sink(
                     "the MCAP log is already finished".into(),
