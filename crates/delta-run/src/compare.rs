@@ -1,6 +1,6 @@
 //! Several controllers on the same scenario, one report each.
 
-use crate::{Job, Outcome, Outputs, controller_for};
+use crate::{Outcome, Outputs, controller_for, run_checked};
 use delta_dyn::{
     Cancel, ControllerConfig, ControllerKind, Error, Report, RunSpec, Tuning, WorkspaceChecks,
 };
@@ -55,8 +55,7 @@ impl Comparison {
         let checks = WorkspaceChecks::new();
         let mut reports = Vec::new();
         for s in &self.specs {
-            let job = Job::new(checks.validate(s.clone())?, &Outputs::default())?;
-            match job.run(cancel, None)? {
+            match run_checked(s.clone(), &Outputs::default(), cancel, &checks)? {
                 Outcome::Completed { report, .. } => reports.push(*report),
                 Outcome::Interrupted { .. } => return Ok(None),
             }

@@ -4,7 +4,9 @@
 //! appears at its path only when complete.
 
 use crate::plots::write_plots;
-use delta_dyn::{Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun};
+use delta_dyn::{
+    Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun, WorkspaceChecks,
+};
 use delta_log::{AtomicFile, LogCompression, LogOptions, McapSink};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -308,5 +310,16 @@ impl Job {
 /// # Ok::<(), delta_dyn::Error>(())
 /// ```
 pub fn run(spec: delta_dyn::RunSpec, outputs: &Outputs, cancel: &Cancel) -> Result<Outcome, Error> {
-    Job::new(spec.validate()?, outputs)?.run(cancel, None)
+    run_checked(spec, outputs, cancel, &WorkspaceChecks::new())
+}
+
+/// As [`run`], validated through `checks`: the runs of a batch (a sweep,
+/// a comparison) that share `checks` walk their common trajectory once.
+pub fn run_checked(
+    spec: delta_dyn::RunSpec,
+    outputs: &Outputs,
+    cancel: &Cancel,
+    checks: &WorkspaceChecks,
+) -> Result<Outcome, Error> {
+    Job::new(checks.validate(spec)?, outputs)?.run(cancel, None)
 }

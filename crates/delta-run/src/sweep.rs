@@ -2,7 +2,7 @@
 //! expanded into run descriptions, run in parallel through the one run
 //! function, one row per run written as soon as it finishes.
 
-use crate::{Job, Outcome, Outputs, controller_for};
+use crate::{Outcome, Outputs, controller_for, run_checked};
 use delta_dyn::{
     Cancel, ControllerConfig, ControllerKind, Error, Gaussian, Noise, Report, RunSpec, Tuning,
     WorkspaceChecks,
@@ -395,11 +395,7 @@ pub fn sweep_row(
         source: "sweep".into(),
         ..Outputs::default()
     };
-    let result = checks
-        .validate(r.spec.clone())
-        .and_then(|v| Job::new(v, &outputs))
-        .and_then(|j| j.run(cancel, None));
-    match result {
+    match run_checked(r.spec.clone(), &outputs, cancel, checks) {
         Ok(Outcome::Completed { report, .. }) => Some(Row::of_run(r, Ok(&report))),
         Ok(Outcome::Interrupted { .. }) => None,
         Err(e) => Some(Row::of_run(r, Err(&e))),
