@@ -430,7 +430,7 @@ impl McapWriter {
         self.seq = self.seq.wrapping_add(1);
         self.writer
             .as_mut()
-            .ok_or_else(|| delta_dyn::Error::Sink("the MCAP log is already finished".into()))?
+            .ok_or_else(already_finished)?
             .write_to_known_channel(&header, data)
             .map_err(mcap_err)?;
         self.counts[topic as usize] += 1;
@@ -580,6 +580,11 @@ impl Encoder {
     }
 }
 
+/// The error of a sample or message after the log was finished.
+fn already_finished() -> delta_dyn::Error {
+    delta_dyn::Error::Sink("the MCAP log is already finished".into())
+}
+
 /// The error of a log whose writer thread is gone without one of its own.
 fn writer_stopped() -> delta_dyn::Error {
     delta_dyn::Error::Sink("the MCAP log writer stopped".into())
@@ -716,27 +721,19 @@ impl Sink for McapSink {
         if self.failed.load(std::sync::atomic::Ordering::Acquire) {
             return Err(self.stopped_error());
         }
-        if self.to_writer.is_none() {
-            return Err(delta_dyn::Error::Sink(
-                "the MCAP log is already finished".into(),
-            ));
-        }
+        let Some(tx) = &self.to_writer else {
+            return Err(already_finished());
+        };
         self.encoder.record(s, &mut self.batch)?;
         if self.batch.samples == BATCH {
             // A batch the writer is done with, or one as large as this one
-            // (grown once, not by doubling: its reallocations were a tenth
-            // of the run's thread's logging work).
+            // (allocated once, not grown by doubling).
             let next = self.recycled.try_recv().unwrap_or_else(|_| Encoded {
                 bytes: Vec::with_capacity(self.batch.bytes.len()),
                 messages: Vec::with_capacity(self.batch.messages.len()),
                 samples: 0,
             });
             let full = std::mem::replace(&mut self.batch, next);
-            let Some(tx) = &self.to_writer else {
-                return Err(delta_dyn::Error::Sink(
-                    "the MCAP log is already finished".into(),
-                ));
-            };
             if tx.send(full).is_err() {
                 return Err(self.stopped_error());
             }
