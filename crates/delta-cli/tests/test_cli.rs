@@ -1,16 +1,9 @@
 //! End-to-end tests of the `delta-cli` binary.
 mod common;
 
-use common::{bin, run, tmp};
+use common::{bin, ok, run, tmp};
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{args:?} failed: {err}");
-    String::from_utf8(o.stdout).unwrap()
-}
 
 /// A user error: one line on stderr naming the problem, exit code 2, no
 /// panic or backtrace.

@@ -4,7 +4,7 @@
 //! left half-written.
 mod common;
 
-use common::{bin, run, tmp};
+use common::{bin, ok, run, tmp};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -492,7 +492,7 @@ fn a_rows_file_of_no_known_format_is_refused_and_compare_csv_is_csv() {
     // `compare --csv` writes CSV whatever the name (it was JSON lines for
     // a name ending in .json).
     let csv = d.join("table.json");
-    let o = run(&[
+    ok(&[
         "compare",
         "--preset",
         "sim1",
@@ -503,12 +503,6 @@ fn a_rows_file_of_no_known_format_is_refused_and_compare_csv_is_csv() {
         "--csv",
         csv.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
     assert!(

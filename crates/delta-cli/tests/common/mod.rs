@@ -20,3 +20,11 @@ pub(crate) fn tmp(name: &str) -> PathBuf {
 pub(crate) fn run(args: &[&str]) -> Output {
     bin().args(args).output().expect("the binary runs")
 }
+
+/// Runs the binary with `args`, which must succeed; its standard output.
+pub(crate) fn ok(args: &[&str]) -> String {
+    let o = run(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{args:?} failed: {err}");
+    String::from_utf8(o.stdout).unwrap()
+}
