@@ -7,6 +7,7 @@ pub mod cdr;
 mod inspect;
 mod mcap_log;
 pub mod messages;
+mod seek_buf;
 
 pub use atomic::*;
 pub use inspect::*;

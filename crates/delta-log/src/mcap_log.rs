@@ -6,11 +6,12 @@
 use crate::atomic::AtomicFile;
 use crate::cdr;
 use crate::messages::{self, Event, Pose};
+use crate::seek_buf::SeekBuf;
 use delta_dyn::{Delta, Sample, Sink};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::collections::VecDeque;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 
 /// How the chunks of a log are compressed.
 ///
@@ -136,7 +137,7 @@ pub fn schema(name: &str) -> Value {
 /// [`McapSink`]'s writer: the file, its channels and the message counts.
 struct McapWriter {
     /// `None` once the log is finished.
-    writer: Option<mcap::Writer<BufWriter<std::fs::File>>>,
+    writer: Option<mcap::Writer<SeekBuf<std::fs::File>>>,
     file: AtomicFile,
     /// Channel id per topic, in the order of [`TOPICS`].
     channels: [u16; TOPICS.len()],
@@ -332,7 +333,7 @@ impl McapWriter {
             compression,
         } = options;
         let file = AtomicFile::create_seekable(path)?;
-        let out = BufWriter::new(file.handle().map_err(mcap_err)?);
+        let out = SeekBuf::new(file.handle().map_err(mcap_err)?).map_err(mcap_err)?;
         let mut writer = mcap::WriteOptions::new()
             .compression(match compression {
                 LogCompression::None => None,
