@@ -232,3 +232,54 @@ fn guard_counters_add_and_saturate() {
     );
     assert_eq!(s.total(), u64::MAX, "total saturates too");
 }
+
+/// An update that overflows (a learning rate so large that `dt β / D_f`
+/// is infinite) is refused with the field it would have broken, and the
+/// controller is left as it was: the consequents first, then `q`.
+#[test]
+fn an_overflowing_update_names_its_field_and_changes_nothing() {
+    let cfg = Config::<f64> {
+        beta: f64::MAX,
+        ..Config::default()
+    };
+    let mut ctl = Slit2fnn::<f64, 2, 2>::new(cfg).unwrap();
+    let before = ctl.clone();
+    match ctl.step(0.01, 0.02, 1.0) {
+        Err(Error::NonFiniteUpdate { field, value }) => {
+            assert_eq!(field, "f");
+            assert!(value.is_infinite(), "{value}");
+        }
+        other => panic!("expected an overflow of f, got {other:?}"),
+    }
+    assert_eq!(ctl, before);
+
+    // With every consequent's update finite, the q law overflows alone:
+    // at dt = 1 s, β = MAX/8 and sgn τ_PD ≈ 1 the consequents move by at
+    // most β/D_f ≤ 4β (D_f ≥ 1/4 for 2 × 2 rules), while q moves by
+    // β S/(S² + ε²), more than MAX for ε = 10⁻³ and S of a few hundredths
+    // (checked below).
+    let cfg = Config::<f64> {
+        beta: f64::MAX / 8.0,
+        guards: it2fnn::Guards {
+            q_epsilon: 1e-3,
+            ..Config::<f64>::default().guards
+        },
+        ..Config::default()
+    };
+    let mut p = Params::<f64, 2, 2>::initial(&cfg);
+    p.f = [[0.25, -0.25], [0.5, 0.125]];
+    let mut ctl = Slit2fnn::<f64, 2, 2>::with_params(cfg, p).unwrap();
+    let (e, de) = (1.0, 0.3);
+    let l = ctl.forward(e, de).unwrap();
+    let s: f64 = (0..2)
+        .flat_map(|i| (0..2).map(move |j| (i, j)))
+        .map(|(i, j)| p.f[i][j] * (l.w_lower_norm[i][j] - l.w_upper_norm[i][j]))
+        .sum();
+    assert!(s.abs() > 0.01 && s.abs() < 0.1, "S = {s}");
+    let before = ctl.clone();
+    match ctl.step(e, de, 1.0) {
+        Err(Error::NonFiniteUpdate { field, .. }) => assert_eq!(field, "q"),
+        other => panic!("expected an overflow of q, got {other:?}"),
+    }
+    assert_eq!(ctl, before);
+}
