@@ -321,7 +321,14 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     );
     let mut q_clamped = 0;
     params.q = clamp_counted(q_new, F::zero(), F::one(), &mut q_clamped);
-    let add = |a: &mut u64, b: u32| *a = a.saturating_add(u64::from(b));
+    // A counter is touched only when its guard acted: most are not, most
+    // steps, and a 64-bit saturating add is about seven instructions on
+    // the Cortex-M4F against two for the test.
+    let add = |a: &mut u64, b: u32| {
+        if b != 0 {
+            *a = a.saturating_add(u64::from(b));
+        }
+    };
     add(&mut stats.f_bounded, f_bounded);
     add(&mut stats.breakpoint, n.breakpoint);
     add(&mut stats.c_bounded, n.c_bounded);
