@@ -5,7 +5,8 @@
 //! [`std::io::BufWriter`]'s `Seek` flushes its buffer and makes an `lseek`
 //! system call for each of them, even for `SeekFrom::Current(0)`. Measured
 //! on sim 3 (`strace -c`): 1,285 `write` and 210 `lseek` calls a run with
-//! an 8 KiB `BufWriter`, 154 and 210 with a 1 MiB one. [`SeekBuf`] answers
+//! an 8 KiB `BufWriter`, 154 and 210 with a 1 MiB one, 32 and 23 with
+//! this one. [`SeekBuf`] answers
 //! position queries from its own count, and flushes only when its buffer is
 //! full, when the writer really seeks (twice a chunk, to fill in the chunk
 //! header), and at [`flush`](Write::flush).

@@ -143,7 +143,9 @@ impl<F: Real, const I: usize, const J: usize> Params<F, I, J> {
     ///
     /// The inputs must be finite and the parameters valid (as
     /// [`validate`](Self::validate) checks); the controller guarantees both.
-    #[inline(always)]
+    // Inlined into the step, the layers the learning laws do not read are
+    // never stored (docs/PERFORMANCE.md: −50 instructions on x86).
+    #[inline]
     pub fn forward(&self, e: F, de: F) -> Layers<F, I, J> {
         let mu_e = fuzzify(&self.mf_e, e);
         let mu_de = fuzzify(&self.mf_de, de);
