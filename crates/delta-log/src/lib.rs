@@ -5,6 +5,7 @@
 mod atomic;
 pub mod cdr;
 mod inspect;
+mod json_template;
 mod mcap_log;
 pub mod messages;
 mod seek_buf;

@@ -5,9 +5,10 @@
 
 use crate::atomic::AtomicFile;
 use crate::cdr;
-use crate::messages::{self, Event, Pose};
+use crate::json_template::{JsonTemplate, placeholder};
+use crate::messages::{self, Event, FrameTransform, Pose, SceneUpdate, Stamp, stamp};
 use crate::seek_buf::SeekBuf;
-use delta_dyn::{Delta, Sample, Sink};
+use delta_dyn::{Delta, Sample, Sink, Vector3};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::collections::VecDeque;
@@ -153,11 +154,13 @@ struct McapWriter {
 ///
 /// The numeric channels are written in CDR ([`crate::cdr`]), the others
 /// serialized straight from typed structs ([`crate::messages`]), all into
-/// one reused buffer: no JSON value trees and no float formatting on the
-/// hot path. The tool paths keep each pose's JSON once and join the last
-/// 500 for each path message.
+/// one reused buffer: no JSON value trees. The scene, frame and pose
+/// messages are written from templates ([`Templates`]), formatting only
+/// the numbers that change. The tool paths keep each pose's JSON once and
+/// join the last 500 for each path message.
 struct Encoder {
     robot: Delta,
+    templates: Templates,
     every: usize,
     scene_every: usize,
     path_every: usize,
@@ -383,6 +386,7 @@ impl McapWriter {
         let steps_per = |hz: f64| ((1.0 / (hz * dt_s)).round() as usize).max(1);
         let every = log_rate_hz.map_or(1, steps_per);
         let encoder = Encoder {
+            templates: Templates::new(&robot)?,
             robot,
             every,
             scene_every: every.max(steps_per(50.0)),
@@ -457,6 +461,101 @@ impl McapWriter {
     }
 }
 
+/// The JSON messages written from templates ([`crate::json_template`]),
+/// made once per log from the robot's geometry.
+struct Templates {
+    /// `/robot`: the numbers of [`scene_numbers`].
+    scene: JsonTemplate<24>,
+    /// `/tf`: the platform's position.
+    tf: JsonTemplate<3>,
+    /// A path's pose: the tool's position.
+    pose: JsonTemplate<3>,
+}
+
+impl Templates {
+    fn new(robot: &Delta) -> Result<Self, delta_dyn::Error> {
+        let v = |k: usize| Vector3::new(placeholder(k), placeholder(k + 1), placeholder(k + 2));
+        let (elbows, joints) = ([v(6), v(9), v(12)], [v(15), v(18), v(21)]);
+        let scene = scene_at(robot, Stamp::PLACEHOLDER, &v(0), &v(3), &elbows, &joints);
+        let tf = FrameTransform::platform_at(Stamp::PLACEHOLDER, &v(0));
+        // The placeholders are negative and of the order of 1e-300: no
+        // valid robot has such a length, so the templates are always made.
+        fn made<const N: usize>(
+            t: Option<JsonTemplate<N>>,
+            what: &str,
+        ) -> Result<JsonTemplate<N>, delta_dyn::Error> {
+            t.ok_or_else(|| {
+                delta_dyn::Error::Sink(format!("the MCAP log's {what} template could not be made"))
+            })
+        }
+        Ok(Self {
+            scene: made(JsonTemplate::new(&scene, true), "scene")?,
+            tf: made(JsonTemplate::new(&tf, true), "frame")?,
+            pose: made(JsonTemplate::new(&Pose::at(&v(0)), false), "pose")?,
+        })
+    }
+}
+
+/// The elbows at joint angles `q`, and the forearms' platform ends with the
+/// platform at `x` (m).
+fn moving_points(
+    robot: &Delta,
+    q: &Vector3<f64>,
+    x: &Vector3<f64>,
+) -> ([Vector3<f64>; 3], [Vector3<f64>; 3]) {
+    let r = robot.params().platform_radius_m;
+    (
+        core::array::from_fn(|i| robot.elbow(i, q[i])),
+        core::array::from_fn(|i| x + robot.arm_direction(i) * r),
+    )
+}
+
+/// The numbers of a scene message that change, in the order of its
+/// template: the platform, the target, the elbows, the forearms' ends.
+fn scene_numbers(
+    x: &Vector3<f64>,
+    x_ref: &Vector3<f64>,
+    elbows: &[Vector3<f64>; 3],
+    joints: &[Vector3<f64>; 3],
+) -> [f64; 24] {
+    let mut n = [0.0; 24];
+    let points = [x, x_ref].into_iter().chain(elbows).chain(joints);
+    for (chunk, p) in n.chunks_exact_mut(3).zip(points) {
+        chunk.copy_from_slice(p.as_slice());
+    }
+    n
+}
+
+/// The scene message: the base and the shoulders from the robot, the rest
+/// from the moving points.
+fn scene_at(
+    robot: &Delta,
+    timestamp: Stamp,
+    x: &Vector3<f64>,
+    x_ref: &Vector3<f64>,
+    elbows: &[Vector3<f64>; 3],
+    joints: &[Vector3<f64>; 3],
+) -> SceneUpdate {
+    let p = robot.params();
+    let mut base = Vec::with_capacity(4);
+    let mut arms = Vec::with_capacity(6);
+    let mut forearms = Vec::with_capacity(6);
+    for i in 0..3 {
+        let shoulder = robot.arm_direction(i) * p.base_radius_m;
+        base.push(messages::Point::from(&shoulder));
+        arms.extend([messages::Point::from(&shoulder), (&elbows[i]).into()]);
+        forearms.extend([messages::Point::from(&elbows[i]), (&joints[i]).into()]);
+    }
+    base.push(base[0]);
+    SceneUpdate::at(
+        timestamp,
+        x,
+        x_ref,
+        2.0 * p.platform_radius_m,
+        [base, arms, forearms],
+    )
+}
+
 impl Encoder {
     /// Serializes `msg` into `out` on `topic` at `t`.
     fn send(
@@ -501,25 +600,6 @@ impl Encoder {
         Ok(())
     }
 
-    fn scene(&self, s: &Sample) -> messages::SceneUpdate {
-        let r = &self.robot;
-        let p = r.params();
-        let mut base = Vec::with_capacity(4);
-        let mut arms = Vec::with_capacity(6);
-        let mut forearms = Vec::with_capacity(6);
-        for i in 0..3 {
-            let u = r.arm_direction(i);
-            let shoulder = u * p.base_radius_m;
-            let elbow = r.elbow(i, s.q[i]);
-            let joint = s.x + u * p.platform_radius_m;
-            base.push(messages::Point::from(&shoulder));
-            arms.extend([messages::Point::from(&shoulder), (&elbow).into()]);
-            forearms.extend([messages::Point::from(&elbow), (&joint).into()]);
-        }
-        base.push(base[0]);
-        messages::SceneUpdate::delta(s, 2.0 * p.platform_radius_m, [base, arms, forearms])
-    }
-
     /// The messages of sample `s`, into `out`.
     fn record(&mut self, s: &Sample, out: &mut Encoded) -> Result<(), delta_dyn::Error> {
         let k = self.seen;
@@ -552,10 +632,23 @@ impl Encoder {
             }
         }
         if k % self.scene_every == 0 {
-            let scene = self.scene(s);
-            self.send(out, Topic::Robot, s.t, &scene)?;
+            let (elbows, joints) = moving_points(&self.robot, &s.q, &s.x);
+            let numbers = scene_numbers(&s.x, &s.x_ref, &elbows, &joints);
+            self.buf.clear();
+            let t = stamp(s.t);
+            self.templates
+                .scene
+                .write(&mut self.buf, t, &numbers)
+                .map_err(mcap_err)?;
+            out.push(Topic::Robot, s.t, &self.buf);
             // The platform as a frame, so a 3D panel can follow it.
-            self.send(out, Topic::Tf, s.t, &messages::FrameTransform::platform(s))?;
+            self.buf.clear();
+            let x = [s.x.x, s.x.y, s.x.z];
+            self.templates
+                .tf
+                .write(&mut self.buf, t, &x)
+                .map_err(mcap_err)?;
+            out.push(Topic::Tf, s.t, &self.buf);
         }
         if k % self.every.max(20) == 0 {
             // The paths show the last PATH_POSES poses: bounded messages
@@ -568,7 +661,12 @@ impl Encoder {
                     Vec::with_capacity(POSE_JSON_BYTES)
                 };
                 pose.clear();
-                serde_json::to_writer(&mut pose, &Pose::at(x)).map_err(mcap_err)?;
+                let x = [x.x, x.y, x.z];
+                // A pose has no stamp: the one passed fills no hole.
+                self.templates
+                    .pose
+                    .write(&mut pose, Stamp::PLACEHOLDER, &x)
+                    .map_err(mcap_err)?;
                 path.push_back(pose);
             }
         }
@@ -759,5 +857,54 @@ impl Drop for McapSink {
     /// Stops the writer thread; the writer then drops its temporary file.
     fn drop(&mut self) {
         let _ = self.join();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use delta_dyn::DeltaParams;
+
+    /// The templates write the bytes serde writes for the typed messages,
+    /// for two robots and poses all over (and off) the workspace.
+    #[test]
+    fn templates_write_what_serde_writes() {
+        let odd = DeltaParams {
+            base_radius_m: 0.1234567,
+            platform_radius_m: 0.0371,
+            shoulder_angles_deg: [0.0, 115.5, 240.0],
+            ..DeltaParams::default()
+        };
+        for params in [DeltaParams::default(), odd] {
+            let robot = Delta::new(params).unwrap();
+            let tpl = Templates::new(&robot).unwrap();
+            let mut seed = 0x2545_f491_4f6c_dd1du64;
+            let mut uniform = |lo: f64, hi: f64| {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for k in 0..500 {
+                let t = k as f64 * 0.0213;
+                let mut v =
+                    || Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.2, 0.0));
+                let (q, x, x_ref) = (v(), v(), v());
+                let (elbows, joints) = moving_points(&robot, &q, &x);
+                let scene = scene_at(&robot, stamp(t), &x, &x_ref, &elbows, &joints);
+                let mut out = Vec::new();
+                let numbers = scene_numbers(&x, &x_ref, &elbows, &joints);
+                tpl.scene.write(&mut out, stamp(t), &numbers).unwrap();
+                assert_eq!(out, serde_json::to_vec(&scene).unwrap(), "scene {k}");
+                let xs = [x.x, x.y, x.z];
+                out.clear();
+                tpl.tf.write(&mut out, stamp(t), &xs).unwrap();
+                let tf = FrameTransform::platform_at(stamp(t), &x);
+                assert_eq!(out, serde_json::to_vec(&tf).unwrap(), "tf {k}");
+                out.clear();
+                tpl.pose.write(&mut out, stamp(t), &xs).unwrap();
+                assert_eq!(out, serde_json::to_vec(&Pose::at(&x)).unwrap(), "pose {k}");
+            }
+        }
     }
 }

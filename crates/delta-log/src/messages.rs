@@ -18,6 +18,15 @@ pub struct Stamp {
     nsec: u64,
 }
 
+impl Stamp {
+    /// The stamp a message template is made with
+    /// ([`crate::json_template`]): no log reaches 4·10⁹ s.
+    pub(crate) const PLACEHOLDER: Stamp = Stamp {
+        sec: 4_000_000_001,
+        nsec: 987_654_321,
+    };
+}
+
 /// The time `t` (s) as a Foxglove time.
 pub fn stamp(t: f64) -> Stamp {
     let ns = nanos(t);
@@ -109,11 +118,16 @@ pub struct FrameTransform {
 impl FrameTransform {
     /// The platform at `s.x`.
     pub fn platform(s: &Sample) -> Self {
+        Self::platform_at(stamp(s.t), &s.x)
+    }
+
+    /// The platform at `x` (m) at `timestamp`.
+    pub(crate) fn platform_at(timestamp: Stamp, x: &Vector3<f64>) -> Self {
         Self {
-            timestamp: stamp(s.t),
+            timestamp,
             parent_frame_id: "world",
             child_frame_id: "platform",
-            translation: (&s.x).into(),
+            translation: x.into(),
             rotation: IDENTITY,
         }
     }
@@ -181,7 +195,19 @@ impl SceneUpdate {
     /// The robot at sample `s`, the platform `platform_m` wide, and the
     /// polylines `[base (closed), arms, forearms]` (segments as point
     /// pairs for the last two).
-    pub fn delta(s: &Sample, platform_m: f64, [base, arms, forearms]: [Vec<Point>; 3]) -> Self {
+    pub fn delta(s: &Sample, platform_m: f64, lines: [Vec<Point>; 3]) -> Self {
+        Self::at(stamp(s.t), &s.x, &s.x_ref, platform_m, lines)
+    }
+
+    /// [`delta`](Self::delta) at `timestamp`, the platform at `x` and the
+    /// target at `x_ref` (m).
+    pub(crate) fn at(
+        timestamp: Stamp,
+        x: &Vector3<f64>,
+        x_ref: &Vector3<f64>,
+        platform_m: f64,
+        [base, arms, forearms]: [Vec<Point>; 3],
+    ) -> Self {
         let origin = Pose::at(&Vector3::zeros());
         let line = |kind, points, thickness, color| Line {
             kind,
@@ -196,7 +222,7 @@ impl SceneUpdate {
         Self {
             deletions: [],
             entities: [Entity {
-                timestamp: stamp(s.t),
+                timestamp,
                 frame_id: "world",
                 id: "delta",
                 lifetime: stamp(0.0),
@@ -208,7 +234,7 @@ impl SceneUpdate {
                 texts: [],
                 models: [],
                 cubes: [Primitive {
-                    pose: Pose::at(&s.x),
+                    pose: Pose::at(x),
                     size: Point {
                         x: platform_m,
                         y: platform_m,
@@ -217,7 +243,7 @@ impl SceneUpdate {
                     color: color(0.9, 0.6, 0.1),
                 }],
                 spheres: [Primitive {
-                    pose: Pose::at(&s.x_ref),
+                    pose: Pose::at(x_ref),
                     size: Point {
                         x: 0.01,
                         y: 0.01,
