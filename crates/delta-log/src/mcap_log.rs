@@ -17,7 +17,7 @@ use std::io::Write;
 /// How the chunks of a log are compressed.
 ///
 /// Measured on sim 3 fully logged at 1 kHz (`docs/PERFORMANCE.md`): none
-/// 10.5 MB, 2.6–2.9 × the unlogged run's wall time (medians of rounds in
+/// 10.5 MB, 2.5–2.9 × the unlogged run's wall time (medians of rounds in
 /// turns), lz4 5.4 MB about 3.5 ×, zstd (level 1) 4.4 MB about 3.5 ×
 /// (`delta-cli run --preset sim3`, 7 rounds). The compressors are fed the
 /// records a few bytes at a time by the `mcap` crate, so their cost is
