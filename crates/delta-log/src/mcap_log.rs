@@ -579,10 +579,8 @@ impl Encoder {
         t: f64,
     ) -> Result<(), delta_dyn::Error> {
         self.buf.clear();
-        serde_json::to_writer(&mut self.buf, &messages::stamp(t)).map_err(mcap_err)?;
-        let head = std::mem::take(&mut self.buf);
         self.buf.extend_from_slice(b"{\"timestamp\":");
-        self.buf.extend_from_slice(&head);
+        serde_json::to_writer(&mut self.buf, &messages::stamp(t)).map_err(mcap_err)?;
         self.buf
             .extend_from_slice(b",\"frame_id\":\"world\",\"poses\":[");
         let poses = match topic {
