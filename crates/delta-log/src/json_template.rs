@@ -36,14 +36,44 @@ pub(crate) fn placeholder(k: usize) -> f64 {
     -1.234_567_890_123_4e-300 * (k as f64 + 1.0)
 }
 
-/// Where `pat` occurs in `text` as a whole JSON value: preceded by `:`,
-/// `,` or `[`, and followed by `,`, `}` or `]`.
-fn values_at(text: &[u8], pat: &[u8]) -> Vec<usize> {
-    let before = |i: usize| i > 0 && matches!(text[i - 1], b':' | b',' | b'[');
-    let after = |j: usize| j < text.len() && matches!(text[j], b',' | b'}' | b']');
-    (0..text.len().saturating_sub(pat.len() - 1))
-        .filter(|&i| &text[i..i + pat.len()] == pat && before(i) && after(i + pat.len()))
-        .collect()
+/// Where the placeholders stand in `text` as whole JSON values (after `:`,
+/// `,` or `[`, before `,`, `}` or `]`), in one pass: `(start, end, hole)`
+/// in order, none overlapping. `numbers[k]` is the text of
+/// [`placeholder`]`(k)`, `stamp` that of [`Stamp::PLACEHOLDER`].
+fn holes_in(text: &[u8], numbers: &[Vec<u8>], stamp: Option<&[u8]>) -> Vec<(usize, usize, Hole)> {
+    let ends_value = |b: u8| matches!(b, b',' | b'}' | b']');
+    let mut cuts = Vec::new();
+    let mut i = 1;
+    while i < text.len() {
+        if !matches!(text[i - 1], b':' | b',' | b'[') {
+            i += 1;
+            continue;
+        }
+        let rest = &text[i..];
+        let whole = |len: usize| rest.get(len).is_some_and(|&b| ends_value(b));
+        let hole = match stamp {
+            Some(p) if rest.starts_with(p) && whole(p.len()) => Some((p.len(), Hole::Stamp)),
+            _ => {
+                let len = rest
+                    .iter()
+                    .position(|&b| ends_value(b))
+                    .unwrap_or(rest.len());
+                let token = &rest[..len];
+                numbers
+                    .iter()
+                    .position(|p| p[..] == *token)
+                    .map(|k| (len, Hole::Number(k)))
+            }
+        };
+        match hole {
+            Some((len, hole)) => {
+                cuts.push((i, i + len, hole));
+                i += len;
+            }
+            None => i += 1,
+        }
+    }
+    cuts
 }
 
 impl<const N: usize> JsonTemplate<N> {
@@ -51,24 +81,21 @@ impl<const N: usize> JsonTemplate<N> {
     /// for the numbers to fill in and, if `with_stamp`,
     /// [`Stamp::PLACEHOLDER`] for its time stamp.
     ///
-    /// `None` if a placeholder does not appear in the text, or appears
-    /// where it overlaps another (a message the template cannot
-    /// reproduce: the caller then serializes every message itself).
+    /// `None` if a placeholder does not appear in the text as a whole
+    /// value: a message the template cannot reproduce.
     pub(crate) fn new(msg: &impl Serialize, with_stamp: bool) -> Option<Self> {
         let text = serde_json::to_vec(msg).ok()?;
-        let mut cuts = Vec::new();
-        let numbers = (0..N).map(|k| (Hole::Number(k), serde_json::to_vec(&placeholder(k))));
-        let stamp = with_stamp.then(|| (Hole::Stamp, serde_json::to_vec(&Stamp::PLACEHOLDER)));
-        for (hole, pat) in numbers.chain(stamp) {
-            let pat = pat.ok()?;
-            let found = values_at(&text, &pat);
-            if found.is_empty() {
-                return None;
-            }
-            cuts.extend(found.into_iter().map(|at| (at, at + pat.len(), hole)));
-        }
-        cuts.sort_by_key(|&(at, ..)| at);
-        if cuts.windows(2).any(|w| w[0].1 > w[1].0) {
+        let numbers = (0..N)
+            .map(|k| serde_json::to_vec(&placeholder(k)).ok())
+            .collect::<Option<Vec<_>>>()?;
+        let stamp = if with_stamp {
+            Some(serde_json::to_vec(&Stamp::PLACEHOLDER).ok()?)
+        } else {
+            None
+        };
+        let cuts = holes_in(&text, &numbers, stamp.as_deref());
+        let found = |h: Hole| cuts.iter().any(|&(.., c)| c == h);
+        if !((0..N).all(|k| found(Hole::Number(k))) && (!with_stamp || found(Hole::Stamp))) {
             return None;
         }
         let mut parts = Vec::with_capacity(cuts.len() + 1);
