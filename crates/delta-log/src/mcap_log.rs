@@ -148,13 +148,14 @@ struct McapWriter {
 }
 
 /// Turns samples into the log's messages, on the run's thread, so that
-/// the writer thread only writes. Measured on sim 3 logged at 1 kHz: 125 M
-/// instructions on the run's thread (77.5 M of them the simulation) and
-/// 77 M on the writer's, where the writer alone took 121 M before.
+/// the writer thread only writes. Measured on sim 3 logged at 1 kHz
+/// (`docs/PERFORMANCE.md`): about 105 M instructions on the run's thread
+/// (77.5 M of them the simulation) and 81 M on the writer's, where the
+/// writer alone took 121 M when it also serialized.
 ///
-/// The numeric channels are written in CDR ([`crate::cdr`]), the others
-/// serialized straight from typed structs ([`crate::messages`]), all into
-/// one reused buffer: no JSON value trees. The scene, frame and pose
+/// The numeric channels are written in CDR ([`crate::cdr`]) and copied
+/// into the batch; the others are serialized straight from typed structs
+/// ([`crate::messages`]) into the batch: no JSON value trees. The scene, frame and pose
 /// messages are written from templates ([`Templates`]), formatting only
 /// the numbers that change. The tool paths keep each pose's JSON once and
 /// join the last 500 for each path message.
@@ -169,6 +170,8 @@ struct Encoder {
     last_controller: Option<usize>,
     path_ref: VecDeque<Vec<u8>>,
     path_act: VecDeque<Vec<u8>>,
+    /// The CDR messages' buffer ([`cdr`]'s writers replace what it holds,
+    /// so they do not write into a batch in place as the JSON ones do).
     buf: Vec<u8>,
 }
 
@@ -187,6 +190,23 @@ impl Encoded {
         self.messages.push((topic, t, self.bytes.len()));
     }
 
+    /// [`push`](Self::push) of the message `write` appends to the bytes,
+    /// written in place; on an error the bytes are as they were.
+    fn push_written<E>(
+        &mut self,
+        topic: Topic,
+        t: f64,
+        write: impl FnOnce(&mut Vec<u8>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let start = self.bytes.len();
+        if let Err(e) = write(&mut self.bytes) {
+            self.bytes.truncate(start);
+            return Err(e);
+        }
+        self.messages.push((topic, t, self.bytes.len()));
+        Ok(())
+    }
+
     fn clear(&mut self) {
         self.bytes.clear();
         self.messages.clear();
@@ -195,7 +215,7 @@ impl Encoded {
 }
 
 /// Index of each topic in [`TOPICS`].
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 enum Topic {
     JointState = 0,
     Torque,
@@ -559,43 +579,48 @@ fn scene_at(
 impl Encoder {
     /// Serializes `msg` into `out` on `topic` at `t`.
     fn send(
-        &mut self,
         out: &mut Encoded,
         topic: Topic,
         t: f64,
         msg: &impl serde::Serialize,
     ) -> Result<(), delta_dyn::Error> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg).map_err(mcap_err)?;
-        out.push(topic, t, &self.buf);
-        Ok(())
+        out.push_written(topic, t, |bytes| serde_json::to_writer(bytes, msg))
+            .map_err(mcap_err)
     }
 
-    /// A path message: its head, then the kept poses joined.
-    fn send_path(
-        &mut self,
+    /// Writes the message of `template` with `numbers` and the stamp of `t`
+    /// into `out` on `topic` at `t`: [`send`](Self::send) for a template.
+    fn send_template<const N: usize>(
         out: &mut Encoded,
         topic: Topic,
         t: f64,
+        template: &JsonTemplate<N>,
+        numbers: &[f64; N],
     ) -> Result<(), delta_dyn::Error> {
-        self.buf.clear();
-        self.buf.extend_from_slice(b"{\"timestamp\":");
-        serde_json::to_writer(&mut self.buf, &messages::stamp(t)).map_err(mcap_err)?;
-        self.buf
-            .extend_from_slice(b",\"frame_id\":\"world\",\"poses\":[");
+        out.push_written(topic, t, |bytes| template.write(bytes, stamp(t), numbers))
+            .map_err(mcap_err)
+    }
+
+    /// A path message into `out`: its head, then the kept poses joined.
+    fn send_path(&self, out: &mut Encoded, topic: Topic, t: f64) -> Result<(), delta_dyn::Error> {
         let poses = match topic {
             Topic::PathReference => &self.path_ref,
             _ => &self.path_act,
         };
-        for (k, p) in poses.iter().enumerate() {
-            if k > 0 {
-                self.buf.push(b',');
+        out.push_written(topic, t, |bytes| {
+            bytes.extend_from_slice(b"{\"timestamp\":");
+            serde_json::to_writer(&mut *bytes, &messages::stamp(t))?;
+            bytes.extend_from_slice(b",\"frame_id\":\"world\",\"poses\":[");
+            for (k, p) in poses.iter().enumerate() {
+                if k > 0 {
+                    bytes.push(b',');
+                }
+                bytes.extend_from_slice(p);
             }
-            self.buf.extend_from_slice(p);
-        }
-        self.buf.extend_from_slice(b"]}");
-        out.push(topic, t, &self.buf);
-        Ok(())
+            bytes.extend_from_slice(b"]}");
+            Ok::<(), serde_json::Error>(())
+        })
+        .map_err(mcap_err)
     }
 
     /// The messages of sample `s`, into `out`.
@@ -605,7 +630,7 @@ impl Encoder {
         if self.last_payload != Some(s.payload_kg) {
             if self.last_payload.is_some() {
                 let e = Event::new(s.t, "payload", format!("payload {} kg", s.payload_kg));
-                self.send(out, Topic::Events, s.t, &e)?;
+                Self::send(out, Topic::Events, s.t, &e)?;
             }
             self.last_payload = Some(s.payload_kg);
         }
@@ -613,7 +638,7 @@ impl Encoder {
             if self.last_controller.is_some() {
                 let description = format!("controller {} takes over", s.controller);
                 let e = Event::new(s.t, "controller-switch", description);
-                self.send(out, Topic::Events, s.t, &e)?;
+                Self::send(out, Topic::Events, s.t, &e)?;
             }
             self.last_controller = Some(s.controller);
         }
@@ -632,21 +657,11 @@ impl Encoder {
         if k % self.scene_every == 0 {
             let (elbows, joints) = moving_points(&self.robot, &s.q, &s.x);
             let numbers = scene_numbers(&s.x, &s.x_ref, &elbows, &joints);
-            self.buf.clear();
-            let t = stamp(s.t);
-            self.templates
-                .scene
-                .write(&mut self.buf, t, &numbers)
-                .map_err(mcap_err)?;
-            out.push(Topic::Robot, s.t, &self.buf);
+            let scene = &self.templates.scene;
+            Self::send_template(out, Topic::Robot, s.t, scene, &numbers)?;
             // The platform as a frame, so a 3D panel can follow it.
-            self.buf.clear();
             let x = [s.x.x, s.x.y, s.x.z];
-            self.templates
-                .tf
-                .write(&mut self.buf, t, &x)
-                .map_err(mcap_err)?;
-            out.push(Topic::Tf, s.t, &self.buf);
+            Self::send_template(out, Topic::Tf, s.t, &self.templates.tf, &x)?;
         }
         if k % self.every.max(20) == 0 {
             // The paths show the last PATH_POSES poses: bounded messages
@@ -863,6 +878,29 @@ mod tests {
     use super::*;
     use delta_dyn::DeltaParams;
 
+    /// A message written in place that fails leaves the batch as it was:
+    /// no partial bytes for the next message to start with.
+    #[test]
+    fn a_failed_write_in_place_leaves_the_batch_as_it_was() {
+        let mut batch = Encoded::default();
+        batch.push(Topic::Events, 0.5, b"{}");
+        let failed = batch.push_written(Topic::Robot, 1.0, |bytes| {
+            bytes.extend_from_slice(b"{\"half");
+            Err("broken")
+        });
+        assert_eq!(failed, Err("broken"));
+        assert_eq!(batch.bytes, b"{}");
+        assert_eq!(batch.messages, [(Topic::Events, 0.5, 2)]);
+        batch
+            .push_written(Topic::Tf, 2.0, |bytes| {
+                bytes.extend_from_slice(b"[1]");
+                Ok::<(), ()>(())
+            })
+            .unwrap();
+        assert_eq!(batch.bytes, b"{}[1]");
+        assert_eq!(batch.messages[1], (Topic::Tf, 2.0, 5));
+    }
+
     /// The templates write the bytes serde writes for the typed messages,
     /// for two robots and poses all over (and off) the workspace.
     #[test]
@@ -876,13 +914,8 @@ mod tests {
         for params in [DeltaParams::default(), odd] {
             let robot = Delta::new(params).unwrap();
             let tpl = Templates::new(&robot).unwrap();
-            let mut seed = 0x2545_f491_4f6c_dd1du64;
-            let mut uniform = |lo: f64, hi: f64| {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rng = delta_dyn::Gaussian::new(0x2545_f491_4f6c_dd1d);
+            let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * rng.uniform();
             for k in 0..500 {
                 let t = k as f64 * 0.0213;
                 let mut v =
