@@ -497,7 +497,7 @@ impl Templates {
         let v = |k: usize| Vector3::new(placeholder(k), placeholder(k + 1), placeholder(k + 2));
         let (elbows, joints) = ([v(6), v(9), v(12)], [v(15), v(18), v(21)]);
         let scene = scene_at(robot, Stamp::PLACEHOLDER, &v(0), &v(3), &elbows, &joints);
-        let tf = FrameTransform::platform_at(Stamp::PLACEHOLDER, &v(0));
+        let tf = FrameTransform::platform(Stamp::PLACEHOLDER, &v(0));
         // The placeholders are negative and of the order of 1e-300: no
         // valid robot has such a length, so the templates are always made.
         fn made<const N: usize>(
@@ -567,7 +567,7 @@ fn scene_at(
         forearms.extend([messages::Point::from(&elbows[i]), (&joints[i]).into()]);
     }
     base.push(base[0]);
-    SceneUpdate::at(
+    SceneUpdate::delta(
         timestamp,
         x,
         x_ref,
@@ -930,7 +930,7 @@ mod tests {
                 let xs = [x.x, x.y, x.z];
                 out.clear();
                 tpl.tf.write(&mut out, stamp(t), &xs).unwrap();
-                let tf = FrameTransform::platform_at(stamp(t), &x);
+                let tf = FrameTransform::platform(stamp(t), &x);
                 assert_eq!(out, serde_json::to_vec(&tf).unwrap(), "tf {k}");
                 out.clear();
                 tpl.pose.write(&mut out, stamp(t), &xs).unwrap();

@@ -3,7 +3,7 @@
 //! [`schema`](crate::schema) describe, with no value trees built per
 //! message.
 
-use delta_dyn::{Sample, Vector3};
+use delta_dyn::Vector3;
 use serde::Serialize;
 
 /// Nanoseconds of simulation time `t` (s), the log time of its messages.
@@ -116,13 +116,8 @@ pub struct FrameTransform {
 }
 
 impl FrameTransform {
-    /// The platform at `s.x`.
-    pub fn platform(s: &Sample) -> Self {
-        Self::platform_at(stamp(s.t), &s.x)
-    }
-
     /// The platform at `x` (m) at `timestamp`.
-    pub(crate) fn platform_at(timestamp: Stamp, x: &Vector3<f64>) -> Self {
+    pub fn platform(timestamp: Stamp, x: &Vector3<f64>) -> Self {
         Self {
             timestamp,
             parent_frame_id: "world",
@@ -192,16 +187,10 @@ pub struct SceneUpdate {
 }
 
 impl SceneUpdate {
-    /// The robot at sample `s`, the platform `platform_m` wide, and the
-    /// polylines `[base (closed), arms, forearms]` (segments as point
-    /// pairs for the last two).
-    pub fn delta(s: &Sample, platform_m: f64, lines: [Vec<Point>; 3]) -> Self {
-        Self::at(stamp(s.t), &s.x, &s.x_ref, platform_m, lines)
-    }
-
-    /// [`delta`](Self::delta) at `timestamp`, the platform at `x` and the
-    /// target at `x_ref` (m).
-    pub(crate) fn at(
+    /// The robot at `timestamp`: the platform at `x`, `platform_m` wide,
+    /// the target at `x_ref` (m), and the polylines `[base (closed), arms,
+    /// forearms]` (segments as point pairs for the last two).
+    pub fn delta(
         timestamp: Stamp,
         x: &Vector3<f64>,
         x_ref: &Vector3<f64>,
