@@ -34,6 +34,30 @@ proptest! {
         prop_assert!((q2 - q).norm() < 1e-10);
     }
 
+    // The FK's closed form (the circumcentre of the three sphere centres
+    // moved along their normal) against the textbook trilateration in the
+    // frame of the centres, and against its own definition: a point at the
+    // forearm length from every centre, the lower of the two.
+    #[test]
+    fn fk_is_the_lower_point_at_forearm_length_from_the_three_centres(
+        q in proptest::array::uniform3(-0.6f64..1.4),
+    ) {
+        let r = robot();
+        let p = r.params();
+        let q = Vector3::from(q);
+        let centres = [0, 1, 2].map(|i| r.elbow(i, q[i]) - r.arm_direction(i) * p.platform_radius_m);
+        let x = r.forward_kinematics(&q);
+        let frame = trilateration_in_the_frame(&centres, p.forearm_length_m);
+        prop_assert_eq!(x.is_ok(), frame.is_some(), "{:?} / {:?}", x, frame);
+        let Ok(x) = x else { return Ok(()) };
+        let (lower, upper) = frame.unwrap();
+        prop_assert!((x - lower).norm() < 1e-13, "{x} / {lower}");
+        prop_assert!(x.z <= upper.z);
+        for c in centres {
+            prop_assert!(((x - c).norm() - p.forearm_length_m).abs() < 1e-13);
+        }
+    }
+
     #[test]
     fn jacobian_matches_central_differences_of_fk(x in point()) {
         let r = robot();
@@ -195,4 +219,29 @@ fn fk_without_assembly_is_an_error() {
         robot().forward_kinematics(&Vector3::new(f64::NAN, 0.3, 0.3)),
         Err(Error::NoAssembly { .. })
     ));
+}
+
+/// Three spheres of radius `l` meeting, in the frame of their centres
+/// (x along c1 − c0, y in their plane): the lower and the upper point.
+fn trilateration_in_the_frame(
+    c: &[Vector3<f64>; 3],
+    l: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let d = (c[1] - c[0]).norm();
+    let ex = (c[1] - c[0]) / d;
+    let i = ex.dot(&(c[2] - c[0]));
+    let ey = (c[2] - c[0] - ex * i).normalize();
+    let j = ey.dot(&(c[2] - c[0]));
+    let ez = ex.cross(&ey);
+    let x = d / 2.0;
+    let y = (i * i + j * j - 2.0 * i * x) / (2.0 * j);
+    let z2 = l * l - x * x - y * y;
+    if !(z2 >= 0.0) {
+        return None;
+    }
+    let (p, m) = (
+        c[0] + ex * x + ey * y + ez * z2.sqrt(),
+        c[0] + ex * x + ey * y - ez * z2.sqrt(),
+    );
+    Some(if p.z < m.z { (p, m) } else { (m, p) })
 }

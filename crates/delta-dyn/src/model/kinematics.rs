@@ -269,32 +269,35 @@ impl Delta {
         let lb = self.params.forearm_length_m;
         let c = [0, 1, 2].map(|i| self.elbow_sc(i, sc[i].0, sc[i].1) - self.u[i] * r);
         let none = || Error::NoAssembly { q: (*q).into() };
-        // Trilateration in the frame of the three centres.
-        let d21 = c[1] - c[0];
-        let d = d21.norm();
-        // Reciprocals, not three divisions each (the dynamics' hot path).
-        let ex = d21 * (1.0 / d);
-        let d31 = c[2] - c[0];
-        let i = ex.dot(&d31);
-        let ey_raw = d31 - ex * i;
-        let jn = ey_raw.norm();
-        if !(d > 0.0 && jn > 1e-12 * d) {
+        // Trilateration: the point at L_b from the three centres is the
+        // centres' circumcentre `o` moved along the triangle's normal
+        // `n = a × b` (a, b the edges from c_0). In the frame of the
+        // centres (x along a) this takes three square roots and two
+        // divisions, one after the other; written with the Gram quantities
+        // D = |a|², P = a·b, Q = |b|², N = |n|² it takes one of each:
+        //   o = c_0 + a/2 + (D b − P a) (Q − P) / (2N),
+        //   |o − c_0|² = D/4 + D (Q − P)² / (4N),
+        //   x = o ± n √((L_b² − |o − c_0|²) / N).
+        // The forward dynamics wait for this chain four times an RK4 step
+        // (docs/PERFORMANCE.md).
+        let (a, b) = (c[1] - c[0], c[2] - c[0]);
+        let n = a.cross(&b);
+        let (dd, pp, qq, nn) = (a.dot(&a), a.dot(&b), b.dot(&b), n.dot(&n));
+        // Distinct centres not in a line: |a| > 0 and the triangle's
+        // height over a above 1e-12 |a| (N = |a|² h²).
+        if !(dd > 0.0 && nn > 1e-24 * dd * dd) {
             return Err(none());
         }
-        let inv_j = 1.0 / jn;
-        let ey = ey_raw * inv_j;
-        let ez = ex.cross(&ey);
-        // Equal radii: x = d/2, y = (i² + j² − 2 i x) / (2 j).
-        let xx = d / 2.0;
-        let yy = (i * i + jn * jn - 2.0 * i * xx) * (0.5 * inv_j);
-        let zz2 = lb * lb - xx * xx - yy * yy;
+        let inv_n = 1.0 / nn;
+        let k = 0.5 * (qq - pp) * inv_n;
+        let zz2 = lb * lb - 0.25 * dd - (qq - pp) * k * 0.5 * dd;
         if !(zz2 >= 0.0) {
             return Err(none());
         }
-        let zz = zz2.sqrt();
-        let base = c[0] + ex * xx + ey * yy;
-        let (p1, p2) = (base + ez * zz, base - ez * zz);
-        Ok(if p1.z < p2.z { p1 } else { p2 })
+        let t = (zz2 * inv_n).sqrt();
+        let o = c[0] + a * 0.5 + (b * dd - a * pp) * k;
+        // The lower of the two points.
+        Ok(if n.z * t < 0.0 { o + n * t } else { o - n * t })
     }
 
     /// The kinematic quantities at `q` with the tool-centre point `x`
