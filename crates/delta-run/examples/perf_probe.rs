@@ -8,10 +8,11 @@
 //! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` (one `Slit2fnn::step`
 //! on a recorded closed loop), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
+//! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
 //! `sim3` / `sim3-log` (sim 3 without and with a full-rate MCAP log).
 use delta_dyn::{
-    Cancel, ControllerKind, Delta, DeltaParams, Integrator, NullSink, Preset, RunSpec, State,
-    Vector3,
+    Cancel, ControllerKind, Delta, DeltaParams, Integrator, NullSink, Preset, Recorder, RunSpec,
+    State, Vector3,
 };
 use delta_run::Outputs;
 use it2fnn::{Config, Real, Slit2fnn};
@@ -130,6 +131,17 @@ fn main() {
             let t0 = Instant::now();
             for _ in 0..n {
                 black_box(run.run(&mut NullSink, &cancel).expect("runs"));
+            }
+            report(t0, n);
+        }
+        // Sim 1 with PD keeping every sample, as Python's `sim1` does.
+        "sim1-pd-rec" => {
+            let run = sim(Preset::Sim1, true);
+            let t0 = Instant::now();
+            for _ in 0..n {
+                let mut rec = Recorder::new();
+                black_box(run.run(&mut rec, &cancel).expect("runs"));
+                black_box(rec.samples.len());
             }
             report(t0, n);
         }
