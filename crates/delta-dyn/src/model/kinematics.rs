@@ -274,10 +274,10 @@ impl Delta {
         // `n = a × b` (a, b the edges from c_0). In the frame of the
         // centres (x along a) this takes three square roots and two
         // divisions, one after the other; written with the Gram quantities
-        // D = |a|², P = a·b, Q = |b|², N = |n|² it takes one of each:
+        // D = |a|², P = a·b, Q = |b|², N = |n|² it takes one of each, side
+        // by side:
         //   o = c_0 + a/2 + (D b − P a) (Q − P) / (2N),
-        //   |o − c_0|² = D/4 + D (Q − P)² / (4N),
-        //   x = o ± n √((L_b² − |o − c_0|²) / N).
+        //   x = o ± n √((L_b² − D/4) N − D (Q − P)²/4) / N.
         // The forward dynamics wait for this chain four times an RK4 step
         // (docs/PERFORMANCE.md).
         let (a, b) = (c[1] - c[0], c[2] - c[0]);
@@ -288,16 +288,17 @@ impl Delta {
         if !(dd > 0.0 && nn > 1e-24 * dd * dd) {
             return Err(none());
         }
-        let inv_n = 1.0 / nn;
-        let k = 0.5 * (qq - pp) * inv_n;
-        let zz2 = lb * lb - 0.25 * dd - (qq - pp) * k * 0.5 * dd;
-        if !(zz2 >= 0.0) {
+        let qp = qq - pp;
+        // N² times the squared distance from o to the point.
+        let h2 = (lb * lb - 0.25 * dd) * nn - 0.25 * dd * qp * qp;
+        if !(h2 >= 0.0) {
             return Err(none());
         }
-        let t = (zz2 * inv_n).sqrt();
-        let o = c[0] + a * 0.5 + (b * dd - a * pp) * k;
-        // The lower of the two points.
-        Ok(if n.z * t < 0.0 { o + n * t } else { o - n * t })
+        let inv_n = 1.0 / nn;
+        let o = c[0] + a * 0.5 + (b * dd - a * pp) * (0.5 * qp * inv_n);
+        // The lower of the two points: along −n if n points up.
+        let down = if n.z < 0.0 { n } else { -n };
+        Ok(o + down * (h2.sqrt() * inv_n))
     }
 
     /// The kinematic quantities at `q` with the tool-centre point `x`
