@@ -144,27 +144,32 @@ def test_sim1_pd_agrees_with_mujoco_and_reports_the_speed_ratio(capsys):
     # Time per control period, in one process: MuJoCo's mj_step (1 ms, the
     # export's RK4, and MuJoCo's default-style implicitfast) against the
     # project's whole control step (controller, RK4, metrics) as the run
-    # measures it. Reported, never asserted (docs/PERFORMANCE.md).
+    # measures it. Reported, never asserted (docs/PERFORMANCE.md). Rounds in
+    # turns, so that a busy minute of the shared machine slows both sides;
+    # the best of each side over the rounds.
+    sims = {name: load(xml, 1e-3, name) for name in ("RK4", "IMPLICITFAST")}
+
     def mj_us(integrator):
-        m, d = load(xml, 1e-3, integrator)
+        m, d = sims[integrator]
         mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
         n = 4000
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
-            mujoco.mj_step(m, d, nstep=n)
-            best = min(best, (time.perf_counter() - t0) / n)
-        return best * 1e6
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d, nstep=n)
+        return (time.perf_counter() - t0) / n * 1e6
 
-    ours_us = min(slit2fnn.sim1("pd")["wall_time_s"] for _ in range(3)) / len(q) * 1e6
+    rounds = [
+        (mj_us("RK4"), slit2fnn.sim1("pd")["wall_time_s"] / len(q) * 1e6, mj_us("IMPLICITFAST"))
+        for _ in range(7)
+    ]
+    rk4, ours_us, fast = (min(r[i] for r in rounds) for i in range(3))
+    pairs = np.median([r[0] / r[1] for r in rounds])
     slit_us = min(slit2fnn.sim1()["wall_time_s"] for _ in range(3)) / len(q) * 1e6
-    rk4, fast = mj_us("RK4"), mj_us("IMPLICITFAST")
     with capsys.disabled():
         print(
-            f"\n[mujoco] sim 1 PD joint RMSE rel. difference {rel.max():.1e}; per 1 ms period: "
+            f"\n[mujoco] sim 1 PD joint RMSE rel. difference {rel.max():.1e}; per 1 ms period, best of 7 rounds in turns: "
             f"MuJoCo mj_step RK4 {rk4:.2f} us, implicitfast {fast:.2f} us; project PD {ours_us:.2f} us, "
-            f"SLIT2FNN {slit_us:.2f} us; ratio (MuJoCo RK4 / project PD) {rk4 / ours_us:.1f}x, "
-            f"(implicitfast / project PD) {fast / ours_us:.1f}x"
+            f"SLIT2FNN {slit_us:.2f} us; ratio (MuJoCo RK4 / project PD) {rk4 / ours_us:.1f}x "
+            f"(median of the rounds' ratios {pairs:.1f}x), (implicitfast / project PD) {fast / ours_us:.1f}x"
         )
 
 
