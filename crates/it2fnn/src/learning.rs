@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::firing::Layers;
 use crate::membership::{TrapezoidIt2, mf_sign};
 use crate::network::Params;
-use crate::real::{Real, clamp_counted};
+use crate::real::{Real, clamp_counted, clamp_moved};
 
 /// How often each guard acted since construction or the last
 /// [`reset`](GuardStats::reset). Counters saturate at `u64::MAX`.
@@ -140,7 +140,7 @@ fn project_alpha<F: Real>(a: F, c: F, g: &Guards<F>, n: &mut StepCounts) -> F {
 /// MF by MF gives what all the updates and then all the guards would.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn learn_mfs<F: Real, const N: usize>(
+fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
     mfs: &mut [TrapezoidIt2<F>; N],
     bounds: &[[F; 2]; N],
     x: F,
@@ -168,9 +168,12 @@ fn learn_mfs<F: Real, const N: usize>(
             a_lower = a_lower + dt * da_lower;
             a_upper = a_upper + dt * da_upper;
         }
-        // The guards.
-        let c_lower = clamp_counted(m.c_lower + dt * dc_lower, lo, hi, &mut n.c_bounded);
-        let c_upper = clamp_counted(m.c_upper + dt * dc_upper, lo, hi, &mut n.c_bounded);
+        // The guards. Every rate of Eqs. (35)–(38) has the sign of
+        // −β sgn (c > 0, and n > 0 where it divides), and the base points
+        // start within their bounds (validated, then kept there), so a
+        // base point can cross only the bound it moves towards.
+        let c_lower = clamp_moved(m.c_lower + dt * dc_lower, lo, hi, DOWN, &mut n.c_bounded);
+        let c_upper = clamp_moved(m.c_upper + dt * dc_upper, lo, hi, DOWN, &mut n.c_bounded);
         let mut next = TrapezoidIt2 {
             c_lower,
             c_upper,
@@ -208,6 +211,42 @@ impl<F: Real, const I: usize, const J: usize> CBounds<F, I, J> {
             e: core::array::from_fn(|k| cfg.c_bounds(1, k)),
             de: core::array::from_fn(|k| cfg.c_bounds(2, k)),
         }
+    }
+}
+
+/// What one step of Eqs. (31)–(38) reads besides the MFs themselves.
+struct MfStep<F> {
+    x: [F; 2],
+    x_dot: [F; 2],
+    beta_sgn: F,
+    dt: F,
+    kind: Kind,
+}
+
+impl<F: Real> MfStep<F> {
+    /// Both inputs' MFs, their base points moving down (`DOWN`, when
+    /// `β sgn ≥ 0`) or up.
+    #[inline(always)]
+    fn learn<const I: usize, const J: usize, const DOWN: bool>(
+        &self,
+        params: &mut Params<F, I, J>,
+        bounds: &CBounds<F, I, J>,
+        g: &Guards<F>,
+        n: &mut StepCounts,
+    ) {
+        let (x, xd, b, dt, kind) = (self.x, self.x_dot, self.beta_sgn, self.dt, self.kind);
+        learn_mfs::<F, I, DOWN>(&mut params.mf_e, &bounds.e, x[0], xd[0], b, dt, kind, g, n);
+        learn_mfs::<F, J, DOWN>(
+            &mut params.mf_de,
+            &bounds.de,
+            x[1],
+            xd[1],
+            b,
+            dt,
+            kind,
+            g,
+            n,
+        );
     }
 }
 
@@ -297,28 +336,20 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     params.f = f;
     let g = &cfg.guards;
     let mut n = StepCounts::default();
-    learn_mfs(
-        &mut params.mf_e,
-        &bounds.e,
-        layers.x[0],
-        x_dot[0],
+    // The direction the base points move in (`clamp_moved`) is fixed for
+    // the whole step: tested once, not once per base point.
+    let mfs = MfStep {
+        x: layers.x,
+        x_dot,
         beta_sgn,
         dt,
         kind,
-        g,
-        &mut n,
-    );
-    learn_mfs(
-        &mut params.mf_de,
-        &bounds.de,
-        layers.x[1],
-        x_dot[1],
-        beta_sgn,
-        dt,
-        kind,
-        g,
-        &mut n,
-    );
+    };
+    if beta_sgn >= F::zero() {
+        mfs.learn::<I, J, true>(params, bounds, g, &mut n);
+    } else {
+        mfs.learn::<I, J, false>(params, bounds, g, &mut n);
+    }
     let mut q_clamped = 0;
     params.q = clamp_counted(q_new, F::zero(), F::one(), &mut q_clamped);
     // A counter is touched only when its guard acted: most are not, most

@@ -70,3 +70,25 @@ pub(crate) fn clamp_counted<F: Real>(x: F, lo: F, hi: F, count: &mut u32) -> F {
         lo
     }
 }
+
+/// [`clamp_counted`] for `x` moved from a value already in `[lo, hi]` in a
+/// known direction (`down`: not up): only the bound it moved towards can
+/// be crossed, so only that one is compared (one float comparison instead
+/// of two; four instructions each on a Cortex-M4F). A NaN maps to the
+/// bound it is compared with.
+#[inline]
+pub(crate) fn clamp_moved<F: Real>(x: F, lo: F, hi: F, down: bool, count: &mut u32) -> F {
+    if down {
+        if x >= lo {
+            x
+        } else {
+            *count += 1;
+            lo
+        }
+    } else if x <= hi {
+        x
+    } else {
+        *count += 1;
+        hi
+    }
+}
