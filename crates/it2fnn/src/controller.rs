@@ -3,7 +3,10 @@
 use crate::config::Config;
 use crate::error::Error;
 use crate::firing::Layers;
-use crate::learning::{CBounds, GuardStats, Kind, LearnInput, learn};
+use crate::firing::infer;
+use crate::learning::{
+    CBounds, GuardStats, Kind, LearnInput, beta_sgn, fuzzify_for_learning, learn,
+};
 use crate::network::Params;
 use crate::real::Real;
 
@@ -258,37 +261,52 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// `τ_NN` at `(e, ė)` and, unless frozen or `saturated`, one learning
     /// step with `tau_fb` as the sliding variable. Inputs already checked.
     fn learn_beside(&mut self, e: F, de: F, tau_fb: F, dt: F, saturated: bool) -> Result<F, Error> {
-        let layers = self.params.forward(e, de);
-        let tau_nn = layers.tau_nn;
         // What the drive applies must be a number: checked before anything
         // is learned, so a refused step changes nothing.
-        input(
-            "tau",
-            tau_fb - tau_nn,
-            true,
-            "finite values (τ_fb − τ_NN overflowed)",
-        )?;
-        if saturated && !self.frozen {
-            self.stats.saturation_frozen = self.stats.saturation_frozen.saturating_add(1);
-        } else if !self.frozen {
-            // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
-            // first step (docs/MODEL.md §5).
-            let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
-            let li = LearnInput {
-                tau_pd: tau_fb,
-                x_dot: [de, dde],
-                dt,
-            };
-            learn(
-                &mut self.params,
-                &layers,
-                li,
-                &self.config,
-                &self.c_bounds,
-                self.kind,
-                &mut self.stats,
-            )?;
+        let applied = |tau_nn: F| {
+            input(
+                "tau",
+                tau_fb - tau_nn,
+                true,
+                "finite values (τ_fb − τ_NN overflowed)",
+            )
+        };
+        if self.frozen || saturated {
+            let tau_nn = self.params.forward(e, de).tau_nn;
+            applied(tau_nn)?;
+            if !self.frozen {
+                self.stats.saturation_frozen = self.stats.saturation_frozen.saturating_add(1);
+            }
+            self.prev_de = Some(de);
+            return Ok(tau_nn);
         }
+        // The forward pass with, from the same region tests, what the
+        // learning laws need of layer 2 (`fuzzify_for_learning`).
+        let b = beta_sgn(&self.config, tau_fb);
+        let p = &self.params;
+        let fe = fuzzify_for_learning(&p.mf_e, e, b);
+        let fde = fuzzify_for_learning(&p.mf_de, de, b);
+        let layers = infer([e, de], fe.mu, fde.mu, &p.f, p.q);
+        let tau_nn = layers.tau_nn;
+        applied(tau_nn)?;
+        // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
+        // first step (docs/MODEL.md §5).
+        let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+        let li = LearnInput {
+            fuzzified: (&fe, &fde),
+            beta_sgn: b,
+            x_dot: [de, dde],
+            dt,
+        };
+        learn(
+            &mut self.params,
+            &layers,
+            li,
+            &self.config,
+            &self.c_bounds,
+            self.kind,
+            &mut self.stats,
+        )?;
         self.prev_de = Some(de);
         Ok(tau_nn)
     }

@@ -94,14 +94,62 @@ pub fn smooth_sign<F: Real>(tau_pd: F, delta: F) -> F {
 /// (`n ≥ 2c > 0`), 0 where μ = 0.
 #[inline]
 pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
+    ramp_and_rate(c, n, beta_sgn).1
+}
+
+/// The ramp `μ = clamp(n / 2c, 0, 1)` of a membership function
+/// ([`membership::ramp`](crate::membership::ramp), the same bits) and its
+/// base point's rate [`c_rate`], from one test of the region `n` is in:
+/// the learning step needs both, and each float comparison costs four
+/// instructions on a Cortex-M4F.
+#[inline(always)]
+pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F) -> (F, F) {
     let two_c = c + c;
     if n <= F::zero() {
-        F::zero()
+        (F::zero(), F::zero())
     } else if n < two_c {
-        -beta_sgn * c
+        (n / two_c, -beta_sgn * c)
     } else {
-        -(beta_sgn + beta_sgn) * c * c / n
+        (F::one(), -(beta_sgn + beta_sgn) * c * c / n)
     }
+}
+
+/// Layer 2 of one input's `N` MFs as the learning step needs it: the
+/// memberships, and each ramp's numerator and base point rate, from one
+/// region test per ramp ([`ramp_and_rate`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fuzzified<F, const N: usize> {
+    /// Lower and upper memberships (what [`fuzzify`](crate::membership::fuzzify) returns).
+    pub(crate) mu: ([F; N], [F; N]),
+    /// Ramp numerators `N`, `N̄` per MF.
+    n: [[F; 2]; N],
+    /// Rates `ċ`, `c̄̇` per MF (Eqs. 35–38).
+    dc: [[F; 2]; N],
+}
+
+/// [`Fuzzified`] of input `x` in `mfs`, with `beta_sgn = β sgn(τ_PD)`.
+#[inline(always)]
+pub(crate) fn fuzzify_for_learning<F: Real, const N: usize>(
+    mfs: &[TrapezoidIt2<F>; N],
+    x: F,
+    beta_sgn: F,
+) -> Fuzzified<F, N> {
+    let mut out = Fuzzified {
+        mu: ([F::zero(); N], [F::zero(); N]),
+        n: [[F::zero(); 2]; N],
+        dc: [[F::zero(); 2]; N],
+    };
+    for (k, m) in mfs.iter().enumerate() {
+        let s = mf_sign::<F>(k);
+        let (n_lower, n_upper) = (m.lower_numerator(s, x), m.upper_numerator(s, x));
+        let (mu_lower, dc_lower) = ramp_and_rate(m.c_lower, n_lower, beta_sgn);
+        let (mu_upper, dc_upper) = ramp_and_rate(m.c_upper, n_upper, beta_sgn);
+        out.mu.0[k] = mu_lower;
+        out.mu.1[k] = mu_upper;
+        out.n[k] = [n_lower, n_upper];
+        out.dc[k] = [dc_lower, dc_upper];
+    }
+    out
 }
 
 /// Which network learns: type-2 (all of Eqs. 31–40) or its type-1
@@ -143,9 +191,8 @@ fn project_alpha<F: Real>(a: F, c: F, g: &Guards<F>, n: &mut StepCounts) -> F {
 fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
     mfs: &mut [TrapezoidIt2<F>; N],
     bounds: &[[F; 2]; N],
-    x: F,
+    fuzzified: &Fuzzified<F, N>,
     x_dot: F,
-    beta_sgn: F,
     dt: F,
     kind: Kind,
     g: &Guards<F>,
@@ -153,13 +200,12 @@ fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
 ) {
     for (k, (m, &[lo, hi])) in mfs.iter_mut().zip(bounds).enumerate() {
         let s = mf_sign::<F>(k);
-        let n_lower = m.lower_numerator(s, x);
-        let n_upper = m.upper_numerator(s, x);
+        let [n_lower, n_upper] = fuzzified.n[k];
         n.breakpoint += u32::from(n_lower.abs() <= g.breakpoint_tol * m.c_lower)
             + u32::from(n_upper.abs() <= g.breakpoint_tol * m.c_upper);
-        // Eqs. (35)–(38); all rates from the state before the step.
-        let dc_lower = c_rate(m.c_lower, n_lower, beta_sgn);
-        let dc_upper = c_rate(m.c_upper, n_upper, beta_sgn);
+        // Eqs. (35)–(38), from the state before the step (computed with
+        // the memberships).
+        let [dc_lower, dc_upper] = fuzzified.dc[k];
         let (mut a_lower, mut a_upper) = (m.alpha_lower, m.alpha_upper);
         if kind == Kind::Type2 {
             // Eqs. (31)–(34): they keep each ramp numerator constant.
@@ -215,38 +261,28 @@ impl<F: Real, const I: usize, const J: usize> CBounds<F, I, J> {
 }
 
 /// What one step of Eqs. (31)–(38) reads besides the MFs themselves.
-struct MfStep<F> {
-    x: [F; 2],
+struct MfStep<'a, F, const I: usize, const J: usize> {
+    fuzzified: (&'a Fuzzified<F, I>, &'a Fuzzified<F, J>),
     x_dot: [F; 2],
-    beta_sgn: F,
     dt: F,
     kind: Kind,
 }
 
-impl<F: Real> MfStep<F> {
+impl<F: Real, const I: usize, const J: usize> MfStep<'_, F, I, J> {
     /// Both inputs' MFs, their base points moving down (`DOWN`, when
     /// `β sgn ≥ 0`) or up.
     #[inline(always)]
-    fn learn<const I: usize, const J: usize, const DOWN: bool>(
+    fn learn<const DOWN: bool>(
         &self,
         params: &mut Params<F, I, J>,
         bounds: &CBounds<F, I, J>,
         g: &Guards<F>,
         n: &mut StepCounts,
     ) {
-        let (x, xd, b, dt, kind) = (self.x, self.x_dot, self.beta_sgn, self.dt, self.kind);
-        learn_mfs::<F, I, DOWN>(&mut params.mf_e, &bounds.e, x[0], xd[0], b, dt, kind, g, n);
-        learn_mfs::<F, J, DOWN>(
-            &mut params.mf_de,
-            &bounds.de,
-            x[1],
-            xd[1],
-            b,
-            dt,
-            kind,
-            g,
-            n,
-        );
+        let (fe, fde) = self.fuzzified;
+        let (xd, dt, kind) = (self.x_dot, self.dt, self.kind);
+        learn_mfs::<F, I, DOWN>(&mut params.mf_e, &bounds.e, fe, xd[0], dt, kind, g, n);
+        learn_mfs::<F, J, DOWN>(&mut params.mf_de, &bounds.de, fde, xd[1], dt, kind, g, n);
     }
 }
 
@@ -263,18 +299,28 @@ fn finite_or<F: Real>(field: &'static str, x: F) -> Result<(), Error> {
 
 /// The inputs of one learning step.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LearnInput<F> {
-    /// `τ_PD` of this step, N·m.
-    pub tau_pd: F,
+pub(crate) struct LearnInput<'a, F, const I: usize, const J: usize> {
+    /// Layer 2 of the forward pass with its numerators and base point
+    /// rates, for `e` and `ė` ([`fuzzify_for_learning`]).
+    pub fuzzified: (&'a Fuzzified<F, I>, &'a Fuzzified<F, J>),
+    /// `β sgn(τ_PD)` of this step ([`beta_sgn`]).
+    pub beta_sgn: F,
     /// `[ẋ1, ẋ2] = [ė, ë]`.
     pub x_dot: [F; 2],
     /// Control period, s.
     pub dt: F,
 }
 
+/// `β sgn(τ_PD)` with the smoothed sign of Eq. (61): the factor every
+/// learning law of Eqs. (31)–(40) shares.
+#[inline(always)]
+pub(crate) fn beta_sgn<F: Real>(cfg: &Config<F>, tau_pd: F) -> F {
+    cfg.beta * smooth_sign(tau_pd, cfg.delta)
+}
+
 /// One forward-Euler step of Eqs. (31)–(40) from `p`, whose forward pass
-/// at the current inputs is `layers`, followed by the guards (`bounds`
-/// being `cfg`'s).
+/// at the current inputs is `layers` (and `input.fuzzified` its layer 2),
+/// followed by the guards (`bounds` being `cfg`'s).
 ///
 /// Updates `p` and `stats`, or returns an error and touches neither if the
 /// update overflowed.
@@ -282,14 +328,18 @@ pub(crate) struct LearnInput<F> {
 pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     params: &mut Params<F, I, J>,
     layers: &Layers<F, I, J>,
-    input: LearnInput<F>,
+    input: LearnInput<'_, F, I, J>,
     cfg: &Config<F>,
     bounds: &CBounds<F, I, J>,
     kind: Kind,
     stats: &mut GuardStats,
 ) -> Result<(), Error> {
-    let LearnInput { tau_pd, x_dot, dt } = input;
-    let beta_sgn = cfg.beta * smooth_sign(tau_pd, cfg.delta);
+    let LearnInput {
+        fuzzified,
+        beta_sgn,
+        x_dot,
+        dt,
+    } = input;
 
     // Consequents and q first, into locals: they are the only parameters
     // that can overflow with no bound to saturate at, and a rejected step
@@ -339,16 +389,15 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     // The direction the base points move in (`clamp_moved`) is fixed for
     // the whole step: tested once, not once per base point.
     let mfs = MfStep {
-        x: layers.x,
+        fuzzified,
         x_dot,
-        beta_sgn,
         dt,
         kind,
     };
     if beta_sgn >= F::zero() {
-        mfs.learn::<I, J, true>(params, bounds, g, &mut n);
+        mfs.learn::<true>(params, bounds, g, &mut n);
     } else {
-        mfs.learn::<I, J, false>(params, bounds, g, &mut n);
+        mfs.learn::<false>(params, bounds, g, &mut n);
     }
     let mut q_clamped = 0;
     params.q = clamp_counted(q_new, F::zero(), F::one(), &mut q_clamped);

@@ -265,3 +265,54 @@ fn run_time_mf_counts_reach_the_const_generics() {
         }
     }
 }
+
+// A learning step computes its memberships together with the base points'
+// rates (one region test per ramp); its τ_NN must be the plain forward
+// pass's, bit for bit, for states in every region of every ramp: inside,
+// at zero, saturated at one, and on the breakpoints themselves.
+#[test]
+fn a_learning_step_outputs_the_forward_pass_of_the_state_before_it() {
+    for ctl in [Slit2fnn::<f64>::new(Config::default()).unwrap(), trained()] {
+        let c = ctl.params().mf_e[0].c_lower;
+        let a = ctl.params().mf_e[0].alpha_lower;
+        let cd = ctl.params().mf_de[0].c_lower;
+        // Errors across and beyond the ramps, including where a numerator
+        // c − α ± e is exactly 0 or 2c.
+        let es = [
+            0.0,
+            0.3 * c,
+            c - a,
+            -(c - a),
+            c + a,
+            3.0 * c,
+            -3.0 * c,
+            1e-300,
+            -1e30,
+        ];
+        let des = [0.0, 0.5 * cd, -2.0 * cd, 5.0 * cd, 1e-30];
+        for &e in &es {
+            for &de in &des {
+                let mut c2 = ctl.clone();
+                let expect = c2.forward(e, de).unwrap().tau_nn;
+                let got = c2.step(e, de, 1e-3).map(|o| o.tau_nn);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    Ok(expect.to_bits()),
+                    "e {e}, de {de}"
+                );
+            }
+        }
+    }
+    // ... and along a closed loop whose errors sweep the ramps.
+    let mut ctl = Slit2fnn::<f32>::new(Config::default()).unwrap();
+    for n in 0..3000 {
+        let t = n as f32 * 1e-3;
+        let (e, de) = (0.2 * (5.0 * t).sin(), 1.0 * (5.0 * t).cos());
+        let expect = ctl.forward(e, de).unwrap().tau_nn;
+        assert_eq!(
+            ctl.step(e, de, 1e-3).unwrap().tau_nn.to_bits(),
+            expect.to_bits(),
+            "step {n}"
+        );
+    }
+}
