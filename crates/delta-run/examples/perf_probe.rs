@@ -9,7 +9,8 @@
 //! on a recorded closed loop), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
 //! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
-//! `sim3` / `sim3-log` (sim 3 without and with a full-rate MCAP log).
+//! `sim3` / `sim3-log` / `sim3-log-new` (sim 3 without and with a full-rate
+//! MCAP log, written over the last run's or to a new file).
 use delta_dyn::{
     Cancel, ControllerKind, Delta, DeltaParams, Integrator, NullSink, Preset, Recorder, RunSpec,
     State, Vector3,
@@ -147,15 +148,22 @@ fn main() {
         }
         // Both through the run path of `delta-cli run` (validation
         // included), the same but for the log.
-        "sim3" | "sim3-log" => {
+        // `sim3-log` writes every run's log over the last one (as running
+        // `delta-cli run --mcap` again does), `sim3-log-new` each to a
+        // file of its own (as a sweep logging every run does): replacing a
+        // file costs more on some file systems (ext4 writes the new data
+        // out at the rename).
+        "sim3" | "sim3-log" | "sim3-log-new" => {
             let dir = std::env::temp_dir().join(format!("perf-probe-{}", std::process::id()));
             std::fs::create_dir_all(&dir).expect("temp folder");
-            let outputs = Outputs {
-                mcap: (work == "sim3-log").then(|| dir.join("sim3.mcap")),
-                ..Outputs::default()
-            };
+            let mut outputs = Outputs::default();
             let t0 = Instant::now();
-            for _ in 0..n {
+            for k in 0..n {
+                outputs.mcap = match work.as_str() {
+                    "sim3-log" => Some(dir.join("sim3.mcap")),
+                    "sim3-log-new" => Some(dir.join(format!("sim3-{k}.mcap"))),
+                    _ => None,
+                };
                 let spec = RunSpec::preset(Preset::Sim3);
                 black_box(delta_run::run(spec, &outputs, &cancel).expect("runs"));
             }
