@@ -98,66 +98,111 @@ pub fn schema_text(topic: &str) -> Option<String> {
 /// Offset of the first field after the header and the time.
 const BODY: usize = 12;
 
-/// A CDR message being written into a reused buffer.
-struct Cdr<'a>(&'a mut Vec<u8>);
+/// Bytes of each numeric message: the header and time, then its fields.
+pub const JOINT_STATE_BYTES: usize = BODY + 15 * 8;
+/// See [`JOINT_STATE_BYTES`].
+pub const TORQUE_BYTES: usize = BODY + 9 * 8;
+/// See [`JOINT_STATE_BYTES`].
+pub const TCP_BYTES: usize = BODY + 10 * 8;
+/// See [`JOINT_STATE_BYTES`]: per joint 9 `float64` and 8 `uint64`.
+pub const LEARNING_BYTES: usize = BODY + 3 * 17 * 8;
 
-impl<'a> Cdr<'a> {
-    fn start(buf: &'a mut Vec<u8>, t: f64) -> Self {
-        buf.clear();
-        buf.extend_from_slice(&[0, 1, 0, 0]); // CDR, little-endian
+/// A CDR message of `N` bytes, written field by field at known offsets
+/// (the messages have a fixed size): the compiler stores each field
+/// straight into place, where growing a `Vec` checks its capacity at
+/// every field.
+struct Cdr<const N: usize> {
+    bytes: [u8; N],
+    at: usize,
+}
+
+impl<const N: usize> Cdr<N> {
+    #[inline(always)]
+    fn start(t: f64) -> Self {
+        let mut w = Self {
+            bytes: [0; N],
+            at: 0,
+        };
+        w.put(&[0, 1, 0, 0]); // CDR, little-endian
         let ns = crate::messages::nanos(t);
         let (sec, nsec) = (ns / 1_000_000_000, ns % 1_000_000_000);
-        buf.extend_from_slice(&(sec.min(i32::MAX as u64) as i32).to_le_bytes());
-        buf.extend_from_slice(&(nsec as u32).to_le_bytes());
-        Self(buf)
+        w.put(&(sec.min(i32::MAX as u64) as i32).to_le_bytes());
+        w.put(&(nsec as u32).to_le_bytes());
+        w
     }
 
-    fn f64(&mut self, v: f64) -> &mut Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
+    #[inline(always)]
+    fn put(&mut self, b: &[u8]) -> &mut Self {
+        self.bytes[self.at..self.at + b.len()].copy_from_slice(b);
+        self.at += b.len();
         self
     }
 
+    #[inline(always)]
+    fn f64(&mut self, v: f64) -> &mut Self {
+        self.put(&v.to_le_bytes())
+    }
+
+    #[inline(always)]
     fn v3(&mut self, v: &Vector3<f64>) -> &mut Self {
         self.f64(v.x).f64(v.y).f64(v.z)
     }
 
+    #[inline(always)]
     fn pair(&mut self, v: [f64; 2]) -> &mut Self {
         self.f64(v[0]).f64(v[1])
     }
 
+    #[inline(always)]
     fn u64(&mut self, v: u64) -> &mut Self {
-        self.0.extend_from_slice(&v.to_le_bytes());
-        self
+        self.put(&v.to_le_bytes())
+    }
+
+    /// The message, every byte written.
+    #[inline(always)]
+    fn done(&self) -> [u8; N] {
+        debug_assert_eq!(self.at, N, "a message's fields fill it");
+        self.bytes
     }
 }
 
-/// Writes `/joint_state` of `s` into `buf`.
-pub fn joint_state(buf: &mut Vec<u8>, s: &Sample) {
-    Cdr::start(buf, s.t)
+/// `/joint_state` of `s`.
+#[inline]
+pub fn joint_state_bytes(s: &Sample) -> [u8; JOINT_STATE_BYTES] {
+    Cdr::start(s.t)
         .v3(&s.q)
         .v3(&s.q_ref)
         .v3(&s.qd)
         .v3(&s.qd_ref)
-        .v3(&(s.q_ref - s.q));
+        .v3(&(s.q_ref - s.q))
+        .done()
 }
 
-/// Writes `/torque` of `s` into `buf`.
-pub fn torque(buf: &mut Vec<u8>, s: &Sample) {
-    Cdr::start(buf, s.t).v3(&s.tau).v3(&s.tau_pd).v3(&s.tau_nn);
+/// `/torque` of `s`.
+#[inline]
+pub fn torque_bytes(s: &Sample) -> [u8; TORQUE_BYTES] {
+    Cdr::start(s.t)
+        .v3(&s.tau)
+        .v3(&s.tau_pd)
+        .v3(&s.tau_nn)
+        .done()
 }
 
-/// Writes `/tcp` of `s` into `buf`.
-pub fn tcp(buf: &mut Vec<u8>, s: &Sample) {
-    Cdr::start(buf, s.t)
+/// `/tcp` of `s`.
+#[inline]
+pub fn tcp_bytes(s: &Sample) -> [u8; TCP_BYTES] {
+    Cdr::start(s.t)
         .v3(&s.x)
         .v3(&s.x_ref)
         .v3(&(s.x_ref - s.x))
-        .f64(s.payload_kg);
+        .f64(s.payload_kg)
+        .done()
 }
 
-/// Writes `/learning` of `s` into `buf`.
-pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
-    let mut w = Cdr::start(buf, t);
+/// `/learning` at `t` of the three joints.
+#[inline]
+pub fn learning_bytes(t: f64, joints: &[JointLearning; 3]) -> [u8; LEARNING_BYTES] {
+    let mut w = Cdr::start(t);
     for j in joints {
         let g = &j.guards;
         w.f64(j.q)
@@ -174,6 +219,31 @@ pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
             .u64(g.f_bounded)
             .u64(g.saturation_frozen);
     }
+    w.done()
+}
+
+/// Writes `/joint_state` of `s` into `buf` (replacing what it holds).
+pub fn joint_state(buf: &mut Vec<u8>, s: &Sample) {
+    buf.clear();
+    buf.extend_from_slice(&joint_state_bytes(s));
+}
+
+/// Writes `/torque` of `s` into `buf` (replacing what it holds).
+pub fn torque(buf: &mut Vec<u8>, s: &Sample) {
+    buf.clear();
+    buf.extend_from_slice(&torque_bytes(s));
+}
+
+/// Writes `/tcp` of `s` into `buf` (replacing what it holds).
+pub fn tcp(buf: &mut Vec<u8>, s: &Sample) {
+    buf.clear();
+    buf.extend_from_slice(&tcp_bytes(s));
+}
+
+/// Writes `/learning` of `s` into `buf` (replacing what it holds).
+pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
+    buf.clear();
+    buf.extend_from_slice(&learning_bytes(t, joints));
 }
 
 /// Reads the messages back.

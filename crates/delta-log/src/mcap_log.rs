@@ -170,9 +170,6 @@ struct Encoder {
     last_controller: Option<usize>,
     path_ref: VecDeque<Vec<u8>>,
     path_act: VecDeque<Vec<u8>>,
-    /// The CDR messages' buffer ([`cdr`]'s writers replace what it holds,
-    /// so they do not write into a batch in place as the JSON ones do).
-    buf: Vec<u8>,
 }
 
 /// The messages of a batch of samples, serialized: their bytes end to
@@ -416,7 +413,6 @@ impl McapWriter {
             last_controller: None,
             path_ref: VecDeque::with_capacity(PATH_POSES + 1),
             path_act: VecDeque::with_capacity(PATH_POSES + 1),
-            buf: Vec::with_capacity(4096),
         };
         let writer = Self {
             writer: Some(writer),
@@ -643,15 +639,11 @@ impl Encoder {
             self.last_controller = Some(s.controller);
         }
         if k % self.every == 0 {
-            cdr::joint_state(&mut self.buf, s);
-            out.push(Topic::JointState, s.t, &self.buf);
-            cdr::torque(&mut self.buf, s);
-            out.push(Topic::Torque, s.t, &self.buf);
-            cdr::tcp(&mut self.buf, s);
-            out.push(Topic::Tcp, s.t, &self.buf);
+            out.push(Topic::JointState, s.t, &cdr::joint_state_bytes(s));
+            out.push(Topic::Torque, s.t, &cdr::torque_bytes(s));
+            out.push(Topic::Tcp, s.t, &cdr::tcp_bytes(s));
             if let Some(l) = &s.learning {
-                cdr::learning(&mut self.buf, s.t, l);
-                out.push(Topic::Learning, s.t, &self.buf);
+                out.push(Topic::Learning, s.t, &cdr::learning_bytes(s.t, l));
             }
         }
         if k % self.scene_every == 0 {
