@@ -124,10 +124,10 @@ impl<const N: usize> Cdr<N> {
             at: 0,
         };
         w.put(&[0, 1, 0, 0]); // CDR, little-endian
-        let ns = crate::messages::nanos(t);
-        let (sec, nsec) = (ns / 1_000_000_000, ns % 1_000_000_000);
-        w.put(&(sec.min(i32::MAX as u64) as i32).to_le_bytes());
-        w.put(&(nsec as u32).to_le_bytes());
+        // builtin_interfaces/Time: the log's stamp, its seconds as int32.
+        let st = crate::messages::stamp(t);
+        w.put(&(st.sec.min(i32::MAX as u64) as i32).to_le_bytes());
+        w.put(&(st.nsec as u32).to_le_bytes());
         w
     }
 
@@ -220,30 +220,6 @@ pub fn learning_bytes(t: f64, joints: &[JointLearning; 3]) -> [u8; LEARNING_BYTE
             .u64(g.saturation_frozen);
     }
     w.done()
-}
-
-/// Writes `/joint_state` of `s` into `buf` (replacing what it holds).
-pub fn joint_state(buf: &mut Vec<u8>, s: &Sample) {
-    buf.clear();
-    buf.extend_from_slice(&joint_state_bytes(s));
-}
-
-/// Writes `/torque` of `s` into `buf` (replacing what it holds).
-pub fn torque(buf: &mut Vec<u8>, s: &Sample) {
-    buf.clear();
-    buf.extend_from_slice(&torque_bytes(s));
-}
-
-/// Writes `/tcp` of `s` into `buf` (replacing what it holds).
-pub fn tcp(buf: &mut Vec<u8>, s: &Sample) {
-    buf.clear();
-    buf.extend_from_slice(&tcp_bytes(s));
-}
-
-/// Writes `/learning` of `s` into `buf` (replacing what it holds).
-pub fn learning(buf: &mut Vec<u8>, t: f64, joints: &[JointLearning; 3]) {
-    buf.clear();
-    buf.extend_from_slice(&learning_bytes(t, joints));
 }
 
 /// Reads the messages back.

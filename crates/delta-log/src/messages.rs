@@ -14,8 +14,8 @@ pub fn nanos(t: f64) -> u64 {
 /// A Foxglove time.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Stamp {
-    sec: u64,
-    nsec: u64,
+    pub(crate) sec: u64,
+    pub(crate) nsec: u64,
 }
 
 impl Stamp {
