@@ -5,7 +5,7 @@
 use crate::config::{Config, Guards};
 use crate::error::Error;
 use crate::firing::Layers;
-use crate::membership::{TrapezoidIt2, mf_sign};
+use crate::membership::{RampRegion, TrapezoidIt2, mf_sign, ramp_in};
 use crate::network::Params;
 use crate::real::{Real, clamp_counted, clamp_moved};
 
@@ -97,21 +97,21 @@ pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
     ramp_and_rate(c, n, beta_sgn).1
 }
 
-/// The ramp `μ = clamp(n / 2c, 0, 1)` of a membership function
-/// ([`membership::ramp`](crate::membership::ramp), the same bits) and its
-/// base point's rate [`c_rate`], from one test of the region `n` is in:
-/// the learning step needs both, and each float comparison costs four
-/// instructions on a Cortex-M4F.
+/// The ramp `μ` of a membership function ([`membership::ramp`], the same
+/// bits) and its base point's rate [`c_rate`], from one test of the region
+/// `n` is in ([`ramp_in`]): the learning step needs both, and each float
+/// comparison costs four instructions on a Cortex-M4F.
+///
+/// [`membership::ramp`]: crate::membership::ramp
 #[inline(always)]
 pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F) -> (F, F) {
-    let two_c = c + c;
-    if n <= F::zero() {
-        (F::zero(), F::zero())
-    } else if n < two_c {
-        (n / two_c, -beta_sgn * c)
-    } else {
-        (F::one(), -(beta_sgn + beta_sgn) * c * c / n)
-    }
+    let (mu, region) = ramp_in(n, c);
+    let rate = match region {
+        RampRegion::Below => F::zero(),
+        RampRegion::On => -beta_sgn * c,
+        RampRegion::Above => -(beta_sgn + beta_sgn) * c * c / n,
+    };
+    (mu, rate)
 }
 
 /// Layer 2 of one input's `N` MFs as the learning step needs it: the

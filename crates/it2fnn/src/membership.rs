@@ -15,7 +15,7 @@
 //! The numerators `N = c − α + s x` (lower) and `N̄ = c̄ + ᾱ + s x` (upper)
 //! are what the learning laws divide by (Eqs. 35–38), so they are exposed.
 
-use crate::real::{Real, clamp};
+use crate::real::Real;
 
 /// The sign `s_k = (−1)^k` of MF number `k`, given its 0-based array index
 /// (`index = k − 1`): −1 for the decreasing shoulders (k = 1, 3, 5, …), +1
@@ -29,7 +29,32 @@ pub fn mf_sign<F: Real>(index: usize) -> F {
 /// type-1 MFs, given the ramp numerator `n` and half-width `c > 0`.
 #[inline]
 pub fn ramp<F: Real>(n: F, c: F) -> F {
-    clamp(n / (c + c), F::zero(), F::one())
+    ramp_in(n, c).0
+}
+
+/// Where a ramp numerator `n` lies: below the ramp (`n ≤ 0`, μ = 0), on
+/// it (`0 < n < 2c`), or above it (`n ≥ 2c`, μ = 1). The learning laws of
+/// the base points (Eqs. 35–38) take a different form in each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RampRegion {
+    Below,
+    On,
+    Above,
+}
+
+/// [`ramp`] and the region of `n` it was found in, from one test of the
+/// region: `n / 2c` is in `(0, 1]` on the ramp and at least 1 above it,
+/// so this is `clamp(n / (2c), 0, 1)` to the bit.
+#[inline(always)]
+pub(crate) fn ramp_in<F: Real>(n: F, c: F) -> (F, RampRegion) {
+    let two_c = c + c;
+    if n <= F::zero() {
+        (F::zero(), RampRegion::Below)
+    } else if n < two_c {
+        (n / two_c, RampRegion::On)
+    } else {
+        (F::one(), RampRegion::Above)
+    }
 }
 
 /// One trapezoidal interval type-2 MF: the base points and blurring degrees

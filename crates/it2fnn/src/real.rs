@@ -38,24 +38,15 @@ impl Real for f64 {
     }
 }
 
-/// Clamps `x` to `[lo, hi]` (`lo ≤ hi`); a NaN fails the first comparison
-/// and maps to `lo`, so no NaN passes.
+/// Clamps `x` to `[lo, hi]` (`lo ≤ hi`), adding 1 to `count` when it
+/// acted (`x` outside `[lo, hi]`, or NaN): how the guards count. A NaN
+/// fails the first comparison and maps to `lo`, so no NaN passes.
 ///
 /// Written with comparisons rather than `max`/`min`: the Cortex-M4F has no
-/// `vmaxnm`, so those become calls to `libm::fmaxf`/`fminf` there.
-#[inline]
-pub(crate) fn clamp<F: Real>(x: F, lo: F, hi: F) -> F {
-    if x >= lo {
-        if x <= hi { x } else { hi }
-    } else {
-        lo
-    }
-}
-
-/// [`clamp`], adding 1 to `count` when it acted (`x` outside `[lo, hi]`,
-/// or NaN): how the guards count. Counted from the comparisons the clamp
-/// makes anyway (no third compare of the result with `x`: each float
-/// compare is four instructions on a Cortex-M4F).
+/// `vmaxnm`, so those become calls to `libm::fmaxf`/`fminf` there. Counted
+/// from the comparisons the clamp makes anyway (no third compare of the
+/// result with `x`: each float compare is four instructions on a
+/// Cortex-M4F).
 #[inline]
 pub(crate) fn clamp_counted<F: Real>(x: F, lo: F, hi: F, count: &mut u32) -> F {
     if x >= lo {
