@@ -120,6 +120,17 @@ fn input<F: Real>(name: &'static str, x: F, ok: bool, allowed: &'static str) -> 
 /// move every consequent by `β·dt` at once.
 pub const MAX_DT_S: f64 = 1.0;
 
+/// What the drive applies, `τ_fb − τ_NN`, must be a number: checked
+/// before anything is learned, so a refused step changes nothing.
+fn check_applied<F: Real>(tau_fb: F, tau_nn: F) -> Result<(), Error> {
+    input(
+        "tau",
+        tau_fb - tau_nn,
+        true,
+        "finite values (τ_fb − τ_NN overflowed)",
+    )
+}
+
 fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
     let max = F::from(MAX_DT_S).unwrap_or_else(F::one);
     input("dt", dt, dt > F::zero() && dt <= max, "(0, 1] s")
@@ -261,25 +272,23 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// `τ_NN` at `(e, ė)` and, unless frozen or `saturated`, one learning
     /// step with `tau_fb` as the sliding variable. Inputs already checked.
     fn learn_beside(&mut self, e: F, de: F, tau_fb: F, dt: F, saturated: bool) -> Result<F, Error> {
-        // What the drive applies must be a number: checked before anything
-        // is learned, so a refused step changes nothing.
-        let applied = |tau_nn: F| {
-            input(
-                "tau",
-                tau_fb - tau_nn,
-                true,
-                "finite values (τ_fb − τ_NN overflowed)",
-            )
-        };
-        if self.frozen || saturated {
+        let tau_nn = if self.frozen || saturated {
             let tau_nn = self.params.forward(e, de).tau_nn;
-            applied(tau_nn)?;
+            check_applied(tau_fb, tau_nn)?;
             if !self.frozen {
                 self.stats.saturation_frozen = self.stats.saturation_frozen.saturating_add(1);
             }
-            self.prev_de = Some(de);
-            return Ok(tau_nn);
-        }
+            tau_nn
+        } else {
+            self.learning_step(e, de, tau_fb, dt)?
+        };
+        self.prev_de = Some(de);
+        Ok(tau_nn)
+    }
+
+    /// `τ_NN` at `(e, ė)` and one learning step; on an error nothing is
+    /// changed.
+    fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
         // The forward pass with, from the same region tests, what the
         // learning laws need of layer 2 (`fuzzify_for_learning`).
         let b = beta_sgn(&self.config, tau_fb);
@@ -287,8 +296,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         let fe = fuzzify_for_learning(&p.mf_e, e, b);
         let fde = fuzzify_for_learning(&p.mf_de, de, b);
         let layers = infer([e, de], fe.mu, fde.mu, &p.f, p.q);
-        let tau_nn = layers.tau_nn;
-        applied(tau_nn)?;
+        check_applied(tau_fb, layers.tau_nn)?;
         // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
         // first step (docs/MODEL.md §5).
         let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
@@ -307,8 +315,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
             self.kind,
             &mut self.stats,
         )?;
-        self.prev_de = Some(de);
-        Ok(tau_nn)
+        Ok(layers.tau_nn)
     }
 
     fn check_inputs(&self, e: F, de: F) -> Result<(), Error> {
