@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::firing::Layers;
 use crate::membership::{RampRegion, TrapezoidIt2, mf_sign, ramp_in};
 use crate::network::Params;
-use crate::real::{Real, clamp_counted, clamp_moved};
+use crate::real::{Real, clamp_counted, clamp_finite, clamp_finite_sym, clamp_moved};
 
 /// How often each guard acted since construction or the last
 /// [`reset`](GuardStats::reset). Counters saturate at `u64::MAX`.
@@ -286,15 +286,12 @@ impl<F: Real, const I: usize, const J: usize> MfStep<'_, F, I, J> {
     }
 }
 
-fn finite_or<F: Real>(field: &'static str, x: F) -> Result<(), Error> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::NonFiniteUpdate {
-            field,
-            value: x.to_f64(),
-        })
-    }
+/// `Some(x)` as `Ok`, `None` as the overflow of `field` to `value`.
+fn finite_or<F: Real>(field: &'static str, checked: Option<F>, value: F) -> Result<F, Error> {
+    checked.ok_or(Error::NonFiniteUpdate {
+        field,
+        value: value.to_f64(),
+    })
 }
 
 /// The inputs of one learning step.
@@ -367,18 +364,23 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
         for j in 0..J {
             let w = q * layers.w_lower_norm[i][j] + one_q * layers.w_upper_norm[i][j];
             let fij = f[i][j] - gain * w;
-            finite_or("f", fij)?;
-            f[i][j] = clamp_counted(fij, -f_max, f_max, &mut f_bounded);
+            f[i][j] = finite_or("f", clamp_finite_sym(fij, f_max, &mut f_bounded), fij)?;
         }
     }
-    // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²). The type-1 network
-    // has S = 0 and no use for q.
+    // Eq. (40), regularized: q̇ = −β sgn S / (S² + ε²), then clamped to
+    // [0, 1]. The type-1 network has S = 0 and no use for q (its q stays
+    // the validated one, within [0, 1]).
     let eps = cfg.guards.q_epsilon;
     let mut q_new = q;
     let mut q_regularized = 0;
+    let mut q_clamped = 0;
     if kind == Kind::Type2 {
-        q_new = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
-        finite_or("q", q_new)?;
+        let q_next = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
+        q_new = finite_or(
+            "q",
+            clamp_finite(q_next, F::zero(), F::one(), &mut q_clamped),
+            q_next,
+        )?;
         q_regularized = u32::from(big_s.abs() < eps);
     }
 
@@ -399,8 +401,7 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     } else {
         mfs.learn::<false>(params, bounds, g, &mut n);
     }
-    let mut q_clamped = 0;
-    params.q = clamp_counted(q_new, F::zero(), F::one(), &mut q_clamped);
+    params.q = q_new;
     // A counter is touched only when its guard acted: most are not, most
     // steps, and a 64-bit saturating add is about seven instructions on
     // the Cortex-M4F against two for the test.

@@ -83,3 +83,39 @@ pub(crate) fn clamp_moved<F: Real>(x: F, lo: F, hi: F, down: bool, count: &mut u
         hi
     }
 }
+
+/// [`clamp_counted`] for a value that must also be finite: `Some(x)` for
+/// `x` in `[lo, hi]`, `Some` of the bound it crossed (counted) for a finite
+/// `x` outside, `None` for an infinity or a NaN. The same bits and counts
+/// as a finiteness test followed by [`clamp_counted`], from the two
+/// comparisons of the clamp alone on the common path (the finiteness test
+/// is four more instructions on a Cortex-M4F, and a value within its
+/// bounds is finite).
+#[inline(always)]
+pub(crate) fn clamp_finite<F: Real>(x: F, lo: F, hi: F, count: &mut u32) -> Option<F> {
+    if x >= lo && x <= hi {
+        Some(x)
+    } else {
+        clamp_finite_outside(x, lo, hi, count)
+    }
+}
+
+/// [`clamp_finite`] for a symmetric range `[−bound, bound]`: one
+/// comparison of `|x|` on the common path.
+#[inline(always)]
+pub(crate) fn clamp_finite_sym<F: Real>(x: F, bound: F, count: &mut u32) -> Option<F> {
+    if x.abs() <= bound {
+        Some(x)
+    } else {
+        clamp_finite_outside(x, -bound, bound, count)
+    }
+}
+
+/// What [`clamp_finite`] does with a value not in `[lo, hi]`. Inlined:
+/// out of line, the call made the common path keep its values in
+/// registers a call preserves, and cost 17 instructions a joint step on
+/// the Cortex-M4F.
+#[inline(always)]
+fn clamp_finite_outside<F: Real>(x: F, lo: F, hi: F, count: &mut u32) -> Option<F> {
+    x.is_finite().then(|| clamp_counted(x, lo, hi, count))
+}
