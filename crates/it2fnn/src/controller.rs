@@ -293,8 +293,9 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         // learning laws need of layer 2 (`fuzzify_for_learning`).
         let b = beta_sgn(&self.config, tau_fb);
         let p = &self.params;
-        let fe = fuzzify_for_learning(&p.mf_e, e, b);
-        let fde = fuzzify_for_learning(&p.mf_de, de, b);
+        let tol = self.config.guards.breakpoint_tol;
+        let fe = fuzzify_for_learning(&p.mf_e, e, b, tol);
+        let fde = fuzzify_for_learning(&p.mf_de, de, b, tol);
         let layers = infer([e, de], fe.mu, fde.mu, &p.f, p.q);
         check_applied(tau_fb, layers.tau_nn)?;
         // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the

@@ -94,60 +94,66 @@ pub fn smooth_sign<F: Real>(tau_pd: F, delta: F) -> F {
 /// (`n ≥ 2c > 0`), 0 where μ = 0.
 #[inline]
 pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
-    ramp_and_rate(c, n, beta_sgn).1
+    ramp_and_rate(c, n, beta_sgn, F::zero()).1
 }
 
 /// The ramp `μ` of a membership function ([`membership::ramp`], the same
-/// bits) and its base point's rate [`c_rate`], from one test of the region
-/// `n` is in ([`ramp_in`]): the learning step needs both, and each float
-/// comparison costs four instructions on a Cortex-M4F.
+/// bits), its base point's rate [`c_rate`], and whether `n` is a
+/// breakpoint (`|n| ≤ tol`, with `tol = breakpoint_tol × c`), from one
+/// test of the region `n` is in ([`ramp_in`]): the learning step needs
+/// all three, and each float comparison costs four instructions on a
+/// Cortex-M4F. In each region `|n| ≤ tol` is one comparison: `n ≥ −tol`
+/// below the ramp (`n ≤ 0`), `n ≤ tol` on it (`n > 0`), and none above it,
+/// where `n ≥ 2c > tol` (`breakpoint_tol < 1`).
 ///
 /// [`membership::ramp`]: crate::membership::ramp
 #[inline(always)]
-pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F) -> (F, F) {
+pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F, tol: F) -> (F, F, bool) {
     let (mu, region) = ramp_in(n, c);
-    let rate = match region {
-        RampRegion::Below => F::zero(),
-        RampRegion::On => -beta_sgn * c,
-        RampRegion::Above => -(beta_sgn + beta_sgn) * c * c / n,
-    };
-    (mu, rate)
+    match region {
+        RampRegion::Below => (mu, F::zero(), n >= -tol),
+        RampRegion::On => (mu, -beta_sgn * c, n <= tol),
+        RampRegion::Above => (mu, -(beta_sgn + beta_sgn) * c * c / n, false),
+    }
 }
 
 /// Layer 2 of one input's `N` MFs as the learning step needs it: the
-/// memberships, and each ramp's numerator and base point rate, from one
-/// region test per ramp ([`ramp_and_rate`]).
+/// memberships, each base point's rate and how many numerators are
+/// breakpoints, from one region test per ramp ([`ramp_and_rate`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Fuzzified<F, const N: usize> {
     /// Lower and upper memberships (what [`fuzzify`](crate::membership::fuzzify) returns).
     pub(crate) mu: ([F; N], [F; N]),
-    /// Ramp numerators `N`, `N̄` per MF.
-    n: [[F; 2]; N],
     /// Rates `ċ`, `c̄̇` per MF (Eqs. 35–38).
     dc: [[F; 2]; N],
+    /// How many of the numerators are breakpoints (`|N| ≤ breakpoint_tol × c`).
+    breakpoints: u32,
 }
 
-/// [`Fuzzified`] of input `x` in `mfs`, with `beta_sgn = β sgn(τ_PD)`.
+/// [`Fuzzified`] of input `x` in `mfs`, with `beta_sgn = β sgn(τ_PD)` and
+/// the breakpoint tolerance `breakpoint_tol` (a fraction of `c`).
 #[inline(always)]
 pub(crate) fn fuzzify_for_learning<F: Real, const N: usize>(
     mfs: &[TrapezoidIt2<F>; N],
     x: F,
     beta_sgn: F,
+    breakpoint_tol: F,
 ) -> Fuzzified<F, N> {
     let mut out = Fuzzified {
         mu: ([F::zero(); N], [F::zero(); N]),
-        n: [[F::zero(); 2]; N],
         dc: [[F::zero(); 2]; N],
+        breakpoints: 0,
     };
     for (k, m) in mfs.iter().enumerate() {
         let s = mf_sign::<F>(k);
         let (n_lower, n_upper) = (m.lower_numerator(s, x), m.upper_numerator(s, x));
-        let (mu_lower, dc_lower) = ramp_and_rate(m.c_lower, n_lower, beta_sgn);
-        let (mu_upper, dc_upper) = ramp_and_rate(m.c_upper, n_upper, beta_sgn);
+        let (tol_lower, tol_upper) = (breakpoint_tol * m.c_lower, breakpoint_tol * m.c_upper);
+        let (mu_lower, dc_lower, bp_lower) = ramp_and_rate(m.c_lower, n_lower, beta_sgn, tol_lower);
+        let (mu_upper, dc_upper, bp_upper) = ramp_and_rate(m.c_upper, n_upper, beta_sgn, tol_upper);
         out.mu.0[k] = mu_lower;
         out.mu.1[k] = mu_upper;
-        out.n[k] = [n_lower, n_upper];
         out.dc[k] = [dc_lower, dc_upper];
+        out.breakpoints += u32::from(bp_lower) + u32::from(bp_upper);
     }
     out
 }
@@ -200,9 +206,6 @@ fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
 ) {
     for (k, (m, &[lo, hi])) in mfs.iter_mut().zip(bounds).enumerate() {
         let s = mf_sign::<F>(k);
-        let [n_lower, n_upper] = fuzzified.n[k];
-        n.breakpoint += u32::from(n_lower.abs() <= g.breakpoint_tol * m.c_lower)
-            + u32::from(n_upper.abs() <= g.breakpoint_tol * m.c_upper);
         // Eqs. (35)–(38), from the state before the step (computed with
         // the memberships).
         let [dc_lower, dc_upper] = fuzzified.dc[k];
@@ -387,7 +390,10 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     // Nothing below can fail: update in place.
     params.f = f;
     let g = &cfg.guards;
-    let mut n = StepCounts::default();
+    let mut n = StepCounts {
+        breakpoint: fuzzified.0.breakpoints + fuzzified.1.breakpoints,
+        ..StepCounts::default()
+    };
     // The direction the base points move in (`clamp_moved`) is fixed for
     // the whole step: tested once, not once per base point.
     let mfs = MfStep {
