@@ -192,15 +192,15 @@ fn project_alpha<F: Real>(a: F, c: F, g: &Guards<F>, n: &mut StepCounts) -> F {
 /// FOU repair (then α projection again, which a zero gap cannot break).
 /// Each MF's update reads only its own state before the step, so one pass
 /// MF by MF gives what all the updates and then all the guards would.
+/// `TYPE2` is the network's [`Kind`] (`true` for [`Kind::Type2`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
+fn learn_mfs<F: Real, const N: usize, const TYPE2: bool, const DOWN: bool>(
     mfs: &mut [TrapezoidIt2<F>; N],
     bounds: &[[F; 2]; N],
     fuzzified: &Fuzzified<F, N>,
     x_dot: F,
     dt: F,
-    kind: Kind,
     g: &Guards<F>,
     n: &mut StepCounts,
 ) {
@@ -210,7 +210,7 @@ fn learn_mfs<F: Real, const N: usize, const DOWN: bool>(
         // the memberships).
         let [dc_lower, dc_upper] = fuzzified.dc[k];
         let (mut a_lower, mut a_upper) = (m.alpha_lower, m.alpha_upper);
-        if kind == Kind::Type2 {
+        if TYPE2 {
             // Eqs. (31)–(34): they keep each ramp numerator constant.
             let da_lower = dc_lower + s * x_dot;
             let da_upper = -dc_upper - s * x_dot;
@@ -268,14 +268,13 @@ struct MfStep<'a, F, const I: usize, const J: usize> {
     fuzzified: (&'a Fuzzified<F, I>, &'a Fuzzified<F, J>),
     x_dot: [F; 2],
     dt: F,
-    kind: Kind,
 }
 
 impl<F: Real, const I: usize, const J: usize> MfStep<'_, F, I, J> {
-    /// Both inputs' MFs, their base points moving down (`DOWN`, when
-    /// `β sgn ≥ 0`) or up.
+    /// Both inputs' MFs of a network of kind `TYPE2`, their base points
+    /// moving down (`DOWN`, when `β sgn ≥ 0`) or up.
     #[inline(always)]
-    fn learn<const DOWN: bool>(
+    fn learn<const TYPE2: bool, const DOWN: bool>(
         &self,
         params: &mut Params<F, I, J>,
         bounds: &CBounds<F, I, J>,
@@ -283,9 +282,9 @@ impl<F: Real, const I: usize, const J: usize> MfStep<'_, F, I, J> {
         n: &mut StepCounts,
     ) {
         let (fe, fde) = self.fuzzified;
-        let (xd, dt, kind) = (self.x_dot, self.dt, self.kind);
-        learn_mfs::<F, I, DOWN>(&mut params.mf_e, &bounds.e, fe, xd[0], dt, kind, g, n);
-        learn_mfs::<F, J, DOWN>(&mut params.mf_de, &bounds.de, fde, xd[1], dt, kind, g, n);
+        let (xd, dt) = (self.x_dot, self.dt);
+        learn_mfs::<F, I, TYPE2, DOWN>(&mut params.mf_e, &bounds.e, fe, xd[0], dt, g, n);
+        learn_mfs::<F, J, TYPE2, DOWN>(&mut params.mf_de, &bounds.de, fde, xd[1], dt, g, n);
     }
 }
 
@@ -334,6 +333,26 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     kind: Kind,
     stats: &mut GuardStats,
 ) -> Result<(), Error> {
+    // The kind tested once, and the laws compiled for each: tested where
+    // the laws differ (per MF, and for q), it cost 40 instructions a joint
+    // step on the Cortex-M4F, against a second copy of the learning laws'
+    // code (2.8 KB there).
+    match kind {
+        Kind::Type2 => learn_as::<F, I, J, true>(params, layers, input, cfg, bounds, stats),
+        Kind::Type1 => learn_as::<F, I, J, false>(params, layers, input, cfg, bounds, stats),
+    }
+}
+
+/// [`learn`] for a network of kind `TYPE2` (`true` for [`Kind::Type2`]).
+#[inline(always)]
+fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
+    params: &mut Params<F, I, J>,
+    layers: &Layers<F, I, J>,
+    input: LearnInput<'_, F, I, J>,
+    cfg: &Config<F>,
+    bounds: &CBounds<F, I, J>,
+    stats: &mut GuardStats,
+) -> Result<(), Error> {
     let LearnInput {
         fuzzified,
         beta_sgn,
@@ -377,7 +396,7 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     let mut q_new = q;
     let mut q_regularized = 0;
     let mut q_clamped = 0;
-    if kind == Kind::Type2 {
+    if TYPE2 {
         let q_next = q - dt * beta_sgn * big_s / (big_s * big_s + eps * eps);
         q_new = finite_or(
             "q",
@@ -400,12 +419,11 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
         fuzzified,
         x_dot,
         dt,
-        kind,
     };
     if beta_sgn >= F::zero() {
-        mfs.learn::<true>(params, bounds, g, &mut n);
+        mfs.learn::<TYPE2, true>(params, bounds, g, &mut n);
     } else {
-        mfs.learn::<false>(params, bounds, g, &mut n);
+        mfs.learn::<TYPE2, false>(params, bounds, g, &mut n);
     }
     params.q = q_new;
     // A counter is touched only when its guard acted: most are not, most
