@@ -102,19 +102,18 @@ pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
 /// breakpoint (`|n| ≤ tol`, with `tol = breakpoint_tol × c`), from one
 /// test of the region `n` is in ([`ramp_in`]): the learning step needs
 /// all three, and each float comparison costs four instructions on a
-/// Cortex-M4F. In each region `|n| ≤ tol` is one comparison: `n ≥ −tol`
-/// below the ramp (`n ≤ 0`), `n ≤ tol` on it (`n > 0`), and none above it,
-/// where `n ≥ 2c > tol` (`breakpoint_tol < 1`).
+/// Cortex-M4F (`breakpoint_tol < 1`, so `tol < c`).
 ///
 /// [`membership::ramp`]: crate::membership::ramp
 #[inline(always)]
 pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F, tol: F) -> (F, F, bool) {
-    let (mu, region) = ramp_in(n, c);
-    match region {
-        RampRegion::Below => (mu, F::zero(), n >= -tol),
-        RampRegion::On => (mu, -beta_sgn * c, n <= tol),
-        RampRegion::Above => (mu, -(beta_sgn + beta_sgn) * c * c / n, false),
-    }
+    let (mu, region, breakpoint) = ramp_in(n, c, tol);
+    let rate = match region {
+        RampRegion::Below => F::zero(),
+        RampRegion::On => -beta_sgn * c,
+        RampRegion::Above => -(beta_sgn + beta_sgn) * c * c / n,
+    };
+    (mu, rate, breakpoint)
 }
 
 /// Layer 2 of one input's `N` MFs as the learning step needs it: the

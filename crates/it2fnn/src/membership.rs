@@ -29,7 +29,7 @@ pub fn mf_sign<F: Real>(index: usize) -> F {
 /// type-1 MFs, given the ramp numerator `n` and half-width `c > 0`.
 #[inline]
 pub fn ramp<F: Real>(n: F, c: F) -> F {
-    ramp_in(n, c).0
+    ramp_in(n, c, F::zero()).0
 }
 
 /// Where a ramp numerator `n` lies: below the ramp (`n ≤ 0`, μ = 0), on
@@ -42,18 +42,32 @@ pub(crate) enum RampRegion {
     Above,
 }
 
-/// [`ramp`] and the region of `n` it was found in, from one test of the
-/// region: `n / 2c` is in `(0, 1]` on the ramp and at least 1 above it,
-/// so this is `clamp(n / (2c), 0, 1)` to the bit.
+/// [`ramp`], the region of `n` it was found in, and whether `n` is within
+/// `tol ≥ 0` of zero (`|n| ≤ tol`, a breakpoint of the learning laws; `tol
+/// < c`), from one test of the region: `n / 2c` is in `(0, 1]` on the
+/// ramp and at least 1 above it, so this is `clamp(n / (2c), 0, 1)` to the
+/// bit.
+///
+/// The common case, on the ramp and away from its foot, is tested first:
+/// `tol < n < 2c`, two comparisons (each four instructions on a
+/// Cortex-M4F) for the region and the breakpoint both.
 #[inline(always)]
-pub(crate) fn ramp_in<F: Real>(n: F, c: F) -> (F, RampRegion) {
+pub(crate) fn ramp_in<F: Real>(n: F, c: F, tol: F) -> (F, RampRegion, bool) {
     let two_c = c + c;
-    if n <= F::zero() {
-        (F::zero(), RampRegion::Below)
-    } else if n < two_c {
-        (n / two_c, RampRegion::On)
+    if n > tol {
+        if n < two_c {
+            (n / two_c, RampRegion::On, false)
+        } else {
+            (F::one(), RampRegion::Above, false)
+        }
+    } else if n <= F::zero() {
+        (F::zero(), RampRegion::Below, n >= -tol)
+    } else if n <= tol {
+        // 0 < n ≤ tol < 2c.
+        (n / two_c, RampRegion::On, true)
     } else {
-        (F::one(), RampRegion::Above)
+        // A NaN, which fails every comparison, as in `clamp`.
+        (F::one(), RampRegion::Above, false)
     }
 }
 

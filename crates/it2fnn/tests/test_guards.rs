@@ -144,49 +144,68 @@ fn breakpoints_are_the_numerators_within_the_tolerance_in_every_region() {
     // Every numerator N = c ∓ α + s x of both inputs, on either side of
     // its zero, at and beyond the tolerance, and inputs far on the ramps'
     // tops: one step counts exactly the numerators with |N| ≤ tol c,
-    // computed here from the MFs before the step.
-    let mut cfg = Config::<f64>::default();
-    cfg.guards.breakpoint_tol = 1e-3;
-    let tol = cfg.guards.breakpoint_tol;
-    let p = *Slit2fnn::<f64>::new(cfg).unwrap().params();
-    let sign = |k: usize| if k % 2 == 0 { -1.0 } else { 1.0 };
-    let expected = |e: f64, de: f64| -> u64 {
-        let mut count = 0;
-        for (mfs, x) in [(&p.mf_e, e), (&p.mf_de, de)] {
-            for (k, m) in mfs.iter().enumerate() {
-                let (nl, nu) = (m.lower_numerator(sign(k), x), m.upper_numerator(sign(k), x));
-                count += u64::from(nl.abs() <= tol * m.c_lower);
-                count += u64::from(nu.abs() <= tol * m.c_upper);
-            }
-        }
-        count
+    // computed here from the MFs before the step. The second network's
+    // base points, blurring degrees and tolerance are powers of two, so
+    // that N lands exactly on ±tol c.
+    let mut defaults = Config::<f64>::default();
+    defaults.guards.breakpoint_tol = 1e-3;
+    let mut dyadic = Config::<f64> {
+        c0_e: 0.5,
+        c0_de: 0.5,
+        alpha0_ratio: 0.5,
+        ..Config::default()
     };
-    let xs = |mfs: &[it2fnn::TrapezoidIt2<f64>; 2]| {
-        let mut xs = vec![0.0, 1e3, -1e3];
-        for (k, m) in mfs.iter().enumerate() {
-            for (zero, c) in [
-                (-(m.c_lower - m.alpha_lower) * sign(k), m.c_lower),
-                (-(m.c_upper + m.alpha_upper) * sign(k), m.c_upper),
-            ] {
-                for d in [0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5, 3.0, -3.0] {
-                    xs.push(zero + d * tol * c);
+    dyadic.guards.breakpoint_tol = 1.0 / 1024.0;
+    let sign = |k: usize| if k % 2 == 0 { -1.0 } else { 1.0 };
+    for cfg in [defaults, dyadic] {
+        let tol = cfg.guards.breakpoint_tol;
+        let p = *Slit2fnn::<f64>::new(cfg).unwrap().params();
+        let expected = |e: f64, de: f64| -> u64 {
+            let mut count = 0;
+            for (mfs, x) in [(&p.mf_e, e), (&p.mf_de, de)] {
+                for (k, m) in mfs.iter().enumerate() {
+                    let (nl, nu) = (m.lower_numerator(sign(k), x), m.upper_numerator(sign(k), x));
+                    count += u64::from(nl.abs() <= tol * m.c_lower);
+                    count += u64::from(nu.abs() <= tol * m.c_upper);
                 }
             }
+            count
+        };
+        let xs = |mfs: &[it2fnn::TrapezoidIt2<f64>; 2]| {
+            let mut xs = vec![0.0, 1e3, -1e3];
+            for (k, m) in mfs.iter().enumerate() {
+                for (zero, c) in [
+                    (-(m.c_lower - m.alpha_lower) * sign(k), m.c_lower),
+                    (-(m.c_upper + m.alpha_upper) * sign(k), m.c_upper),
+                ] {
+                    for d in [0.0, 0.5, -0.5, 1.0, -1.0, 1.5, -1.5, 3.0, -3.0] {
+                        xs.push(zero + d * tol * c);
+                    }
+                }
+            }
+            xs
+        };
+        let (es, des) = (xs(&p.mf_e), xs(&p.mf_de));
+        let mut seen = [false; 2];
+        for &e in &es {
+            for &de in &des {
+                let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+                ctl.step(e, de, 1e-3).unwrap();
+                let want = expected(e, de);
+                assert_eq!(ctl.stats().breakpoint, want, "e = {e}, de = {de}");
+                seen[usize::from(want > 0)] = true;
+            }
         }
-        xs
-    };
-    let (es, des) = (xs(&p.mf_e), xs(&p.mf_de));
-    let mut seen = [false; 2];
-    for &e in &es {
-        for &de in &des {
-            let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
-            ctl.step(e, de, 1e-3).unwrap();
-            let want = expected(e, de);
-            assert_eq!(ctl.stats().breakpoint, want, "e = {e}, de = {de}");
-            seen[usize::from(want > 0)] = true;
-        }
+        assert_eq!(seen, [true, true], "both counted and uncounted steps");
     }
-    assert_eq!(seen, [true, true], "both counted and uncounted steps");
+    // The dyadic network's numerators do land on ±tol c.
+    let p = *Slit2fnn::<f64>::new(dyadic).unwrap().params();
+    let m = p.mf_e[0];
+    let t = dyadic.guards.breakpoint_tol * m.c_lower;
+    for d in [1.0, -1.0] {
+        let x = -(m.c_lower - m.alpha_lower) * -1.0 + d * t;
+        assert_eq!(m.lower_numerator(-1.0, x).abs(), t);
+    }
 }
 
 /// A small deterministic generator (64-bit LCG), so the stress runs repeat.
