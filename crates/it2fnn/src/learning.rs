@@ -295,6 +295,32 @@ fn finite_or<F: Real>(field: &'static str, checked: Option<F>, value: F) -> Resu
     })
 }
 
+/// `*a = a.saturating_add(b)`: a step's count of a guard added to its
+/// counter.
+#[inline(always)]
+fn add_count(a: &mut u64, b: u32) {
+    if cfg!(target_pointer_width = "64") {
+        *a = a.saturating_add(u64::from(b));
+    } else {
+        add_count_by_words(a, b);
+    }
+}
+
+/// [`add_count`] where a `u64` is two words (the Cortex-M4F): the high
+/// word changes only when the low one carries, so the common case is a
+/// 32-bit add (8 instructions a joint step fewer there). A 64-bit target
+/// adds with saturation in two instructions, and there this version is
+/// slower.
+#[inline(always)]
+fn add_count_by_words(a: &mut u64, b: u32) {
+    let (low, carry) = (*a as u32).overflowing_add(b);
+    *a = if carry {
+        a.saturating_add(u64::from(b))
+    } else {
+        (*a & !u64::from(u32::MAX)) | u64::from(low)
+    };
+}
+
 /// The inputs of one learning step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LearnInput<'a, F, const I: usize, const J: usize> {
@@ -430,7 +456,7 @@ fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
     // the Cortex-M4F against two for the test.
     let add = |a: &mut u64, b: u32| {
         if b != 0 {
-            *a = a.saturating_add(u64::from(b));
+            add_count(a, b);
         }
     };
     add(&mut stats.f_bounded, f_bounded);
@@ -441,4 +467,27 @@ fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
     add(&mut stats.q_clamped, q_clamped);
     add(&mut stats.q_regularized, q_regularized);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::add_count_by_words;
+
+    /// The two-word add is the saturating add, at every carry and at the
+    /// top of the range.
+    #[test]
+    fn the_two_word_count_add_saturates_as_the_64_bit_one() {
+        let lows: [u32; 6] = [0, 1, 2, 0x7fff_ffff, 0xffff_fffe, 0xffff_ffff];
+        let highs: [u32; 5] = [0, 1, 0x7fff_ffff, 0xffff_fffe, 0xffff_ffff];
+        for high in highs {
+            for low in lows {
+                let a = (u64::from(high) << 32) | u64::from(low);
+                for b in [1, 2, 16, 0x8000_0000, u32::MAX] {
+                    let mut by_words = a;
+                    add_count_by_words(&mut by_words, b);
+                    assert_eq!(by_words, a.saturating_add(u64::from(b)), "{a:#x} + {b:#x}");
+                }
+            }
+        }
+    }
 }
