@@ -361,7 +361,7 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
     // The kind tested once, and the laws compiled for each: tested where
     // the laws differ (per MF, and for q), it cost 40 instructions a joint
     // step on the Cortex-M4F, against a second copy of the learning laws'
-    // code (2.8 KB there).
+    // code (2.6 KB there).
     match kind {
         Kind::Type2 => learn_as::<F, I, J, true>(params, layers, input, cfg, bounds, stats),
         Kind::Type1 => learn_as::<F, I, J, false>(params, layers, input, cfg, bounds, stats),
