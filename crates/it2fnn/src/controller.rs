@@ -217,13 +217,20 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         dt: F,
         saturated: bool,
     ) -> Result<Output<F>, Error> {
-        self.check_inputs(e, de)?;
-        check_dt(dt)?;
+        // A non-finite e or ė makes τ_PD non-finite (K_P, K_D are finite
+        // and ≥ 0, and 0 × ∞ is NaN), so one test of τ_PD covers the three
+        // on the common path; the inputs are named, in the same order as
+        // before, only when it fails.
         let tau_pd = self.config.kp * e + self.config.kd * de;
+        let tau_pd_finite = tau_pd.is_finite();
+        if !tau_pd_finite {
+            self.check_inputs(e, de)?;
+        }
+        check_dt(dt)?;
         input(
             "tau_pd",
             tau_pd,
-            true,
+            tau_pd_finite,
             "finite values (K_P e + K_D de overflowed)",
         )?;
         let tau_nn = self.learn_beside(e, de, tau_pd, dt, saturated)?;

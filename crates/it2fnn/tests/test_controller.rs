@@ -64,6 +64,43 @@ fn bad_inputs_are_rejected_and_change_nothing() {
     ));
 }
 
+/// The inputs are named in the order e, de, dt, τ_PD whatever the gains
+/// (the step tests τ_PD first and names the inputs only when it fails,
+/// which zero gains must not hide: 0 × ∞ is NaN).
+#[test]
+fn the_first_bad_input_is_named_whatever_the_gains() {
+    let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+    for (kp, kd) in [(80.0, 5.0), (0.0, 5.0), (80.0, 0.0), (0.0, 0.0)] {
+        let cfg = Config::<f64> {
+            kp,
+            kd,
+            ..Config::default()
+        };
+        for dt in [1e-3, 0.0, f64::NAN] {
+            let dt_name = if dt == 1e-3 { None } else { Some("dt") };
+            let mut cases: Vec<(f64, f64, Option<&str>)> = Vec::new();
+            for &x in &bad {
+                cases.push((x, 0.01, Some("e")));
+                cases.push((x, x, Some("e")));
+                cases.push((0.01, x, Some("de")));
+            }
+            // τ_PD overflows only with a gain on the huge input.
+            let overflow = if kp > 0.0 { Some("tau_pd") } else { None };
+            cases.push((f64::MAX, 0.0, dt_name.or(overflow)));
+            cases.push((0.01, 0.0, dt_name));
+            for (e, de, want) in cases {
+                let mut ctl = Slit2fnn::<f64>::new(cfg).unwrap();
+                let got = match ctl.step(e, de, dt) {
+                    Ok(_) => None,
+                    Err(Error::InvalidInput { input, .. }) => Some(input),
+                    Err(other) => panic!("{other:?}"),
+                };
+                assert_eq!(got, want, "K_P {kp}, K_D {kd}, e {e}, de {de}, dt {dt}");
+            }
+        }
+    }
+}
+
 #[test]
 fn invalid_configuration_names_the_field() {
     type Edit = Box<dyn Fn(&mut Config<f64>)>;
