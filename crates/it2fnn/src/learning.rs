@@ -94,26 +94,32 @@ pub fn smooth_sign<F: Real>(tau_pd: F, delta: F) -> F {
 /// (`n ≥ 2c > 0`), 0 where μ = 0.
 #[inline]
 pub fn c_rate<F: Real>(c: F, n: F, beta_sgn: F) -> F {
-    ramp_and_rate(c, n, beta_sgn, F::zero()).1
+    ramp_and_rate(c, n, beta_sgn, F::zero(), &mut 0).1
 }
 
 /// The ramp `μ` of a membership function ([`membership::ramp`], the same
-/// bits), its base point's rate [`c_rate`], and whether `n` is a
-/// breakpoint (`|n| ≤ tol`, with `tol = breakpoint_tol × c`), from one
-/// test of the region `n` is in ([`ramp_in`]): the learning step needs
-/// all three, and each float comparison costs four instructions on a
-/// Cortex-M4F (`breakpoint_tol < 1`, so `tol < c`).
+/// bits) and its base point's rate [`c_rate`], adding 1 to `breakpoints`
+/// if `n` is a breakpoint (`|n| ≤ tol`, with `tol = breakpoint_tol × c`),
+/// from one test of the region `n` is in ([`ramp_in`]): the learning step
+/// needs all three, and each float comparison costs four instructions on
+/// a Cortex-M4F (`breakpoint_tol < 1`, so `tol < c`).
 ///
 /// [`membership::ramp`]: crate::membership::ramp
 #[inline(always)]
-pub(crate) fn ramp_and_rate<F: Real>(c: F, n: F, beta_sgn: F, tol: F) -> (F, F, bool) {
-    let (mu, region, breakpoint) = ramp_in(n, c, tol);
+pub(crate) fn ramp_and_rate<F: Real>(
+    c: F,
+    n: F,
+    beta_sgn: F,
+    tol: F,
+    breakpoints: &mut u32,
+) -> (F, F) {
+    let (mu, region) = ramp_in(n, c, tol, breakpoints);
     let rate = match region {
         RampRegion::Below => F::zero(),
         RampRegion::On => -beta_sgn * c,
         RampRegion::Above => -(beta_sgn + beta_sgn) * c * c / n,
     };
-    (mu, rate, breakpoint)
+    (mu, rate)
 }
 
 /// Layer 2 of one input's `N` MFs as the learning step needs it: the
@@ -147,12 +153,12 @@ pub(crate) fn fuzzify_for_learning<F: Real, const N: usize>(
         let s = mf_sign::<F>(k);
         let (n_lower, n_upper) = (m.lower_numerator(s, x), m.upper_numerator(s, x));
         let (tol_lower, tol_upper) = (breakpoint_tol * m.c_lower, breakpoint_tol * m.c_upper);
-        let (mu_lower, dc_lower, bp_lower) = ramp_and_rate(m.c_lower, n_lower, beta_sgn, tol_lower);
-        let (mu_upper, dc_upper, bp_upper) = ramp_and_rate(m.c_upper, n_upper, beta_sgn, tol_upper);
+        let bp = &mut out.breakpoints;
+        let (mu_lower, dc_lower) = ramp_and_rate(m.c_lower, n_lower, beta_sgn, tol_lower, bp);
+        let (mu_upper, dc_upper) = ramp_and_rate(m.c_upper, n_upper, beta_sgn, tol_upper, bp);
         out.mu.0[k] = mu_lower;
         out.mu.1[k] = mu_upper;
         out.dc[k] = [dc_lower, dc_upper];
-        out.breakpoints += u32::from(bp_lower) + u32::from(bp_upper);
     }
     out
 }

@@ -29,7 +29,7 @@ pub fn mf_sign<F: Real>(index: usize) -> F {
 /// type-1 MFs, given the ramp numerator `n` and half-width `c > 0`.
 #[inline]
 pub fn ramp<F: Real>(n: F, c: F) -> F {
-    ramp_in(n, c, F::zero()).0
+    ramp_in(n, c, F::zero(), &mut 0).0
 }
 
 /// Where a ramp numerator `n` lies: below the ramp (`n ≤ 0`, μ = 0), on
@@ -42,32 +42,36 @@ pub(crate) enum RampRegion {
     Above,
 }
 
-/// [`ramp`], the region of `n` it was found in, and whether `n` is within
-/// `tol ≥ 0` of zero (`|n| ≤ tol`, a breakpoint of the learning laws; `tol
-/// < c`), from one test of the region: `n / 2c` is in `(0, 1]` on the
-/// ramp and at least 1 above it, so this is `clamp(n / (2c), 0, 1)` to the
-/// bit.
+/// [`ramp`] and the region of `n` it was found in, adding 1 to
+/// `breakpoints` if `n` is within `tol ≥ 0` of zero (`|n| ≤ tol`, a
+/// breakpoint of the learning laws; `tol < c`), from one test of the
+/// region: `n / 2c` is in `(0, 1]` on the ramp and at least 1 above it, so
+/// this is `clamp(n / (2c), 0, 1)` to the bit.
 ///
 /// The common case, on the ramp and away from its foot, is tested first:
 /// `tol < n < 2c`, two comparisons (each four instructions on a
-/// Cortex-M4F) for the region and the breakpoint both.
+/// Cortex-M4F) for the region and the breakpoint both. The count is added
+/// to in the rarer branches only: returned as a flag and summed, it cost
+/// 12 instructions a joint step there.
 #[inline(always)]
-pub(crate) fn ramp_in<F: Real>(n: F, c: F, tol: F) -> (F, RampRegion, bool) {
+pub(crate) fn ramp_in<F: Real>(n: F, c: F, tol: F, breakpoints: &mut u32) -> (F, RampRegion) {
     let two_c = c + c;
     if n > tol {
         if n < two_c {
-            (n / two_c, RampRegion::On, false)
+            (n / two_c, RampRegion::On)
         } else {
-            (F::one(), RampRegion::Above, false)
+            (F::one(), RampRegion::Above)
         }
     } else if n <= F::zero() {
-        (F::zero(), RampRegion::Below, n >= -tol)
+        *breakpoints += u32::from(n >= -tol);
+        (F::zero(), RampRegion::Below)
     } else if n <= tol {
         // 0 < n ≤ tol < 2c.
-        (n / two_c, RampRegion::On, true)
+        *breakpoints += 1;
+        (n / two_c, RampRegion::On)
     } else {
         // A NaN, which fails every comparison, as in `clamp`.
-        (F::one(), RampRegion::Above, false)
+        (F::one(), RampRegion::Above)
     }
 }
 
