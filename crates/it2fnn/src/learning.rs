@@ -228,23 +228,22 @@ fn learn_mfs<F: Real, const N: usize, const TYPE2: bool, const DOWN: bool>(
         // base point can cross only the bound it moves towards.
         let c_lower = clamp_moved(m.c_lower + dt * dc_lower, lo, hi, DOWN, &mut n.c_bounded);
         let c_upper = clamp_moved(m.c_upper + dt * dc_upper, lo, hi, DOWN, &mut n.c_bounded);
-        let mut next = TrapezoidIt2 {
+        *m = TrapezoidIt2 {
             c_lower,
             c_upper,
             alpha_lower: project_alpha(a_lower, c_lower, g, n),
             alpha_upper: project_alpha(a_upper, c_upper, g, n),
         };
-        if !next.fou_valid() {
+        if !m.fou_valid() {
             let mean = (c_lower + c_upper) / F::lit(2.0);
             n.fou_repaired += 1;
-            next = TrapezoidIt2 {
+            *m = TrapezoidIt2 {
                 c_lower: mean,
                 c_upper: mean,
-                alpha_lower: project_alpha(next.alpha_lower, mean, g, n),
-                alpha_upper: project_alpha(next.alpha_upper, mean, g, n),
+                alpha_lower: project_alpha(m.alpha_lower, mean, g, n),
+                alpha_upper: project_alpha(m.alpha_upper, mean, g, n),
             };
         }
-        *m = next;
     }
 }
 
