@@ -222,15 +222,14 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         // on the common path; the inputs are named, in the same order as
         // before, only when it fails.
         let tau_pd = self.config.kp * e + self.config.kd * de;
-        let tau_pd_finite = tau_pd.is_finite();
-        if !tau_pd_finite {
+        if !tau_pd.is_finite() {
             self.check_inputs(e, de)?;
         }
         check_dt(dt)?;
         input(
             "tau_pd",
             tau_pd,
-            tau_pd_finite,
+            true,
             "finite values (K_P e + K_D de overflowed)",
         )?;
         let tau_nn = self.learn_beside(e, de, tau_pd, dt, saturated)?;
