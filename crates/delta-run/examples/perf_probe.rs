@@ -149,10 +149,10 @@ fn main() {
         // Both through the run path of `delta-cli run` (validation
         // included), the same but for the log.
         // `sim3-log` writes every run's log over the last one (as running
-        // `delta-cli run --mcap` again does), `sim3-log-new` each to a
+        // `delta-cli run --out` again does), `sim3-log-new` each to a
         // file of its own (as a sweep logging every run does): replacing a
-        // file costs more on some file systems (ext4 writes the new data
-        // out at the rename).
+        // file costs more, as the file system frees the replaced log's
+        // blocks inside the rename (docs/PERFORMANCE.md).
         "sim3" | "sim3-log" | "sim3-log-new" => {
             let dir = std::env::temp_dir().join(format!("perf-probe-{}", std::process::id()));
             std::fs::create_dir_all(&dir).expect("temp folder");

@@ -228,6 +228,10 @@ fn learn_mfs<F: Real, const N: usize, const TYPE2: bool, const DOWN: bool>(
         // base point can cross only the bound it moves towards.
         let c_lower = clamp_moved(m.c_lower + dt * dc_lower, lo, hi, DOWN, &mut n.c_bounded);
         let c_upper = clamp_moved(m.c_upper + dt * dc_upper, lo, hi, DOWN, &mut n.c_bounded);
+        // Stored before the FOU test and overwritten only when repaired:
+        // built first and stored after it, the two versions were joined
+        // before the store (four moves and a jump per MF on the
+        // Cortex-M4F).
         *m = TrapezoidIt2 {
             c_lower,
             c_upper,
