@@ -12,7 +12,7 @@ use delta_dyn::{Delta, Sample, Sink, Vector3};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::collections::VecDeque;
-use std::io::Write;
+use std::io::{Seek, Write};
 
 /// How the chunks of a log are compressed.
 ///
@@ -366,6 +366,17 @@ impl McapWriter {
             // and no extra threads per log for sweeps that log every run.
             .compression_level(1)
             .compression_threads(0)
+            // The CRCs are `SeekBuf`'s: the crate's hash each piece it
+            // writes, seven a message record (a logged sim 3 run's writer
+            // thread: 81 M instructions with them, 57 M with these,
+            // docs/PERFORMANCE.md). The data section's CRC,
+            // filled in by `finish`, covers every chunk's bytes (`inspect`
+            // checks it: a flipped byte is found); the chunks' own are 0,
+            // the MCAP specification's "not computed". (The crate's data
+            // section CRC is wrong without its chunk CRCs: 0.26 adds the
+            // chunks to it through their hashers.)
+            .calculate_chunk_crcs(false)
+            .calculate_data_section_crc(false)
             .profile("")
             .create(out)
             .map_err(mcap_err)?;
@@ -466,7 +477,9 @@ impl McapWriter {
             return Ok(());
         };
         w.finish().map_err(mcap_err)?;
-        w.into_inner().flush().map_err(mcap_err)?;
+        let mut out = w.into_inner();
+        fill_data_section_crc(&mut out).map_err(mcap_err)?;
+        out.flush().map_err(mcap_err)?;
         self.file.commit()
     }
 
@@ -475,6 +488,43 @@ impl McapWriter {
         drop(self.writer);
         self.file.discard();
     }
+}
+
+/// Writes the CRC-32 of the data section into its DataEnd record, from
+/// the finished log still held in `out`: the footer (opcode 0x02, length
+/// 20, `summary_start`, `summary_offset_start`, `summary_crc`) before the
+/// closing magic gives where the summary starts, and the DataEnd record
+/// (opcode 0x0f, length 4, `data_section_crc`) ends there. The summary's
+/// CRC, which starts after it, does not change. Left 0 ("not computed")
+/// if any of it is no longer held or the stream's CRC is not known, which
+/// the `mcap` writer's appends and seeks within a chunk never cause (the
+/// integrity tests of `inspect` fail if they did).
+fn fill_data_section_crc<W: Write + Seek>(out: &mut SeekBuf<W>) -> std::io::Result<()> {
+    const FOOTER: u64 = 1 + 8 + 20;
+    const DATA_END: u64 = 1 + 8 + 4;
+    let len = out.stream_position()?;
+    let Some(footer_at) = len.checked_sub(FOOTER + 8) else {
+        return Ok(());
+    };
+    let Some(footer) = out.held(footer_at, FOOTER as usize) else {
+        return Ok(());
+    };
+    let summary_start = u64::from_le_bytes(footer[9..17].try_into().unwrap_or([0; 8]));
+    let data_end = if summary_start != 0 {
+        summary_start
+    } else {
+        footer_at
+    };
+    let Some(at) = data_end.checked_sub(DATA_END) else {
+        return Ok(());
+    };
+    if out.held(at, 9) != Some(&[0x0f, 4, 0, 0, 0, 0, 0, 0, 0][..]) {
+        return Ok(());
+    }
+    if let Some(crc) = out.crc_of_prefix(at) {
+        out.patch_held(at + 9, &crc.to_le_bytes())?;
+    }
+    Ok(())
 }
 
 /// The JSON messages written from templates ([`crate::json_template`]),
