@@ -17,9 +17,10 @@ use std::io::{Seek, Write};
 /// How the chunks of a log are compressed.
 ///
 /// Measured on sim 3 fully logged at 1 kHz (`docs/PERFORMANCE.md`): none
-/// 10.5 MB, 2.5–2.9 × the unlogged run's wall time (medians of rounds in
-/// turns), lz4 5.4 MB about 3.5 ×, zstd (level 1) 4.4 MB about 3.5 ×
-/// (`delta-cli run --preset sim3`, 7 rounds). The compressors are fed the
+/// 10.5 MB, 1.70 × the unlogged run's wall time, lz4 5.4 MB 3.17 ×, zstd
+/// (level 1) 4.4 MB 3.41 × (medians of 7 rounds in turns of `delta-cli
+/// run --preset sim3`, process start included, each log a new file, at
+/// `80b1338`). The compressors are fed the
 /// records a few bytes at a time by the `mcap` crate, so their cost is
 /// per write as much as per byte. Foxglove, Python's `mcap` and
 /// `delta-cli inspect` read all three.

@@ -151,8 +151,9 @@ fn main() {
         // `sim3-log` writes every run's log over the last one (as running
         // `delta-cli run --out` again does), `sim3-log-new` each to a
         // file of its own (as a sweep logging every run does): replacing a
-        // file costs more, as the file system frees the replaced log's
-        // blocks inside the rename (docs/PERFORMANCE.md).
+        // file costs more, as the file system allocates the new log's
+        // blocks and frees the replaced one's inside the rename
+        // (docs/PERFORMANCE.md).
         "sim3" | "sim3-log" | "sim3-log-new" => {
             let dir = std::env::temp_dir().join(format!("perf-probe-{}", std::process::id()));
             std::fs::create_dir_all(&dir).expect("temp folder");
