@@ -283,7 +283,13 @@ impl<W: Write + Seek> Seek for SeekBuf<W> {
                     self.crc = None;
                 }
                 self.forget_prev(p);
-                self.at_end = matches!(to, SeekFrom::End(_)) || (self.at_end && p >= self.start);
+                // At the end: after a seek to (or past) the file's end, or
+                // past what was the end. Before it, where the end is is
+                // the file's to say.
+                self.at_end = match to {
+                    SeekFrom::End(d) => d >= 0,
+                    _ => self.at_end && p >= self.start,
+                };
                 self.start = p;
                 self.pos = p;
                 Ok(p)
@@ -439,6 +445,30 @@ mod tests {
         let bytes = w.inner.into_inner();
         assert_eq!(crc, Some(crc32fast::hash(&bytes)));
         assert_eq!(head, Some(crc32fast::hash(&bytes[..bytes.len() - 5])));
+    }
+
+    /// A seek into the file before its end, then a short write: the end
+    /// is still the file's, not the write's.
+    #[test]
+    fn a_seek_before_the_end_of_the_file_is_not_its_end() {
+        for (drain_at, max) in [(1, 1), (4, 8), (SEEK_BUF_BYTES, SEEK_BUF_MAX_BYTES)] {
+            let mut direct = Cursor::new(Vec::new());
+            let mut buffered =
+                SeekBuf::with_limits(Cursor::new(Vec::new()), drain_at, max).unwrap();
+            for w in [&mut direct as &mut dyn WriteSeek, &mut buffered] {
+                w.write_all(&[9; 20]).unwrap();
+                w.seek(SeekFrom::End(0)).unwrap();
+                w.seek(SeekFrom::End(-5)).unwrap();
+                w.write_all(b"ab").unwrap();
+            }
+            assert_eq!(
+                direct.seek(SeekFrom::End(0)).unwrap(),
+                buffered.seek(SeekFrom::End(0)).unwrap(),
+                "limits {drain_at}, {max}"
+            );
+            buffered.flush().unwrap();
+            assert_eq!(direct.into_inner(), buffered.inner.into_inner());
+        }
     }
 
     /// What is still held can be read and patched, in memory or, for the
