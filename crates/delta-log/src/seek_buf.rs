@@ -51,9 +51,9 @@ pub(crate) struct SeekBuf<W> {
     /// The CRC-32 of the stream's bytes before `start`, while every one of
     /// them is final (`None` once one was written over in the file).
     crc: Option<crc32fast::Hasher>,
-    /// The bytes last handed to the file, from stream offset `prev_start`
-    /// to `start`, and the CRC-32 of those before them: the end of a log
-    /// is still there after the `mcap` writer's last flush.
+    /// The bytes the last drain handed to the file, from stream offset
+    /// `prev_start` on, and the CRC-32 of those before them: the end of a
+    /// log is still there after the `mcap` writer's last flush.
     prev: Vec<u8>,
     prev_start: u64,
     prev_crc: Option<crc32fast::Hasher>,
