@@ -1,5 +1,9 @@
 //! Reading logs back.
 
+use crate::mcap_tail::{
+    self, DATA_END_HEAD, DATA_END_LEN, FOOTER_LEN, MAGIC, OP_FOOTER, data_end, footer_at,
+    summary_crc,
+};
 use delta_dyn::Error;
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -169,7 +173,6 @@ pub const MAX_LOG_BYTES: u64 = 4 << 30;
 /// The largest chunk it decompresses: 64 MiB (this tool writes chunks of
 /// under 1 MiB; a larger declared size is a damaged or crafted file).
 const MAX_CHUNK_BYTES: u64 = 64 << 20;
-const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 /// The checks `mcap`'s readers leave out: the magic at both ends (a
 /// truncated log said only "bad magic number"), the data section's and
@@ -179,20 +182,18 @@ fn check_integrity(b: &[u8]) -> Result<(), String> {
     if b.len() < 8 || &b[..8] != MAGIC {
         return Err("not an MCAP file (it does not start with the MCAP magic)".into());
     }
-    // Footer: opcode 0x02, length 20, summary_start, summary_offset_start,
-    // summary_crc; then the magic.
-    const FOOTER: usize = 1 + 8 + 20;
-    if b.len() < 8 + FOOTER + 8 || &b[b.len() - 8..] != MAGIC || b[b.len() - 8 - FOOTER] != 0x02 {
-        return Err(format!(
-            "the log is truncated or damaged at its end ({} bytes, no MCAP footer): a run killed while writing leaves such a file",
-            b.len()
-        ));
-    }
-    let f = b.len() - 8 - FOOTER;
-    let u64_at = |i: usize| u64::from_le_bytes(b[i..i + 8].try_into().unwrap_or([0; 8]));
-    let u32_at = |i: usize| u32::from_le_bytes(b[i..i + 4].try_into().unwrap_or([0; 4]));
-    let summary_start = u64_at(f + 9) as usize;
-    let summary_crc = u32_at(f + 25);
+    let f = match footer_at(b.len() as u64).map(|f| f as usize) {
+        Some(f) if f >= 8 && &b[b.len() - 8..] == MAGIC && b[f] == OP_FOOTER => f,
+        _ => {
+            return Err(format!(
+                "the log is truncated or damaged at its end ({} bytes, no MCAP footer): a run killed while writing leaves such a file",
+                b.len()
+            ));
+        }
+    };
+    let footer = &b[f..f + FOOTER_LEN];
+    let summary_start = mcap_tail::summary_start(footer) as usize;
+    let summary_crc = summary_crc(footer);
     if summary_start > f {
         return Err("damaged MCAP footer (summary past the end)".into());
     }
@@ -204,15 +205,14 @@ fn check_integrity(b: &[u8]) -> Result<(), String> {
             ));
         }
     }
-    // DataEnd (opcode 0x0f, length 4, data_section_crc) just before the
-    // summary (or the footer).
-    let end = if summary_start != 0 { summary_start } else { f };
-    if end < 8 + 13 || b[end - 13] != 0x0f {
+    // The data end record just before the summary (or the footer).
+    let end = data_end(f as u64, summary_start as u64) as usize;
+    if end < 8 + DATA_END_LEN || b[end - DATA_END_LEN] != DATA_END_HEAD[0] {
         return Err("damaged log: no data end record before the summary".into());
     }
-    let data_crc = u32_at(end - 4);
+    let data_crc = u32::from_le_bytes(b[end - 4..end].try_into().unwrap_or([0; 4]));
     if data_crc != 0 {
-        let got = crc32fast::hash(&b[..end - 13]);
+        let got = crc32fast::hash(&b[..end - DATA_END_LEN]);
         if got != data_crc {
             return Err(format!(
                 "damaged log: the data section's CRC is {got:08x}, the log says {data_crc:08x}"

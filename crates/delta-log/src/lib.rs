@@ -7,6 +7,7 @@ pub mod cdr;
 mod inspect;
 mod json_template;
 mod mcap_log;
+mod mcap_tail;
 pub mod messages;
 mod seek_buf;
 

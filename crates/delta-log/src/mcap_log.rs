@@ -491,39 +491,31 @@ impl McapWriter {
     }
 }
 
-/// Writes the CRC-32 of the data section into its DataEnd record, from
-/// the finished log still held in `out`: the footer (opcode 0x02, length
-/// 20, `summary_start`, `summary_offset_start`, `summary_crc`) before the
-/// closing magic gives where the summary starts, and the DataEnd record
-/// (opcode 0x0f, length 4, `data_section_crc`) ends there. The summary's
-/// CRC, which starts after it, does not change. Left 0 ("not computed")
-/// if any of it is no longer held or the stream's CRC is not known, which
-/// the `mcap` writer's appends and seeks within a chunk never cause (the
-/// integrity tests of `inspect` fail if they did).
+/// Writes the CRC-32 of the data section into its data end record, from
+/// the finished log still held in `out` ([`crate::mcap_tail`]: the footer
+/// says where the summary starts, and the data end record ends there).
+/// The summary's CRC, which starts after it, does not change. Left 0
+/// ("not computed") if any of it is no longer held or the stream's CRC is
+/// not known, which the `mcap` writer's appends and seeks within a chunk
+/// never cause (the integrity tests of `inspect` fail if they did).
 fn fill_data_section_crc<W: Write + Seek>(out: &mut SeekBuf<W>) -> std::io::Result<()> {
-    const FOOTER: u64 = 1 + 8 + 20;
-    const DATA_END: u64 = 1 + 8 + 4;
+    use crate::mcap_tail::{DATA_END_HEAD, DATA_END_LEN, FOOTER_LEN, data_end, footer_at};
     let len = out.stream_position()?;
-    let Some(footer_at) = len.checked_sub(FOOTER + 8) else {
+    let Some(at) = footer_at(len) else {
         return Ok(());
     };
-    let Some(footer) = out.held(footer_at, FOOTER as usize) else {
+    let Some(footer) = out.held(at, FOOTER_LEN) else {
         return Ok(());
     };
-    let summary_start = u64::from_le_bytes(footer[9..17].try_into().unwrap_or([0; 8]));
-    let data_end = if summary_start != 0 {
-        summary_start
-    } else {
-        footer_at
-    };
-    let Some(at) = data_end.checked_sub(DATA_END) else {
+    let end = data_end(at, crate::mcap_tail::summary_start(footer));
+    let Some(data_end_at) = end.checked_sub(DATA_END_LEN as u64) else {
         return Ok(());
     };
-    if out.held(at, 9) != Some(&[0x0f, 4, 0, 0, 0, 0, 0, 0, 0][..]) {
+    if out.held(data_end_at, DATA_END_HEAD.len()) != Some(&DATA_END_HEAD[..]) {
         return Ok(());
     }
-    if let Some(crc) = out.crc_of_prefix(at) {
-        out.patch_held(at + 9, &crc.to_le_bytes())?;
+    if let Some(crc) = out.crc_of_prefix(data_end_at) {
+        out.patch_held(data_end_at + DATA_END_HEAD.len() as u64, &crc.to_le_bytes())?;
     }
     Ok(())
 }
