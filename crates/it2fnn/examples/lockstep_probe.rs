@@ -98,6 +98,37 @@ struct Soa {
     counts: [u64; L],
 }
 
+impl Soa {
+    /// Every lane at the initial network of `cfg` (`Params::initial`).
+    fn initial(cfg: &Config<f64>) -> Self {
+        let p = Params::<f64, 2, 2>::initial(cfg);
+        let mf = |m: &it2fnn::TrapezoidIt2<f64>| Mf {
+            cl: sp(m.c_lower),
+            cu: sp(m.c_upper),
+            al: sp(m.alpha_lower),
+            au: sp(m.alpha_upper),
+        };
+        Self {
+            mf: [
+                [mf(&p.mf_e[0]), mf(&p.mf_e[1])],
+                [mf(&p.mf_de[0]), mf(&p.mf_de[1])],
+            ],
+            f: p.f.map(|row| row.map(sp)),
+            q: sp(p.q),
+            prev_de: sp(0.0),
+            counts: [0; L],
+        }
+    }
+}
+
+/// The three joints' `(e, ė)` as lanes, the spare lane a copy of the third.
+fn lanes(x: &[(f64, f64); 3]) -> (V, V) {
+    (
+        core::array::from_fn(|j| x[j.min(2)].0),
+        core::array::from_fn(|j| x[j.min(2)].1),
+    )
+}
+
 #[inline(always)]
 fn ramp_v(n: V, c: V, b: V, tol: f64, count: &mut [u64; L]) -> (V, V) {
     let two_c = ad(c, c);
@@ -232,30 +263,13 @@ fn main() {
     if which == "check" {
         // The prototype against the controller, lane by lane, from the
         // same start: the largest difference of τ over 10,000 steps.
-        let p0 = Params::<f64, 2, 2>::initial(&cfg);
-        let mf = |m: &it2fnn::TrapezoidIt2<f64>| Mf {
-            cl: sp(m.c_lower),
-            cu: sp(m.c_upper),
-            al: sp(m.alpha_lower),
-            au: sp(m.alpha_upper),
-        };
-        let mut st = Soa {
-            mf: [
-                [mf(&p0.mf_e[0]), mf(&p0.mf_e[1])],
-                [mf(&p0.mf_de[0]), mf(&p0.mf_de[1])],
-            ],
-            f: [[sp(0.0); 2]; 2],
-            q: sp(p0.q),
-            prev_de: sp(0.0),
-            counts: [0; L],
-        };
+        let mut st = Soa::initial(&cfg);
         // The controller's first step takes ë = 0.
-        st.prev_de = core::array::from_fn(|j| inputs[0][j.min(2)].1);
+        st.prev_de = lanes(&inputs[0]).1;
         let mut ctls: [Slit2fnn<f64>; 3] = core::array::from_fn(|_| Slit2fnn::new(cfg).unwrap());
         let (mut worst, mut bits) = (0.0f64, 0usize);
         for x in &inputs {
-            let e: V = core::array::from_fn(|j| x[j.min(2)].0);
-            let de: V = core::array::from_fn(|j| x[j.min(2)].1);
+            let (e, de) = lanes(x);
             let tau = step_soa(&mut st, &cfg, &bounds, e, de, 1e-3);
             for j in 0..3 {
                 let t = ctls[j].step(x[j].0, x[j].1, 1e-3).unwrap().tau;
@@ -271,27 +285,10 @@ fn main() {
     }
     let t0 = Instant::now();
     if which == "soa" {
-        let p0 = Params::<f64, 2, 2>::initial(&cfg);
-        let mf = |m: &it2fnn::TrapezoidIt2<f64>| Mf {
-            cl: sp(m.c_lower),
-            cu: sp(m.c_upper),
-            al: sp(m.alpha_lower),
-            au: sp(m.alpha_upper),
-        };
-        let mut st = Soa {
-            mf: [
-                [mf(&p0.mf_e[0]), mf(&p0.mf_e[1])],
-                [mf(&p0.mf_de[0]), mf(&p0.mf_de[1])],
-            ],
-            f: [[sp(0.0); 2]; 2],
-            q: sp(p0.q),
-            prev_de: sp(0.0),
-            counts: [0; L],
-        };
+        let mut st = Soa::initial(&cfg);
         for k in 0..n {
             let x = &inputs[k % inputs.len()];
-            let e: V = core::array::from_fn(|j| x[j.min(2)].0);
-            let de: V = core::array::from_fn(|j| x[j.min(2)].1);
+            let (e, de) = lanes(x);
             black_box(step_soa(
                 &mut st,
                 &cfg,
