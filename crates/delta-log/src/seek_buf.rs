@@ -93,15 +93,11 @@ impl<W: Write + Seek> SeekBuf<W> {
             return Ok(());
         }
         self.prev_crc = self.crc.clone();
-        if let Some(h) = &mut self.crc {
-            h.update(&self.buf);
-        }
-        let r = self.inner.write_all(&self.buf);
+        self.prev_start = self.start;
+        let r = to_file(&mut self.inner, &mut self.crc, &mut self.start, &self.buf);
         // Kept as `prev`; its buffer reused for what comes next.
         std::mem::swap(&mut self.buf, &mut self.prev);
         self.buf.clear();
-        self.prev_start = self.start;
-        self.start += self.prev.len() as u64;
         r
     }
 
@@ -184,6 +180,23 @@ impl<W: Write + Seek> SeekBuf<W> {
     }
 }
 
+/// Hands `bytes` to the file at stream offset `*start` (`inner`'s
+/// position), hashing them, and moves `*start` past them. On an error the
+/// offset moves all the same: the log is failed and will be discarded,
+/// and a retry must not write the same bytes twice.
+fn to_file<W: Write>(
+    inner: &mut W,
+    crc: &mut Option<crc32fast::Hasher>,
+    start: &mut u64,
+    bytes: &[u8],
+) -> io::Result<()> {
+    if let Some(h) = crc {
+        h.update(bytes);
+    }
+    *start += bytes.len() as u64;
+    inner.write_all(bytes)
+}
+
 impl<W: Write + Seek> Write for SeekBuf<W> {
     #[inline]
     fn write(&mut self, data: &[u8]) -> io::Result<usize> {
@@ -237,13 +250,8 @@ impl<W: Write + Seek> SeekBuf<W> {
         if self.buf.len() + rest.len() > self.limits.1 {
             self.drain()?;
             if rest.len() >= self.limits.1 {
-                if let Some(h) = &mut self.crc {
-                    h.update(rest);
-                }
-                self.inner.write_all(rest)?;
-                self.start += rest.len() as u64;
                 self.pos += rest.len() as u64;
-                return Ok(());
+                return to_file(&mut self.inner, &mut self.crc, &mut self.start, rest);
             }
         }
         self.buf.extend_from_slice(rest);
