@@ -14,8 +14,10 @@
 //! cargo run --release -p it2fnn --example lockstep_probe -- 0 check        # τ against the controller
 //! cargo run --release -p it2fnn --example lockstep_probe -- 2000000 calls  # ns a joint step, three calls
 //! cargo run --release -p it2fnn --example lockstep_probe -- 2000000 soa    # ns a joint step, in lockstep
-//! RUSTFLAGS="-C target-cpu=x86-64-v3" cargo run --release -p it2fnn --example lockstep_probe -- 2000000 soa
 //! ```
+//!
+//! `step_soa` takes AVX2 at run time where the CPU has it
+//! (`multiversion`), without `-C target-cpu`.
 use it2fnn::{Config, Params, Slit2fnn};
 use std::hint::black_box;
 use std::time::Instant;
@@ -143,7 +145,10 @@ fn ramp_v(n: V, c: V, b: V, tol: f64, count: &mut [u64; L]) -> (V, V) {
     (mu, rate)
 }
 
-#[inline(never)]
+// AVX2 chosen at run time where the CPU has it: `multiversion` compiles a
+// clone with the features and a check that picks it, and its `unsafe` call
+// stays inside that crate (this workspace forbids its own).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn step_soa(s: &mut Soa, cfg: &Config<f64>, bounds: &[[f64; 2]; 4], e: V, de: V, dt: f64) -> V {
     let tau_pd = ad(ml(sp(cfg.kp), e), ml(sp(cfg.kd), de));
     let b = ml(sp(cfg.beta), dv(tau_pd, ad(ab(tau_pd), sp(cfg.delta))));
