@@ -293,8 +293,35 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     }
 
     /// `τ_NN` at `(e, ė)` and one learning step; on an error nothing is
-    /// changed.
-    fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
+    /// changed. An `f64` 2 × 2 network on an x86-64 CPU with AVX2 steps in
+    /// packed registers (`lanes`), to the same bits as the scalar code.
+    pub(crate) fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        {
+            let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+            if let Some(tau_nn) = crate::lanes::try_step(
+                &mut self.params,
+                &mut self.stats,
+                &self.config,
+                &self.c_bounds,
+                [e, de, dde, tau_fb, dt],
+                self.kind == Kind::Type2,
+            ) {
+                return Ok(tau_nn);
+            }
+        }
+        self.learning_step_scalar(e, de, tau_fb, dt)
+    }
+
+    /// [`learning_step`](Self::learning_step) by the scalar code, the
+    /// definition the packed step (`lanes`) is checked against.
+    pub(crate) fn learning_step_scalar(
+        &mut self,
+        e: F,
+        de: F,
+        tau_fb: F,
+        dt: F,
+    ) -> Result<F, Error> {
         // The forward pass with, from the same region tests, what the
         // learning laws need of layer 2 (`fuzzify_for_learning`).
         let b = beta_sgn(&self.config, tau_fb);

@@ -307,7 +307,7 @@ fn finite_or<F: Real>(field: &'static str, checked: Option<F>, value: F) -> Resu
 /// `*a = a.saturating_add(b)`: a step's count of a guard added to its
 /// counter.
 #[inline(always)]
-fn add_count(a: &mut u64, b: u32) {
+pub(crate) fn add_count(a: &mut u64, b: u32) {
     if cfg!(target_pointer_width = "64") {
         *a = a.saturating_add(u64::from(b));
     } else {

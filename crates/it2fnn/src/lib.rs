@@ -13,6 +13,8 @@ mod controller;
 mod error;
 mod firing;
 mod grid;
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod lanes;
 mod learning;
 pub mod membership;
 mod network;

@@ -1,0 +1,601 @@
+//! The learning step of an `f64` 2 × 2 network in AVX2 registers, where
+//! the CPU has them: the four MFs side by side in one register (lower and
+//! upper ramps in two), the four rules in another, every operation on the
+//! four at once and every branch a select.
+//!
+//! The same bits, counts and refusals as the scalar step
+//! ([`learning`](crate::learning)), which stays the definition: each
+//! packed operation is the scalar one lane by lane, every sum is taken in
+//! the scalar step's order, and a step the scalar code would refuse (an
+//! overflow of `τ`, `f` or `q`) is handed back to it untouched, so that it
+//! reports the error. The tests below compare the two bit for bit.
+//!
+//! AVX2 is found at run time (`pulp`, whose token proves it and whose
+//! `unsafe` stays in that crate): the crate's own build needs no
+//! `-C target-cpu`.
+
+use core::arch::x86_64::{__m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NLE_UQ};
+use pulp::x86::V3;
+
+use crate::config::Config;
+use crate::learning::{CBounds, GuardStats};
+use crate::membership::TrapezoidIt2;
+use crate::network::Params;
+use crate::real::{Real, clamp_counted, clamp_finite};
+
+/// Four `f64` lanes, and four lanes of a comparison's result (every bit
+/// of a lane set where it holds).
+type V = __m256d;
+
+/// The lane-wise operations, on the token that proves AVX2.
+#[derive(Clone, Copy)]
+struct X(V3);
+
+impl X {
+    #[inline(always)]
+    fn sp(self, x: f64) -> V {
+        self.0.avx._mm256_set1_pd(x)
+    }
+    #[inline(always)]
+    fn v(self, a: [f64; 4]) -> V {
+        self.0.avx._mm256_setr_pd(a[0], a[1], a[2], a[3])
+    }
+    #[inline(always)]
+    fn arr(self, a: V) -> [f64; 4] {
+        pulp::bytemuck::cast(a)
+    }
+    #[inline(always)]
+    fn add(self, a: V, b: V) -> V {
+        self.0.avx._mm256_add_pd(a, b)
+    }
+    #[inline(always)]
+    fn sub(self, a: V, b: V) -> V {
+        self.0.avx._mm256_sub_pd(a, b)
+    }
+    #[inline(always)]
+    fn mul(self, a: V, b: V) -> V {
+        self.0.avx._mm256_mul_pd(a, b)
+    }
+    #[inline(always)]
+    fn div(self, a: V, b: V) -> V {
+        self.0.avx._mm256_div_pd(a, b)
+    }
+    /// `|a|`: the sign bit cleared, as `f64::abs`.
+    #[inline(always)]
+    fn abs(self, a: V) -> V {
+        self.0.avx._mm256_andnot_pd(self.sp(-0.0), a)
+    }
+    /// `−a`: the sign bit flipped, as `-x`.
+    #[inline(always)]
+    fn neg(self, a: V) -> V {
+        self.0.avx._mm256_xor_pd(self.sp(-0.0), a)
+    }
+    #[inline(always)]
+    fn lt(self, a: V, b: V) -> V {
+        self.0.avx._mm256_cmp_pd::<_CMP_LT_OQ>(a, b)
+    }
+    #[inline(always)]
+    fn le(self, a: V, b: V) -> V {
+        self.0.avx._mm256_cmp_pd::<_CMP_LE_OQ>(a, b)
+    }
+    #[inline(always)]
+    fn gt(self, a: V, b: V) -> V {
+        self.0.avx._mm256_cmp_pd::<_CMP_GT_OQ>(a, b)
+    }
+    #[inline(always)]
+    fn ge(self, a: V, b: V) -> V {
+        self.0.avx._mm256_cmp_pd::<_CMP_GE_OQ>(a, b)
+    }
+    /// `!(a <= b)`, a NaN included.
+    #[inline(always)]
+    fn not_le(self, a: V, b: V) -> V {
+        self.0.avx._mm256_cmp_pd::<_CMP_NLE_UQ>(a, b)
+    }
+    #[inline(always)]
+    fn and(self, a: V, b: V) -> V {
+        self.0.avx._mm256_and_pd(a, b)
+    }
+    #[inline(always)]
+    fn or(self, a: V, b: V) -> V {
+        self.0.avx._mm256_or_pd(a, b)
+    }
+    /// `!a & b`.
+    #[inline(always)]
+    fn and_not(self, a: V, b: V) -> V {
+        self.0.avx._mm256_andnot_pd(a, b)
+    }
+    /// `if m { a } else { b }` lane by lane.
+    #[inline(always)]
+    fn sel(self, m: V, a: V, b: V) -> V {
+        self.0.avx._mm256_blendv_pd(b, a, m)
+    }
+    /// One bit per lane of a mask.
+    #[inline(always)]
+    fn bits(self, m: V) -> u32 {
+        self.0.avx._mm256_movemask_pd(m) as u32
+    }
+    /// How many lanes of a mask are set.
+    #[inline(always)]
+    fn count(self, m: V) -> u32 {
+        self.bits(m).count_ones()
+    }
+    /// Lanes `[a0, a0, a1, a1]`.
+    #[inline(always)]
+    fn first_pairs(self, a: V) -> V {
+        self.0.avx2._mm256_permute4x64_pd::<0b01_01_00_00>(a)
+    }
+    /// Lanes `[a2, a3, a2, a3]`.
+    #[inline(always)]
+    fn last_twice(self, a: V) -> V {
+        self.0.avx2._mm256_permute4x64_pd::<0b11_10_11_10>(a)
+    }
+    /// The sum of the four lanes in their order, from `+0` as the scalar
+    /// sums (a term can be `−0`).
+    #[inline(always)]
+    fn sum(self, a: V) -> f64 {
+        let a = self.arr(a);
+        (((0.0 + a[0]) + a[1]) + a[2]) + a[3]
+    }
+}
+
+/// One field of the four MFs `[e 1, e 2, ė 1, ė 2]`.
+#[inline(always)]
+fn gather(x: X, p: &Params<f64, 2, 2>, field: impl Fn(&TrapezoidIt2<f64>) -> f64) -> V {
+    x.v([
+        field(&p.mf_e[0]),
+        field(&p.mf_e[1]),
+        field(&p.mf_de[0]),
+        field(&p.mf_de[1]),
+    ])
+}
+
+/// The ramps `μ = clamp(N / 2c, 0, 1)` and their base points' rates (Eqs.
+/// 35–38) of `ramp_and_rate`, lane by lane, with the lanes whose
+/// numerator is a breakpoint (`|N| ≤ tol c`).
+#[inline(always)]
+fn ramps(x: X, num: V, c: V, b: f64, tol: f64) -> (V, V, V) {
+    let zero = x.sp(0.0);
+    let two_c = x.add(c, c);
+    // The regions of `ramp_in`: on the ramp for 0 < N < 2c, below it for
+    // N ≤ 0, above it otherwise (a NaN included).
+    let on = x.and(x.gt(num, zero), x.lt(num, two_c));
+    let below = x.le(num, zero);
+    let mu = x.sel(on, x.div(num, two_c), x.sel(below, zero, x.sp(1.0)));
+    let rate_above = x.div(x.mul(x.mul(x.sp(-(b + b)), c), c), num);
+    let rate = x.sel(on, x.mul(x.sp(-b), c), x.sel(below, zero, rate_above));
+    let bp = x.le(x.abs(num), x.mul(x.sp(tol), c));
+    (mu, rate, bp)
+}
+
+/// `clamp(a, 0, ρ c)` lane by lane (the scalar `project_alpha`), and the
+/// lanes where it acted.
+#[inline(always)]
+fn project_alpha(x: X, a: V, c: V, rho: f64) -> (V, V) {
+    let zero = x.sp(0.0);
+    let top = x.mul(x.sp(rho), c);
+    let ge = x.ge(a, zero);
+    let inside = x.and(ge, x.le(a, top));
+    (
+        x.sel(inside, a, x.sel(ge, top, zero)),
+        x.and_not(inside, x.sp(f64::from_bits(u64::MAX))),
+    )
+}
+
+/// The inputs of one learning step besides the network: `[e, ė, ë]`, the
+/// feedback `τ_fb` and the period `dt`.
+#[derive(Clone, Copy)]
+pub(crate) struct StepInput {
+    pub(crate) x: [f64; 3],
+    pub(crate) tau_fb: f64,
+    pub(crate) dt: f64,
+    pub(crate) type2: bool,
+}
+
+/// The learning step of [`Slit2fnn::step`](crate::Slit2fnn::step) for an
+/// `f64` 2 × 2 network from `p`, as the scalar `learning_step` and `learn`
+/// do it. Returns `τ_NN`, or `None`, having touched nothing, for a step
+/// the scalar code refuses.
+///
+/// The MF lanes are `[e 1, e 2, ė 1, ė 2]`, the rule lanes `[(1, 1), (1,
+/// 2), (2, 1), (2, 2)]` (the order of `f`).
+#[inline(always)]
+fn step(
+    x: X,
+    p: &mut Params<f64, 2, 2>,
+    stats: &mut GuardStats,
+    cfg: &Config<f64>,
+    bounds: &CBounds<f64, 2, 2>,
+    input: StepInput,
+) -> Option<f64> {
+    let StepInput {
+        x: [e, de, dde],
+        tau_fb,
+        dt,
+        type2,
+    } = input;
+    let b = crate::learning::beta_sgn(cfg, tau_fb);
+    let g = &cfg.guards;
+    let (cl, cu) = (gather(x, p, |m| m.c_lower), gather(x, p, |m| m.c_upper));
+    let (al, au) = (
+        gather(x, p, |m| m.alpha_lower),
+        gather(x, p, |m| m.alpha_upper),
+    );
+    // N = c − α + s x and N̄ = c̄ + ᾱ + s x, s the MF's sign (s x is −x
+    // or x to the bit).
+    let sx = x.v([-e, e, -de, de]);
+    let (mu_l, rate_l, bp_l) = ramps(x, x.add(x.sub(cl, al), sx), cl, b, g.breakpoint_tol);
+    let (mu_u, rate_u, bp_u) = ramps(x, x.add(x.add(cu, au), sx), cu, b, g.breakpoint_tol);
+    // Layer 3 (Eqs. 19, 20), e's MF times ė's.
+    let rules = |mu: V| x.mul(x.first_pairs(mu), x.last_twice(mu));
+    let (w_l, w_u) = (rules(mu_l), rules(mu_u));
+    // Eqs. (26), (27), one division per sum.
+    let w_l = x.mul(w_l, x.sp(1.0 / x.sum(w_l)));
+    let w_u = x.mul(w_u, x.sp(1.0 / x.sum(w_u)));
+    // Eqs. (24), (25), (28).
+    let f = x.v([p.f[0][0], p.f[0][1], p.f[1][0], p.f[1][1]]);
+    let q = p.q;
+    let one_q = 1.0 - q;
+    let tau_nn = q * x.sum(x.mul(w_l, f)) + one_q * x.sum(x.mul(w_u, f));
+    if !(tau_fb - tau_nn).is_finite() {
+        return None;
+    }
+
+    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄.
+    let w = x.add(x.mul(x.sp(q), w_l), x.mul(x.sp(one_q), w_u));
+    let gain = dt * b / x.sum(x.mul(w, w));
+    let f_new = x.sub(f, x.mul(x.sp(gain), w));
+    let f_max = g.f_max;
+    let mut f_bounded = 0u32;
+    let f_new = if x.bits(x.not_le(x.abs(f_new), x.sp(f_max))) != 0 {
+        let f_new = x.arr(f_new);
+        if f_new.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        x.v(f_new.map(|v| clamp_counted(v, -f_max, f_max, &mut f_bounded)))
+    } else {
+        f_new
+    };
+    // Eq. (40), regularized, clamped to [0, 1].
+    let (mut q_new, mut q_clamped, mut q_regularized) = (q, 0u32, 0u32);
+    if type2 {
+        let big_s = x.sum(x.mul(f, x.sub(w_l, w_u)));
+        let eps = g.q_epsilon;
+        let q_next = q - dt * b * big_s / (big_s * big_s + eps * eps);
+        q_new = clamp_finite(q_next, 0.0, 1.0, &mut q_clamped)?;
+        q_regularized = u32::from(big_s.abs() < eps);
+    }
+
+    // Eqs. (31)–(38) and their guards. Nothing below can fail.
+    let sdt = x.sp(dt);
+    let cl_new = x.add(cl, x.mul(sdt, rate_l));
+    let cu_new = x.add(cu, x.mul(sdt, rate_u));
+    let (al_new, au_new) = if type2 {
+        // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ: they keep each numerator constant.
+        let sxd = x.v([-de, de, -dde, dde]);
+        let da_l = x.add(rate_l, sxd);
+        let da_u = x.sub(x.neg(rate_u), sxd);
+        (x.add(al, x.mul(sdt, da_l)), x.add(au, x.mul(sdt, da_u)))
+    } else {
+        (al, au)
+    };
+    // `clamp_moved`: only the bound the base points move towards.
+    let [[lo0, hi0], [lo1, hi1]] = bounds.e;
+    let [[lo2, hi2], [lo3, hi3]] = bounds.de;
+    let down = b >= 0.0;
+    let (keep_l, keep_u, bound) = if down {
+        let lo = x.v([lo0, lo1, lo2, lo3]);
+        (x.ge(cl_new, lo), x.ge(cu_new, lo), lo)
+    } else {
+        let hi = x.v([hi0, hi1, hi2, hi3]);
+        (x.le(cl_new, hi), x.le(cu_new, hi), hi)
+    };
+    let cl_new = x.sel(keep_l, cl_new, bound);
+    let cu_new = x.sel(keep_u, cu_new, bound);
+    let rho = g.alpha_max_ratio;
+    let (al_new, pa_l) = project_alpha(x, al_new, cl_new, rho);
+    let (au_new, pa_u) = project_alpha(x, au_new, cu_new, rho);
+    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails.
+    let gap = x.abs(x.sub(cu_new, cl_new));
+    let invalid = x.not_le(gap, x.add(al_new, au_new));
+    let (mut cl_new, mut cu_new, mut al_new, mut au_new) = (cl_new, cu_new, al_new, au_new);
+    // The counts, on the rare steps where some guard acted.
+    let kept = x.and(keep_l, keep_u);
+    let acted = x.or(x.or(x.or(bp_l, bp_u), x.or(pa_l, pa_u)), invalid);
+    let mut n = [0u32; 4];
+    if x.bits(acted) != 0 || x.bits(kept) != 0b1111 {
+        n[0] = x.count(bp_l) + x.count(bp_u);
+        n[1] = 8 - x.count(keep_l) - x.count(keep_u);
+        n[2] = x.count(pa_l) + x.count(pa_u);
+        if x.bits(invalid) != 0 {
+            n[3] = x.count(invalid);
+            let mean = x.div(x.add(cl_new, cu_new), x.sp(2.0));
+            let (al2, pa2_l) = project_alpha(x, al_new, mean, rho);
+            let (au2, pa2_u) = project_alpha(x, au_new, mean, rho);
+            n[2] += x.count(x.and(invalid, pa2_l)) + x.count(x.and(invalid, pa2_u));
+            cl_new = x.sel(invalid, mean, cl_new);
+            cu_new = x.sel(invalid, mean, cu_new);
+            al_new = x.sel(invalid, al2, al_new);
+            au_new = x.sel(invalid, au2, au_new);
+        }
+    }
+    let (cl, cu, al, au) = (x.arr(cl_new), x.arr(cu_new), x.arr(al_new), x.arr(au_new));
+    for (k, m) in p.mf_e.iter_mut().chain(p.mf_de.iter_mut()).enumerate() {
+        *m = TrapezoidIt2 {
+            c_lower: cl[k],
+            c_upper: cu[k],
+            alpha_lower: al[k],
+            alpha_upper: au[k],
+        };
+    }
+    let f = x.arr(f_new);
+    p.f = [[f[0], f[1]], [f[2], f[3]]];
+    p.q = q_new;
+    let add = |a: &mut u64, b: u32| {
+        if b != 0 {
+            crate::learning::add_count(a, b);
+        }
+    };
+    add(&mut stats.f_bounded, f_bounded);
+    add(&mut stats.breakpoint, n[0]);
+    add(&mut stats.c_bounded, n[1]);
+    add(&mut stats.alpha_projected, n[2]);
+    add(&mut stats.fou_repaired, n[3]);
+    add(&mut stats.q_clamped, q_clamped);
+    add(&mut stats.q_regularized, q_regularized);
+    Some(tau_nn)
+}
+
+/// [`step`] where the network is `f64` 2 × 2 and the CPU has AVX2, `None`
+/// (and nothing touched) otherwise or where the scalar step must run.
+#[inline(always)]
+pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
+    p: &mut Params<F, I, J>,
+    stats: &mut GuardStats,
+    cfg: &Config<F>,
+    bounds: &CBounds<F, I, J>,
+    input: [F; 5],
+    type2: bool,
+) -> Option<F> {
+    use core::any::Any;
+    // Comparisons of types, decided at compile time.
+    let p = (p as &mut dyn Any).downcast_mut::<Params<f64, 2, 2>>()?;
+    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f64, 2, 2>>()?;
+    let cfg = (cfg as &dyn Any).downcast_ref::<Config<f64>>()?;
+    let [e, de, dde, tau_fb, dt] = *(&input as &dyn Any).downcast_ref::<[f64; 5]>()?;
+    // Found once: `V3::try_new` tests a dozen features.
+    static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
+    let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
+    let input = StepInput {
+        x: [e, de, dde],
+        tau_fb,
+        dt,
+        type2,
+    };
+    let tau_nn = v3.vectorize(move || step(X(v3), p, stats, cfg, bounds, input))?;
+    (&tau_nn as &dyn Any).downcast_ref::<F>().copied()
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Config, GuardStats, Guards, Kind, Params, Slit2fnn, Snapshot, TrapezoidIt2};
+
+    /// splitmix64: a small, fixed sequence of random numbers.
+    struct Rng(u64);
+    impl Rng {
+        fn u(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.u()
+        }
+        /// Log-uniform in `[lo, hi]`, `lo > 0`.
+        fn log(&mut self, lo: f64, hi: f64) -> f64 {
+            (lo.ln() + (hi.ln() - lo.ln()) * self.u()).exp()
+        }
+        fn signed(&mut self, lo: f64, hi: f64) -> f64 {
+            let v = self.log(lo, hi);
+            if self.u() < 0.5 { -v } else { v }
+        }
+        fn one_in(&mut self, n: u32) -> bool {
+            self.u() * f64::from(n) < 1.0
+        }
+    }
+
+    fn config(r: &mut Rng) -> Config<f64> {
+        // Now and then a rate so large that an update overflows.
+        let beta = if r.one_in(10) {
+            r.log(1e306, 1.79e308)
+        } else {
+            r.log(1e-3, 1e3)
+        };
+        let (delta, c0_e, c0_de) = (r.log(1e-3, 10.0), r.log(1e-3, 1.0), r.log(1e-2, 10.0));
+        let (f0, q0) = (r.range(-10.0, 10.0), r.u());
+        let guards = Guards {
+            q_epsilon: r.log(1e-3, 1.0),
+            alpha_max_ratio: r.range(0.05, 0.99),
+            c_min_ratio: r.range(0.3, 1.0),
+            c_max_ratio: r.range(1.0, 3.0),
+            breakpoint_tol: if r.one_in(3) { 0.0 } else { r.range(0.0, 0.5) },
+            // Now and then consequents so large that τ overflows.
+            f_max: if r.one_in(10) {
+                1.79e308
+            } else {
+                r.log(1e-2, 100.0)
+            },
+        };
+        Config {
+            beta,
+            delta,
+            c0_e,
+            c0_de,
+            f0,
+            q0,
+            alpha0_ratio: r.range(0.0, guards.alpha_max_ratio),
+            guards,
+            ..Config::default()
+        }
+    }
+
+    /// A valid network of `cfg` away from its initial one.
+    fn params(r: &mut Rng, cfg: &Config<f64>, kind: Kind) -> Params<f64, 2, 2> {
+        let rho = cfg.guards.alpha_max_ratio;
+        let mf = |r: &mut Rng, input: u8, k: usize| loop {
+            let [lo, hi] = cfg.c_bounds(input, k);
+            let c_lower = r.range(lo, hi);
+            let c_upper = if kind == Kind::Type1 || r.one_in(3) {
+                c_lower
+            } else {
+                r.range(lo, hi)
+            };
+            let m = if kind == Kind::Type1 {
+                TrapezoidIt2::symmetric(c_lower, 0.0)
+            } else {
+                TrapezoidIt2 {
+                    c_lower,
+                    c_upper,
+                    alpha_lower: r.range(0.0, rho * c_lower),
+                    alpha_upper: r.range(0.0, rho * c_upper),
+                }
+            };
+            if m.fou_valid() {
+                break m;
+            }
+        };
+        Params {
+            mf_e: [mf(r, 1, 0), mf(r, 1, 1)],
+            mf_de: [mf(r, 2, 0), mf(r, 2, 1)],
+            f: [[0.0; 2]; 2]
+                .map(|row| row.map(|_: f64| r.range(-1.5, 1.5) * cfg.guards.f_max.min(1e308))),
+            q: if r.one_in(4) {
+                f64::from(u8::from(r.one_in(2)))
+            } else {
+                r.u()
+            },
+        }
+    }
+
+    /// Every learned value's bits, and the counters.
+    fn bits(s: &Snapshot<f64, 2, 2>) -> (Vec<u64>, GuardStats) {
+        let p = &s.params;
+        let mut v: Vec<u64> = p
+            .mf_e
+            .iter()
+            .chain(&p.mf_de)
+            .flat_map(|m| [m.c_lower, m.c_upper, m.alpha_lower, m.alpha_upper].map(f64::to_bits))
+            .collect();
+        v.extend(p.f.iter().flatten().map(|f| f.to_bits()));
+        v.push(p.q.to_bits());
+        (v, s.stats)
+    }
+
+    /// The packed step against the scalar one, bit for bit, over random
+    /// configurations, networks and inputs from 1e-6 to far beyond their
+    /// MFs (and to overflow), with every guard and refusal made to act.
+    #[test]
+    fn the_packed_step_is_the_scalar_step_to_the_bit() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: the packed step never runs");
+            return;
+        }
+        let mut r = Rng(14);
+        let (mut total, mut refused, mut steps) = (GuardStats::default(), 0u32, 0u32);
+        let mut fields = std::collections::BTreeSet::new();
+        for _case in 0..3000 {
+            let cfg = config(&mut r);
+            assert!(cfg.validate().is_ok(), "{cfg:?}");
+            let kind = if r.one_in(5) {
+                Kind::Type1
+            } else {
+                Kind::Type2
+            };
+            let p = params(&mut r, &cfg, kind);
+            let mut a = if kind == Kind::Type1 {
+                Slit2fnn::<f64, 2, 2>::new_type1(cfg).unwrap()
+            } else {
+                Slit2fnn::<f64, 2, 2>::new(cfg).unwrap()
+            };
+            a.set_params(p).unwrap();
+            let mut b = a.clone();
+            let scale = [cfg.c0_e, cfg.c0_de];
+            for _ in 0..20 {
+                let x = |r: &mut Rng| {
+                    let s = scale[usize::from(r.one_in(2))];
+                    if r.one_in(40) {
+                        r.signed(1e290, 1e300)
+                    } else {
+                        r.signed(1e-6 * s, 10.0 * s)
+                    }
+                };
+                let (e, de) = (x(&mut r), x(&mut r));
+                let prev = if r.one_in(4) { None } else { Some(x(&mut r)) };
+                let tau_fb = if r.one_in(50) {
+                    r.signed(1.7e308, 1.79e308)
+                } else {
+                    r.signed(1e-6, 1e3)
+                };
+                let dt = if r.one_in(4) { 1.0 } else { r.log(1e-4, 1.0) };
+                for c in [&mut a, &mut b] {
+                    let mut s = c.snapshot();
+                    s.prev_de = prev;
+                    c.restore(&s).unwrap();
+                }
+                let ra = a.learning_step(e, de, tau_fb, dt);
+                let rb = b.learning_step_scalar(e, de, tau_fb, dt);
+                let same = match (&ra, &rb) {
+                    (Ok(x), Ok(y)) => x.to_bits() == y.to_bits(),
+                    (Err(x), Err(y)) => format!("{x:?}") == format!("{y:?}"),
+                    _ => false,
+                };
+                assert!(
+                    same,
+                    "{ra:?} vs {rb:?} at e {e:e}, de {de:e}, tau_fb {tau_fb:e}, dt {dt:e}, {cfg:?}"
+                );
+                assert_eq!(
+                    bits(&a.snapshot()),
+                    bits(&b.snapshot()),
+                    "e {e:e}, de {de:e}, {cfg:?}"
+                );
+                if let Err(e) = rb {
+                    refused += 1;
+                    fields.insert(
+                        format!("{e:?}")
+                            .split_whitespace()
+                            .take(5)
+                            .collect::<Vec<_>>()
+                            .join(" "),
+                    );
+                }
+                steps += 1;
+            }
+            total += *b.stats();
+        }
+        // Every guard acted, and the scalar step refused some steps.
+        eprintln!("{steps} steps, {refused} refused ({fields:?}), {total:?}");
+        let GuardStats {
+            q_regularized,
+            q_clamped,
+            alpha_projected,
+            c_bounded,
+            fou_repaired,
+            breakpoint,
+            f_bounded,
+            ..
+        } = total;
+        for (name, n) in [
+            ("q_regularized", q_regularized),
+            ("q_clamped", q_clamped),
+            ("alpha_projected", alpha_projected),
+            ("c_bounded", c_bounded),
+            ("fou_repaired", fou_repaired),
+            ("breakpoint", breakpoint),
+            ("f_bounded", f_bounded),
+        ] {
+            assert!(n > 0, "{name} never acted");
+        }
+        assert_eq!(fields.len(), 3, "each refusal (tau, f, q) met: {fields:?}");
+    }
+}
