@@ -14,7 +14,9 @@
 //! `unsafe` stays in that crate): the crate's own build needs no
 //! `-C target-cpu`.
 
-use core::arch::x86_64::{__m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NLE_UQ};
+use core::arch::x86_64::{
+    __m128d, __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NLE_UQ,
+};
 use pulp::x86::V3;
 
 use crate::config::Config;
@@ -129,24 +131,82 @@ impl X {
     fn last_twice(self, a: V) -> V {
         self.0.avx2._mm256_permute4x64_pd::<0b11_10_11_10>(a)
     }
-    /// The sum of the four lanes in their order, from `+0` as the scalar
-    /// sums (a term can be `−0`).
+    /// The sums of `a`'s and of `b`'s four lanes, `[Σ a, Σ b]`, each in
+    /// lane order, the two taken together. The scalar sums start from
+    /// `+0`, which changes a sum only where every term is `−0` (to `+0`):
+    /// the same bits where no term is `−0` (strengths, their squares),
+    /// and for any terms once `+0` is added to the result.
     #[inline(always)]
-    fn sum(self, a: V) -> f64 {
-        let a = self.arr(a);
-        (((0.0 + a[0]) + a[1]) + a[2]) + a[3]
+    fn sum2(self, a: V, b: V) -> __m128d {
+        let (avx, sse2) = (self.0.avx, self.0.sse2);
+        // [a0, b0, a2, b2] and [a1, b1, a3, b3].
+        let (even, odd) = (avx._mm256_unpacklo_pd(a, b), avx._mm256_unpackhi_pd(a, b));
+        let s = avx._mm256_castpd256_pd128(even);
+        let s = sse2._mm_add_pd(s, avx._mm256_castpd256_pd128(odd));
+        let s = sse2._mm_add_pd(s, avx._mm256_extractf128_pd::<1>(even));
+        sse2._mm_add_pd(s, avx._mm256_extractf128_pd::<1>(odd))
+    }
+    /// The two lanes of `a`.
+    #[inline(always)]
+    fn pair(self, a: __m128d) -> [f64; 2] {
+        pulp::bytemuck::cast(a)
+    }
+    /// Lane 0 of `a` in all four lanes, and lane 1 in all four.
+    #[inline(always)]
+    fn spread(self, a: __m128d) -> (V, V) {
+        let hi = self.0.sse2._mm_unpackhi_pd(a, a);
+        (
+            self.0.avx2._mm256_broadcastsd_pd(a),
+            self.0.avx2._mm256_broadcastsd_pd(hi),
+        )
+    }
+    /// The transpose of four rows of four lanes.
+    #[inline(always)]
+    fn transpose(self, [r0, r1, r2, r3]: [V; 4]) -> [V; 4] {
+        let avx = self.0.avx;
+        let (t0, t1) = (
+            avx._mm256_unpacklo_pd(r0, r1),
+            avx._mm256_unpackhi_pd(r0, r1),
+        );
+        let (t2, t3) = (
+            avx._mm256_unpacklo_pd(r2, r3),
+            avx._mm256_unpackhi_pd(r2, r3),
+        );
+        [
+            avx._mm256_permute2f128_pd::<0x20>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x20>(t1, t3),
+            avx._mm256_permute2f128_pd::<0x31>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
     }
 }
 
-/// One field of the four MFs `[e 1, e 2, ė 1, ė 2]`.
+/// The four MFs `[e 1, e 2, ė 1, ė 2]` of `p` as `[c, c̄, α, ᾱ]`, each one
+/// value of four lanes (an MF's fields are four lanes in memory).
 #[inline(always)]
-fn gather(x: X, p: &Params<f64, 2, 2>, field: impl Fn(&TrapezoidIt2<f64>) -> f64) -> V {
-    x.v([
-        field(&p.mf_e[0]),
-        field(&p.mf_e[1]),
-        field(&p.mf_de[0]),
-        field(&p.mf_de[1]),
+fn load_mfs(x: X, p: &Params<f64, 2, 2>) -> [V; 4] {
+    let row = |m: &TrapezoidIt2<f64>| x.v([m.c_lower, m.c_upper, m.alpha_lower, m.alpha_upper]);
+    x.transpose([
+        row(&p.mf_e[0]),
+        row(&p.mf_e[1]),
+        row(&p.mf_de[0]),
+        row(&p.mf_de[1]),
     ])
+}
+
+/// [`load_mfs`] the other way.
+#[inline(always)]
+fn store_mfs(x: X, p: &mut Params<f64, 2, 2>, fields: [V; 4]) {
+    let rows = x.transpose(fields);
+    for (m, row) in p.mf_e.iter_mut().chain(p.mf_de.iter_mut()).zip(rows) {
+        let [c_lower, c_upper, alpha_lower, alpha_upper] = x.arr(row);
+        *m = TrapezoidIt2 {
+            c_lower,
+            c_upper,
+            alpha_lower,
+            alpha_upper,
+        };
+    }
 }
 
 /// The ramps `μ = clamp(N / 2c, 0, 1)` and their base points' rates (Eqs.
@@ -215,11 +275,7 @@ fn step(
     } = input;
     let b = crate::learning::beta_sgn(cfg, tau_fb);
     let g = &cfg.guards;
-    let (cl, cu) = (gather(x, p, |m| m.c_lower), gather(x, p, |m| m.c_upper));
-    let (al, au) = (
-        gather(x, p, |m| m.alpha_lower),
-        gather(x, p, |m| m.alpha_upper),
-    );
+    let [cl, cu, al, au] = load_mfs(x, p);
     // N = c − α + s x and N̄ = c̄ + ᾱ + s x, s the MF's sign (s x is −x
     // or x to the bit).
     let sx = x.v([-e, e, -de, de]);
@@ -228,44 +284,13 @@ fn step(
     // Layer 3 (Eqs. 19, 20), e's MF times ė's.
     let rules = |mu: V| x.mul(x.first_pairs(mu), x.last_twice(mu));
     let (w_l, w_u) = (rules(mu_l), rules(mu_u));
-    // Eqs. (26), (27), one division per sum.
-    let w_l = x.mul(w_l, x.sp(1.0 / x.sum(w_l)));
-    let w_u = x.mul(w_u, x.sp(1.0 / x.sum(w_u)));
-    // Eqs. (24), (25), (28).
-    let f = x.v([p.f[0][0], p.f[0][1], p.f[1][0], p.f[1][1]]);
-    let q = p.q;
-    let one_q = 1.0 - q;
-    let tau_nn = q * x.sum(x.mul(w_l, f)) + one_q * x.sum(x.mul(w_u, f));
-    if !(tau_fb - tau_nn).is_finite() {
-        return None;
-    }
-
-    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄.
-    let w = x.add(x.mul(x.sp(q), w_l), x.mul(x.sp(one_q), w_u));
-    let gain = dt * b / x.sum(x.mul(w, w));
-    let f_new = x.sub(f, x.mul(x.sp(gain), w));
-    let f_max = g.f_max;
-    let mut f_bounded = 0u32;
-    let f_new = if x.bits(x.not_le(x.abs(f_new), x.sp(f_max))) != 0 {
-        let f_new = x.arr(f_new);
-        if f_new.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        x.v(f_new.map(|v| clamp_counted(v, -f_max, f_max, &mut f_bounded)))
-    } else {
-        f_new
-    };
-    // Eq. (40), regularized, clamped to [0, 1].
-    let (mut q_new, mut q_clamped, mut q_regularized) = (q, 0u32, 0u32);
-    if type2 {
-        let big_s = x.sum(x.mul(f, x.sub(w_l, w_u)));
-        let eps = g.q_epsilon;
-        let q_next = q - dt * b * big_s / (big_s * big_s + eps * eps);
-        q_new = clamp_finite(q_next, 0.0, 1.0, &mut q_clamped)?;
-        q_regularized = u32::from(big_s.abs() < eps);
-    }
-
-    // Eqs. (31)–(38) and their guards. Nothing below can fail.
+    // Eqs. (26), (27), one division for both sums.
+    let sse2 = x.0.sse2;
+    let (inv_l, inv_u) = x.spread(sse2._mm_div_pd(sse2._mm_set1_pd(1.0), x.sum2(w_l, w_u)));
+    let (w_l, w_u) = (x.mul(w_l, inv_l), x.mul(w_u, inv_u));
+    // Eqs. (31)–(38) and their guards, computed before the consequents'
+    // longer chain of dependent operations (so that they overlap it) and
+    // stored after its checks.
     let sdt = x.sp(dt);
     let cl_new = x.add(cl, x.mul(sdt, rate_l));
     let cu_new = x.add(cu, x.mul(sdt, rate_u));
@@ -318,15 +343,47 @@ fn step(
             au_new = x.sel(invalid, au2, au_new);
         }
     }
-    let (cl, cu, al, au) = (x.arr(cl_new), x.arr(cu_new), x.arr(al_new), x.arr(au_new));
-    for (k, m) in p.mf_e.iter_mut().chain(p.mf_de.iter_mut()).enumerate() {
-        *m = TrapezoidIt2 {
-            c_lower: cl[k],
-            c_upper: cu[k],
-            alpha_lower: al[k],
-            alpha_upper: au[k],
-        };
+
+    // Eqs. (24), (25), (28).
+    let f = x.v([p.f[0][0], p.f[0][1], p.f[1][0], p.f[1][1]]);
+    let q = p.q;
+    let one_q = 1.0 - q;
+    let [y_l, y_r] = x
+        .pair(x.sum2(x.mul(w_l, f), x.mul(w_u, f)))
+        .map(|y| y + 0.0);
+    let tau_nn = q * y_l + one_q * y_r;
+    if !(tau_fb - tau_nn).is_finite() {
+        return None;
     }
+
+    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄.
+    let w = x.add(x.mul(x.sp(q), w_l), x.mul(x.sp(one_q), w_u));
+    // D_f = Σ w², and S = Σ f (W̃ − W̃̄) of Eq. (40).
+    let [d_f, big_s] = x.pair(x.sum2(x.mul(w, w), x.mul(f, x.sub(w_l, w_u))));
+    let big_s = big_s + 0.0;
+    let gain = dt * b / d_f;
+    let f_new = x.sub(f, x.mul(x.sp(gain), w));
+    let f_max = g.f_max;
+    let mut f_bounded = 0u32;
+    let f_new = if x.bits(x.not_le(x.abs(f_new), x.sp(f_max))) != 0 {
+        let f_new = x.arr(f_new);
+        if f_new.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        x.v(f_new.map(|v| clamp_counted(v, -f_max, f_max, &mut f_bounded)))
+    } else {
+        f_new
+    };
+    // Eq. (40), regularized, clamped to [0, 1].
+    let (mut q_new, mut q_clamped, mut q_regularized) = (q, 0u32, 0u32);
+    if type2 {
+        let eps = g.q_epsilon;
+        let q_next = q - dt * b * big_s / (big_s * big_s + eps * eps);
+        q_new = clamp_finite(q_next, 0.0, 1.0, &mut q_clamped)?;
+        q_regularized = u32::from(big_s.abs() < eps);
+    }
+
+    store_mfs(x, p, [cl_new, cu_new, al_new, au_new]);
     let f = x.arr(f_new);
     p.f = [[f[0], f[1]], [f[2], f[3]]];
     p.q = q_new;
