@@ -426,14 +426,15 @@ fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::F) -> (L::V, L::V) {
     )
 }
 
-/// The inputs of one learning step besides the network: `[e, ė, ë]`, the
-/// feedback `τ_fb` and the period `dt`.
+/// The inputs of one step besides the network: `[e, ė, dt]`, the feedback
+/// `τ_fb` (`None` for [`Slit2fnn::step`](crate::Slit2fnn::step)'s own
+/// `τ_PD`, computed and checked here), the last step's `ė` and the kind.
 #[derive(Clone, Copy)]
-struct StepInput<F> {
-    x: [F; 3],
-    tau_fb: F,
-    dt: F,
-    type2: bool,
+pub(crate) struct StepInput<F> {
+    pub(crate) x: [F; 3],
+    pub(crate) tau_fb: Option<F>,
+    pub(crate) prev_de: Option<F>,
+    pub(crate) type2: bool,
 }
 
 /// The learning step of [`Slit2fnn::step`](crate::Slit2fnn::step) for a
@@ -451,14 +452,29 @@ fn step<L: Lanes>(
     cfg: &Config<L::F>,
     bounds: &CBounds<L::F, 2, 2>,
     input: StepInput<L::F>,
-) -> Option<L::F> {
+) -> Option<[L::F; 2]> {
     let (zero, one) = (L::F::zero(), L::F::one());
     let StepInput {
-        x: [e, de, dde],
+        x: [e, de, dt],
         tau_fb,
-        dt,
+        prev_de,
         type2,
     } = input;
+    let tau_fb = match tau_fb {
+        Some(tau_fb) => tau_fb,
+        None => {
+            // `Slit2fnn::step`'s τ_PD and its checks of τ_PD and dt: a step
+            // they refuse goes to the scalar code, which names the input.
+            let tau_pd = cfg.kp * e + cfg.kd * de;
+            let dt_ok = dt > zero && dt <= L::F::lit(crate::MAX_DT_S);
+            if !(tau_pd.is_finite() && dt_ok) {
+                return None;
+            }
+            tau_pd
+        }
+    };
+    // ẋ2 = ë by a backward difference, 0 on the first step.
+    let dde = prev_de.map_or(zero, |p| (de - p) / dt);
     let b = crate::learning::beta_sgn(cfg, tau_fb);
     let g = &cfg.guards;
     let [cl, cu, al, au] = load_mfs(x, p);
@@ -582,34 +598,29 @@ fn step<L: Lanes>(
     add(&mut stats.fou_repaired, n[3]);
     add(&mut stats.q_clamped, q_clamped);
     add(&mut stats.q_regularized, q_regularized);
-    Some(tau_nn)
+    Some([tau_nn, tau_fb])
 }
 
 /// [`step`] where the network is 2 × 2 (`f64` or `f32`) and the CPU has
-/// AVX2, `None` (and nothing touched) otherwise or where the scalar step
-/// must run.
+/// AVX2: `[τ_NN, τ_fb]` (`τ_fb` the given one, or `τ_PD` where
+/// `input.tau_fb` is `None`), or `None` (and nothing touched) otherwise or
+/// where the scalar step must run.
 #[inline(always)]
 pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     p: &mut Params<F, I, J>,
     stats: &mut GuardStats,
     cfg: &Config<F>,
     bounds: &CBounds<F, I, J>,
-    [e, de, dde, tau_fb, dt]: [F; 5],
-    type2: bool,
-) -> Option<F> {
+    input: StepInput<F>,
+) -> Option<[F; 2]> {
     use core::any::Any;
+    // Comparisons of types, decided at compile time (first, so that other
+    // sizes do not even look for AVX2).
+    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
+    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     // Found once: `V3::try_new` tests a dozen features.
     static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
     let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
-    let input = StepInput {
-        x: [e, de, dde],
-        tau_fb,
-        dt,
-        type2,
-    };
-    // Comparisons of types, decided at compile time.
-    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
-    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     let (p, cfg, input) = (p as &mut dyn Any, cfg as &dyn Any, &input as &dyn Any);
     if let (Some(p), Some(cfg), Some(&input)) = (
         p.downcast_mut::<Params<f64, 2, 2>>(),
@@ -617,15 +628,15 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
         input.downcast_ref::<StepInput<f64>>(),
     ) {
         let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f64, 2, 2>>()?;
-        let tau_nn = v3.vectorize(move || step(F64x4(v3), p, stats, cfg, bounds, input))?;
-        return (&tau_nn as &dyn Any).downcast_ref::<F>().copied();
+        let out = v3.vectorize(move || step(F64x4(v3), p, stats, cfg, bounds, input))?;
+        return (&out as &dyn Any).downcast_ref::<[F; 2]>().copied();
     }
     let p = p.downcast_mut::<Params<f32, 2, 2>>()?;
     let cfg = cfg.downcast_ref::<Config<f32>>()?;
     let input = *input.downcast_ref::<StepInput<f32>>()?;
     let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f32, 2, 2>>()?;
-    let tau_nn = v3.vectorize(move || step(F32x4(v3), p, stats, cfg, bounds, input))?;
-    (&tau_nn as &dyn Any).downcast_ref::<F>().copied()
+    let out = v3.vectorize(move || step(F32x4(v3), p, stats, cfg, bounds, input))?;
+    (&out as &dyn Any).downcast_ref::<[F; 2]>().copied()
 }
 
 #[cfg(test)]
@@ -812,15 +823,50 @@ mod tests {
                     s.prev_de = prev;
                     c.restore(&s).unwrap();
                 }
-                let ra = a.learning_step(e, de, tau_fb, dt);
-                let rb = b.learning_step_scalar(e, de, tau_fb, dt);
+                // Half the steps through `learning_step` (as `step_feedback`
+                // does), half through `step_with_saturation` against PD and
+                // the scalar learning step, with dt, inputs and saturation
+                // now and then ones its checks refuse.
+                let whole = r.one_in(2);
+                let (ra, rb) = if whole {
+                    let (e, dt) = match r.u() {
+                        u if u < 0.02 => (e, l(0.0)),
+                        u if u < 0.04 => (e, l(1.5)),
+                        u if u < 0.06 => (e, F::nan()),
+                        u if u < 0.08 => (F::infinity(), dt),
+                        _ => (e, dt),
+                    };
+                    let sat = r.one_in(10);
+                    let ra = a
+                        .step_with_saturation(e, de, dt, sat)
+                        .map(|o| [o.tau, o.tau_pd, o.tau_nn]);
+                    let tau_pd = cfg.kp * e + cfg.kd * de;
+                    let ok = tau_pd.is_finite() && dt > F::zero() && dt <= F::one();
+                    let rb = if ok && !sat {
+                        let rb = b.learning_step_scalar(e, de, tau_pd, dt);
+                        if rb.is_ok() {
+                            let mut s = b.snapshot();
+                            s.prev_de = Some(de);
+                            b.restore(&s).unwrap();
+                        }
+                        rb.map(|tau_nn| [tau_pd - tau_nn, tau_pd, tau_nn])
+                    } else {
+                        b.step_with_saturation(e, de, dt, sat)
+                            .map(|o| [o.tau, o.tau_pd, o.tau_nn])
+                    };
+                    (ra, rb)
+                } else {
+                    let ra = a.learning_step(e, de, tau_fb, dt).map(|t| [t; 3]);
+                    let rb = b.learning_step_scalar(e, de, tau_fb, dt).map(|t| [t; 3]);
+                    (ra, rb)
+                };
                 let same = match (&ra, &rb) {
-                    (Ok(x), Ok(y)) => wide(*x).to_bits() == wide(*y).to_bits(),
+                    (Ok(x), Ok(y)) => x.map(|v| wide(v).to_bits()) == y.map(|v| wide(v).to_bits()),
                     (Err(x), Err(y)) => format!("{x:?}") == format!("{y:?}"),
                     _ => false,
                 };
                 let at = format!(
-                    "e {e:?}, de {de:?}, prev {prev:?}, tau_fb {tau_fb:?}, dt {dt:?}, {cfg:?}"
+                    "whole {whole}, e {e:?}, de {de:?}, prev {prev:?}, tau_fb {tau_fb:?}, dt {dt:?}, {cfg:?}"
                 );
                 assert!(same, "{ra:?} vs {rb:?} at {at}");
                 assert_eq!(bits(&a.snapshot()), bits(&b.snapshot()), "at {at}");
@@ -841,6 +887,7 @@ mod tests {
         // Every guard acted, and the scalar step refused steps of each kind.
         eprintln!("{steps} steps, {refused} refused ({fields:?}), {total:?}");
         assert!(steps > 50_000, "{steps} steps");
+        assert!(total.saturation_frozen > 0, "no saturated step");
         let GuardStats {
             q_regularized,
             q_clamped,
@@ -862,7 +909,10 @@ mod tests {
         ] {
             assert!(n > 0, "{name} never acted");
         }
-        assert_eq!(fields.len(), 3, "each refusal (tau, f, q) met: {fields:?}");
+        assert!(
+            fields.len() >= 5,
+            "each refusal (tau, f, q; dt, e) met: {fields:?}"
+        );
     }
 
     #[test]
