@@ -217,55 +217,6 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         dt: F,
         saturated: bool,
     ) -> Result<Output<F>, Error> {
-        // The whole step in packed registers where it can run (`lanes`,
-        // the same bits): its checks inside, the call out of them.
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if !(saturated || self.frozen) {
-            if let Some([tau_nn, tau_pd]) = crate::lanes::try_step(
-                &mut self.params,
-                &mut self.stats,
-                &self.config,
-                &self.c_bounds,
-                crate::lanes::StepInput {
-                    x: [e, de, dt],
-                    tau_fb: None,
-                    prev_de: self.prev_de,
-                    type2: self.kind == Kind::Type2,
-                },
-            ) {
-                self.prev_de = Some(de);
-                return Ok(Output {
-                    tau: tau_pd - tau_nn,
-                    tau_pd,
-                    tau_nn,
-                });
-            }
-        }
-        if cfg!(all(feature = "std", target_arch = "x86_64")) && I == 2 && J == 2 {
-            // Out of line where the packed step runs: inlined, the scalar
-            // step's registers were saved on every packed step too.
-            self.step_scalar_out_of_line(e, de, dt, saturated)
-        } else {
-            self.step_scalar(e, de, dt, saturated)
-        }
-    }
-
-    /// [`step_scalar`](Self::step_scalar), not inlined.
-    #[inline(never)]
-    fn step_scalar_out_of_line(
-        &mut self,
-        e: F,
-        de: F,
-        dt: F,
-        saturated: bool,
-    ) -> Result<Output<F>, Error> {
-        self.step_scalar(e, de, dt, saturated)
-    }
-
-    /// [`step_with_saturation`](Self::step_with_saturation) by the scalar
-    /// code, with its checks.
-    #[inline(always)]
-    fn step_scalar(&mut self, e: F, de: F, dt: F, saturated: bool) -> Result<Output<F>, Error> {
         // A non-finite e or ė makes τ_PD non-finite (K_P, K_D are finite
         // and ≥ 0, and 0 × ∞ is NaN), so one test of τ_PD covers the three
         // on the common path; the inputs are named, in the same order as
@@ -347,19 +298,18 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// code.
     pub(crate) fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
-        if let Some([tau_nn, _]) = crate::lanes::try_step(
-            &mut self.params,
-            &mut self.stats,
-            &self.config,
-            &self.c_bounds,
-            crate::lanes::StepInput {
-                x: [e, de, dt],
-                tau_fb: Some(tau_fb),
-                prev_de: self.prev_de,
-                type2: self.kind == Kind::Type2,
-            },
-        ) {
-            return Ok(tau_nn);
+        {
+            let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+            if let Some(tau_nn) = crate::lanes::try_step(
+                &mut self.params,
+                &mut self.stats,
+                &self.config,
+                &self.c_bounds,
+                [e, de, dde, tau_fb, dt],
+                self.kind == Kind::Type2,
+            ) {
+                return Ok(tau_nn);
+            }
         }
         self.learning_step_scalar(e, de, tau_fb, dt)
     }

@@ -426,15 +426,14 @@ fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::F) -> (L::V, L::V) {
     )
 }
 
-/// The inputs of one step besides the network: `[e, ė, dt]`, the feedback
-/// `τ_fb` (`None` for [`Slit2fnn::step`](crate::Slit2fnn::step)'s own
-/// `τ_PD`, computed and checked here), the last step's `ė` and the kind.
+/// The inputs of one learning step besides the network: `[e, ė, ë]`, the
+/// feedback `τ_fb` and the period `dt`.
 #[derive(Clone, Copy)]
-pub(crate) struct StepInput<F> {
-    pub(crate) x: [F; 3],
-    pub(crate) tau_fb: Option<F>,
-    pub(crate) prev_de: Option<F>,
-    pub(crate) type2: bool,
+struct StepInput<F> {
+    x: [F; 3],
+    tau_fb: F,
+    dt: F,
+    type2: bool,
 }
 
 /// The learning step of [`Slit2fnn::step`](crate::Slit2fnn::step) for a
@@ -452,29 +451,14 @@ fn step<L: Lanes>(
     cfg: &Config<L::F>,
     bounds: &CBounds<L::F, 2, 2>,
     input: StepInput<L::F>,
-) -> Option<[L::F; 2]> {
+) -> Option<L::F> {
     let (zero, one) = (L::F::zero(), L::F::one());
     let StepInput {
-        x: [e, de, dt],
+        x: [e, de, dde],
         tau_fb,
-        prev_de,
+        dt,
         type2,
     } = input;
-    let tau_fb = match tau_fb {
-        Some(tau_fb) => tau_fb,
-        None => {
-            // `Slit2fnn::step`'s τ_PD and its checks of τ_PD and dt: a step
-            // they refuse goes to the scalar code, which names the input.
-            let tau_pd = cfg.kp * e + cfg.kd * de;
-            let dt_ok = dt > zero && dt <= L::F::lit(crate::MAX_DT_S);
-            if !(tau_pd.is_finite() && dt_ok) {
-                return None;
-            }
-            tau_pd
-        }
-    };
-    // ẋ2 = ë by a backward difference, 0 on the first step.
-    let dde = prev_de.map_or(zero, |p| (de - p) / dt);
     let b = crate::learning::beta_sgn(cfg, tau_fb);
     let g = &cfg.guards;
     let [cl, cu, al, au] = load_mfs(x, p);
@@ -598,29 +582,34 @@ fn step<L: Lanes>(
     add(&mut stats.fou_repaired, n[3]);
     add(&mut stats.q_clamped, q_clamped);
     add(&mut stats.q_regularized, q_regularized);
-    Some([tau_nn, tau_fb])
+    Some(tau_nn)
 }
 
 /// [`step`] where the network is 2 × 2 (`f64` or `f32`) and the CPU has
-/// AVX2: `[τ_NN, τ_fb]` (`τ_fb` the given one, or `τ_PD` where
-/// `input.tau_fb` is `None`), or `None` (and nothing touched) otherwise or
-/// where the scalar step must run.
+/// AVX2, `None` (and nothing touched) otherwise or where the scalar step
+/// must run.
 #[inline(always)]
 pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     p: &mut Params<F, I, J>,
     stats: &mut GuardStats,
     cfg: &Config<F>,
     bounds: &CBounds<F, I, J>,
-    input: StepInput<F>,
-) -> Option<[F; 2]> {
+    [e, de, dde, tau_fb, dt]: [F; 5],
+    type2: bool,
+) -> Option<F> {
     use core::any::Any;
-    // Comparisons of types, decided at compile time (first, so that other
-    // sizes do not even look for AVX2).
-    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
-    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     // Found once: `V3::try_new` tests a dozen features.
     static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
     let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
+    let input = StepInput {
+        x: [e, de, dde],
+        tau_fb,
+        dt,
+        type2,
+    };
+    // Comparisons of types, decided at compile time.
+    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
+    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     let (p, cfg, input) = (p as &mut dyn Any, cfg as &dyn Any, &input as &dyn Any);
     if let (Some(p), Some(cfg), Some(&input)) = (
         p.downcast_mut::<Params<f64, 2, 2>>(),
@@ -628,15 +617,15 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
         input.downcast_ref::<StepInput<f64>>(),
     ) {
         let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f64, 2, 2>>()?;
-        let out = v3.vectorize(move || step(F64x4(v3), p, stats, cfg, bounds, input))?;
-        return (&out as &dyn Any).downcast_ref::<[F; 2]>().copied();
+        let tau_nn = v3.vectorize(move || step(F64x4(v3), p, stats, cfg, bounds, input))?;
+        return (&tau_nn as &dyn Any).downcast_ref::<F>().copied();
     }
     let p = p.downcast_mut::<Params<f32, 2, 2>>()?;
     let cfg = cfg.downcast_ref::<Config<f32>>()?;
     let input = *input.downcast_ref::<StepInput<f32>>()?;
     let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f32, 2, 2>>()?;
-    let out = v3.vectorize(move || step(F32x4(v3), p, stats, cfg, bounds, input))?;
-    (&out as &dyn Any).downcast_ref::<[F; 2]>().copied()
+    let tau_nn = v3.vectorize(move || step(F32x4(v3), p, stats, cfg, bounds, input))?;
+    (&tau_nn as &dyn Any).downcast_ref::<F>().copied()
 }
 
 #[cfg(test)]
