@@ -598,6 +598,10 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     type2: bool,
 ) -> Option<F> {
     use core::any::Any;
+    // Comparisons of types, decided at compile time, and first: other
+    // sizes must not pay for looking up AVX2 (18 instructions a 3 x 3 step).
+    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
+    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     // Found once: `V3::try_new` tests a dozen features.
     static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
     let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
@@ -607,9 +611,6 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
         dt,
         type2,
     };
-    // Comparisons of types, decided at compile time.
-    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
-    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
     let (p, cfg, input) = (p as &mut dyn Any, cfg as &dyn Any, &input as &dyn Any);
     if let (Some(p), Some(cfg), Some(&input)) = (
         p.downcast_mut::<Params<f64, 2, 2>>(),
