@@ -299,7 +299,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     pub(crate) fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {
-            let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+            let dde = self.dde(de, dt);
             if let Some(tau_nn) = crate::lanes::try_step(
                 &mut self.params,
                 &mut self.stats,
@@ -312,6 +312,13 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
             }
         }
         self.learning_step_scalar(e, de, tau_fb, dt)
+    }
+
+    /// `ẋ2 = ë` at `ė` (ẋ1 = x2 = ė exactly): a backward difference over
+    /// `dt`, 0 on the first step (docs/MODEL.md §5).
+    #[inline(always)]
+    fn dde(&self, de: F, dt: F) -> F {
+        self.prev_de.map_or(F::zero(), |p| (de - p) / dt)
     }
 
     /// [`learning_step`](Self::learning_step) by the scalar code, the
@@ -332,9 +339,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         let fde = fuzzify_for_learning(&p.mf_de, de, b, tol);
         let layers = infer([e, de], fe.mu, fde.mu, &p.f, p.q);
         check_applied(tau_fb, layers.tau_nn)?;
-        // ẋ1 = x2 = ė exactly; ẋ2 = ë by a backward difference, 0 on the
-        // first step (docs/MODEL.md §5).
-        let dde = self.prev_de.map_or(F::zero(), |p| (de - p) / dt);
+        let dde = self.dde(de, dt);
         let li = LearnInput {
             fuzzified: (&fe, &fde),
             beta_sgn: b,
