@@ -5,7 +5,7 @@
 //! those of 0 iterations, over N, are the instructions per iteration, the
 //! same on any machine whatever it is doing.
 //!
-//! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` (one `Slit2fnn::step`
+//! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` / `step-f32-3x3` (one `Slit2fnn::step`
 //! on a recorded closed loop), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
 //! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
@@ -113,6 +113,7 @@ fn main() {
         "step-f64" => steps::<f64, 2, 2>(n, false),
         "step-f32" => steps::<f32, 2, 2>(n, false),
         "step-f64-3x3" => steps::<f64, 3, 3>(n, false),
+        "step-f32-3x3" => steps::<f32, 3, 3>(n, false),
         "forward-f64" => steps::<f64, 2, 2>(n, true),
         "fd" | "rk4" => {
             let st = states(&robot);

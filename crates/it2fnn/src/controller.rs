@@ -293,9 +293,9 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     }
 
     /// `τ_NN` at `(e, ė)` and one learning step; on an error nothing is
-    /// changed. A 2 × 2 network (`f64` or `f32`) on an x86-64 CPU with AVX2
-    /// steps in packed registers (`lanes`), to the same bits as the scalar
-    /// code.
+    /// changed. A network of 2 to 4 MFs an input (`f64` or `f32`) on an
+    /// x86-64 CPU with AVX2 steps in packed registers (`lanes`), to the
+    /// same bits as the scalar code.
     pub(crate) fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {

@@ -1,8 +1,14 @@
-//! The learning step of a 2 × 2 network in packed registers, where the
-//! CPU has AVX2: the four MFs side by side in one register (lower and
-//! upper ramps in two), the four rules in another, every operation on the
-//! four at once and every branch a select. Four `f64` lanes fill an AVX
-//! register, four `f32` lanes an SSE one.
+//! The learning step in packed registers, where the CPU has AVX2, for
+//! networks of 2 to 4 MFs an input: every operation on four lanes at once
+//! and every branch a select. Four `f64` lanes fill an AVX register, four
+//! `f32` lanes an SSE one.
+//!
+//! - 2 × 2 ([`step_2x2`]): the four MFs side by side in one register
+//!   (lower and upper ramps in two), the four rules in another.
+//! - Other grids ([`step_grid`]): each input's MFs in a register of their
+//!   own, the rules in one register a MF of `e`; an input with fewer than
+//!   four MFs repeats its last one in the spare lanes, which are computed
+//!   but neither counted nor stored.
 //!
 //! The same bits, counts and refusals as the scalar step
 //! ([`learning`](crate::learning)), which stays the definition: each
@@ -16,12 +22,12 @@
 //! `-C target-cpu`.
 
 use core::arch::x86_64::{
-    __m128, __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NLE_UQ,
+    __m128, __m128d, __m256d, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_NLE_UQ,
 };
 use num_traits::{Float, One, Zero};
 use pulp::x86::V3;
 
-use crate::config::Config;
+use crate::config::{Config, Guards};
 use crate::learning::{CBounds, GuardStats};
 use crate::membership::TrapezoidIt2;
 use crate::network::Params;
@@ -65,23 +71,22 @@ trait Lanes: Copy {
     fn sel(self, m: Self::V, a: Self::V, b: Self::V) -> Self::V;
     /// One bit per lane of a mask.
     fn bits(self, m: Self::V) -> u32;
-    /// How many lanes of a mask are set.
-    #[inline(always)]
-    fn count(self, m: Self::V) -> u32 {
-        self.bits(m).count_ones()
-    }
     /// Lanes `[a0, a0, a1, a1]`.
     fn first_pairs(self, a: Self::V) -> Self::V;
     /// Lanes `[a2, a3, a2, a3]`.
     fn last_twice(self, a: Self::V) -> Self::V;
-    /// The sums of `a`'s and of `b`'s four lanes, `[Σ a, Σ b]`, each in
-    /// lane order, the two taken together. The scalar sums start from
-    /// `+0`, which changes a sum only where every term is `−0` (to `+0`):
-    /// the same bits where no term is `−0` (strengths, their squares),
-    /// and for any terms once `+0` is added to the result.
-    fn sum2(self, a: Self::V, b: Self::V) -> [Self::F; 2];
-    /// `1 / Σ a` and `1 / Σ b` ([`sum2`](Self::sum2)), each in every lane.
-    fn inv_sums(self, a: Self::V, b: Self::V) -> (Self::V, Self::V);
+    /// Two lanes, `[a, b]`: a pair of sums taken together.
+    type P: Copy;
+    /// Lane `k` (`k < 4`) of `a` in every lane.
+    fn lane(self, a: Self::V, k: usize) -> Self::V;
+    /// The pairs `[a_k, b_k]` of `a`'s and `b`'s lanes, `k` = 0 … 3.
+    fn pairs(self, a: Self::V, b: Self::V) -> [Self::P; 4];
+    /// `a + b`, lane by lane.
+    fn padd(self, a: Self::P, b: Self::P) -> Self::P;
+    /// The two lanes of a pair.
+    fn parr(self, a: Self::P) -> [Self::F; 2];
+    /// `1 / s_0` and `1 / s_1`, each in every lane.
+    fn inv_bcast(self, s: Self::P) -> (Self::V, Self::V);
     /// The transpose of four rows of four lanes.
     fn transpose(self, rows: [Self::V; 4]) -> [Self::V; 4];
 }
@@ -181,14 +186,41 @@ impl Lanes for F64x4 {
     fn last_twice(self, a: __m256d) -> __m256d {
         self.0.avx2._mm256_permute4x64_pd::<0b11_10_11_10>(a)
     }
+    type P = __m128d;
     #[inline(always)]
-    fn sum2(self, a: __m256d, b: __m256d) -> [f64; 2] {
-        pulp::bytemuck::cast(self.sum2_v(a, b))
+    fn lane(self, a: __m256d, k: usize) -> __m256d {
+        let avx2 = self.0.avx2;
+        match k {
+            0 => avx2._mm256_permute4x64_pd::<0b00_00_00_00>(a),
+            1 => avx2._mm256_permute4x64_pd::<0b01_01_01_01>(a),
+            2 => avx2._mm256_permute4x64_pd::<0b10_10_10_10>(a),
+            _ => avx2._mm256_permute4x64_pd::<0b11_11_11_11>(a),
+        }
     }
     #[inline(always)]
-    fn inv_sums(self, a: __m256d, b: __m256d) -> (__m256d, __m256d) {
+    fn pairs(self, a: __m256d, b: __m256d) -> [__m128d; 4] {
+        let avx = self.0.avx;
+        // [a0, b0, a2, b2] and [a1, b1, a3, b3].
+        let (even, odd) = (avx._mm256_unpacklo_pd(a, b), avx._mm256_unpackhi_pd(a, b));
+        [
+            avx._mm256_castpd256_pd128(even),
+            avx._mm256_castpd256_pd128(odd),
+            avx._mm256_extractf128_pd::<1>(even),
+            avx._mm256_extractf128_pd::<1>(odd),
+        ]
+    }
+    #[inline(always)]
+    fn padd(self, a: __m128d, b: __m128d) -> __m128d {
+        self.0.sse2._mm_add_pd(a, b)
+    }
+    #[inline(always)]
+    fn parr(self, a: __m128d) -> [f64; 2] {
+        pulp::bytemuck::cast(a)
+    }
+    #[inline(always)]
+    fn inv_bcast(self, s: __m128d) -> (__m256d, __m256d) {
         let (sse2, avx2) = (self.0.sse2, self.0.avx2);
-        let inv = sse2._mm_div_pd(sse2._mm_set1_pd(1.0), self.sum2_v(a, b));
+        let inv = sse2._mm_div_pd(sse2._mm_set1_pd(1.0), s);
         let hi = sse2._mm_unpackhi_pd(inv, inv);
         (
             avx2._mm256_broadcastsd_pd(inv),
@@ -212,20 +244,6 @@ impl Lanes for F64x4 {
             avx._mm256_permute2f128_pd::<0x31>(t0, t2),
             avx._mm256_permute2f128_pd::<0x31>(t1, t3),
         ]
-    }
-}
-
-impl F64x4 {
-    /// [`sum2`](Lanes::sum2) in the two lanes of an SSE register.
-    #[inline(always)]
-    fn sum2_v(self, a: __m256d, b: __m256d) -> core::arch::x86_64::__m128d {
-        let (avx, sse2) = (self.0.avx, self.0.sse2);
-        // [a0, b0, a2, b2] and [a1, b1, a3, b3].
-        let (even, odd) = (avx._mm256_unpacklo_pd(a, b), avx._mm256_unpackhi_pd(a, b));
-        let s = avx._mm256_castpd256_pd128(even);
-        let s = sse2._mm_add_pd(s, avx._mm256_castpd256_pd128(odd));
-        let s = sse2._mm_add_pd(s, avx._mm256_extractf128_pd::<1>(even));
-        sse2._mm_add_pd(s, avx._mm256_extractf128_pd::<1>(odd))
     }
 }
 
@@ -324,16 +342,39 @@ impl Lanes for F32x4 {
     fn last_twice(self, a: __m128) -> __m128 {
         self.0.sse._mm_movehl_ps(a, a)
     }
+    type P = __m128;
     #[inline(always)]
-    fn sum2(self, a: __m128, b: __m128) -> [f32; 2] {
-        let s = self.arr(self.sum2_v(a, b));
-        [s[0], s[1]]
+    fn lane(self, a: __m128, k: usize) -> __m128 {
+        let sse = self.0.sse;
+        match k {
+            0 => sse._mm_shuffle_ps::<0b00_00_00_00>(a, a),
+            1 => sse._mm_shuffle_ps::<0b01_01_01_01>(a, a),
+            2 => sse._mm_shuffle_ps::<0b10_10_10_10>(a, a),
+            _ => sse._mm_shuffle_ps::<0b11_11_11_11>(a, a),
+        }
     }
     #[inline(always)]
-    fn inv_sums(self, a: __m128, b: __m128) -> (__m128, __m128) {
+    fn pairs(self, a: __m128, b: __m128) -> [__m128; 4] {
+        let sse = self.0.sse;
+        // [a0, b0, a1, b1] and [a2, b2, a3, b3]; lanes 2 and 3 of a pair
+        // are not used.
+        let (lo, hi) = (sse._mm_unpacklo_ps(a, b), sse._mm_unpackhi_ps(a, b));
+        [lo, sse._mm_movehl_ps(lo, lo), hi, sse._mm_movehl_ps(hi, hi)]
+    }
+    #[inline(always)]
+    fn padd(self, a: __m128, b: __m128) -> __m128 {
+        self.0.sse._mm_add_ps(a, b)
+    }
+    #[inline(always)]
+    fn parr(self, a: __m128) -> [f32; 2] {
+        let a = self.arr(a);
+        [a[0], a[1]]
+    }
+    #[inline(always)]
+    fn inv_bcast(self, s: __m128) -> (__m128, __m128) {
         let sse = self.0.sse;
         // Lanes 2 and 3 are not sums: their quotients are not used.
-        let inv = sse._mm_div_ps(self.sp(1.0), self.sum2_v(a, b));
+        let inv = sse._mm_div_ps(self.sp(1.0), s);
         (
             sse._mm_shuffle_ps::<0b00_00_00_00>(inv, inv),
             sse._mm_shuffle_ps::<0b01_01_01_01>(inv, inv),
@@ -353,45 +394,44 @@ impl Lanes for F32x4 {
     }
 }
 
-impl F32x4 {
-    /// [`sum2`](Lanes::sum2) in lanes 0 and 1.
-    #[inline(always)]
-    fn sum2_v(self, a: __m128, b: __m128) -> __m128 {
-        let sse = self.0.sse;
-        // [a0, b0, a1, b1] and [a2, b2, a3, b3].
-        let (lo, hi) = (sse._mm_unpacklo_ps(a, b), sse._mm_unpackhi_ps(a, b));
-        let s = sse._mm_add_ps(lo, sse._mm_movehl_ps(lo, lo));
-        let s = sse._mm_add_ps(s, hi);
-        sse._mm_add_ps(s, sse._mm_movehl_ps(hi, hi))
-    }
+/// The fields of four MFs, each field one value of four lanes.
+#[derive(Clone, Copy)]
+struct Mfs<V> {
+    cl: V,
+    cu: V,
+    al: V,
+    au: V,
 }
 
-/// The four MFs `[e 1, e 2, ė 1, ė 2]` of `p` as `[c, c̄, α, ᾱ]`, each one
-/// value of four lanes (an MF's fields are four lanes in memory).
+/// The MFs `rows` as lanes: an MF's fields are four lanes in memory, so
+/// four rows loaded and transposed.
 #[inline(always)]
-fn load_mfs<L: Lanes>(x: L, p: &Params<L::F, 2, 2>) -> [L::V; 4] {
+fn load_mfs<L: Lanes>(x: L, rows: [&TrapezoidIt2<L::F>; 4]) -> Mfs<L::V> {
     let row = |m: &TrapezoidIt2<L::F>| x.v([m.c_lower, m.c_upper, m.alpha_lower, m.alpha_upper]);
-    x.transpose([
-        row(&p.mf_e[0]),
-        row(&p.mf_e[1]),
-        row(&p.mf_de[0]),
-        row(&p.mf_de[1]),
-    ])
+    let [cl, cu, al, au] = x.transpose(rows.map(row));
+    Mfs { cl, cu, al, au }
 }
 
-/// [`load_mfs`] the other way.
+/// [`load_mfs`] the other way: the four lanes' MFs.
 #[inline(always)]
-fn store_mfs<L: Lanes>(x: L, p: &mut Params<L::F, 2, 2>, fields: [L::V; 4]) {
-    let rows = x.transpose(fields);
-    for (m, row) in p.mf_e.iter_mut().chain(p.mf_de.iter_mut()).zip(rows) {
+fn mf_rows<L: Lanes>(x: L, m: Mfs<L::V>) -> [TrapezoidIt2<L::F>; 4] {
+    x.transpose([m.cl, m.cu, m.al, m.au]).map(|row| {
         let [c_lower, c_upper, alpha_lower, alpha_upper] = x.arr(row);
-        *m = TrapezoidIt2 {
+        TrapezoidIt2 {
             c_lower,
             c_upper,
             alpha_lower,
             alpha_upper,
-        };
-    }
+        }
+    })
+}
+
+/// `a` in four lanes, its last value repeated where it has fewer: the
+/// repeated lanes compute what the last one does, and are not counted or
+/// stored.
+#[inline(always)]
+fn padded<T: Copy, const N: usize>(a: &[T; N]) -> [T; 4] {
+    core::array::from_fn(|k| a[k.min(N - 1)])
 }
 
 /// The ramps `μ = clamp(N / 2c, 0, 1)` and their base points' rates (Eqs.
@@ -412,6 +452,29 @@ fn ramps<L: Lanes>(x: L, num: L::V, c: L::V, b: L::F, tol: L::F) -> (L::V, L::V,
     (mu, rate, bp)
 }
 
+/// Layer 2 of four MFs as the learning step needs it: `[lower, upper]`
+/// memberships, base point rates and breakpoint lanes.
+#[derive(Clone, Copy)]
+struct Fuzzified<V> {
+    mu: [V; 2],
+    rate: [V; 2],
+    bp: [V; 2],
+}
+
+/// [`Fuzzified`] of the MFs `m` at `s x` (each lane's MF sign times its
+/// input: `−x` or `x` to the bit), `b = β sgn(τ_PD)`.
+#[inline(always)]
+fn fuzzify<L: Lanes>(x: L, m: Mfs<L::V>, sx: L::V, b: L::F, tol: L::F) -> Fuzzified<L::V> {
+    // N = c − α + s x and N̄ = c̄ + ᾱ + s x.
+    let (mu_l, rate_l, bp_l) = ramps(x, x.add(x.sub(m.cl, m.al), sx), m.cl, b, tol);
+    let (mu_u, rate_u, bp_u) = ramps(x, x.add(x.add(m.cu, m.au), sx), m.cu, b, tol);
+    Fuzzified {
+        mu: [mu_l, mu_u],
+        rate: [rate_l, rate_u],
+        bp: [bp_l, bp_u],
+    }
+}
+
 /// `clamp(a, 0, ρ c)` lane by lane (the scalar `project_alpha`), and the
 /// lanes where it acted.
 #[inline(always)]
@@ -426,6 +489,233 @@ fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::F) -> (L::V, L::V) {
     )
 }
 
+/// How often the MF guards acted in one step (the scalar `StepCounts`).
+#[derive(Default)]
+struct Counts {
+    breakpoint: u32,
+    c_bounded: u32,
+    alpha_projected: u32,
+    fou_repaired: u32,
+}
+
+/// What every learning law of one step shares.
+#[derive(Clone, Copy)]
+struct Laws<F> {
+    /// `β sgn(τ_PD)`.
+    b: F,
+    /// The period, s.
+    dt: F,
+    /// `b ≥ 0`: the base points move down (`clamp_moved`).
+    down: bool,
+    type2: bool,
+}
+
+/// One Euler step of Eqs. (31)–(38) for the MFs `m` fuzzified as `r`, and
+/// their guards, as the scalar `learn_mfs`; `sxd` gives each lane's MF
+/// sign times its input's rate, `bounds` each lane's `c` bounds, `[lo,
+/// hi]`. Only the lanes of `real` (one bit a lane) are counted.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn learn_mfs<L: Lanes>(
+    x: L,
+    m: Mfs<L::V>,
+    r: &Fuzzified<L::V>,
+    sxd: impl FnOnce() -> L::V,
+    bounds: [[L::F; 4]; 2],
+    laws: Laws<L::F>,
+    g: &Guards<L::F>,
+    real: u32,
+    n: &mut Counts,
+) -> Mfs<L::V> {
+    let count = |m: L::V| (x.bits(m) & real).count_ones();
+    let sdt = x.sp(laws.dt);
+    let [rate_l, rate_u] = r.rate;
+    let cl = x.add(m.cl, x.mul(sdt, rate_l));
+    let cu = x.add(m.cu, x.mul(sdt, rate_u));
+    let (al, au) = if laws.type2 {
+        // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ: they keep each numerator constant.
+        let sxd = sxd();
+        let da_l = x.add(rate_l, sxd);
+        let da_u = x.sub(x.neg(rate_u), sxd);
+        (x.add(m.al, x.mul(sdt, da_l)), x.add(m.au, x.mul(sdt, da_u)))
+    } else {
+        (m.al, m.au)
+    };
+    // `clamp_moved`: only the bound the base points move towards.
+    let (keep_l, keep_u, bound) = if laws.down {
+        let lo = x.v(bounds[0]);
+        (x.ge(cl, lo), x.ge(cu, lo), lo)
+    } else {
+        let hi = x.v(bounds[1]);
+        (x.le(cl, hi), x.le(cu, hi), hi)
+    };
+    let cl = x.sel(keep_l, cl, bound);
+    let cu = x.sel(keep_u, cu, bound);
+    let rho = g.alpha_max_ratio;
+    let (al, pa_l) = project_alpha(x, al, cl, rho);
+    let (au, pa_u) = project_alpha(x, au, cu, rho);
+    let mut out = Mfs { cl, cu, al, au };
+    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails.
+    let gap = x.abs(x.sub(cu, cl));
+    let invalid = x.not_le(gap, x.add(al, au));
+    // The counts, on the rare steps where some guard acted.
+    let [bp_l, bp_u] = r.bp;
+    let kept = x.and(keep_l, keep_u);
+    let acted = x.or(x.or(x.or(bp_l, bp_u), x.or(pa_l, pa_u)), invalid);
+    if x.bits(acted) & real != 0 || x.bits(kept) & real != real {
+        n.breakpoint += count(bp_l) + count(bp_u);
+        n.c_bounded += 2 * real.count_ones() - count(keep_l) - count(keep_u);
+        n.alpha_projected += count(pa_l) + count(pa_u);
+        if x.bits(invalid) & real != 0 {
+            n.fou_repaired += count(invalid);
+            let mean = x.div(x.add(cl, cu), x.sp(L::F::lit(2.0)));
+            let (al2, pa2_l) = project_alpha(x, al, mean, rho);
+            let (au2, pa2_u) = project_alpha(x, au, mean, rho);
+            n.alpha_projected += count(x.and(invalid, pa2_l)) + count(x.and(invalid, pa2_u));
+            out = Mfs {
+                cl: x.sel(invalid, mean, cl),
+                cu: x.sel(invalid, mean, cu),
+                al: x.sel(invalid, al2, al),
+                au: x.sel(invalid, au2, au),
+            };
+        }
+    }
+    out
+}
+
+/// The sums over rows `r < R` and lanes `k < K` of `a`'s and of `b`'s
+/// lanes, `[Σ a, Σ b]`, each in row-major order (the scalar order of the
+/// rules), the two taken together. The scalar sums start from `+0`, which
+/// changes a sum only where every term is `−0` (to `+0`): the same bits
+/// where no term is `−0` (strengths, their squares), and for any terms
+/// once `+0` is added to the result.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn sums<L: Lanes, const R: usize, const K: usize>(x: L, a: [L::V; R], b: [L::V; R]) -> L::P {
+    // Index loops of constant bounds: LLVM unrolls them (the iterator
+    // adapters' `nth` stayed calls).
+    let mut s = x.pairs(a[0], b[0])[0];
+    for r in 0..R {
+        let p = x.pairs(a[r], b[r]);
+        for k in 0..K {
+            if r + k > 0 {
+                s = x.padd(s, p[k]);
+            }
+        }
+    }
+    s
+}
+
+/// The consequents' and `q`'s step, with `τ_NN`: what [`consequents`]
+/// gives.
+struct Consequents<F, V, const R: usize> {
+    tau_nn: F,
+    f: [V; R],
+    q: F,
+    f_bounded: u32,
+    q_clamped: u32,
+    q_regularized: u32,
+}
+
+/// Eqs. (24), (25), (28), then (39), (40) and their guards, as the scalar
+/// `infer` and `learn` do it, for rules in `R` rows of `K` lanes (the
+/// order of `f`): the normalized strengths `w_l`, `w_u`, the consequents
+/// `f` and `q`. `None` for a step the scalar code refuses (`τ`, `f` or `q`
+/// overflowing).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn consequents<L: Lanes, const R: usize, const K: usize>(
+    x: L,
+    w_l: [L::V; R],
+    w_u: [L::V; R],
+    f: [L::V; R],
+    q: L::F,
+    tau_fb: L::F,
+    laws: Laws<L::F>,
+    g: &Guards<L::F>,
+) -> Option<Consequents<L::F, L::V, R>> {
+    let (zero, one) = (L::F::zero(), L::F::one());
+    let one_q = one - q;
+    let (y_l, y_r) = (
+        core::array::from_fn(|r| x.mul(w_l[r], f[r])),
+        core::array::from_fn(|r| x.mul(w_u[r], f[r])),
+    );
+    let [y_l, y_r] = x.parr(sums::<L, R, K>(x, y_l, y_r)).map(|y| y + zero);
+    let tau_nn = q * y_l + one_q * y_r;
+    if !(tau_fb - tau_nn).is_finite() {
+        return None;
+    }
+    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄.
+    let (sq, sone_q) = (x.sp(q), x.sp(one_q));
+    let w: [L::V; R] = core::array::from_fn(|r| x.add(x.mul(sq, w_l[r]), x.mul(sone_q, w_u[r])));
+    // D_f = Σ w², and S = Σ f (W̃ − W̃̄) of Eq. (40).
+    let (w2, fd) = (
+        core::array::from_fn(|r| x.mul(w[r], w[r])),
+        core::array::from_fn(|r| x.mul(f[r], x.sub(w_l[r], w_u[r]))),
+    );
+    let [d_f, big_s] = x.parr(sums::<L, R, K>(x, w2, fd));
+    let big_s = big_s + zero;
+    let Laws { b, dt, type2, .. } = laws;
+    let gain = x.sp(dt * b / d_f);
+    let mut f_new: [L::V; R] = core::array::from_fn(|r| x.sub(f[r], x.mul(gain, w[r])));
+    let f_max = g.f_max;
+    let mut f_bounded = 0u32;
+    let lanes = (1u32 << K) - 1;
+    let mut over = 0;
+    for v in f_new {
+        over |= x.bits(x.not_le(x.abs(v), x.sp(f_max)));
+    }
+    if over & lanes != 0 {
+        for v in &mut f_new {
+            let mut a = x.arr(*v);
+            for v in a.iter_mut().take(K) {
+                if !v.is_finite() {
+                    return None;
+                }
+                *v = clamp_counted(*v, -f_max, f_max, &mut f_bounded);
+            }
+            *v = x.v(a);
+        }
+    }
+    // Eq. (40), regularized, clamped to [0, 1].
+    let (mut q_new, mut q_clamped, mut q_regularized) = (q, 0u32, 0u32);
+    if type2 {
+        let eps = g.q_epsilon;
+        let q_next = q - dt * b * big_s / (big_s * big_s + eps * eps);
+        q_new = clamp_finite(q_next, zero, one, &mut q_clamped)?;
+        q_regularized = u32::from(big_s.abs() < eps);
+    }
+    Some(Consequents {
+        tau_nn,
+        f: f_new,
+        q: q_new,
+        f_bounded,
+        q_clamped,
+        q_regularized,
+    })
+}
+
+/// A step's counts added to `stats`, each only where its guard acted.
+#[inline(always)]
+fn add_counts<F, V, const R: usize>(
+    stats: &mut GuardStats,
+    n: &Counts,
+    out: &Consequents<F, V, R>,
+) {
+    let add = |a: &mut u64, b: u32| {
+        if b != 0 {
+            crate::learning::add_count(a, b);
+        }
+    };
+    add(&mut stats.f_bounded, out.f_bounded);
+    add(&mut stats.breakpoint, n.breakpoint);
+    add(&mut stats.c_bounded, n.c_bounded);
+    add(&mut stats.alpha_projected, n.alpha_projected);
+    add(&mut stats.fou_repaired, n.fou_repaired);
+    add(&mut stats.q_clamped, out.q_clamped);
+    add(&mut stats.q_regularized, out.q_regularized);
+}
+
 /// The inputs of one learning step besides the network: `[e, ė, ë]`, the
 /// feedback `τ_fb` and the period `dt`.
 #[derive(Clone, Copy)]
@@ -436,15 +726,30 @@ struct StepInput<F> {
     type2: bool,
 }
 
+impl<F: Real> StepInput<F> {
+    /// The laws' shared factors under `cfg`.
+    #[inline(always)]
+    fn laws(&self, cfg: &Config<F>) -> Laws<F> {
+        let b = crate::learning::beta_sgn(cfg, self.tau_fb);
+        Laws {
+            b,
+            dt: self.dt,
+            down: b >= F::zero(),
+            type2: self.type2,
+        }
+    }
+}
+
 /// The learning step of [`Slit2fnn::step`](crate::Slit2fnn::step) for a
 /// 2 × 2 network from `p`, as the scalar `learning_step` and `learn`
 /// do it. Returns `τ_NN`, or `None`, having touched nothing, for a step
 /// the scalar code refuses.
 ///
-/// The MF lanes are `[e 1, e 2, ė 1, ė 2]`, the rule lanes `[(1, 1), (1,
-/// 2), (2, 1), (2, 2)]` (the order of `f`).
+/// The four MFs share a register, lanes `[e 1, e 2, ė 1, ė 2]`, and the
+/// four rules another, lanes `[(1, 1), (1, 2), (2, 1), (2, 2)]` (the
+/// order of `f`).
 #[inline(always)]
-fn step<L: Lanes>(
+fn step_2x2<L: Lanes>(
     x: L,
     p: &mut Params<L::F, 2, 2>,
     stats: &mut GuardStats,
@@ -452,142 +757,137 @@ fn step<L: Lanes>(
     bounds: &CBounds<L::F, 2, 2>,
     input: StepInput<L::F>,
 ) -> Option<L::F> {
-    let (zero, one) = (L::F::zero(), L::F::one());
-    let StepInput {
-        x: [e, de, dde],
-        tau_fb,
-        dt,
-        type2,
-    } = input;
-    let b = crate::learning::beta_sgn(cfg, tau_fb);
+    let [e, de, dde] = input.x;
+    let laws = input.laws(cfg);
     let g = &cfg.guards;
-    let [cl, cu, al, au] = load_mfs(x, p);
-    // N = c − α + s x and N̄ = c̄ + ᾱ + s x, s the MF's sign (s x is −x
-    // or x to the bit).
-    let sx = x.v([-e, e, -de, de]);
-    let (mu_l, rate_l, bp_l) = ramps(x, x.add(x.sub(cl, al), sx), cl, b, g.breakpoint_tol);
-    let (mu_u, rate_u, bp_u) = ramps(x, x.add(x.add(cu, au), sx), cu, b, g.breakpoint_tol);
+    let m = load_mfs(x, [&p.mf_e[0], &p.mf_e[1], &p.mf_de[0], &p.mf_de[1]]);
+    let r = fuzzify(x, m, x.v([-e, e, -de, de]), laws.b, g.breakpoint_tol);
     // Layer 3 (Eqs. 19, 20), e's MF times ė's.
     let rules = |mu: L::V| x.mul(x.first_pairs(mu), x.last_twice(mu));
-    let (w_l, w_u) = (rules(mu_l), rules(mu_u));
+    let (w_l, w_u) = (rules(r.mu[0]), rules(r.mu[1]));
     // Eqs. (26), (27), one division for both sums.
-    let (inv_l, inv_u) = x.inv_sums(w_l, w_u);
+    let (inv_l, inv_u) = x.inv_bcast(sums::<L, 1, 4>(x, [w_l], [w_u]));
     let (w_l, w_u) = (x.mul(w_l, inv_l), x.mul(w_u, inv_u));
     // Eqs. (31)–(38) and their guards, computed before the consequents'
     // longer chain of dependent operations (so that they overlap it) and
     // stored after its checks.
-    let sdt = x.sp(dt);
-    let cl_new = x.add(cl, x.mul(sdt, rate_l));
-    let cu_new = x.add(cu, x.mul(sdt, rate_u));
-    let (al_new, au_new) = if type2 {
-        // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ: they keep each numerator constant.
-        let sxd = x.v([-de, de, -dde, dde]);
-        let da_l = x.add(rate_l, sxd);
-        let da_u = x.sub(x.neg(rate_u), sxd);
-        (x.add(al, x.mul(sdt, da_l)), x.add(au, x.mul(sdt, da_u)))
-    } else {
-        (al, au)
-    };
-    // `clamp_moved`: only the bound the base points move towards.
     let [[lo0, hi0], [lo1, hi1]] = bounds.e;
     let [[lo2, hi2], [lo3, hi3]] = bounds.de;
-    let down = b >= zero;
-    let (keep_l, keep_u, bound) = if down {
-        let lo = x.v([lo0, lo1, lo2, lo3]);
-        (x.ge(cl_new, lo), x.ge(cu_new, lo), lo)
-    } else {
-        let hi = x.v([hi0, hi1, hi2, hi3]);
-        (x.le(cl_new, hi), x.le(cu_new, hi), hi)
-    };
-    let cl_new = x.sel(keep_l, cl_new, bound);
-    let cu_new = x.sel(keep_u, cu_new, bound);
-    let rho = g.alpha_max_ratio;
-    let (al_new, pa_l) = project_alpha(x, al_new, cl_new, rho);
-    let (au_new, pa_u) = project_alpha(x, au_new, cu_new, rho);
-    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails.
-    let gap = x.abs(x.sub(cu_new, cl_new));
-    let invalid = x.not_le(gap, x.add(al_new, au_new));
-    let (mut cl_new, mut cu_new, mut al_new, mut au_new) = (cl_new, cu_new, al_new, au_new);
-    // The counts, on the rare steps where some guard acted.
-    let kept = x.and(keep_l, keep_u);
-    let acted = x.or(x.or(x.or(bp_l, bp_u), x.or(pa_l, pa_u)), invalid);
-    let mut n = [0u32; 4];
-    if x.bits(acted) != 0 || x.bits(kept) != 0b1111 {
-        n[0] = x.count(bp_l) + x.count(bp_u);
-        n[1] = 8 - x.count(keep_l) - x.count(keep_u);
-        n[2] = x.count(pa_l) + x.count(pa_u);
-        if x.bits(invalid) != 0 {
-            n[3] = x.count(invalid);
-            let mean = x.div(x.add(cl_new, cu_new), x.sp(L::F::lit(2.0)));
-            let (al2, pa2_l) = project_alpha(x, al_new, mean, rho);
-            let (au2, pa2_u) = project_alpha(x, au_new, mean, rho);
-            n[2] += x.count(x.and(invalid, pa2_l)) + x.count(x.and(invalid, pa2_u));
-            cl_new = x.sel(invalid, mean, cl_new);
-            cu_new = x.sel(invalid, mean, cu_new);
-            al_new = x.sel(invalid, al2, al_new);
-            au_new = x.sel(invalid, au2, au_new);
-        }
-    }
-
-    // Eqs. (24), (25), (28).
+    let bounds = [[lo0, lo1, lo2, lo3], [hi0, hi1, hi2, hi3]];
+    let mut n = Counts::default();
+    let sxd = || x.v([-de, de, -dde, dde]);
+    let m = learn_mfs(x, m, &r, sxd, bounds, laws, g, 0b1111, &mut n);
     let f = x.v([p.f[0][0], p.f[0][1], p.f[1][0], p.f[1][1]]);
-    let q = p.q;
-    let one_q = one - q;
-    let [y_l, y_r] = x.sum2(x.mul(w_l, f), x.mul(w_u, f)).map(|y| y + zero);
-    let tau_nn = q * y_l + one_q * y_r;
-    if !(tau_fb - tau_nn).is_finite() {
-        return None;
-    }
-
-    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄.
-    let w = x.add(x.mul(x.sp(q), w_l), x.mul(x.sp(one_q), w_u));
-    // D_f = Σ w², and S = Σ f (W̃ − W̃̄) of Eq. (40).
-    let [d_f, big_s] = x.sum2(x.mul(w, w), x.mul(f, x.sub(w_l, w_u)));
-    let big_s = big_s + zero;
-    let gain = dt * b / d_f;
-    let f_new = x.sub(f, x.mul(x.sp(gain), w));
-    let f_max = g.f_max;
-    let mut f_bounded = 0u32;
-    let f_new = if x.bits(x.not_le(x.abs(f_new), x.sp(f_max))) != 0 {
-        let f_new = x.arr(f_new);
-        if f_new.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        x.v(f_new.map(|v| clamp_counted(v, -f_max, f_max, &mut f_bounded)))
-    } else {
-        f_new
-    };
-    // Eq. (40), regularized, clamped to [0, 1].
-    let (mut q_new, mut q_clamped, mut q_regularized) = (q, 0u32, 0u32);
-    if type2 {
-        let eps = g.q_epsilon;
-        let q_next = q - dt * b * big_s / (big_s * big_s + eps * eps);
-        q_new = clamp_finite(q_next, zero, one, &mut q_clamped)?;
-        q_regularized = u32::from(big_s.abs() < eps);
-    }
-
-    store_mfs(x, p, [cl_new, cu_new, al_new, au_new]);
-    let f = x.arr(f_new);
+    let out = consequents::<L, 1, 4>(x, [w_l], [w_u], [f], p.q, input.tau_fb, laws, g)?;
+    let [e0, e1, d0, d1] = mf_rows(x, m);
+    (p.mf_e, p.mf_de) = ([e0, e1], [d0, d1]);
+    let f = x.arr(out.f[0]);
     p.f = [[f[0], f[1]], [f[2], f[3]]];
-    p.q = q_new;
-    let add = |a: &mut u64, b: u32| {
-        if b != 0 {
-            crate::learning::add_count(a, b);
-        }
-    };
-    add(&mut stats.f_bounded, f_bounded);
-    add(&mut stats.breakpoint, n[0]);
-    add(&mut stats.c_bounded, n[1]);
-    add(&mut stats.alpha_projected, n[2]);
-    add(&mut stats.fou_repaired, n[3]);
-    add(&mut stats.q_clamped, q_clamped);
-    add(&mut stats.q_regularized, q_regularized);
-    Some(tau_nn)
+    p.q = out.q;
+    add_counts(stats, &n, &out);
+    Some(out.tau_nn)
 }
 
-/// [`step`] where the network is 2 × 2 (`f64` or `f32`) and the CPU has
-/// AVX2, `None` (and nothing touched) otherwise or where the scalar step
-/// must run.
+/// [`step_2x2`] for an `I × J` network with `I`, `J` ≤ 4: each input's
+/// MFs in a register of their own (a shorter input's last MF repeated in
+/// the spare lanes), the rules in `I` registers, rule `(i, j)` in lane
+/// `j` of register `i`.
+#[inline(always)]
+fn step_grid<L: Lanes, const I: usize, const J: usize>(
+    x: L,
+    p: &mut Params<L::F, I, J>,
+    stats: &mut GuardStats,
+    cfg: &Config<L::F>,
+    bounds: &CBounds<L::F, I, J>,
+    input: StepInput<L::F>,
+) -> Option<L::F> {
+    let [e, de, dde] = input.x;
+    let laws = input.laws(cfg);
+    let g = &cfg.guards;
+    let tol = g.breakpoint_tol;
+    let (me, md) = (
+        load_mfs(x, padded(&p.mf_e.each_ref())),
+        load_mfs(x, padded(&p.mf_de.each_ref())),
+    );
+    let re = fuzzify(x, me, x.v([-e, e, -e, e]), laws.b, tol);
+    let rd = fuzzify(x, md, x.v([-de, de, -de, de]), laws.b, tol);
+    // Layer 3 (Eqs. 19, 20), e's MF times ė's.
+    let rules =
+        |k: usize| -> [L::V; I] { core::array::from_fn(|i| x.mul(x.lane(re.mu[k], i), rd.mu[k])) };
+    let (w_l, w_u) = (rules(0), rules(1));
+    // Eqs. (26), (27), one division for both sums.
+    let (inv_l, inv_u) = x.inv_bcast(sums::<L, I, J>(x, w_l, w_u));
+    let (w_l, w_u) = (w_l.map(|w| x.mul(w, inv_l)), w_u.map(|w| x.mul(w, inv_u)));
+    // Eqs. (31)–(38) and their guards (see `step_2x2`).
+    let bounds_e = [0, 1].map(|side| padded(&bounds.e.map(|b| b[side])));
+    let bounds_de = [0, 1].map(|side| padded(&bounds.de.map(|b| b[side])));
+    let mut n = Counts::default();
+    let sxd_e = || x.v([-de, de, -de, de]);
+    let sxd_de = || x.v([-dde, dde, -dde, dde]);
+    let real_e = (1u32 << I) - 1;
+    let real_de = (1u32 << J) - 1;
+    let me = learn_mfs(x, me, &re, sxd_e, bounds_e, laws, g, real_e, &mut n);
+    let md = learn_mfs(x, md, &rd, sxd_de, bounds_de, laws, g, real_de, &mut n);
+    let f = core::array::from_fn(|i| {
+        let row = &p.f[i];
+        x.v(core::array::from_fn(|j| {
+            if j < J { row[j] } else { L::F::zero() }
+        }))
+    });
+    let out = consequents::<L, I, J>(x, w_l, w_u, f, p.q, input.tau_fb, laws, g)?;
+    let (re, rd) = (mf_rows(x, me), mf_rows(x, md));
+    p.mf_e = core::array::from_fn(|i| re[i]);
+    p.mf_de = core::array::from_fn(|j| rd[j]);
+    for (row, v) in p.f.iter_mut().zip(out.f) {
+        let v = x.arr(v);
+        *row = core::array::from_fn(|j| v[j]);
+    }
+    p.q = out.q;
+    add_counts(stats, &n, &out);
+    Some(out.tau_nn)
+}
+
+/// One packed step, [`step_2x2`] or [`step_grid`], whichever fits the
+/// network: what `V3::vectorize` runs with AVX2 enabled. A closure there
+/// is a function of its own, without AVX2, that LLVM need not inline (it
+/// did not, for the grid steps: every intrinsic became a call); this
+/// `call` is inlined always.
+struct Step<'a, L: Lanes, const I: usize, const J: usize> {
+    x: L,
+    p: &'a mut Params<L::F, I, J>,
+    stats: &'a mut GuardStats,
+    cfg: &'a Config<L::F>,
+    bounds: &'a CBounds<L::F, I, J>,
+    /// By reference: the whole `Step` then fits the registers `vectorize`
+    /// passes it in (8 words).
+    input: &'a StepInput<L::F>,
+}
+
+impl<L: Lanes, const I: usize, const J: usize> pulp::NullaryFnOnce for Step<'_, L, I, J> {
+    type Output = Option<L::F>;
+    #[inline(always)]
+    fn call(self) -> Option<L::F> {
+        use core::any::Any;
+        let Self {
+            x,
+            p,
+            stats,
+            cfg,
+            bounds,
+            input,
+        } = self;
+        let two = (p as &mut dyn Any).downcast_mut::<Params<L::F, 2, 2>>();
+        if let Some(p) = two {
+            let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<L::F, 2, 2>>()?;
+            return step_2x2(x, p, stats, cfg, bounds, *input);
+        }
+        step_grid(x, p, stats, cfg, bounds, *input)
+    }
+}
+
+/// The packed step where the network has 2 to 4 MFs per input (`f64` or
+/// `f32`) and the CPU has AVX2, `None` (and nothing touched) otherwise or
+/// where the scalar step must run.
 #[inline(always)]
 pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     p: &mut Params<F, I, J>,
@@ -598,10 +898,11 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     type2: bool,
 ) -> Option<F> {
     use core::any::Any;
-    // Comparisons of types, decided at compile time, and first: other
-    // sizes must not pay for looking up AVX2 (18 instructions a 3 x 3 step).
-    let p = (p as &mut dyn Any).downcast_mut::<Params<F, 2, 2>>()?;
-    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<F, 2, 2>>()?;
+    // Decided at compile time, and first: other sizes must not pay for
+    // looking up AVX2 (18 instructions a 5 x 5 step).
+    if !(2..=4).contains(&I) || !(2..=4).contains(&J) {
+        return None;
+    }
     // Found once: `V3::try_new` tests a dozen features.
     static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
     let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
@@ -611,21 +912,39 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
         dt,
         type2,
     };
+    // The float type, compared at compile time.
     let (p, cfg, input) = (p as &mut dyn Any, cfg as &dyn Any, &input as &dyn Any);
-    if let (Some(p), Some(cfg), Some(&input)) = (
-        p.downcast_mut::<Params<f64, 2, 2>>(),
+    let bounds = bounds as &dyn Any;
+    if let (Some(p), Some(cfg), Some(input)) = (
+        p.downcast_mut::<Params<f64, I, J>>(),
         cfg.downcast_ref::<Config<f64>>(),
         input.downcast_ref::<StepInput<f64>>(),
     ) {
-        let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f64, 2, 2>>()?;
-        let tau_nn = v3.vectorize(move || step(F64x4(v3), p, stats, cfg, bounds, input))?;
+        let bounds = bounds.downcast_ref::<CBounds<f64, I, J>>()?;
+        let x = F64x4(v3);
+        let tau_nn = v3.vectorize(Step {
+            x,
+            p,
+            stats,
+            cfg,
+            bounds,
+            input,
+        })?;
         return (&tau_nn as &dyn Any).downcast_ref::<F>().copied();
     }
-    let p = p.downcast_mut::<Params<f32, 2, 2>>()?;
+    let p = p.downcast_mut::<Params<f32, I, J>>()?;
     let cfg = cfg.downcast_ref::<Config<f32>>()?;
-    let input = *input.downcast_ref::<StepInput<f32>>()?;
-    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<f32, 2, 2>>()?;
-    let tau_nn = v3.vectorize(move || step(F32x4(v3), p, stats, cfg, bounds, input))?;
+    let input = input.downcast_ref::<StepInput<f32>>()?;
+    let bounds = bounds.downcast_ref::<CBounds<f32, I, J>>()?;
+    let x = F32x4(v3);
+    let tau_nn = v3.vectorize(Step {
+        x,
+        p,
+        stats,
+        cfg,
+        bounds,
+        input,
+    })?;
     (&tau_nn as &dyn Any).downcast_ref::<F>().copied()
 }
 
@@ -707,7 +1026,11 @@ mod tests {
 
     /// A network of `cfg` away from its initial one (valid but for
     /// rounding, which `set_params` finds).
-    fn params<F: Real>(r: &mut Rng, cfg: &Config<F>, kind: Kind) -> Params<F, 2, 2> {
+    fn params<F: Real, const I: usize, const J: usize>(
+        r: &mut Rng,
+        cfg: &Config<F>,
+        kind: Kind,
+    ) -> Params<F, I, J> {
         let rho = wide(cfg.guards.alpha_max_ratio);
         let l = F::lit;
         let mf = |r: &mut Rng, input: u8, k: usize| loop {
@@ -734,9 +1057,9 @@ mod tests {
         };
         let f_top = wide(cfg.guards.f_max).min(big::<F>() * 0.6);
         Params {
-            mf_e: [mf(r, 1, 0), mf(r, 1, 1)],
-            mf_de: [mf(r, 2, 0), mf(r, 2, 1)],
-            f: [[0.0; 2]; 2].map(|row| row.map(|_: f64| l(r.range(-1.5, 1.5) * f_top))),
+            mf_e: core::array::from_fn(|k| mf(r, 1, k)),
+            mf_de: core::array::from_fn(|k| mf(r, 2, k)),
+            f: core::array::from_fn(|_| core::array::from_fn(|_| l(r.range(-1.5, 1.5) * f_top))),
             q: l(if r.one_in(4) {
                 f64::from(u8::from(r.one_in(2)))
             } else {
@@ -746,7 +1069,9 @@ mod tests {
     }
 
     /// Every learned value's bits, and the counters.
-    fn bits<F: Real>(s: &Snapshot<F, 2, 2>) -> (Vec<u64>, GuardStats) {
+    fn bits<F: Real, const I: usize, const J: usize>(
+        s: &Snapshot<F, I, J>,
+    ) -> (Vec<u64>, GuardStats) {
         let p = &s.params;
         let b = |x: F| wide(x).to_bits();
         let mut v: Vec<u64> = p
@@ -763,16 +1088,16 @@ mod tests {
     /// The packed step against the scalar one, bit for bit, over random
     /// configurations, networks and inputs from 1e-6 to far beyond their
     /// MFs (and to overflow), with every guard and refusal made to act.
-    fn packed_is_scalar<F: Real>() {
+    fn packed_is_scalar<F: Real, const I: usize, const J: usize>(cases: u32) {
         if !std::is_x86_feature_detected!("avx2") {
             eprintln!("no AVX2 here: the packed step never runs");
             return;
         }
         let l = F::lit;
-        let mut r = Rng(14);
+        let mut r = Rng(14 + 10 * I as u64 + J as u64);
         let (mut total, mut refused, mut steps) = (GuardStats::default(), 0u32, 0u32);
         let mut fields = std::collections::BTreeSet::new();
-        for _case in 0..3000 {
+        for _case in 0..cases {
             let cfg = config::<F>(&mut r);
             assert!(cfg.validate().is_ok(), "{cfg:?}");
             let kind = if r.one_in(5) {
@@ -782,9 +1107,9 @@ mod tests {
             };
             let p = params(&mut r, &cfg, kind);
             let mut a = if kind == Kind::Type1 {
-                Slit2fnn::<F, 2, 2>::new_type1(cfg).unwrap()
+                Slit2fnn::<F, I, J>::new_type1(cfg).unwrap()
             } else {
-                Slit2fnn::<F, 2, 2>::new(cfg).unwrap()
+                Slit2fnn::<F, I, J>::new(cfg).unwrap()
             };
             if a.set_params(p).is_err() {
                 continue;
@@ -876,7 +1201,7 @@ mod tests {
         }
         // Every guard acted, and the scalar step refused steps of each kind.
         eprintln!("{steps} steps, {refused} refused ({fields:?}), {total:?}");
-        assert!(steps > 50_000, "{steps} steps");
+        assert!(steps > cases * 16, "{steps} steps");
         assert!(total.saturation_frozen > 0, "no saturated step");
         let GuardStats {
             q_regularized,
@@ -907,11 +1232,29 @@ mod tests {
 
     #[test]
     fn the_packed_f64_step_is_the_scalar_step_to_the_bit() {
-        packed_is_scalar::<f64>();
+        packed_is_scalar::<f64, 2, 2>(3000);
     }
 
     #[test]
     fn the_packed_f32_step_is_the_scalar_step_to_the_bit() {
-        packed_is_scalar::<f32>();
+        packed_is_scalar::<f32, 2, 2>(3000);
+    }
+
+    #[test]
+    fn the_packed_3x3_steps_are_the_scalar_steps_to_the_bit() {
+        packed_is_scalar::<f64, 3, 3>(3000);
+        packed_is_scalar::<f32, 3, 3>(3000);
+    }
+
+    /// Every other size the packed step takes (2 to 4 MFs an input), with
+    /// the spare lanes of the shorter inputs.
+    #[test]
+    fn the_packed_steps_of_other_grids_are_the_scalar_steps_to_the_bit() {
+        packed_is_scalar::<f64, 2, 3>(1000);
+        packed_is_scalar::<f32, 3, 2>(1000);
+        packed_is_scalar::<f64, 4, 2>(1000);
+        packed_is_scalar::<f32, 2, 4>(1000);
+        packed_is_scalar::<f64, 4, 4>(1000);
+        packed_is_scalar::<f32, 4, 3>(1000);
     }
 }
