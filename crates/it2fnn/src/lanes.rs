@@ -876,12 +876,33 @@ impl<L: Lanes, const I: usize, const J: usize> pulp::NullaryFnOnce for Step<'_, 
             bounds,
             input,
         } = self;
+        // The kind tested once, each kind's step compiled with its own
+        // constant (as the scalar `learn_as`): tested inside, it joined
+        // two branches' registers in the middle of the step.
+        let (type1, type2) = (
+            StepInput {
+                type2: false,
+                ..*input
+            },
+            StepInput {
+                type2: true,
+                ..*input
+            },
+        );
         let two = (p as &mut dyn Any).downcast_mut::<Params<L::F, 2, 2>>();
         if let Some(p) = two {
             let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<L::F, 2, 2>>()?;
-            return step_2x2(x, p, stats, cfg, bounds, *input);
+            return if input.type2 {
+                step_2x2(x, p, stats, cfg, bounds, type2)
+            } else {
+                step_2x2(x, p, stats, cfg, bounds, type1)
+            };
         }
-        step_grid(x, p, stats, cfg, bounds, *input)
+        if input.type2 {
+            step_grid(x, p, stats, cfg, bounds, type2)
+        } else {
+            step_grid(x, p, stats, cfg, bounds, type1)
+        }
     }
 }
 
