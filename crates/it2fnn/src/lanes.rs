@@ -39,6 +39,8 @@ use crate::real::{Real, clamp_counted, clamp_finite};
 trait Lanes: Copy {
     /// The float of a lane.
     type F: Real;
+    /// The token that proves AVX2.
+    fn token(self) -> V3;
     /// Four lanes.
     type V: Copy;
     /// `x` in every lane.
@@ -98,6 +100,10 @@ struct F64x4(V3);
 impl Lanes for F64x4 {
     type F = f64;
     type V = __m256d;
+    #[inline(always)]
+    fn token(self) -> V3 {
+        self.0
+    }
     #[inline(always)]
     fn sp(self, x: f64) -> __m256d {
         self.0.avx._mm256_set1_pd(x)
@@ -254,6 +260,10 @@ struct F32x4(V3);
 impl Lanes for F32x4 {
     type F = f32;
     type V = __m128;
+    #[inline(always)]
+    fn token(self) -> V3 {
+        self.0
+    }
     #[inline(always)]
     fn sp(self, x: f32) -> __m128 {
         self.0.sse._mm_set1_ps(x)
@@ -918,9 +928,10 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     [e, de, dde, tau_fb, dt]: [F; 5],
     type2: bool,
 ) -> Option<F> {
-    use core::any::Any;
+    use core::any::TypeId;
     // Decided at compile time, and first: other sizes must not pay for
-    // looking up AVX2 (18 instructions a 5 x 5 step).
+    // looking up AVX2 (it cost the 3 x 3 step 18 instructions when that
+    // step was scalar).
     if !(2..=4).contains(&I) || !(2..=4).contains(&J) {
         return None;
     }
@@ -934,31 +945,29 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
         type2,
     };
     // The float type, compared at compile time.
-    let (p, cfg, input) = (p as &mut dyn Any, cfg as &dyn Any, &input as &dyn Any);
-    let bounds = bounds as &dyn Any;
-    if let (Some(p), Some(cfg), Some(input)) = (
-        p.downcast_mut::<Params<f64, I, J>>(),
-        cfg.downcast_ref::<Config<f64>>(),
-        input.downcast_ref::<StepInput<f64>>(),
-    ) {
-        let bounds = bounds.downcast_ref::<CBounds<f64, I, J>>()?;
-        let x = F64x4(v3);
-        let tau_nn = v3.vectorize(Step {
-            x,
-            p,
-            stats,
-            cfg,
-            bounds,
-            input,
-        })?;
-        return (&tau_nn as &dyn Any).downcast_ref::<F>().copied();
+    if TypeId::of::<F>() == TypeId::of::<f64>() {
+        packed(F64x4(v3), p, stats, cfg, bounds, &input)
+    } else {
+        packed(F32x4(v3), p, stats, cfg, bounds, &input)
     }
-    let p = p.downcast_mut::<Params<f32, I, J>>()?;
-    let cfg = cfg.downcast_ref::<Config<f32>>()?;
-    let input = input.downcast_ref::<StepInput<f32>>()?;
-    let bounds = bounds.downcast_ref::<CBounds<f32, I, J>>()?;
-    let x = F32x4(v3);
-    let tau_nn = v3.vectorize(Step {
+}
+
+/// [`Step`] on the lanes `x` where `F` is their float, `None` otherwise.
+#[inline(always)]
+fn packed<L: Lanes, F: Real, const I: usize, const J: usize>(
+    x: L,
+    p: &mut Params<F, I, J>,
+    stats: &mut GuardStats,
+    cfg: &Config<F>,
+    bounds: &CBounds<F, I, J>,
+    input: &StepInput<F>,
+) -> Option<F> {
+    use core::any::Any;
+    let p = (p as &mut dyn Any).downcast_mut::<Params<L::F, I, J>>()?;
+    let cfg = (cfg as &dyn Any).downcast_ref::<Config<L::F>>()?;
+    let bounds = (bounds as &dyn Any).downcast_ref::<CBounds<L::F, I, J>>()?;
+    let input = (input as &dyn Any).downcast_ref::<StepInput<L::F>>()?;
+    let tau_nn = x.token().vectorize(Step {
         x,
         p,
         stats,
