@@ -28,7 +28,7 @@ use num_traits::{Float, One, Zero};
 use pulp::x86::V3;
 
 use crate::config::{Config, Guards};
-use crate::learning::{CBounds, GuardStats};
+use crate::learning::{CBounds, GuardStats, StepCounts};
 use crate::membership::TrapezoidIt2;
 use crate::network::Params;
 use crate::real::{Real, clamp_counted, clamp_finite};
@@ -499,15 +499,6 @@ fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::F) -> (L::V, L::V) {
     )
 }
 
-/// How often the MF guards acted in one step (the scalar `StepCounts`).
-#[derive(Default)]
-struct Counts {
-    breakpoint: u32,
-    c_bounded: u32,
-    alpha_projected: u32,
-    fou_repaired: u32,
-}
-
 /// What every learning law of one step shares.
 #[derive(Clone, Copy)]
 struct Laws<F> {
@@ -535,7 +526,7 @@ fn learn_mfs<L: Lanes>(
     laws: Laws<L::F>,
     g: &Guards<L::F>,
     real: u32,
-    n: &mut Counts,
+    n: &mut StepCounts,
 ) -> Mfs<L::V> {
     let count = |m: L::V| (x.bits(m) & real).count_ones();
     let sdt = x.sp(laws.dt);
@@ -679,6 +670,8 @@ fn consequents<L: Lanes, const R: usize, const K: usize>(
         for v in &mut f_new {
             let mut a = x.arr(*v);
             for v in a.iter_mut().take(K) {
+                // `clamp_finite_sym` by its parts: called here, it cost the
+                // common path 2 to 4 instructions (f32 2 x 2 445 -> 449).
                 if !v.is_finite() {
                     return None;
                 }
@@ -709,7 +702,7 @@ fn consequents<L: Lanes, const R: usize, const K: usize>(
 #[inline(always)]
 fn add_counts<F, V, const R: usize>(
     stats: &mut GuardStats,
-    n: &Counts,
+    n: &StepCounts,
     out: &Consequents<F, V, R>,
 ) {
     let add = |a: &mut u64, b: u32| {
@@ -784,7 +777,7 @@ fn step_2x2<L: Lanes>(
     let [[lo0, hi0], [lo1, hi1]] = bounds.e;
     let [[lo2, hi2], [lo3, hi3]] = bounds.de;
     let bounds = [[lo0, lo1, lo2, lo3], [hi0, hi1, hi2, hi3]];
-    let mut n = Counts::default();
+    let mut n = StepCounts::default();
     let sxd = || x.v([-de, de, -dde, dde]);
     let m = learn_mfs(x, m, &r, sxd, bounds, laws, g, 0b1111, &mut n);
     let f = x.v([p.f[0][0], p.f[0][1], p.f[1][0], p.f[1][1]]);
@@ -831,7 +824,7 @@ fn step_grid<L: Lanes, const I: usize, const J: usize>(
     // Eqs. (31)–(38) and their guards (see `step_2x2`).
     let bounds_e = [0, 1].map(|side| padded(&bounds.e.map(|b| b[side])));
     let bounds_de = [0, 1].map(|side| padded(&bounds.de.map(|b| b[side])));
-    let mut n = Counts::default();
+    let mut n = StepCounts::default();
     let sxd_e = || x.v([-de, de, -de, de]);
     let sxd_de = || x.v([-dde, dde, -dde, dde]);
     let real_e = (1u32 << I) - 1;

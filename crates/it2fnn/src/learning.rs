@@ -177,12 +177,13 @@ pub enum Kind {
 /// How often each guard acted in one learning step: local counters, added
 /// to the saturating [`GuardStats`] once at the end of the step instead of
 /// a saturating add in memory per event.
+/// The packed step (`lanes`) counts in the same struct.
 #[derive(Default)]
-struct StepCounts {
-    breakpoint: u32,
-    c_bounded: u32,
-    alpha_projected: u32,
-    fou_repaired: u32,
+pub(crate) struct StepCounts {
+    pub(crate) breakpoint: u32,
+    pub(crate) c_bounded: u32,
+    pub(crate) alpha_projected: u32,
+    pub(crate) fou_repaired: u32,
 }
 
 /// `clamp(a, 0, ρ c)`, the α projection of `docs/MODEL.md` §6, counting
