@@ -698,27 +698,6 @@ fn consequents<L: Lanes, const R: usize, const K: usize>(
     })
 }
 
-/// A step's counts added to `stats`, each only where its guard acted.
-#[inline(always)]
-fn add_counts<F, V, const R: usize>(
-    stats: &mut GuardStats,
-    n: &StepCounts,
-    out: &Consequents<F, V, R>,
-) {
-    let add = |a: &mut u64, b: u32| {
-        if b != 0 {
-            crate::learning::add_count(a, b);
-        }
-    };
-    add(&mut stats.f_bounded, out.f_bounded);
-    add(&mut stats.breakpoint, n.breakpoint);
-    add(&mut stats.c_bounded, n.c_bounded);
-    add(&mut stats.alpha_projected, n.alpha_projected);
-    add(&mut stats.fou_repaired, n.fou_repaired);
-    add(&mut stats.q_clamped, out.q_clamped);
-    add(&mut stats.q_regularized, out.q_regularized);
-}
-
 /// The inputs of one learning step besides the network: `[e, ė, ë]`, the
 /// feedback `τ_fb` and the period `dt`.
 #[derive(Clone, Copy)]
@@ -787,7 +766,7 @@ fn step_2x2<L: Lanes>(
     let f = x.arr(out.f[0]);
     p.f = [[f[0], f[1]], [f[2], f[3]]];
     p.q = out.q;
-    add_counts(stats, &n, &out);
+    n.add_to(stats, out.f_bounded, out.q_clamped, out.q_regularized);
     Some(out.tau_nn)
 }
 
@@ -846,7 +825,7 @@ fn step_grid<L: Lanes, const I: usize, const J: usize>(
         *row = core::array::from_fn(|j| v[j]);
     }
     p.q = out.q;
-    add_counts(stats, &n, &out);
+    n.add_to(stats, out.f_bounded, out.q_clamped, out.q_regularized);
     Some(out.tau_nn)
 }
 

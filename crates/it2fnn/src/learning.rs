@@ -174,9 +174,11 @@ pub enum Kind {
     Type1,
 }
 
-/// How often each guard acted in one learning step: local counters, added
-/// to the saturating [`GuardStats`] once at the end of the step instead of
-/// a saturating add in memory per event.
+/// How often each MF guard acted in one learning step: local counters,
+/// added to the saturating [`GuardStats`] once at the end of the step
+/// ([`add_to`](Self::add_to)) instead of a saturating add in memory per
+/// event.
+///
 /// The packed step (`lanes`) counts in the same struct.
 #[derive(Default)]
 pub(crate) struct StepCounts {
@@ -184,6 +186,37 @@ pub(crate) struct StepCounts {
     pub(crate) c_bounded: u32,
     pub(crate) alpha_projected: u32,
     pub(crate) fou_repaired: u32,
+}
+
+impl StepCounts {
+    /// These counts and the consequents' (`f` bounded, `q` clamped, `q`
+    /// regularized) added to `stats`. A counter is touched only when its
+    /// guard acted: most are not, most steps, and a 64-bit saturating add
+    /// is about seven instructions on the Cortex-M4F against two for the
+    /// test. The consequents' three are arguments, not fields: as fields
+    /// of this struct, which the MFs' step updates in memory, they cost
+    /// the firmware 5 instructions a joint step.
+    #[inline(always)]
+    pub(crate) fn add_to(
+        self,
+        stats: &mut GuardStats,
+        f_bounded: u32,
+        q_clamped: u32,
+        q_regularized: u32,
+    ) {
+        let add = |a: &mut u64, b: u32| {
+            if b != 0 {
+                add_count(a, b);
+            }
+        };
+        add(&mut stats.f_bounded, f_bounded);
+        add(&mut stats.breakpoint, self.breakpoint);
+        add(&mut stats.c_bounded, self.c_bounded);
+        add(&mut stats.alpha_projected, self.alpha_projected);
+        add(&mut stats.fou_repaired, self.fou_repaired);
+        add(&mut stats.q_clamped, q_clamped);
+        add(&mut stats.q_regularized, q_regularized);
+    }
 }
 
 /// `clamp(a, 0, ρ c)`, the α projection of `docs/MODEL.md` §6, counting
@@ -461,21 +494,7 @@ fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
         mfs.learn::<TYPE2, false>(params, bounds, g, &mut n);
     }
     params.q = q_new;
-    // A counter is touched only when its guard acted: most are not, most
-    // steps, and a 64-bit saturating add is about seven instructions on
-    // the Cortex-M4F against two for the test.
-    let add = |a: &mut u64, b: u32| {
-        if b != 0 {
-            add_count(a, b);
-        }
-    };
-    add(&mut stats.f_bounded, f_bounded);
-    add(&mut stats.breakpoint, n.breakpoint);
-    add(&mut stats.c_bounded, n.c_bounded);
-    add(&mut stats.alpha_projected, n.alpha_projected);
-    add(&mut stats.fou_repaired, n.fou_repaired);
-    add(&mut stats.q_clamped, q_clamped);
-    add(&mut stats.q_regularized, q_regularized);
+    n.add_to(stats, f_bounded, q_clamped, q_regularized);
     Ok(())
 }
 
