@@ -90,16 +90,18 @@ pub struct Snapshot<F, const I: usize, const J: usize> {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Slit2fnn<F, const I: usize = 2, const J: usize = 2> {
-    config: Config<F>,
+    // Crate-visible for the joints' step in lockstep (`lockstep`), which
+    // steps several controllers' state at once.
+    pub(crate) config: Config<F>,
     /// The `c` guard's bounds, from `config` once.
-    c_bounds: CBounds<F, I, J>,
-    kind: Kind,
-    params: Params<F, I, J>,
+    pub(crate) c_bounds: CBounds<F, I, J>,
+    pub(crate) kind: Kind,
+    pub(crate) params: Params<F, I, J>,
     initial: Params<F, I, J>,
     /// `ė` of the previous step, for `ẋ2 = ë` by backward difference.
-    prev_de: Option<F>,
-    frozen: bool,
-    stats: GuardStats,
+    pub(crate) prev_de: Option<F>,
+    pub(crate) frozen: bool,
+    pub(crate) stats: GuardStats,
 }
 
 fn input<F: Real>(name: &'static str, x: F, ok: bool, allowed: &'static str) -> Result<(), Error> {
@@ -131,7 +133,7 @@ fn check_applied<F: Real>(tau_fb: F, tau_nn: F) -> Result<(), Error> {
     )
 }
 
-fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
+pub(crate) fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
     let max = F::from(MAX_DT_S).unwrap_or_else(F::one);
     input("dt", dt, dt > F::zero() && dt <= max, "(0, 1] s")
 }
@@ -317,7 +319,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// `ẋ2 = ë` at `ė` (ẋ1 = x2 = ė exactly): a backward difference over
     /// `dt`, 0 on the first step (docs/MODEL.md §5).
     #[inline(always)]
-    fn dde(&self, de: F, dt: F) -> F {
+    pub(crate) fn dde(&self, de: F, dt: F) -> F {
         self.prev_de.map_or(F::zero(), |p| (de - p) / dt)
     }
 

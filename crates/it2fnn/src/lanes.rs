@@ -36,7 +36,7 @@ use crate::real::{Real, clamp_counted, clamp_finite};
 /// Four lanes of a float, and the lane-wise operations on them: a value
 /// of four lanes (`V`), and a comparison's result in the same type, every
 /// bit of a lane set where it holds.
-trait Lanes: Copy {
+pub(crate) trait Lanes: Copy {
     /// The float of a lane.
     type F: Real;
     /// The token that proves AVX2.
@@ -95,7 +95,7 @@ trait Lanes: Copy {
 
 /// Four `f64` lanes in an AVX register, on the token that proves AVX2.
 #[derive(Clone, Copy)]
-struct F64x4(V3);
+pub(crate) struct F64x4(pub(crate) V3);
 
 impl Lanes for F64x4 {
     type F = f64;
@@ -255,7 +255,7 @@ impl Lanes for F64x4 {
 
 /// Four `f32` lanes in an SSE register (VEX-encoded in the AVX2 code).
 #[derive(Clone, Copy)]
-struct F32x4(V3);
+pub(crate) struct F32x4(pub(crate) V3);
 
 impl Lanes for F32x4 {
     type F = f32;
@@ -406,11 +406,11 @@ impl Lanes for F32x4 {
 
 /// The fields of four MFs, each field one value of four lanes.
 #[derive(Clone, Copy)]
-struct Mfs<V> {
-    cl: V,
-    cu: V,
-    al: V,
-    au: V,
+pub(crate) struct Mfs<V> {
+    pub(crate) cl: V,
+    pub(crate) cu: V,
+    pub(crate) al: V,
+    pub(crate) au: V,
 }
 
 /// The MFs `rows` as lanes: an MF's fields are four lanes in memory, so
@@ -448,7 +448,7 @@ fn padded<T: Copy, const N: usize>(a: &[T; N]) -> [T; 4] {
 /// 35–38) of `ramp_and_rate`, lane by lane, with the lanes whose
 /// numerator is a breakpoint (`|N| ≤ tol c`).
 #[inline(always)]
-fn ramps<L: Lanes>(x: L, num: L::V, c: L::V, b: L::F, tol: L::F) -> (L::V, L::V, L::V) {
+fn ramps<L: Lanes>(x: L, num: L::V, c: L::V, b: RampFactors<L::V>) -> (L::V, L::V, L::V) {
     let zero = x.sp(L::F::zero());
     let two_c = x.add(c, c);
     // The regions of `ramp_in`: on the ramp for 0 < N < 2c, below it for
@@ -456,28 +456,56 @@ fn ramps<L: Lanes>(x: L, num: L::V, c: L::V, b: L::F, tol: L::F) -> (L::V, L::V,
     let on = x.and(x.gt(num, zero), x.lt(num, two_c));
     let below = x.le(num, zero);
     let mu = x.sel(on, x.div(num, two_c), x.sel(below, zero, x.sp(L::F::one())));
-    let rate_above = x.div(x.mul(x.mul(x.sp(-(b + b)), c), c), num);
-    let rate = x.sel(on, x.mul(x.sp(-b), c), x.sel(below, zero, rate_above));
-    let bp = x.le(x.abs(num), x.mul(x.sp(tol), c));
+    let rate_above = x.div(x.mul(x.mul(b.neg_2b, c), c), num);
+    let rate = x.sel(on, x.mul(b.neg_b, c), x.sel(below, zero, rate_above));
+    let bp = x.le(x.abs(num), x.mul(b.tol, c));
     (mu, rate, bp)
+}
+
+/// What [`ramps`] takes of the laws, lane by lane: `−(b + b)` and `−b`
+/// for `b = β sgn(τ_PD)`, and the breakpoint tolerance (a fraction of
+/// `c`). One network's step has the same in every lane, the joints'
+/// (`lockstep`) a joint's in each.
+#[derive(Clone, Copy)]
+pub(crate) struct RampFactors<V> {
+    pub(crate) neg_2b: V,
+    pub(crate) neg_b: V,
+    pub(crate) tol: V,
+}
+
+impl<V> RampFactors<V> {
+    /// The factors of `b` and `tol`, the same in every lane.
+    #[inline(always)]
+    fn splat<L: Lanes<V = V>>(x: L, b: L::F, tol: L::F) -> Self {
+        Self {
+            neg_2b: x.sp(-(b + b)),
+            neg_b: x.sp(-b),
+            tol: x.sp(tol),
+        }
+    }
 }
 
 /// Layer 2 of four MFs as the learning step needs it: `[lower, upper]`
 /// memberships, base point rates and breakpoint lanes.
 #[derive(Clone, Copy)]
-struct Fuzzified<V> {
-    mu: [V; 2],
-    rate: [V; 2],
-    bp: [V; 2],
+pub(crate) struct Fuzzified<V> {
+    pub(crate) mu: [V; 2],
+    pub(crate) rate: [V; 2],
+    pub(crate) bp: [V; 2],
 }
 
 /// [`Fuzzified`] of the MFs `m` at `s x` (each lane's MF sign times its
-/// input: `−x` or `x` to the bit), `b = β sgn(τ_PD)`.
+/// input: `−x` or `x` to the bit), with the laws' factors `b`.
 #[inline(always)]
-fn fuzzify<L: Lanes>(x: L, m: Mfs<L::V>, sx: L::V, b: L::F, tol: L::F) -> Fuzzified<L::V> {
+pub(crate) fn fuzzify<L: Lanes>(
+    x: L,
+    m: Mfs<L::V>,
+    sx: L::V,
+    b: RampFactors<L::V>,
+) -> Fuzzified<L::V> {
     // N = c − α + s x and N̄ = c̄ + ᾱ + s x.
-    let (mu_l, rate_l, bp_l) = ramps(x, x.add(x.sub(m.cl, m.al), sx), m.cl, b, tol);
-    let (mu_u, rate_u, bp_u) = ramps(x, x.add(x.add(m.cu, m.au), sx), m.cu, b, tol);
+    let (mu_l, rate_l, bp_l) = ramps(x, x.add(x.sub(m.cl, m.al), sx), m.cl, b);
+    let (mu_u, rate_u, bp_u) = ramps(x, x.add(x.add(m.cu, m.au), sx), m.cu, b);
     Fuzzified {
         mu: [mu_l, mu_u],
         rate: [rate_l, rate_u],
@@ -488,9 +516,9 @@ fn fuzzify<L: Lanes>(x: L, m: Mfs<L::V>, sx: L::V, b: L::F, tol: L::F) -> Fuzzif
 /// `clamp(a, 0, ρ c)` lane by lane (the scalar `project_alpha`), and the
 /// lanes where it acted.
 #[inline(always)]
-fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::F) -> (L::V, L::V) {
+pub(crate) fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::V) -> (L::V, L::V) {
     let zero = x.sp(L::F::zero());
-    let top = x.mul(x.sp(rho), c);
+    let top = x.mul(rho, c);
     let ge = x.ge(a, zero);
     let inside = x.and(ge, x.le(a, top));
     (
@@ -552,7 +580,7 @@ fn learn_mfs<L: Lanes>(
     };
     let cl = x.sel(keep_l, cl, bound);
     let cu = x.sel(keep_u, cu, bound);
-    let rho = g.alpha_max_ratio;
+    let rho = x.sp(g.alpha_max_ratio);
     let (al, pa_l) = project_alpha(x, al, cl, rho);
     let (au, pa_u) = project_alpha(x, au, cu, rho);
     let mut out = Mfs { cl, cu, al, au };
@@ -743,7 +771,12 @@ fn step_2x2<L: Lanes>(
     let laws = input.laws(cfg);
     let g = &cfg.guards;
     let m = load_mfs(x, [&p.mf_e[0], &p.mf_e[1], &p.mf_de[0], &p.mf_de[1]]);
-    let r = fuzzify(x, m, x.v([-e, e, -de, de]), laws.b, g.breakpoint_tol);
+    let r = fuzzify(
+        x,
+        m,
+        x.v([-e, e, -de, de]),
+        RampFactors::splat(x, laws.b, g.breakpoint_tol),
+    );
     // Layer 3 (Eqs. 19, 20), e's MF times ė's.
     let rules = |mu: L::V| x.mul(x.first_pairs(mu), x.last_twice(mu));
     let (w_l, w_u) = (rules(r.mu[0]), rules(r.mu[1]));
@@ -786,13 +819,13 @@ fn step_grid<L: Lanes, const I: usize, const J: usize>(
     let [e, de, dde] = input.x;
     let laws = input.laws(cfg);
     let g = &cfg.guards;
-    let tol = g.breakpoint_tol;
+    let rf = RampFactors::splat(x, laws.b, g.breakpoint_tol);
     let (me, md) = (
         load_mfs(x, padded(&p.mf_e.each_ref())),
         load_mfs(x, padded(&p.mf_de.each_ref())),
     );
-    let re = fuzzify(x, me, x.v([-e, e, -e, e]), laws.b, tol);
-    let rd = fuzzify(x, md, x.v([-de, de, -de, de]), laws.b, tol);
+    let re = fuzzify(x, me, x.v([-e, e, -e, e]), rf);
+    let rd = fuzzify(x, md, x.v([-de, de, -de, de]), rf);
     // Layer 3 (Eqs. 19, 20), e's MF times ė's.
     let rules =
         |k: usize| -> [L::V; I] { core::array::from_fn(|i| x.mul(x.lane(re.mu[k], i), rd.mu[k])) };
@@ -888,6 +921,14 @@ impl<L: Lanes, const I: usize, const J: usize> pulp::NullaryFnOnce for Step<'_, 
     }
 }
 
+/// The token that proves AVX2, where the CPU has it. Found once:
+/// `V3::try_new` tests a dozen features.
+#[inline(always)]
+pub(crate) fn avx2() -> Option<V3> {
+    static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
+    *V3_TOKEN.get_or_init(V3::try_new)
+}
+
 /// The packed step where the network has 2 to 4 MFs per input (`f64` or
 /// `f32`) and the CPU has AVX2, `None` (and nothing touched) otherwise or
 /// where the scalar step must run.
@@ -907,9 +948,7 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
     if !(2..=4).contains(&I) || !(2..=4).contains(&J) {
         return None;
     }
-    // Found once: `V3::try_new` tests a dozen features.
-    static V3_TOKEN: std::sync::OnceLock<Option<V3>> = std::sync::OnceLock::new();
-    let v3 = (*V3_TOKEN.get_or_init(V3::try_new))?;
+    let v3 = avx2()?;
     let input = StepInput {
         x: [e, de, dde],
         tau_fb,
@@ -952,140 +991,8 @@ fn packed<L: Lanes, F: Real, const I: usize, const J: usize>(
 
 #[cfg(test)]
 mod tests {
-    use crate::{Config, GuardStats, Guards, Kind, Params, Real, Slit2fnn, Snapshot, TrapezoidIt2};
-
-    /// splitmix64: a small, fixed sequence of random numbers.
-    struct Rng(u64);
-    impl Rng {
-        fn u(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.u()
-        }
-        /// Log-uniform in `[lo, hi]`, `lo > 0`.
-        fn log(&mut self, lo: f64, hi: f64) -> f64 {
-            (lo.ln() + (hi.ln() - lo.ln()) * self.u()).exp()
-        }
-        fn signed(&mut self, lo: f64, hi: f64) -> f64 {
-            let v = self.log(lo, hi);
-            if self.u() < 0.5 { -v } else { v }
-        }
-        fn one_in(&mut self, n: u32) -> bool {
-            self.u() * f64::from(n) < 1.0
-        }
-    }
-
-    /// `x` as an `f64`.
-    fn wide<F: Real>(x: F) -> f64 {
-        Real::to_f64(x)
-    }
-
-    /// The largest finite value of `F`.
-    fn big<F: Real>() -> f64 {
-        wide(F::max_value())
-    }
-
-    fn config<F: Real>(r: &mut Rng) -> Config<F> {
-        let l = F::lit;
-        // Now and then a rate so large that an update overflows.
-        let beta = if r.one_in(10) {
-            r.log(big::<F>() * 1e-2, big::<F>() * 0.99)
-        } else {
-            r.log(1e-3, 1e3)
-        };
-        let (delta, c0_e, c0_de) = (r.log(1e-3, 10.0), r.log(1e-3, 1.0), r.log(1e-2, 10.0));
-        let (f0, q0) = (r.range(-10.0, 10.0), r.u());
-        let guards = Guards {
-            q_epsilon: l(r.log(1e-3, 1.0)),
-            alpha_max_ratio: l(r.range(0.05, 0.99)),
-            c_min_ratio: l(r.range(0.3, 1.0)),
-            c_max_ratio: l(r.range(1.0, 3.0)),
-            breakpoint_tol: l(if r.one_in(3) { 0.0 } else { r.range(0.0, 0.5) }),
-            // Now and then consequents so large that τ overflows.
-            f_max: l(if r.one_in(10) {
-                big::<F>() * 0.99
-            } else {
-                r.log(1e-2, 100.0)
-            }),
-        };
-        Config {
-            beta: l(beta),
-            delta: l(delta),
-            c0_e: l(c0_e),
-            c0_de: l(c0_de),
-            f0: l(f0),
-            q0: l(q0),
-            alpha0_ratio: l(r.range(0.0, wide(guards.alpha_max_ratio))),
-            guards,
-            ..Config::default()
-        }
-    }
-
-    /// A network of `cfg` away from its initial one (valid but for
-    /// rounding, which `set_params` finds).
-    fn params<F: Real, const I: usize, const J: usize>(
-        r: &mut Rng,
-        cfg: &Config<F>,
-        kind: Kind,
-    ) -> Params<F, I, J> {
-        let rho = wide(cfg.guards.alpha_max_ratio);
-        let l = F::lit;
-        let mf = |r: &mut Rng, input: u8, k: usize| loop {
-            let [lo, hi] = cfg.c_bounds(input, k).map(wide);
-            let c_lower = r.range(lo, hi);
-            let c_upper = if kind == Kind::Type1 || r.one_in(3) {
-                c_lower
-            } else {
-                r.range(lo, hi)
-            };
-            let m = if kind == Kind::Type1 {
-                TrapezoidIt2::symmetric(l(c_lower), F::zero())
-            } else {
-                TrapezoidIt2 {
-                    c_lower: l(c_lower),
-                    c_upper: l(c_upper),
-                    alpha_lower: l(r.range(0.0, rho * c_lower)),
-                    alpha_upper: l(r.range(0.0, rho * c_upper)),
-                }
-            };
-            if m.fou_valid() {
-                break m;
-            }
-        };
-        let f_top = wide(cfg.guards.f_max).min(big::<F>() * 0.6);
-        Params {
-            mf_e: core::array::from_fn(|k| mf(r, 1, k)),
-            mf_de: core::array::from_fn(|k| mf(r, 2, k)),
-            f: core::array::from_fn(|_| core::array::from_fn(|_| l(r.range(-1.5, 1.5) * f_top))),
-            q: l(if r.one_in(4) {
-                f64::from(u8::from(r.one_in(2)))
-            } else {
-                r.u()
-            }),
-        }
-    }
-
-    /// Every learned value's bits, and the counters.
-    fn bits<F: Real, const I: usize, const J: usize>(
-        s: &Snapshot<F, I, J>,
-    ) -> (Vec<u64>, GuardStats) {
-        let p = &s.params;
-        let b = |x: F| wide(x).to_bits();
-        let mut v: Vec<u64> = p
-            .mf_e
-            .iter()
-            .chain(&p.mf_de)
-            .flat_map(|m| [m.c_lower, m.c_upper, m.alpha_lower, m.alpha_upper].map(b))
-            .collect();
-        v.extend(p.f.iter().flatten().map(|&f| b(f)));
-        v.push(b(p.q));
-        (v, s.stats)
-    }
+    use crate::test_cases::{Rng, big, bits, config, params, wide};
+    use crate::{GuardStats, Kind, Real, Slit2fnn};
 
     /// The packed step against the scalar one, bit for bit, over random
     /// configurations, networks and inputs from 1e-6 to far beyond their

@@ -13,20 +13,26 @@ mod controller;
 mod error;
 mod firing;
 mod grid;
+mod joints;
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 mod lanes;
 mod learning;
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod lockstep;
 pub mod membership;
 mod network;
 mod real;
 #[cfg(feature = "serde")]
 mod serde_arrays;
+#[cfg(test)]
+mod test_cases;
 
 pub use config::*;
 pub use controller::*;
 pub use error::*;
 pub use firing::*;
 pub use grid::*;
+pub use joints::*;
 pub use learning::*;
 pub use membership::TrapezoidIt2;
 pub use network::*;

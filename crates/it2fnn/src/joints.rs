@@ -1,0 +1,445 @@
+//! `Joints`: a robot's joint controllers stepped together.
+
+use crate::controller::{Feedback, Output, Slit2fnn, check_dt};
+use crate::error::Error;
+use crate::learning::GuardStats;
+use crate::network::Params;
+use crate::real::Real;
+
+/// `N` joints' controllers (three for a Delta robot, Fig. 6) stepped
+/// together: [`step`](Self::step) and [`step_feedback`](Self::step_feedback)
+/// give, bit for bit, what stepping each joint in turn gives, and on an
+/// x86-64 CPU with AVX2 (the `std` feature) the joints' learning steps
+/// run in lockstep, a joint a lane of one register, so that their chains
+/// of dependent operations overlap (`docs/PERFORMANCE.md`, "The joints in
+/// lockstep"): for 2 to 4 joints, `f64` or `f32`, any MF grid.
+///
+/// Each joint keeps its own configuration, kind, state and counters; a
+/// step that one of them would refuse, or where one is frozen or its
+/// actuator saturated, is taken joint by joint.
+///
+/// ```
+/// use it2fnn::{Config, Joints, Slit2fnn};
+///
+/// let one = Slit2fnn::<f64>::new(Config::default())?;
+/// let mut joints = Joints::new([one.clone(), one.clone(), one.clone()]);
+/// let mut alone = [one.clone(), one.clone(), one];
+/// let (e, de) = ([0.01, -0.02, 0.005], [0.0, 0.1, -0.3]);
+/// for _ in 0..100 {
+///     let together = joints.step(e, de, 1e-3, [false; 3])?;
+///     for k in 0..3 {
+///         let by_itself = alone[k].step(e[k], de[k], 1e-3)?;
+///         assert_eq!(together[k].tau.to_bits(), by_itself.tau.to_bits());
+///     }
+/// }
+/// assert_eq!(joints.params(1).as_ref(), Some(alone[1].params()));
+/// # Ok::<(), it2fnn::Error>(())
+/// ```
+#[derive(Clone)]
+pub struct Joints<F, const I: usize = 2, const J: usize = 2, const N: usize = 3> {
+    /// The joints. While `lanes` holds their parameters, theirs are those
+    /// of the last step not taken in lockstep.
+    joints: [Slit2fnn<F, I, J>; N],
+    /// The joints' parameters and configurations as lanes, while the
+    /// joints step in lockstep: built at the first such step, written back
+    /// into `joints` (and dropped) when those are handed out mutably or a
+    /// step is taken joint by joint.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    lanes: Option<crate::lockstep::LaneState<F, I, J>>,
+}
+
+impl<F: Real, const I: usize, const J: usize, const N: usize> PartialEq for Joints<F, I, J, N> {
+    /// The joints, with what they learned, are equal.
+    fn eq(&self, other: &Self) -> bool {
+        self.joints() == other.joints()
+    }
+}
+
+impl<F: Real, const I: usize, const J: usize, const N: usize> core::fmt::Debug
+    for Joints<F, I, J, N>
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Joints")
+            .field("joints", &self.joints())
+            .finish()
+    }
+}
+
+impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N> {
+    /// The joints `joints`, joint `k` taking the inputs at index `k`.
+    pub fn new(joints: [Slit2fnn<F, I, J>; N]) -> Self {
+        Self {
+            joints,
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            lanes: None,
+        }
+    }
+
+    /// The joint controllers as they are now (copies: while the joints
+    /// step in lockstep, what they learned is kept in the lanes).
+    pub fn joints(&self) -> [Slit2fnn<F, I, J>; N] {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if let Some(lanes) = &self.lanes {
+            let mut out = self.joints.clone();
+            lanes.write_into(&mut out);
+            return out;
+        }
+        self.joints.clone()
+    }
+
+    /// Joint `k`'s learned parameters (`None` for `k ≥ N`).
+    pub fn params(&self, k: usize) -> Option<Params<F, I, J>> {
+        let j = self.joints.get(k)?;
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if let Some(lanes) = &self.lanes {
+            return Some(lanes.params(k));
+        }
+        Some(j.params)
+    }
+
+    /// Joint `k`'s guard counters (`None` for `k ≥ N`).
+    pub fn stats(&self, k: usize) -> Option<&GuardStats> {
+        self.joints.get(k).map(Slit2fnn::stats)
+    }
+
+    /// The joint controllers, to freeze, restore, reset or replace one.
+    pub fn joints_mut(&mut self) -> &mut [Slit2fnn<F, I, J>; N] {
+        self.leave_lanes();
+        &mut self.joints
+    }
+
+    /// The joint controllers, taken back.
+    pub fn into_joints(mut self) -> [Slit2fnn<F, I, J>; N] {
+        self.leave_lanes();
+        self.joints
+    }
+
+    /// What the lanes learned written back into the joints, and the lanes
+    /// dropped (rebuilt at the next step in lockstep).
+    fn leave_lanes(&mut self) {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        if let Some(lanes) = self.lanes.take() {
+            lanes.write_into(&mut self.joints);
+        }
+    }
+
+    /// [`Slit2fnn::step_with_saturation`] of each joint `k` at `e[k]`
+    /// (rad), `de[k]` (rad/s), `saturated[k]`, after `dt` (s), in turn:
+    /// on the first joint's error that error, the joints before it
+    /// stepped, it and those after it unchanged.
+    pub fn step(
+        &mut self,
+        e: [F; N],
+        de: [F; N],
+        dt: F,
+        saturated: [bool; N],
+    ) -> Result<[Output<F>; N], Error> {
+        let tau_pd: [F; N] = core::array::from_fn(|k| {
+            let c = &self.joints[k].config;
+            c.kp * e[k] + c.kd * de[k]
+        });
+        // What `step_with_saturation` checks: e, ė (through τ_PD) and dt.
+        let ready = check_dt(dt).is_ok()
+            && tau_pd.iter().all(|t| t.is_finite())
+            && !saturated.iter().any(|&s| s);
+        if ready {
+            let x = core::array::from_fn(|k| [e[k], de[k], tau_pd[k]]);
+            if let Some(tau_nn) = self.lockstep(&x, dt) {
+                return Ok(core::array::from_fn(|k| Output {
+                    tau: tau_pd[k] - tau_nn[k],
+                    tau_pd: tau_pd[k],
+                    tau_nn: tau_nn[k],
+                }));
+            }
+        }
+        self.leave_lanes();
+        let mut out = [Output::default(); N];
+        for (k, (c, o)) in self.joints.iter_mut().zip(&mut out).enumerate() {
+            *o = c.step_with_saturation(e[k], de[k], dt, saturated[k])?;
+        }
+        Ok(out)
+    }
+
+    /// [`Slit2fnn::step_feedback`] of each joint `k` at `fb[k]` after `dt`
+    /// (s), in turn: each joint's `τ_NN` (N·m), or the first joint's error,
+    /// the joints before it stepped, it and those after it unchanged.
+    pub fn step_feedback(&mut self, fb: [Feedback<F>; N], dt: F) -> Result<[F; N], Error> {
+        let ready = check_dt(dt).is_ok()
+            && fb.iter().all(|f| {
+                f.e.is_finite() && f.de.is_finite() && f.tau_fb.is_finite() && !f.saturated
+            });
+        if ready {
+            let x = core::array::from_fn(|k| [fb[k].e, fb[k].de, fb[k].tau_fb]);
+            if let Some(tau_nn) = self.lockstep(&x, dt) {
+                return Ok(tau_nn);
+            }
+        }
+        self.leave_lanes();
+        let mut out = [F::zero(); N];
+        for ((c, o), fb) in self.joints.iter_mut().zip(&mut out).zip(fb) {
+            *o = c.step_feedback(fb, dt)?;
+        }
+        Ok(out)
+    }
+
+    /// Every joint's learning step at `[e, ė, τ_fb]` in lockstep (inputs
+    /// checked), or `None`, nothing touched, where it does not run: a
+    /// joint frozen, no AVX2, a size it does not take, or a step a joint
+    /// would refuse.
+    #[inline]
+    fn lockstep(&mut self, x: &[[F; 3]; N], dt: F) -> Option<[F; N]> {
+        if self.joints.iter().any(|c| c.frozen) {
+            return None;
+        }
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        {
+            if !(2..=4).contains(&N) || crate::lanes::avx2().is_none() {
+                return None;
+            }
+            let joints = &self.joints;
+            let lanes = self
+                .lanes
+                .get_or_insert_with(|| crate::lockstep::LaneState::of(joints));
+            crate::lockstep::try_step(&mut self.joints, lanes, x, dt)
+        }
+        #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+        {
+            let _ = (x, dt);
+            None
+        }
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::Joints;
+    use crate::test_cases::{Rng, big, bits, config, params, wide};
+    use crate::{Feedback, GuardStats, Kind, Real, Slit2fnn};
+
+    /// A controller of a random configuration, kind and network.
+    fn joint<F: Real, const I: usize, const J: usize>(r: &mut Rng) -> Slit2fnn<F, I, J> {
+        loop {
+            let cfg = config::<F>(r);
+            let kind = if r.one_in(5) {
+                Kind::Type1
+            } else {
+                Kind::Type2
+            };
+            let mut c = if kind == Kind::Type1 {
+                Slit2fnn::<F, I, J>::new_type1(cfg).unwrap()
+            } else {
+                Slit2fnn::<F, I, J>::new(cfg).unwrap()
+            };
+            if c.set_params(params(r, &cfg, kind)).is_ok() {
+                return c;
+            }
+        }
+    }
+
+    /// `Joints` against its joints stepped one by one, bit for bit, over
+    /// random configurations (each joint its own, or all the same), kinds,
+    /// networks and inputs from 1e-6 to overflow, with frozen joints,
+    /// saturated actuators and refused inputs now and then; and the
+    /// lockstep itself ran, refused, and every guard acted in it.
+    fn joints_are_their_joints<F: Real, const I: usize, const J: usize, const N: usize>(
+        cases: u32,
+    ) {
+        // Where the lockstep runs: 2 to 4 joints on a CPU with AVX2.
+        let avx2 = std::is_x86_feature_detected!("avx2");
+        let lanes = avx2 && (2..=4).contains(&N);
+        let l = F::lit;
+        let mut r = Rng(7 + 100 * N as u64 + 10 * I as u64 + J as u64);
+        let (mut locked, mut declined, mut steps) = (0u32, 0u32, 0u32);
+        let mut total = GuardStats::default();
+        for _ in 0..cases {
+            let first = joint::<F, I, J>(&mut r);
+            let same = r.one_in(3);
+            let js: [Slit2fnn<F, I, J>; N] =
+                core::array::from_fn(|_| if same { first.clone() } else { joint(&mut r) });
+            let mut together = Joints::new(js.clone());
+            let mut alone = js;
+            for _ in 0..20 {
+                let scale = |r: &mut Rng, k: usize| {
+                    let c = alone[k].config();
+                    [wide(c.c0_e), wide(c.c0_de)][usize::from(r.one_in(2))]
+                };
+                let x = |r: &mut Rng, k: usize| {
+                    let s = scale(r, k);
+                    l(if r.one_in(100) {
+                        r.signed(big::<F>() * 1e-10, big::<F>() * 1e-8)
+                    } else {
+                        r.signed(1e-6 * s, 10.0 * s)
+                    })
+                };
+                let e: [F; N] = core::array::from_fn(|k| x(&mut r, k));
+                let de: [F; N] = core::array::from_fn(|k| x(&mut r, k));
+                let tau_fb: [F; N] = core::array::from_fn(|_| {
+                    l(if r.one_in(100) {
+                        r.signed(big::<F>() * 0.95, big::<F>() * 0.999)
+                    } else {
+                        r.signed(1e-6, 1e3)
+                    })
+                });
+                let sat: [bool; N] = core::array::from_fn(|_| r.one_in(60));
+                let mut dt = l(if r.one_in(4) { 1.0 } else { r.log(1e-4, 1.0) });
+                if r.one_in(100) {
+                    dt = [l(0.0), l(1.5), F::nan()][(r.u() * 3.0) as usize % 3];
+                }
+                let mut e_in = e;
+                if r.one_in(100) {
+                    e_in[(r.u() * N as f64) as usize % N] = F::infinity();
+                }
+                if r.one_in(100) {
+                    let k = (r.u() * N as f64) as usize % N;
+                    alone[k].freeze();
+                    together.joints_mut()[k].freeze();
+                } else if r.one_in(20) {
+                    for c in &mut alone {
+                        c.unfreeze();
+                    }
+                    for c in together.joints_mut() {
+                        c.unfreeze();
+                    }
+                }
+                // Whether the lockstep takes this step: on a copy.
+                let fb = r.one_in(2);
+                if avx2 && !sat.iter().any(|&s| s) {
+                    let mut probe = together.clone();
+                    let x = core::array::from_fn(|k| {
+                        let c = &probe.joints[k].config;
+                        let t = if fb {
+                            tau_fb[k]
+                        } else {
+                            c.kp * e_in[k] + c.kd * de[k]
+                        };
+                        [e_in[k], de[k], t]
+                    });
+                    let ok = x.iter().flatten().all(|v| v.is_finite())
+                        && dt > F::zero()
+                        && dt <= F::one();
+                    if ok {
+                        match probe.lockstep(&x, dt) {
+                            Some(_) => locked += 1,
+                            None => declined += 1,
+                        }
+                    }
+                }
+                let (a, b): (Result<Vec<F>, String>, Result<Vec<F>, String>) = if fb {
+                    let f: [Feedback<F>; N] = core::array::from_fn(|k| Feedback {
+                        e: e_in[k],
+                        de: de[k],
+                        tau_fb: tau_fb[k],
+                        saturated: sat[k],
+                    });
+                    let a = together.step_feedback(f, dt).map(|t| t.to_vec());
+                    let b = (0..N)
+                        .map(|k| alone[k].step_feedback(f[k], dt))
+                        .collect::<Result<Vec<_>, _>>();
+                    (
+                        a.map_err(|e| format!("{e:?}")),
+                        b.map_err(|e| format!("{e:?}")),
+                    )
+                } else {
+                    let a = together
+                        .step(e_in, de, dt, sat)
+                        .map(|o| o.iter().flat_map(|o| [o.tau, o.tau_pd, o.tau_nn]).collect());
+                    let b = (0..N)
+                        .map(|k| alone[k].step_with_saturation(e_in[k], de[k], dt, sat[k]))
+                        .collect::<Result<Vec<_>, _>>()
+                        .map(|o| o.iter().flat_map(|o| [o.tau, o.tau_pd, o.tau_nn]).collect());
+                    (
+                        a.map_err(|e| format!("{e:?}")),
+                        b.map_err(|e| format!("{e:?}")),
+                    )
+                };
+                let same = match (&a, &b) {
+                    (Ok(x), Ok(y)) => x
+                        .iter()
+                        .map(|v| wide(*v).to_bits())
+                        .eq(y.iter().map(|v| wide(*v).to_bits())),
+                    (Err(x), Err(y)) => x == y,
+                    _ => false,
+                };
+                let at = format!(
+                    "fb {fb}, e {e_in:?}, de {de:?}, tau_fb {tau_fb:?}, sat {sat:?}, dt {dt:?}"
+                );
+                assert!(same, "{a:?} vs {b:?} at {at}");
+                for k in 0..N {
+                    let (x, y) = (together.joints()[k].snapshot(), alone[k].snapshot());
+                    assert_eq!(bits(&x), bits(&y), "joint {k} at {at}");
+                    assert_eq!(
+                        x.prev_de.map(wide),
+                        y.prev_de.map(wide),
+                        "joint {k} at {at}"
+                    );
+                    assert_eq!(x.frozen, y.frozen);
+                    assert_eq!(together.params(k).as_ref(), Some(alone[k].params()));
+                    assert_eq!(together.stats(k), Some(alone[k].stats()));
+                }
+                assert_eq!(together.params(N), None);
+                steps += 1;
+            }
+            assert_eq!(together.clone().into_joints(), alone);
+            assert_eq!(together, Joints::new(alone.clone()));
+            for c in &alone {
+                total += *c.stats();
+            }
+        }
+        eprintln!("{steps} steps, lockstep {locked}, declined {declined}: {total:?}");
+        assert!(steps >= cases * 20);
+        if lanes {
+            assert!(
+                locked > steps / 4,
+                "the lockstep took {locked} of {steps} steps"
+            );
+            assert!(declined > 0, "the lockstep never declined a step");
+            let GuardStats {
+                q_regularized,
+                q_clamped,
+                alpha_projected,
+                c_bounded,
+                fou_repaired,
+                breakpoint,
+                f_bounded,
+                saturation_frozen,
+            } = total;
+            for (name, n) in [
+                ("q_regularized", q_regularized),
+                ("q_clamped", q_clamped),
+                ("alpha_projected", alpha_projected),
+                ("c_bounded", c_bounded),
+                ("fou_repaired", fou_repaired),
+                ("breakpoint", breakpoint),
+                ("f_bounded", f_bounded),
+                ("saturation_frozen", saturation_frozen),
+            ] {
+                assert!(n > 0, "{name} never acted");
+            }
+        } else {
+            assert_eq!(locked, 0);
+            eprintln!("{N} joints or no AVX2: the lockstep does not run");
+        }
+    }
+
+    #[test]
+    fn three_f64_2x2_joints_step_as_each_joint_alone() {
+        joints_are_their_joints::<f64, 2, 2, 3>(1500);
+    }
+
+    #[test]
+    fn three_f32_2x2_joints_step_as_each_joint_alone() {
+        joints_are_their_joints::<f32, 2, 2, 3>(1500);
+    }
+
+    /// Other joint counts and grids, the spare lanes included (2 joints)
+    /// and none (4).
+    #[test]
+    fn other_joints_and_grids_step_as_each_joint_alone() {
+        joints_are_their_joints::<f64, 2, 2, 2>(500);
+        joints_are_their_joints::<f64, 3, 3, 4>(500);
+        joints_are_their_joints::<f32, 3, 2, 3>(500);
+        joints_are_their_joints::<f64, 4, 4, 3>(300);
+        joints_are_their_joints::<f64, 2, 2, 5>(100);
+        joints_are_their_joints::<f64, 2, 2, 1>(100);
+    }
+}

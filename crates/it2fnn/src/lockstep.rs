@@ -1,0 +1,667 @@
+//! The learning steps of 2 to 4 joints' controllers in lockstep, a joint
+//! a lane, where the CPU has AVX2: what [`Joints`](crate::Joints) runs.
+//!
+//! One network's step is a long chain of dependent operations (`e` →
+//! ramps → strengths → their normalization → the consequents' gain), and
+//! one step is more micro-operations than the CPU's reorder buffer holds,
+//! so the next joint's step cannot start while this one's chain waits
+//! (`docs/PERFORMANCE.md`, "Where the 2 × 2 step's time goes"). Here every
+//! operation of the scalar step ([`learning`](crate::learning)) is taken
+//! for all the joints at once, each joint's operands in its own lane:
+//! the joints' chains are in flight together, and no value crosses lanes.
+//!
+//! The same bits, counts and refusals as each joint's own step, which
+//! stays the definition: each lane computes the scalar step's operations
+//! in the scalar step's order, every branch is a select, and a step any
+//! joint's scalar code would refuse (an overflow of `τ`, `f` or `q`) is
+//! handed back untouched, so that the joints step one by one and the
+//! refusing one reports the error. The tests (`joints`) compare the two
+//! bit for bit. Each joint keeps its own configuration and kind; its
+//! learned parameters and last `ė` live in lanes between the steps taken
+//! in lockstep ([`LaneState`]), gathered from the joints once and written
+//! back when the joints are read or step one by one, and its counters
+//! stay its own.
+
+use core::any::{Any, TypeId};
+
+use num_traits::{Float, One, Zero};
+
+use crate::controller::Slit2fnn;
+use crate::lanes::{
+    F32x4, F64x4, Fuzzified, Lanes, Mfs, RampFactors, avx2, fuzzify, project_alpha,
+};
+use crate::learning::{Kind, StepCounts};
+use crate::membership::TrapezoidIt2;
+use crate::real::Real;
+
+/// What one joint gives the step: `[e, ė, τ_fb]` (rad, rad/s, N·m).
+pub(crate) type JointInput<F> = [F; 3];
+
+/// Each joint's configuration as the lanes take it, a joint a lane (the
+/// spare lanes repeating the last joint): built once from the joints, so
+/// that each factor is one load a step instead of one insert a joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaneConfig<F, const I: usize, const J: usize> {
+    beta: [F; 4],
+    delta: [F; 4],
+    tol: [F; 4],
+    rho: [F; 4],
+    f_max: [F; 4],
+    q_epsilon: [F; 4],
+    /// 1 for a type-2 joint, 0 for a type-1 one.
+    type2: [F; 4],
+    /// `[lo, hi]` of each MF of `e`, then of `ė` (`Config::c_bounds`).
+    bounds_e: [[[F; 4]; 2]; I],
+    bounds_de: [[[F; 4]; 2]; J],
+}
+
+impl<F: Real, const I: usize, const J: usize> LaneConfig<F, I, J> {
+    /// The lanes of `joints` (at least one).
+    pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
+        let lane = |f: &dyn Fn(&Slit2fnn<F, I, J>) -> F| -> [F; 4] {
+            core::array::from_fn(|k| f(&joints[k.min(N.saturating_sub(1))]))
+        };
+        let g = |f: fn(&crate::Guards<F>) -> F| lane(&|c| f(&c.config.guards));
+        Self {
+            beta: lane(&|c| c.config.beta),
+            delta: lane(&|c| c.config.delta),
+            tol: g(|g| g.breakpoint_tol),
+            rho: g(|g| g.alpha_max_ratio),
+            f_max: g(|g| g.f_max),
+            q_epsilon: g(|g| g.q_epsilon),
+            type2: lane(&|c| {
+                if c.kind == Kind::Type2 {
+                    F::one()
+                } else {
+                    F::zero()
+                }
+            }),
+            bounds_e: core::array::from_fn(|m| [0, 1].map(|side| lane(&|c| c.c_bounds.e[m][side]))),
+            bounds_de: core::array::from_fn(|m| {
+                [0, 1].map(|side| lane(&|c| c.c_bounds.de[m][side]))
+            }),
+        }
+    }
+}
+
+/// One MF of every joint, a field a lane vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MfLanes<F> {
+    cl: [F; 4],
+    cu: [F; 4],
+    al: [F; 4],
+    au: [F; 4],
+}
+
+/// The joints' learned parameters as lanes, a joint a lane (the spare
+/// lanes a copy of the last joint, which they stay: they take its
+/// inputs), and their configuration: while a [`Joints`](crate::Joints)
+/// steps in lockstep, these are its joints' parameters, and the joints'
+/// own are written from them only when read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LaneState<F, const I: usize, const J: usize> {
+    config: LaneConfig<F, I, J>,
+    /// The MFs in two banks: a step reads bank `bank` and writes the
+    /// other, each MF as soon as it has learned (so that its lanes need
+    /// not be held in registers until the step's checks are passed), and
+    /// makes it the current one only once they are.
+    mf_e: [[MfLanes<F>; I]; 2],
+    mf_de: [[MfLanes<F>; J]; 2],
+    bank: usize,
+    f: [[[F; 4]; J]; I],
+    q: [F; 4],
+    /// Each joint's `ė` of its last step, and 1 where it has one (0 before
+    /// its first step, where `ë` is taken as 0).
+    prev_de: [F; 4],
+    has_prev: [F; 4],
+}
+
+impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
+    /// The lanes of `joints` (2 to 4 of them).
+    pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
+        let p = |k: usize| &joints[k.min(N.saturating_sub(1))].params;
+        let mf = |m: &dyn Fn(&crate::Params<F, I, J>) -> TrapezoidIt2<F>| MfLanes {
+            cl: core::array::from_fn(|k| m(p(k)).c_lower),
+            cu: core::array::from_fn(|k| m(p(k)).c_upper),
+            al: core::array::from_fn(|k| m(p(k)).alpha_lower),
+            au: core::array::from_fn(|k| m(p(k)).alpha_upper),
+        };
+        Self {
+            config: LaneConfig::of(joints),
+            mf_e: [core::array::from_fn(|m| mf(&|p| p.mf_e[m])); 2],
+            mf_de: [core::array::from_fn(|m| mf(&|p| p.mf_de[m])); 2],
+            bank: 0,
+            f: core::array::from_fn(|i| {
+                core::array::from_fn(|j| core::array::from_fn(|k| p(k).f[i][j]))
+            }),
+            q: core::array::from_fn(|k| p(k).q),
+            prev_de: core::array::from_fn(|k| {
+                joints[k.min(N.saturating_sub(1))]
+                    .prev_de
+                    .unwrap_or_else(F::zero)
+            }),
+            has_prev: core::array::from_fn(|k| {
+                let j = &joints[k.min(N.saturating_sub(1))];
+                if j.prev_de.is_some() {
+                    F::one()
+                } else {
+                    F::zero()
+                }
+            }),
+        }
+    }
+
+    /// Joint `k`'s `ė` of its last step.
+    pub(crate) fn prev_de(&self, k: usize) -> Option<F> {
+        (self.has_prev[k] > F::zero()).then_some(self.prev_de[k])
+    }
+
+    /// What the lanes hold of each joint (its parameters and last `ė`)
+    /// written into `joints`.
+    pub(crate) fn write_into<const N: usize>(&self, joints: &mut [Slit2fnn<F, I, J>; N]) {
+        for (k, j) in joints.iter_mut().enumerate() {
+            j.params = self.params(k);
+            j.prev_de = self.prev_de(k);
+        }
+    }
+
+    /// Joint `k`'s parameters.
+    pub(crate) fn params(&self, k: usize) -> crate::Params<F, I, J> {
+        let mf = |m: &MfLanes<F>| TrapezoidIt2 {
+            c_lower: m.cl[k],
+            c_upper: m.cu[k],
+            alpha_lower: m.al[k],
+            alpha_upper: m.au[k],
+        };
+        crate::Params {
+            mf_e: self.mf_e[self.bank].each_ref().map(mf),
+            mf_de: self.mf_de[self.bank].each_ref().map(mf),
+            f: self.f.map(|row| row.map(|v| v[k])),
+            q: self.q[k],
+        }
+    }
+}
+
+/// The joints' learning steps in lockstep at inputs `x` after `dt`,
+/// `lanes` being their [`LaneState`], returning each joint's `τ_NN`, or
+/// `None`, having touched nothing, where this CPU or these sizes have no
+/// lockstep (fewer than 2 or more than 4 joints, no AVX2) or a joint's
+/// scalar step would refuse its update.
+///
+/// The caller has checked what each joint's `step_feedback` checks (the
+/// inputs finite, `dt` in range) and that no joint is frozen or
+/// saturated.
+#[inline(always)]
+pub(crate) fn try_step<F: Real, const I: usize, const J: usize, const N: usize>(
+    joints: &mut [Slit2fnn<F, I, J>; N],
+    lanes: &mut LaneState<F, I, J>,
+    x: &[JointInput<F>; N],
+    dt: F,
+) -> Option<[F; N]> {
+    // At most 16 MFs, for the counts' digits (`Tally`).
+    if !(2..=4).contains(&N) || I + J > 16 {
+        return None;
+    }
+    let v3 = avx2()?;
+    // The float type, compared at compile time.
+    if TypeId::of::<F>() == TypeId::of::<f64>() {
+        packed(F64x4(v3), joints, lanes, x, dt)
+    } else {
+        packed(F32x4(v3), joints, lanes, x, dt)
+    }
+}
+
+/// [`Step`] on the lanes `l` where `F` is their float, `None` otherwise.
+#[inline(always)]
+fn packed<L: Lanes, F: Real, const I: usize, const J: usize, const N: usize>(
+    l: L,
+    joints: &mut [Slit2fnn<F, I, J>; N],
+    lanes: &mut LaneState<F, I, J>,
+    x: &[JointInput<F>; N],
+    dt: F,
+) -> Option<[F; N]> {
+    let joints = (joints as &mut dyn Any).downcast_mut::<[Slit2fnn<L::F, I, J>; N]>()?;
+    let lanes = (lanes as &mut dyn Any).downcast_mut::<LaneState<L::F, I, J>>()?;
+    let x = (x as &dyn Any).downcast_ref::<[JointInput<L::F>; N]>()?;
+    let dt = *(&dt as &dyn Any).downcast_ref::<L::F>()?;
+    let tau_nn = l.token().vectorize(Step {
+        l,
+        joints,
+        lanes,
+        x,
+        dt,
+    })?;
+    (&tau_nn as &dyn Any).downcast_ref::<[F; N]>().copied()
+}
+
+/// The step as `V3::vectorize` runs it, with AVX2 enabled (see
+/// `lanes::Step`).
+struct Step<'a, L: Lanes, const I: usize, const J: usize, const N: usize> {
+    l: L,
+    joints: &'a mut [Slit2fnn<L::F, I, J>; N],
+    lanes: &'a mut LaneState<L::F, I, J>,
+    x: &'a [JointInput<L::F>; N],
+    dt: L::F,
+}
+
+impl<L: Lanes, const I: usize, const J: usize, const N: usize> pulp::NullaryFnOnce
+    for Step<'_, L, I, J, N>
+{
+    type Output = Option<[L::F; N]>;
+    #[inline(always)]
+    fn call(self) -> Self::Output {
+        step(self.l, self.joints, self.lanes, self.x, self.dt)
+    }
+}
+
+/// Bit `k` of a lane mask's bits, as a count.
+#[inline(always)]
+fn bit(bits: u32, k: usize) -> u32 {
+    (bits >> k) & 1
+}
+
+/// Up to four guards' counts of one step, a joint a lane, in one float
+/// a lane: each count a digit of base 64, a mask and its digit's weight
+/// added where a guard acted. Counting costs two operations and no
+/// branch, and one register holds the four. Exact: a step of at most 16
+/// MFs counts each guard fewer than 64 times (twice a MF at most), so the
+/// sum stays below 2²⁴, whole in `f32` as in `f64`.
+#[derive(Clone, Copy)]
+struct Tally<V> {
+    sum: V,
+}
+
+/// The digits of the MFs' tally ([`mf_step`]).
+const BREAKPOINT: u32 = 0;
+const C_BOUNDED: u32 = 1;
+const ALPHA_PROJECTED: u32 = 2;
+const FOU_REPAIRED: u32 = 3;
+/// The digits of the consequents' tally.
+const F_BOUNDED: u32 = 0;
+const Q_CLAMPED: u32 = 1;
+const Q_REGULARIZED: u32 = 2;
+
+impl<V: Copy> Tally<V> {
+    /// The weight of digit `d`, `64^d`.
+    #[inline(always)]
+    fn weight<L: Lanes<V = V>>(l: L, d: u32) -> V {
+        l.sp(L::F::lit(f64::from(1u32 << (6 * d))))
+    }
+
+    /// `m`'s lanes counted in digit `d`.
+    #[inline(always)]
+    fn count<L: Lanes<V = V>>(&mut self, l: L, d: u32, m: V) {
+        self.sum = l.add(self.sum, l.and(m, Self::weight(l, d)));
+    }
+
+    /// The lanes not in `m` counted in digit `d`.
+    #[inline(always)]
+    fn count_not<L: Lanes<V = V>>(&mut self, l: L, d: u32, m: V) {
+        self.sum = l.add(self.sum, l.and_not(m, Self::weight(l, d)));
+    }
+
+    /// One lane's sum as its four digits.
+    fn split<F: Real>(sum: F) -> [u32; 4] {
+        let v = sum.to_u32().unwrap_or(0);
+        [0, 1, 2, 3].map(|d| (v >> (6 * d)) & 63)
+    }
+}
+
+/// The laws' factors of one step, a joint a lane.
+#[derive(Clone, Copy)]
+struct Laws<V> {
+    ramp: RampFactors<V>,
+    /// The period, s, in every lane.
+    dt: V,
+    /// `β sgn(τ_fb) ≥ 0`: the base points move down (`clamp_moved`).
+    down: V,
+    /// The type-2 joints.
+    type2: V,
+    /// `ρ`, the α projection's ratio.
+    rho: V,
+}
+
+/// One Euler step of Eqs. (31)–(38) for one MF of every joint, fuzzified
+/// as `r`, and its guards, as the scalar `learn_mfs`; `sxd` is the MF's
+/// sign times its input's rate, `[lo, hi]` the `c` bounds.
+#[inline(always)]
+fn learn_mf<L: Lanes>(
+    l: L,
+    m: Mfs<L::V>,
+    r: &Fuzzified<L::V>,
+    sxd: L::V,
+    [lo, hi]: [L::V; 2],
+    laws: &Laws<L::V>,
+    n: &mut Tally<L::V>,
+) -> Mfs<L::V> {
+    let [rate_l, rate_u] = r.rate;
+    let cl = l.add(m.cl, l.mul(laws.dt, rate_l));
+    let cu = l.add(m.cu, l.mul(laws.dt, rate_u));
+    // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ (type 2 only): they keep each numerator
+    // constant.
+    let al = l.add(m.al, l.mul(laws.dt, l.add(rate_l, sxd)));
+    let au = l.add(m.au, l.mul(laws.dt, l.sub(l.neg(rate_u), sxd)));
+    let (al, au) = (l.sel(laws.type2, al, m.al), l.sel(laws.type2, au, m.au));
+    // `clamp_moved`: only the bound the base points move towards.
+    let bound = l.sel(laws.down, lo, hi);
+    let keep_l = l.sel(laws.down, l.ge(cl, lo), l.le(cl, hi));
+    let keep_u = l.sel(laws.down, l.ge(cu, lo), l.le(cu, hi));
+    n.count_not(l, C_BOUNDED, keep_l);
+    n.count_not(l, C_BOUNDED, keep_u);
+    let cl = l.sel(keep_l, cl, bound);
+    let cu = l.sel(keep_u, cu, bound);
+    let (al, pa_l) = project_alpha(l, al, cl, laws.rho);
+    let (au, pa_u) = project_alpha(l, au, cu, laws.rho);
+    n.count(l, ALPHA_PROJECTED, pa_l);
+    n.count(l, ALPHA_PROJECTED, pa_u);
+    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails (rarely: the
+    // repair is computed only then).
+    let invalid = l.not_le(l.abs(l.sub(cu, cl)), l.add(al, au));
+    if l.bits(invalid) == 0 {
+        return Mfs { cl, cu, al, au };
+    }
+    n.count(l, FOU_REPAIRED, invalid);
+    let mean = l.div(l.add(cl, cu), l.sp(L::F::lit(2.0)));
+    let (al2, pa2_l) = project_alpha(l, al, mean, laws.rho);
+    let (au2, pa2_u) = project_alpha(l, au, mean, laws.rho);
+    n.count(l, ALPHA_PROJECTED, l.and(invalid, pa2_l));
+    n.count(l, ALPHA_PROJECTED, l.and(invalid, pa2_u));
+    Mfs {
+        cl: l.sel(invalid, mean, cl),
+        cu: l.sel(invalid, mean, cu),
+        al: l.sel(invalid, al2, al),
+        au: l.sel(invalid, au2, au),
+    }
+}
+
+/// An MF of an input `x` whose rate is `xd`: its lower and upper
+/// memberships (Eqs. 10–17), and the MF after one step of Eqs. (31)–(38)
+/// and their guards ([`learn_mf`]), breakpoints counted. `EVEN`: its
+/// 0-based index is even, and its sign −1 (`mf_sign`): `−x` to the bit.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn mf_step<L: Lanes, const EVEN: bool>(
+    l: L,
+    [x, xd]: [L::V; 2],
+    mf: &MfLanes<L::F>,
+    bounds: &[[L::F; 4]; 2],
+    laws: &Laws<L::V>,
+    n: &mut Tally<L::V>,
+) -> ([L::V; 2], MfLanes<L::F>) {
+    let (sx, sxd) = if EVEN { (l.neg(x), l.neg(xd)) } else { (x, xd) };
+    let mf = Mfs {
+        cl: l.v(mf.cl),
+        cu: l.v(mf.cu),
+        al: l.v(mf.al),
+        au: l.v(mf.au),
+    };
+    let r = fuzzify(l, mf, sx, laws.ramp);
+    n.count(l, BREAKPOINT, r.bp[0]);
+    n.count(l, BREAKPOINT, r.bp[1]);
+    let next = learn_mf(l, mf, &r, sxd, [l.v(bounds[0]), l.v(bounds[1])], laws, n);
+    let next = MfLanes {
+        cl: l.arr(next.cl),
+        cu: l.arr(next.cu),
+        al: l.arr(next.al),
+        au: l.arr(next.au),
+    };
+    (r.mu, next)
+}
+
+/// The `K` MFs of an input `x` whose rate is `xd`, from bank `old` of
+/// `banks`: their memberships, each MF fuzzified and then stepped
+/// ([`mf_step`]) into the other bank at once (its step reads only the MF
+/// and the laws), so that no MF's lanes are held until the step's end.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn input_step<L: Lanes, const K: usize>(
+    l: L,
+    x: [L::V; 2],
+    banks: &mut [[MfLanes<L::F>; K]; 2],
+    old: usize,
+    bounds: &[[[L::F; 4]; 2]; K],
+    laws: &Laws<L::V>,
+    n: &mut Tally<L::V>,
+) -> [[L::V; 2]; K] {
+    let [b0, b1] = banks;
+    let (from, to) = if old == 0 { (b0, b1) } else { (b1, b0) };
+    let mut mu = [[l.sp(L::F::zero()); 2]; K];
+    // Loops, not closures in `array::from_fn`: a closure is a function of
+    // its own, compiled without AVX2, that LLVM need not inline (it did
+    // not, and every operation became a call). Two MFs a turn, so that
+    // their signs are known at compile time.
+    for m in (0..K).step_by(2) {
+        (mu[m], to[m]) = mf_step::<L, true>(l, x, &from[m], &bounds[m], laws, n);
+        if m + 1 < K {
+            let m = m + 1;
+            (mu[m], to[m]) = mf_step::<L, false>(l, x, &from[m], &bounds[m], laws, n);
+        }
+    }
+    mu
+}
+
+/// `clamp_counted(v, lo, hi)` lane by lane, without its count: `lo` for a
+/// NaN, which fails the first comparison.
+#[inline(always)]
+fn clamp<L: Lanes>(l: L, v: L::V, lo: L::V, hi: L::V) -> L::V {
+    l.sel(l.ge(v, lo), l.sel(l.le(v, hi), v, hi), lo)
+}
+
+/// `v`'s lanes of the live joints finite (an infinity or a NaN fails).
+#[inline(always)]
+fn finite<L: Lanes>(l: L, v: L::V, live: u32) -> bool {
+    l.bits(l.le(l.abs(v), l.sp(L::F::max_value()))) & live == live
+}
+
+/// `K` values of each joint (`row(k)`, the spare lanes repeating the
+/// last joint) as `K` lane vectors, value `i` of joint `k` in lane `k` of
+/// vector `i`: four values at a time, transposed.
+#[inline(always)]
+fn gather<L: Lanes, const K: usize, const N: usize>(
+    l: L,
+    row: impl Fn(usize) -> [L::F; K],
+) -> [L::V; K] {
+    let rows: [[L::F; K]; 4] = core::array::from_fn(|k| row(k.min(N - 1)));
+    let mut out = [l.sp(L::F::zero()); K];
+    for c in (0..K).step_by(4) {
+        let t = l.transpose(rows.map(|r| {
+            l.v(core::array::from_fn(|i| {
+                r.get(c + i).copied().unwrap_or_else(L::F::zero)
+            }))
+        }));
+        for (i, v) in t.into_iter().enumerate().take(K - c) {
+            out[c + i] = v;
+        }
+    }
+    out
+}
+
+/// The joints' step: `learning_step` of each, a joint a lane.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
+    l: L,
+    js: &mut [Slit2fnn<L::F, I, J>; N],
+    state: &mut LaneState<L::F, I, J>,
+    x: &[JointInput<L::F>; N],
+    dt: L::F,
+) -> Option<[L::F; N]> {
+    let lanes = &state.config;
+    let (zero, one) = (L::F::zero(), L::F::one());
+    let live = (1u32 << N) - 1;
+    let [e, de, tau_fb] = gather::<L, 3, N>(l, |k| x[k]);
+    let (vzero, vone) = (l.sp(zero), l.sp(one));
+    // `ẋ2 = ë` by backward difference, 0 on a joint's first step (the
+    // scalar `dde`).
+    let dde = l.sel(
+        l.gt(l.v(state.has_prev), vzero),
+        l.div(l.sub(de, l.v(state.prev_de)), l.sp(dt)),
+        vzero,
+    );
+    let c = |a: &[L::F; 4]| l.v(*a);
+    // `β sgn(τ_fb)` with the smoothed sign of Eq. (61).
+    let b = l.mul(
+        c(&lanes.beta),
+        l.div(tau_fb, l.add(l.abs(tau_fb), c(&lanes.delta))),
+    );
+    let laws = Laws {
+        ramp: RampFactors {
+            neg_2b: l.neg(l.add(b, b)),
+            neg_b: l.neg(b),
+            tol: c(&lanes.tol),
+        },
+        dt: l.sp(dt),
+        down: l.ge(b, vzero),
+        type2: l.gt(c(&lanes.type2), vzero),
+        rho: c(&lanes.rho),
+    };
+    let mut n = Tally { sum: vzero };
+    // Layer 2 and the MFs' learning, each input's MFs from the current
+    // bank into the other.
+    let old = state.bank;
+    let mu_e = input_step(
+        l,
+        [e, de],
+        &mut state.mf_e,
+        old,
+        &lanes.bounds_e,
+        &laws,
+        &mut n,
+    );
+    let mu_de = input_step(
+        l,
+        [de, dde],
+        &mut state.mf_de,
+        old,
+        &lanes.bounds_de,
+        &laws,
+        &mut n,
+    );
+    // Layers 3–7 (`infer`), every sum from +0 in the rules' order.
+    let mut w_l = [[vzero; J]; I];
+    let mut w_u = [[vzero; J]; I];
+    let (mut s_l, mut s_u) = (vzero, vzero);
+    for i in 0..I {
+        for j in 0..J {
+            w_l[i][j] = l.mul(mu_e[i][0], mu_de[j][0]);
+            w_u[i][j] = l.mul(mu_e[i][1], mu_de[j][1]);
+            s_l = l.add(s_l, w_l[i][j]);
+            s_u = l.add(s_u, w_u[i][j]);
+        }
+    }
+    let (inv_l, inv_u) = (l.div(vone, s_l), l.div(vone, s_u));
+    let mut f = [[vzero; J]; I];
+    for i in 0..I {
+        for j in 0..J {
+            f[i][j] = l.v(state.f[i][j]);
+        }
+    }
+    let q = l.v(state.q);
+    let one_q = l.sub(vone, q);
+    let (mut y_l, mut y_r) = (vzero, vzero);
+    for i in 0..I {
+        for j in 0..J {
+            w_l[i][j] = l.mul(w_l[i][j], inv_l);
+            w_u[i][j] = l.mul(w_u[i][j], inv_u);
+            y_l = l.add(y_l, l.mul(w_l[i][j], f[i][j]));
+            y_r = l.add(y_r, l.mul(w_u[i][j], f[i][j]));
+        }
+    }
+    let tau_nn = l.add(l.mul(q, y_l), l.mul(one_q, y_r));
+    if !finite(l, l.sub(tau_fb, tau_nn), live) {
+        return None;
+    }
+    // Eq. (39): ḟ = −β sgn w / D_f, w = q W̃ + (1 − q) W̃̄, with D_f = Σ w²
+    // and S = Σ f (W̃ − W̃̄) of Eq. (40).
+    let mut w = [[vzero; J]; I];
+    let (mut d_f, mut big_s) = (vzero, vzero);
+    for i in 0..I {
+        for j in 0..J {
+            w[i][j] = l.add(l.mul(q, w_l[i][j]), l.mul(one_q, w_u[i][j]));
+            d_f = l.add(d_f, l.mul(w[i][j], w[i][j]));
+            big_s = l.add(big_s, l.mul(f[i][j], l.sub(w_l[i][j], w_u[i][j])));
+        }
+    }
+    let gain = l.div(l.mul(laws.dt, b), d_f);
+    let mut f_new = [[vzero; J]; I];
+    for i in 0..I {
+        for j in 0..J {
+            f_new[i][j] = l.sub(f[i][j], l.mul(gain, w[i][j]));
+        }
+    }
+    // `clamp_finite_sym` of each consequent: within `±f_max` kept,
+    // clamped (and counted) if finite, refused otherwise.
+    let mut cons = Tally { sum: vzero };
+    let f_max = c(&lanes.f_max);
+    let neg_f_max = l.neg(f_max);
+    for i in 0..I {
+        for j in 0..J {
+            let v = f_new[i][j];
+            let inside = l.le(l.abs(v), f_max);
+            if l.bits(inside) & live != live {
+                if !finite(l, v, live) {
+                    return None;
+                }
+                f_new[i][j] = clamp(l, v, neg_f_max, f_max);
+                cons.count_not(l, F_BOUNDED, inside);
+            }
+        }
+    }
+    // Eq. (40), regularized, clamped to [0, 1]: the type-2 joints.
+    let eps = c(&lanes.q_epsilon);
+    let q_next = l.sub(
+        q,
+        l.div(
+            l.mul(l.mul(laws.dt, b), big_s),
+            l.add(l.mul(big_s, big_s), l.mul(eps, eps)),
+        ),
+    );
+    // `clamp_finite` of `q`, as for `f`.
+    let t2 = l.bits(laws.type2) & live;
+    let q_out = l.and_not(l.and(l.ge(q_next, vzero), l.le(q_next, vone)), laws.type2);
+    let mut q_next = q_next;
+    if l.bits(q_out) & live != 0 {
+        if l.bits(l.le(l.abs(q_next), l.sp(L::F::max_value()))) & t2 != t2 {
+            return None;
+        }
+        q_next = clamp(l, q_next, vzero, vone);
+        cons.count(l, Q_CLAMPED, q_out);
+    }
+    let q_new = l.sel(laws.type2, q_next, q);
+    cons.count(l, Q_REGULARIZED, l.and(l.lt(l.abs(big_s), eps), laws.type2));
+    // Nothing below can fail: the learned MFs made current.
+    state.bank = 1 - old;
+    for i in 0..I {
+        for j in 0..J {
+            state.f[i][j] = l.arr(f_new[i][j]);
+        }
+    }
+    state.q = l.arr(q_new);
+    state.prev_de = l.arr(de);
+    state.has_prev = [one; 4];
+    let tau_nn = l.arr(tau_nn);
+    // The joints where some guard acted.
+    let acted = l.bits(l.or(l.gt(n.sum, vzero), l.gt(cons.sum, vzero))) & live;
+    if acted != 0 {
+        let (mfs, cons) = (l.arr(n.sum), l.arr(cons.sum));
+        for (k, j) in js.iter_mut().enumerate() {
+            if bit(acted, k) == 1 {
+                let m = Tally::<L::V>::split(mfs[k]);
+                let c = Tally::<L::V>::split(cons[k]);
+                StepCounts {
+                    breakpoint: m[BREAKPOINT as usize],
+                    c_bounded: m[C_BOUNDED as usize],
+                    alpha_projected: m[ALPHA_PROJECTED as usize],
+                    fou_repaired: m[FOU_REPAIRED as usize],
+                }
+                .add_to(
+                    &mut j.stats,
+                    c[F_BOUNDED as usize],
+                    c[Q_CLAMPED as usize],
+                    c[Q_REGULARIZED as usize],
+                );
+            }
+        }
+    }
+    Some(core::array::from_fn(|k| tau_nn[k]))
+}
