@@ -3,7 +3,7 @@
 
 use crate::error::Error;
 use crate::{ControlInput, ControlOutput, Controller, JointLearning};
-use it2fnn::{Config, Feedback, Kind, Slit2fnn};
+use it2fnn::{Config, Feedback, Joints, Kind, Slit2fnn};
 use serde::{Deserialize, Serialize};
 
 /// The learning controllers' settings: MFs per input and the `it2fnn`
@@ -40,10 +40,11 @@ impl NetworkConfig {
 }
 
 /// Three SLIT2FNN joint controllers (or their type-1 counterparts), `I × J`
-/// rules each, `f64`.
+/// rules each, `f64`, stepped together ([`it2fnn::Joints`]: in lockstep
+/// where the CPU allows, to the bits of each joint stepped alone).
 #[derive(Debug, Clone)]
 pub struct LearningJoints<const I: usize = 2, const J: usize = 2> {
-    joints: [Slit2fnn<f64, I, J>; 3],
+    joints: Joints<f64, I, J, 3>,
     name: &'static str,
 }
 
@@ -52,7 +53,7 @@ impl<const I: usize, const J: usize> LearningJoints<I, J> {
     pub fn type2(config: Config<f64>) -> Result<Self, Error> {
         let c = Slit2fnn::new(config)?;
         Ok(Self {
-            joints: [c.clone(), c.clone(), c],
+            joints: Joints::new([c.clone(), c.clone(), c]),
             name: "slit2fnn",
         })
     }
@@ -61,24 +62,25 @@ impl<const I: usize, const J: usize> LearningJoints<I, J> {
     pub fn type1(config: Config<f64>) -> Result<Self, Error> {
         let c = Slit2fnn::new_type1(config)?;
         Ok(Self {
-            joints: [c.clone(), c.clone(), c],
+            joints: Joints::new([c.clone(), c.clone(), c]),
             name: "t1fnn",
         })
     }
 
-    /// The joint controllers.
-    pub fn joints(&self) -> &[Slit2fnn<f64, I, J>; 3] {
-        &self.joints
+    /// The joint controllers as they are now (copies: see
+    /// [`Joints::joints`]).
+    pub fn joints(&self) -> [Slit2fnn<f64, I, J>; 3] {
+        self.joints.joints()
     }
 
     /// The joint controllers, to freeze, restore or inspect.
     pub fn joints_mut(&mut self) -> &mut [Slit2fnn<f64, I, J>; 3] {
-        &mut self.joints
+        self.joints.joints_mut()
     }
 
     /// Type-2 or type-1.
     pub fn kind(&self) -> Kind {
-        self.joints[0].kind()
+        self.joints.joints()[0].kind()
     }
 }
 
@@ -95,28 +97,30 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
 
     fn control(&mut self, i: &ControlInput<'_>) -> Result<ControlOutput, Error> {
         let (e, de) = (i.e(), i.de());
+        let (e, de) = ([e[0], e[1], e[2]], [de[0], de[1], de[2]]);
         let mut out = ControlOutput::default();
-        for (k, c) in self.joints.iter_mut().enumerate() {
-            let (e, de) = (e[k], de[k]);
-            match i.tau_fb {
-                // Beside an existing drive: learn from its command and add
-                // only the network's torque (τ = τ_fb − τ_NN, Eq. 30 with
-                // the drive as the PD).
-                Some(fb) => {
-                    let feedback = Feedback {
-                        e,
-                        de,
-                        tau_fb: fb[k],
-                        saturated: i.saturated[k],
-                    };
-                    let nn = c.step_feedback(feedback, i.dt)?;
-                    out.tau[k] = -nn;
-                    out.tau_nn[k] = nn;
+        match i.tau_fb {
+            // Beside an existing drive: learn from its command and add only
+            // the network's torque (τ = τ_fb − τ_NN, Eq. 30 with the drive
+            // as the PD).
+            Some(fb) => {
+                let feedback = core::array::from_fn(|k| Feedback {
+                    e: e[k],
+                    de: de[k],
+                    tau_fb: fb[k],
+                    saturated: i.saturated[k],
+                });
+                let nn = self.joints.step_feedback(feedback, i.dt)?;
+                for k in 0..3 {
+                    out.tau[k] = -nn[k];
+                    out.tau_nn[k] = nn[k];
                 }
-                // The paper's controller with its own PD, learning frozen
-                // while the actuator saturates.
-                None => {
-                    let o = c.step_with_saturation(e, de, i.dt, i.saturated[k])?;
+            }
+            // The paper's controller with its own PD, learning frozen while
+            // the actuator saturates.
+            None => {
+                let o = self.joints.step(e, de, i.dt, i.saturated)?;
+                for (k, o) in o.iter().enumerate() {
                     out.tau[k] = o.tau;
                     out.tau_pd[k] = o.tau_pd;
                     out.tau_nn[k] = o.tau_nn;
@@ -127,13 +131,13 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
     }
 
     fn reset(&mut self) {
-        for c in &mut self.joints {
+        for c in self.joints.joints_mut() {
             c.reset();
         }
     }
 
     fn networks(&self) -> Option<[crate::NetworkView; 3]> {
-        Some(self.joints.each_ref().map(|c| {
+        Some(self.joints.joints().each_ref().map(|c| {
             let p = c.params();
             crate::NetworkView {
                 mf_e: p.mf_e.to_vec(),
@@ -149,7 +153,7 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
     }
 
     fn learning(&self) -> Option<[JointLearning; 3]> {
-        Some(self.joints.each_ref().map(|c| {
+        Some(self.joints.joints().each_ref().map(|c| {
             let p = c.params();
             let cs = |mfs: &[it2fnn::TrapezoidIt2<f64>]| {
                 range(mfs.iter().flat_map(|m| [m.c_lower, m.c_upper]))
