@@ -6,7 +6,9 @@
 //! same on any machine whatever it is doing.
 //!
 //! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` / `step-f32-3x3` (one `Slit2fnn::step`
-//! on a recorded closed loop), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
+//! on a recorded closed loop), `joints-f64` / `joints-f64-apart` (three
+//! joints' steps, `it2fnn::Joints` in lockstep or the three `Slit2fnn::step`
+//! in turn, on the same recording at three offsets), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
 //! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
 //! `sim3` / `sim3-log` / `sim3-log-new` (sim 3 without and with a full-rate
@@ -16,7 +18,7 @@ use delta_dyn::{
     State, Vector3,
 };
 use delta_run::Outputs;
-use it2fnn::{Config, Real, Slit2fnn};
+use it2fnn::{Config, Joints, Real, Slit2fnn};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -59,6 +61,37 @@ fn steps<F: Real, const I: usize, const J: usize>(n: usize, forward_only: bool) 
             black_box(ctl.forward(black_box(e), black_box(de)).ok());
         } else {
             black_box(ctl.step(black_box(e), black_box(de), dt).ok());
+        }
+    }
+    report(t0, n);
+}
+
+/// `n` steps of three joints on the recorded inputs, each joint a third
+/// of the recording ahead of the last: in lockstep ([`Joints::step`]) or,
+/// `apart`, each joint's own `step` in turn.
+fn joint_steps(n: usize, apart: bool) {
+    let inputs = record::<f64, 2, 2>();
+    let one = Slit2fnn::<f64>::new(Config::default()).expect("valid default");
+    let mut joints = Joints::new([one.clone(), one.clone(), one]);
+    let at = |i: usize, k: usize| inputs[(i + k * inputs.len() / 3) % inputs.len()];
+    let t0 = Instant::now();
+    for s in 0..n {
+        let i = s % inputs.len();
+        if i == 0 {
+            joints.joints_mut().iter_mut().for_each(Slit2fnn::reset);
+        }
+        let x: [(f64, f64); 3] = core::array::from_fn(|k| at(i, k));
+        if apart {
+            for (c, (e, de)) in joints.joints_mut().iter_mut().zip(x) {
+                black_box(c.step(black_box(e), black_box(de), 1e-3).ok());
+            }
+        } else {
+            let (e, de) = (x.map(|x| x.0), x.map(|x| x.1));
+            black_box(
+                joints
+                    .step(black_box(e), black_box(de), 1e-3, [false; 3])
+                    .ok(),
+            );
         }
     }
     report(t0, n);
@@ -115,6 +148,8 @@ fn main() {
         "step-f64-3x3" => steps::<f64, 3, 3>(n, false),
         "step-f32-3x3" => steps::<f32, 3, 3>(n, false),
         "forward-f64" => steps::<f64, 2, 2>(n, true),
+        "joints-f64" => joint_steps(n, false),
+        "joints-f64-apart" => joint_steps(n, true),
         "fd" | "rk4" => {
             let st = states(&robot);
             let t0 = Instant::now();
