@@ -213,7 +213,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::Joints;
-    use crate::test_cases::{Rng, big, bits, config, params, wide};
+    use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
     use crate::{Feedback, GuardStats, Kind, Real, Slit2fnn};
 
     /// A controller of a random configuration, kind and network.
@@ -393,28 +393,7 @@ mod tests {
                 "the lockstep took {locked} of {steps} steps"
             );
             assert!(declined > 0, "the lockstep never declined a step");
-            let GuardStats {
-                q_regularized,
-                q_clamped,
-                alpha_projected,
-                c_bounded,
-                fou_repaired,
-                breakpoint,
-                f_bounded,
-                saturation_frozen,
-            } = total;
-            for (name, n) in [
-                ("q_regularized", q_regularized),
-                ("q_clamped", q_clamped),
-                ("alpha_projected", alpha_projected),
-                ("c_bounded", c_bounded),
-                ("fou_repaired", fou_repaired),
-                ("breakpoint", breakpoint),
-                ("f_bounded", f_bounded),
-                ("saturation_frozen", saturation_frozen),
-            ] {
-                assert!(n > 0, "{name} never acted");
-            }
+            every_guard_acted(&total);
         } else {
             assert_eq!(locked, 0);
             eprintln!("{N} joints or no AVX2: the lockstep does not run");

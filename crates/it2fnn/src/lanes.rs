@@ -991,7 +991,7 @@ fn packed<L: Lanes, F: Real, const I: usize, const J: usize>(
 
 #[cfg(test)]
 mod tests {
-    use crate::test_cases::{Rng, big, bits, config, params, wide};
+    use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
     use crate::{GuardStats, Kind, Real, Slit2fnn};
 
     /// The packed step against the scalar one, bit for bit, over random
@@ -1111,28 +1111,7 @@ mod tests {
         // Every guard acted, and the scalar step refused steps of each kind.
         eprintln!("{steps} steps, {refused} refused ({fields:?}), {total:?}");
         assert!(steps > cases * 16, "{steps} steps");
-        assert!(total.saturation_frozen > 0, "no saturated step");
-        let GuardStats {
-            q_regularized,
-            q_clamped,
-            alpha_projected,
-            c_bounded,
-            fou_repaired,
-            breakpoint,
-            f_bounded,
-            ..
-        } = total;
-        for (name, n) in [
-            ("q_regularized", q_regularized),
-            ("q_clamped", q_clamped),
-            ("alpha_projected", alpha_projected),
-            ("c_bounded", c_bounded),
-            ("fou_repaired", fou_repaired),
-            ("breakpoint", breakpoint),
-            ("f_bounded", f_bounded),
-        ] {
-            assert!(n > 0, "{name} never acted");
-        }
+        every_guard_acted(&total);
         assert!(
             fields.len() >= 5,
             "each refusal (tau, f, q; dt, e) met: {fields:?}"

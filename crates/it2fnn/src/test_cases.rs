@@ -135,3 +135,30 @@ pub(crate) fn bits<F: Real, const I: usize, const J: usize>(
     v.push(b(p.q));
     (v, s.stats)
 }
+
+/// Asserts that each of the guards' counters in `total` (every counter of
+/// [`GuardStats`]) counted at least once.
+pub(crate) fn every_guard_acted(total: &GuardStats) {
+    let GuardStats {
+        q_regularized,
+        q_clamped,
+        alpha_projected,
+        c_bounded,
+        fou_repaired,
+        breakpoint,
+        f_bounded,
+        saturation_frozen,
+    } = *total;
+    for (name, n) in [
+        ("q_regularized", q_regularized),
+        ("q_clamped", q_clamped),
+        ("alpha_projected", alpha_projected),
+        ("c_bounded", c_bounded),
+        ("fou_repaired", fou_repaired),
+        ("breakpoint", breakpoint),
+        ("f_bounded", f_bounded),
+        ("saturation_frozen", saturation_frozen),
+    ] {
+        assert!(n > 0, "{name} never acted");
+    }
+}
