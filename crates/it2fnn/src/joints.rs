@@ -244,8 +244,9 @@ mod tests {
     fn joints_are_their_joints<F: Real, const I: usize, const J: usize, const N: usize>(
         cases: u32,
     ) {
-        // Where the lockstep runs: 2 to 4 joints on a CPU with AVX2.
-        let avx2 = std::is_x86_feature_detected!("avx2");
+        // Where the lockstep runs: 2 to 4 joints on a CPU with AVX2, with
+        // the `std` feature (the no_std build steps the joints in turn).
+        let avx2 = cfg!(feature = "std") && std::is_x86_feature_detected!("avx2");
         let lanes = avx2 && (2..=4).contains(&N);
         let l = F::lit;
         let mut r = Rng(7 + 100 * N as u64 + 10 * I as u64 + J as u64);
@@ -396,7 +397,7 @@ mod tests {
             every_guard_acted(&total);
         } else {
             assert_eq!(locked, 0);
-            eprintln!("{N} joints or no AVX2: the lockstep does not run");
+            eprintln!("{N} joints, no AVX2 or no `std`: the lockstep does not run");
         }
     }
 
