@@ -91,6 +91,9 @@ pub(crate) trait Lanes: Copy {
     fn inv_bcast(self, s: Self::P) -> (Self::V, Self::V);
     /// The transpose of four rows of four lanes.
     fn transpose(self, rows: [Self::V; 4]) -> [Self::V; 4];
+    /// The lanes, whole numbers in `[0, 2³¹)`, as integers (one
+    /// conversion for the four).
+    fn whole(self, a: Self::V) -> [u32; 4];
 }
 
 /// Four `f64` lanes in an AVX register, on the token that proves AVX2.
@@ -232,6 +235,10 @@ impl Lanes for F64x4 {
             avx2._mm256_broadcastsd_pd(inv),
             avx2._mm256_broadcastsd_pd(hi),
         )
+    }
+    #[inline(always)]
+    fn whole(self, a: __m256d) -> [u32; 4] {
+        pulp::bytemuck::cast(self.0.avx._mm256_cvttpd_epi32(a))
     }
     #[inline(always)]
     fn transpose(self, [r0, r1, r2, r3]: [__m256d; 4]) -> [__m256d; 4] {
@@ -389,6 +396,10 @@ impl Lanes for F32x4 {
             sse._mm_shuffle_ps::<0b00_00_00_00>(inv, inv),
             sse._mm_shuffle_ps::<0b01_01_01_01>(inv, inv),
         )
+    }
+    #[inline(always)]
+    fn whole(self, a: __m128) -> [u32; 4] {
+        pulp::bytemuck::cast(self.0.sse2._mm_cvttps_epi32(a))
     }
     #[inline(always)]
     fn transpose(self, [r0, r1, r2, r3]: [__m128; 4]) -> [__m128; 4] {

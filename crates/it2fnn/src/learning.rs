@@ -179,8 +179,8 @@ pub enum Kind {
 /// ([`add_to`](Self::add_to)) instead of a saturating add in memory per
 /// event.
 ///
-/// The packed steps (`lanes`, `lockstep`) count in the same struct.
-#[derive(Default, Clone, Copy)]
+/// The packed step (`lanes`) counts in the same struct.
+#[derive(Default)]
 pub(crate) struct StepCounts {
     pub(crate) breakpoint: u32,
     pub(crate) c_bounded: u32,

@@ -30,7 +30,7 @@ use crate::controller::Slit2fnn;
 use crate::lanes::{
     F32x4, F64x4, Fuzzified, Lanes, Mfs, RampFactors, avx2, fuzzify, project_alpha,
 };
-use crate::learning::{Kind, StepCounts};
+use crate::learning::Kind;
 use crate::membership::TrapezoidIt2;
 use crate::real::Real;
 
@@ -300,9 +300,9 @@ impl<V: Copy> Tally<V> {
         self.sum = l.add(self.sum, l.and_not(m, Self::weight(l, d)));
     }
 
-    /// One lane's sum as its four digits.
-    fn split<F: Real>(sum: F) -> [u32; 4] {
-        let v = sum.to_u32().unwrap_or(0);
+    /// One lane's sum, as an integer, as its four digits.
+    #[inline(always)]
+    fn split(v: u32) -> [u32; 4] {
         [0, 1, 2, 3].map(|d| (v >> (6 * d)) & 63)
     }
 }
@@ -643,23 +643,25 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
     // The joints where some guard acted.
     let acted = l.bits(l.or(l.gt(n.sum, vzero), l.gt(cons.sum, vzero))) & live;
     if acted != 0 {
-        let (mfs, cons) = (l.arr(n.sum), l.arr(cons.sum));
+        let (mfs, cons) = (l.whole(n.sum), l.whole(cons.sum));
         for (k, j) in js.iter_mut().enumerate() {
             if bit(acted, k) == 1 {
+                // Every counter added to, without a test each: on x86-64
+                // a saturating add costs what the test would.
                 let m = Tally::<L::V>::split(mfs[k]);
                 let c = Tally::<L::V>::split(cons[k]);
-                StepCounts {
-                    breakpoint: m[BREAKPOINT as usize],
-                    c_bounded: m[C_BOUNDED as usize],
-                    alpha_projected: m[ALPHA_PROJECTED as usize],
-                    fou_repaired: m[FOU_REPAIRED as usize],
+                let st = &mut j.stats;
+                for (counter, n) in [
+                    (&mut st.breakpoint, m[BREAKPOINT as usize]),
+                    (&mut st.c_bounded, m[C_BOUNDED as usize]),
+                    (&mut st.alpha_projected, m[ALPHA_PROJECTED as usize]),
+                    (&mut st.fou_repaired, m[FOU_REPAIRED as usize]),
+                    (&mut st.f_bounded, c[F_BOUNDED as usize]),
+                    (&mut st.q_clamped, c[Q_CLAMPED as usize]),
+                    (&mut st.q_regularized, c[Q_REGULARIZED as usize]),
+                ] {
+                    *counter = counter.saturating_add(u64::from(n));
                 }
-                .add_to(
-                    &mut j.stats,
-                    c[F_BOUNDED as usize],
-                    c[Q_CLAMPED as usize],
-                    c[Q_REGULARIZED as usize],
-                );
             }
         }
     }
