@@ -193,14 +193,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
         }
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {
-            if !(2..=4).contains(&N) || crate::lanes::avx2().is_none() {
-                return None;
-            }
-            let joints = &self.joints;
-            let lanes = self
-                .lanes
-                .get_or_insert_with(|| crate::lockstep::LaneState::of(joints));
-            crate::lockstep::try_step(&mut self.joints, lanes, x, dt)
+            crate::lockstep::try_step(&mut self.joints, &mut self.lanes, x, dt)
         }
         #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
         {

@@ -55,12 +55,16 @@ pub(crate) struct LaneConfig<F, const I: usize, const J: usize> {
     bounds_de: [[[F; 4]; 2]; J],
 }
 
+/// `f` of each of `joints` in its lane, the spare lanes repeating the
+/// last joint (`N ≥ 1`).
+fn lanes_of<T, F, const N: usize>(joints: &[T; N], f: impl Fn(&T) -> F) -> [F; 4] {
+    core::array::from_fn(|k| f(&joints[k.min(N.saturating_sub(1))]))
+}
+
 impl<F: Real, const I: usize, const J: usize> LaneConfig<F, I, J> {
     /// The lanes of `joints` (at least one).
     pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
-        let lane = |f: &dyn Fn(&Slit2fnn<F, I, J>) -> F| -> [F; 4] {
-            core::array::from_fn(|k| f(&joints[k.min(N.saturating_sub(1))]))
-        };
+        let lane = |f: &dyn Fn(&Slit2fnn<F, I, J>) -> F| lanes_of(joints, f);
         let g = |f: fn(&crate::Guards<F>) -> F| lane(&|c| f(&c.config.guards));
         Self {
             beta: lane(&|c| c.config.beta),
@@ -119,29 +123,22 @@ pub(crate) struct LaneState<F, const I: usize, const J: usize> {
 impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
     /// The lanes of `joints` (2 to 4 of them).
     pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
-        let p = |k: usize| &joints[k.min(N.saturating_sub(1))].params;
+        let p = |f: &dyn Fn(&crate::Params<F, I, J>) -> F| lanes_of(joints, |j| f(&j.params));
         let mf = |m: &dyn Fn(&crate::Params<F, I, J>) -> TrapezoidIt2<F>| MfLanes {
-            cl: core::array::from_fn(|k| m(p(k)).c_lower),
-            cu: core::array::from_fn(|k| m(p(k)).c_upper),
-            al: core::array::from_fn(|k| m(p(k)).alpha_lower),
-            au: core::array::from_fn(|k| m(p(k)).alpha_upper),
+            cl: p(&|p| m(p).c_lower),
+            cu: p(&|p| m(p).c_upper),
+            al: p(&|p| m(p).alpha_lower),
+            au: p(&|p| m(p).alpha_upper),
         };
         Self {
             config: LaneConfig::of(joints),
             mf_e: [core::array::from_fn(|m| mf(&|p| p.mf_e[m])); 2],
             mf_de: [core::array::from_fn(|m| mf(&|p| p.mf_de[m])); 2],
             bank: 0,
-            f: core::array::from_fn(|i| {
-                core::array::from_fn(|j| core::array::from_fn(|k| p(k).f[i][j]))
-            }),
-            q: core::array::from_fn(|k| p(k).q),
-            prev_de: core::array::from_fn(|k| {
-                joints[k.min(N.saturating_sub(1))]
-                    .prev_de
-                    .unwrap_or_else(F::zero)
-            }),
-            has_prev: core::array::from_fn(|k| {
-                let j = &joints[k.min(N.saturating_sub(1))];
+            f: core::array::from_fn(|i| core::array::from_fn(|j| p(&|p| p.f[i][j]))),
+            q: p(&|p| p.q),
+            prev_de: lanes_of(joints, |j| j.prev_de.unwrap_or_else(F::zero)),
+            has_prev: lanes_of(joints, |j| {
                 if j.prev_de.is_some() {
                     F::one()
                 } else {
@@ -183,7 +180,7 @@ impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
 }
 
 /// The joints' learning steps in lockstep at inputs `x` after `dt`,
-/// `lanes` being their [`LaneState`], returning each joint's `τ_NN`, or
+/// `lanes` being their [`LaneState`] (built here if `None`), returning each joint's `τ_NN`, or
 /// `None`, having touched nothing, where this CPU or these sizes have no
 /// lockstep (fewer than 2 or more than 4 joints, no AVX2) or a joint's
 /// scalar step would refuse its update.
@@ -194,7 +191,7 @@ impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
 #[inline(always)]
 pub(crate) fn try_step<F: Real, const I: usize, const J: usize, const N: usize>(
     joints: &mut [Slit2fnn<F, I, J>; N],
-    lanes: &mut LaneState<F, I, J>,
+    lanes: &mut Option<LaneState<F, I, J>>,
     x: &[JointInput<F>; N],
     dt: F,
 ) -> Option<[F; N]> {
@@ -203,6 +200,7 @@ pub(crate) fn try_step<F: Real, const I: usize, const J: usize, const N: usize>(
         return None;
     }
     let v3 = avx2()?;
+    let lanes = lanes.get_or_insert_with(|| LaneState::of(joints));
     // The float type, compared at compile time.
     if TypeId::of::<F>() == TypeId::of::<f64>() {
         packed(F64x4(v3), joints, lanes, x, dt)
@@ -453,27 +451,14 @@ fn finite<L: Lanes>(l: L, v: L::V, live: u32) -> bool {
     l.bits(l.le(l.abs(v), l.sp(L::F::max_value()))) & live == live
 }
 
-/// `K` values of each joint (`row(k)`, the spare lanes repeating the
-/// last joint) as `K` lane vectors, value `i` of joint `k` in lane `k` of
-/// vector `i`: four values at a time, transposed.
+/// The joints' inputs as lanes, `[e, ė, τ_fb]`, joint `k` in lane `k`
+/// (the spare lanes repeating the last joint): the rows transposed.
 #[inline(always)]
-fn gather<L: Lanes, const K: usize, const N: usize>(
-    l: L,
-    row: impl Fn(usize) -> [L::F; K],
-) -> [L::V; K] {
-    let rows: [[L::F; K]; 4] = core::array::from_fn(|k| row(k.min(N - 1)));
-    let mut out = [l.sp(L::F::zero()); K];
-    for c in (0..K).step_by(4) {
-        let t = l.transpose(rows.map(|r| {
-            l.v(core::array::from_fn(|i| {
-                r.get(c + i).copied().unwrap_or_else(L::F::zero)
-            }))
-        }));
-        for (i, v) in t.into_iter().enumerate().take(K - c) {
-            out[c + i] = v;
-        }
-    }
-    out
+fn gather<L: Lanes, const N: usize>(x: &[JointInput<L::F>; N], l: L) -> [L::V; 3] {
+    let zero = L::F::zero();
+    let rows = lanes_of(x, |&[e, de, tau_fb]| l.v([e, de, tau_fb, zero]));
+    let [e, de, tau_fb, _] = l.transpose(rows);
+    [e, de, tau_fb]
 }
 
 /// The joints' step: `learning_step` of each, a joint a lane.
@@ -489,7 +474,7 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
     let lanes = &state.config;
     let (zero, one) = (L::F::zero(), L::F::one());
     let live = (1u32 << N) - 1;
-    let [e, de, tau_fb] = gather::<L, 3, N>(l, |k| x[k]);
+    let [e, de, tau_fb] = gather(x, l);
     let (vzero, vone) = (l.sp(zero), l.sp(one));
     // `ẋ2 = ë` by backward difference, 0 on a joint's first step (the
     // scalar `dde`).
