@@ -18,81 +18,38 @@ use delta_dyn::{
     State, Vector3,
 };
 use delta_run::Outputs;
-use it2fnn::{Config, Joints, Real, Slit2fnn};
+use it2fnn::Real;
 use std::hint::black_box;
 use std::time::Instant;
 
-/// (e, ė) of 10 s of a gravity-loaded arm tracking a sinusoid under the
-/// controller (the inputs a controller really sees: learning, then
-/// carrying the load), as `crates/it2fnn/benches/step.rs` records them.
-fn record<F: Real, const I: usize, const J: usize>() -> Vec<(F, F)> {
-    let (m, l, g, b, dt) = (1.0, 0.3, 9.81, 0.1, 1e-3);
-    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
-    let (mut th, mut om) = (0.5f64, 0.0f64);
-    let w = std::f64::consts::PI;
-    (0..10_000)
-        .map(|k| {
-            let t = k as f64 * dt;
-            let e = F::lit(0.5 + 0.3 * (w * t).sin() - th);
-            let de = F::lit(0.3 * w * (w * t).cos() - om);
-            let tau = ctl.step(e, de, F::lit(dt)).expect("finite").tau.to_f64();
-            om += dt * (tau - m * g * l * th.sin() - b * om) / (m * l * l);
-            th += dt * om;
-            (e, de)
-        })
-        .collect()
-}
+// The learning step's workloads, as the criterion bench runs them.
+#[path = "../../it2fnn/benches/workload/mod.rs"]
+mod workload;
+use workload::{OneNetwork, ThreeJoints};
 
-/// `n` learning steps on the recorded inputs or, with `forward_only`, `n`
-/// forward passes of the initial network (what a step costs without its
-/// learning).
+/// `n` learning steps of one network on the recorded inputs or, with
+/// `forward_only`, `n` forward passes of the initial network (what a step
+/// costs without its learning).
 fn steps<F: Real, const I: usize, const J: usize>(n: usize, forward_only: bool) {
-    let inputs = record::<F, I, J>();
-    let mut ctl = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
-    let dt = F::lit(1e-3);
+    let mut w = OneNetwork::<F, I, J>::new();
     let t0 = Instant::now();
-    for k in 0..n {
-        let i = k % inputs.len();
-        if i == 0 {
-            ctl.reset();
-        }
-        let (e, de) = inputs[i];
+    for _ in 0..n {
         if forward_only {
-            black_box(ctl.forward(black_box(e), black_box(de)).ok());
+            w.forward();
         } else {
-            black_box(ctl.step(black_box(e), black_box(de), dt).ok());
+            w.step();
         }
     }
     report(t0, n);
 }
 
-/// `n` steps of three joints on the recorded inputs, each joint a third
-/// of the recording ahead of the last: in lockstep ([`Joints::step`]) or,
-/// `apart`, each joint's own `step` in turn.
+/// `n` steps of three joints on the recorded inputs, in lockstep
+/// (`Joints::step`) or, `apart`, each joint's own `step` in turn.
 fn joint_steps(n: usize, apart: bool) {
-    let inputs = record::<f64, 2, 2>();
-    let one = Slit2fnn::<f64>::new(Config::default()).expect("valid default");
-    let mut joints = Joints::new([one.clone(), one.clone(), one]);
-    let at = |i: usize, k: usize| inputs[(i + k * inputs.len() / 3) % inputs.len()];
+    let mut w = ThreeJoints::<f64, 2, 2>::new(apart);
     let t0 = Instant::now();
-    for s in 0..n {
-        let i = s % inputs.len();
-        if i == 0 {
-            joints.joints_mut().iter_mut().for_each(Slit2fnn::reset);
-        }
-        let x: [(f64, f64); 3] = core::array::from_fn(|k| at(i, k));
-        if apart {
-            for (c, (e, de)) in joints.joints_mut().iter_mut().zip(x) {
-                black_box(c.step(black_box(e), black_box(de), 1e-3).ok());
-            }
-        } else {
-            let (e, de) = (x.map(|x| x.0), x.map(|x| x.1));
-            black_box(
-                joints
-                    .step(black_box(e), black_box(de), 1e-3, [false; 3])
-                    .ok(),
-            );
-        }
+    for _ in 0..n {
+        w.step();
     }
     report(t0, n);
 }
