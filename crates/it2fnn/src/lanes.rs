@@ -17,6 +17,12 @@
 //! overflow of `τ`, `f` or `q`) is handed back to it untouched, so that it
 //! reports the error. The tests below compare the two bit for bit.
 //!
+//! The MFs' laws and guards ([`learn_mf`]) and the clamps are written
+//! once, here, for this step (an MF a lane) and the joints' (`lockstep`, a
+//! joint a lane): what differs is only how each step's choices are taken
+//! ([`Choice`]: a branch for one network, a select lane by lane) and
+//! counted ([`MfCounts`]).
+//!
 //! AVX2 is found at run time (`pulp`, whose token proves it and whose
 //! `unsafe` stays in that crate): the crate's own build needs no
 //! `-C target-cpu`.
@@ -524,18 +530,172 @@ pub(crate) fn fuzzify<L: Lanes>(
     }
 }
 
+/// `clamp(v, lo, hi)` lane by lane (`lo` for a NaN, which fails the
+/// first comparison), and the lanes where it acted.
+#[inline(always)]
+pub(crate) fn clamp_acted<L: Lanes>(x: L, v: L::V, lo: L::V, hi: L::V) -> (L::V, L::V) {
+    let ge = x.ge(v, lo);
+    let inside = x.and(ge, x.le(v, hi));
+    (
+        x.sel(inside, v, x.sel(ge, hi, lo)),
+        x.and_not(inside, x.ones()),
+    )
+}
+
 /// `clamp(a, 0, ρ c)` lane by lane (the scalar `project_alpha`), and the
 /// lanes where it acted.
 #[inline(always)]
-pub(crate) fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::V) -> (L::V, L::V) {
-    let zero = x.sp(L::F::zero());
-    let top = x.mul(rho, c);
-    let ge = x.ge(a, zero);
-    let inside = x.and(ge, x.le(a, top));
-    (
-        x.sel(inside, a, x.sel(ge, top, zero)),
-        x.and_not(inside, x.ones()),
-    )
+fn project_alpha<L: Lanes>(x: L, a: L::V, c: L::V, rho: L::V) -> (L::V, L::V) {
+    clamp_acted(x, a, x.sp(L::F::zero()), x.mul(rho, c))
+}
+
+/// A choice the MFs' laws make each step: the same for every lane
+/// (`bool`: one network's step, taken as a branch) or lane by lane
+/// ([`Lanewise`]: a joint a lane, taken as a select).
+pub(crate) trait Choice<L: Lanes>: Copy {
+    /// `a()` where the choice holds and `b()` elsewhere, value by value.
+    fn pick<const K: usize>(
+        self,
+        x: L,
+        a: impl FnOnce() -> [L::V; K],
+        b: impl FnOnce() -> [L::V; K],
+    ) -> [L::V; K];
+}
+
+impl<L: Lanes> Choice<L> for bool {
+    #[inline(always)]
+    fn pick<const K: usize>(
+        self,
+        _: L,
+        a: impl FnOnce() -> [L::V; K],
+        b: impl FnOnce() -> [L::V; K],
+    ) -> [L::V; K] {
+        if self { a() } else { b() }
+    }
+}
+
+/// A choice lane by lane: a comparison's result, every bit of a lane set
+/// where it holds.
+#[derive(Clone, Copy)]
+pub(crate) struct Lanewise<V>(pub(crate) V);
+
+impl<L: Lanes> Choice<L> for Lanewise<L::V> {
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn pick<const K: usize>(
+        self,
+        x: L,
+        a: impl FnOnce() -> [L::V; K],
+        b: impl FnOnce() -> [L::V; K],
+    ) -> [L::V; K] {
+        let (a, b) = (a(), b());
+        let mut out = a;
+        // A loop, not `array::from_fn`, whose closure LLVM compiles
+        // without AVX2 and need not inline (see `lockstep::input_step`).
+        for k in 0..K {
+            out[k] = x.sel(self.0, a[k], b[k]);
+        }
+        out
+    }
+}
+
+/// What the MFs' laws take of one step, lane by lane: the period, s, the
+/// α projection's ratio `ρ`, and the choices `b ≥ 0` (the base points
+/// move down: `clamp_moved`) and type 2.
+#[derive(Clone, Copy)]
+pub(crate) struct MfLaws<V, C> {
+    pub(crate) dt: V,
+    pub(crate) rho: V,
+    pub(crate) down: C,
+    pub(crate) type2: C,
+}
+
+/// What takes the counts of [`learn_mf`]'s guards, each as the lanes
+/// where it acted, as soon as it has (so that no mask is held longer).
+pub(crate) trait MfCounts<L: Lanes> {
+    /// Where the lower and the upper base point stayed within its bound.
+    fn kept(&mut self, x: L, keep: [L::V; 2]);
+    /// Where `α` and `ᾱ` were projected onto `[0, ρ c]`.
+    fn projected(&mut self, x: L, projected: [L::V; 2]);
+    /// Where the FOU fails (`invalid`), before it is repaired: `false`
+    /// if no lane's does, so that the repair is skipped (a counter that
+    /// has seen every guard so far may answer for them all at once).
+    fn checked(&mut self, x: L, invalid: L::V) -> bool;
+    /// Where the FOU was repaired, and where the repair projected `α` and
+    /// `ᾱ` again (within those lanes): only on steps where a live lane
+    /// was.
+    fn repaired(&mut self, x: L, invalid: L::V, projected: [L::V; 2]);
+}
+
+/// One Euler step of Eqs. (31)–(38) for the MFs `m` fuzzified as `r`, and
+/// their guards, as the scalar `learn_mfs`, each guard's lanes given to
+/// `n`: the one description of the MFs' laws for the packed step (an MF
+/// a lane) and the joints' (`lockstep`, a joint a lane). `sxd` gives each
+/// lane's MF sign times its input's rate (asked for type 2 only), `bounds`
+/// each lane's `c` bounds, `[lo, hi]`; `live` (one bit a lane) the lanes
+/// whose repair is needed.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn learn_mf<L: Lanes, C: Choice<L>>(
+    x: L,
+    m: Mfs<L::V>,
+    r: &Fuzzified<L::V>,
+    sxd: impl FnOnce() -> L::V,
+    bounds: &[[L::F; 4]; 2],
+    laws: MfLaws<L::V, C>,
+    live: u32,
+    n: &mut impl MfCounts<L>,
+) -> Mfs<L::V> {
+    let dt = laws.dt;
+    let [rate_l, rate_u] = r.rate;
+    let cl = x.add(m.cl, x.mul(dt, rate_l));
+    let cu = x.add(m.cu, x.mul(dt, rate_u));
+    // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ (type 2 only): they keep each numerator
+    // constant.
+    let [al, au] = laws.type2.pick(
+        x,
+        || {
+            let sxd = sxd();
+            let da_l = x.add(rate_l, sxd);
+            let da_u = x.sub(x.neg(rate_u), sxd);
+            [x.add(m.al, x.mul(dt, da_l)), x.add(m.au, x.mul(dt, da_u))]
+        },
+        || [m.al, m.au],
+    );
+    // `clamp_moved`: only the bound the base points move towards.
+    let [bound, keep_l, keep_u] = laws.down.pick(
+        x,
+        || {
+            let lo = x.v(bounds[0]);
+            [lo, x.ge(cl, lo), x.ge(cu, lo)]
+        },
+        || {
+            let hi = x.v(bounds[1]);
+            [hi, x.le(cl, hi), x.le(cu, hi)]
+        },
+    );
+    n.kept(x, [keep_l, keep_u]);
+    let cl = x.sel(keep_l, cl, bound);
+    let cu = x.sel(keep_u, cu, bound);
+    let (al, pa_l) = project_alpha(x, al, cl, laws.rho);
+    let (au, pa_u) = project_alpha(x, au, cu, laws.rho);
+    n.projected(x, [pa_l, pa_u]);
+    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails (rarely: the
+    // repair is computed only then).
+    let invalid = x.not_le(x.abs(x.sub(cu, cl)), x.add(al, au));
+    if !n.checked(x, invalid) || x.bits(invalid) & live == 0 {
+        return Mfs { cl, cu, al, au };
+    }
+    let mean = x.div(x.add(cl, cu), x.sp(L::F::lit(2.0)));
+    let (al2, pa2_l) = project_alpha(x, al, mean, laws.rho);
+    let (au2, pa2_u) = project_alpha(x, au, mean, laws.rho);
+    n.repaired(x, invalid, [x.and(invalid, pa2_l), x.and(invalid, pa2_u)]);
+    Mfs {
+        cl: x.sel(invalid, mean, cl),
+        cu: x.sel(invalid, mean, cu),
+        al: x.sel(invalid, al2, al),
+        au: x.sel(invalid, au2, au),
+    }
 }
 
 /// What every learning law of one step shares.
@@ -550,10 +710,54 @@ struct Laws<F> {
     type2: bool,
 }
 
-/// One Euler step of Eqs. (31)–(38) for the MFs `m` fuzzified as `r`, and
-/// their guards, as the scalar `learn_mfs`; `sxd` gives each lane's MF
-/// sign times its input's rate, `bounds` each lane's `c` bounds, `[lo,
-/// hi]`. Only the lanes of `real` (one bit a lane) are counted.
+/// One network's [`learn_mf`] counts, only of the lanes of `real` (one
+/// bit a lane): the guards' lanes kept until the FOU's check, and all
+/// counted there only if some guard acted (rarely), the repair within the
+/// same test.
+struct Acted<'a, V> {
+    breakpoint: [V; 2],
+    kept: [V; 2],
+    projected: [V; 2],
+    real: u32,
+    n: &'a mut StepCounts,
+}
+
+impl<L: Lanes> MfCounts<L> for Acted<'_, L::V> {
+    #[inline(always)]
+    fn kept(&mut self, _: L, keep: [L::V; 2]) {
+        self.kept = keep;
+    }
+    #[inline(always)]
+    fn projected(&mut self, _: L, projected: [L::V; 2]) {
+        self.projected = projected;
+    }
+    #[inline(always)]
+    fn checked(&mut self, x: L, invalid: L::V) -> bool {
+        let real = self.real;
+        let count = |m: L::V| (x.bits(m) & real).count_ones();
+        let ([bp_l, bp_u], [keep_l, keep_u], [pa_l, pa_u]) =
+            (self.breakpoint, self.kept, self.projected);
+        let kept = x.and(keep_l, keep_u);
+        let acted = x.or(x.or(x.or(bp_l, bp_u), x.or(pa_l, pa_u)), invalid);
+        if x.bits(acted) & real == 0 && x.bits(kept) & real == real {
+            return false;
+        }
+        let n = &mut *self.n;
+        n.breakpoint += count(bp_l) + count(bp_u);
+        n.c_bounded += 2 * real.count_ones() - count(keep_l) - count(keep_u);
+        n.alpha_projected += count(pa_l) + count(pa_u);
+        true
+    }
+    #[inline(always)]
+    fn repaired(&mut self, x: L, invalid: L::V, [pa_l, pa_u]: [L::V; 2]) {
+        let count = |m: L::V| (x.bits(m) & self.real).count_ones();
+        self.n.fou_repaired += count(invalid);
+        self.n.alpha_projected += count(pa_l) + count(pa_u);
+    }
+}
+
+/// [`learn_mf`] on one network's MFs `m`, the same laws in every lane,
+/// its guards counted ([`Acted`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn learn_mfs<L: Lanes>(
@@ -567,60 +771,21 @@ fn learn_mfs<L: Lanes>(
     real: u32,
     n: &mut StepCounts,
 ) -> Mfs<L::V> {
-    let count = |m: L::V| (x.bits(m) & real).count_ones();
-    let sdt = x.sp(laws.dt);
-    let [rate_l, rate_u] = r.rate;
-    let cl = x.add(m.cl, x.mul(sdt, rate_l));
-    let cu = x.add(m.cu, x.mul(sdt, rate_u));
-    let (al, au) = if laws.type2 {
-        // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ: they keep each numerator constant.
-        let sxd = sxd();
-        let da_l = x.add(rate_l, sxd);
-        let da_u = x.sub(x.neg(rate_u), sxd);
-        (x.add(m.al, x.mul(sdt, da_l)), x.add(m.au, x.mul(sdt, da_u)))
-    } else {
-        (m.al, m.au)
+    let mf_laws = MfLaws {
+        dt: x.sp(laws.dt),
+        rho: x.sp(g.alpha_max_ratio),
+        down: laws.down,
+        type2: laws.type2,
     };
-    // `clamp_moved`: only the bound the base points move towards.
-    let (keep_l, keep_u, bound) = if laws.down {
-        let lo = x.v(bounds[0]);
-        (x.ge(cl, lo), x.ge(cu, lo), lo)
-    } else {
-        let hi = x.v(bounds[1]);
-        (x.le(cl, hi), x.le(cu, hi), hi)
+    let none = x.sp(L::F::zero());
+    let mut a = Acted {
+        breakpoint: r.bp,
+        kept: [none; 2],
+        projected: [none; 2],
+        real,
+        n,
     };
-    let cl = x.sel(keep_l, cl, bound);
-    let cu = x.sel(keep_u, cu, bound);
-    let rho = x.sp(g.alpha_max_ratio);
-    let (al, pa_l) = project_alpha(x, al, cl, rho);
-    let (au, pa_u) = project_alpha(x, au, cu, rho);
-    let mut out = Mfs { cl, cu, al, au };
-    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails.
-    let gap = x.abs(x.sub(cu, cl));
-    let invalid = x.not_le(gap, x.add(al, au));
-    // The counts, on the rare steps where some guard acted.
-    let [bp_l, bp_u] = r.bp;
-    let kept = x.and(keep_l, keep_u);
-    let acted = x.or(x.or(x.or(bp_l, bp_u), x.or(pa_l, pa_u)), invalid);
-    if x.bits(acted) & real != 0 || x.bits(kept) & real != real {
-        n.breakpoint += count(bp_l) + count(bp_u);
-        n.c_bounded += 2 * real.count_ones() - count(keep_l) - count(keep_u);
-        n.alpha_projected += count(pa_l) + count(pa_u);
-        if x.bits(invalid) & real != 0 {
-            n.fou_repaired += count(invalid);
-            let mean = x.div(x.add(cl, cu), x.sp(L::F::lit(2.0)));
-            let (al2, pa2_l) = project_alpha(x, al, mean, rho);
-            let (au2, pa2_u) = project_alpha(x, au, mean, rho);
-            n.alpha_projected += count(x.and(invalid, pa2_l)) + count(x.and(invalid, pa2_u));
-            out = Mfs {
-                cl: x.sel(invalid, mean, cl),
-                cu: x.sel(invalid, mean, cu),
-                al: x.sel(invalid, al2, al),
-                au: x.sel(invalid, au2, au),
-            };
-        }
-    }
-    out
+    learn_mf(x, m, r, sxd, &bounds, mf_laws, real, &mut a)
 }
 
 /// The sums over rows `r < R` and lanes `k < K` of `a`'s and of `b`'s

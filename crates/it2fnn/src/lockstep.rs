@@ -28,7 +28,8 @@ use num_traits::{Float, One, Zero};
 
 use crate::controller::Slit2fnn;
 use crate::lanes::{
-    F32x4, F64x4, Fuzzified, Lanes, Mfs, RampFactors, avx2, fuzzify, project_alpha,
+    F32x4, F64x4, Lanes, Lanewise, MfCounts, MfLaws, Mfs, RampFactors, avx2, clamp_acted, fuzzify,
+    learn_mf,
 };
 use crate::learning::Kind;
 use crate::membership::TrapezoidIt2;
@@ -305,71 +306,36 @@ impl<V: Copy> Tally<V> {
     }
 }
 
+impl<L: Lanes> MfCounts<L> for Tally<L::V> {
+    #[inline(always)]
+    fn kept(&mut self, l: L, [keep_l, keep_u]: [L::V; 2]) {
+        self.count_not(l, C_BOUNDED, keep_l);
+        self.count_not(l, C_BOUNDED, keep_u);
+    }
+    #[inline(always)]
+    fn projected(&mut self, l: L, [pa_l, pa_u]: [L::V; 2]) {
+        self.count(l, ALPHA_PROJECTED, pa_l);
+        self.count(l, ALPHA_PROJECTED, pa_u);
+    }
+    #[inline(always)]
+    fn checked(&mut self, _: L, _: L::V) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn repaired(&mut self, l: L, invalid: L::V, [pa_l, pa_u]: [L::V; 2]) {
+        self.count(l, FOU_REPAIRED, invalid);
+        self.count(l, ALPHA_PROJECTED, pa_l);
+        self.count(l, ALPHA_PROJECTED, pa_u);
+    }
+}
+
 /// The laws' factors of one step, a joint a lane.
 #[derive(Clone, Copy)]
 struct Laws<V> {
     ramp: RampFactors<V>,
-    /// The period, s, in every lane.
-    dt: V,
-    /// `β sgn(τ_fb) ≥ 0`: the base points move down (`clamp_moved`).
-    down: V,
-    /// The type-2 joints.
-    type2: V,
-    /// `ρ`, the α projection's ratio.
-    rho: V,
-}
-
-/// One Euler step of Eqs. (31)–(38) for one MF of every joint, fuzzified
-/// as `r`, and its guards, as the scalar `learn_mfs`; `sxd` is the MF's
-/// sign times its input's rate, `[lo, hi]` the `c` bounds.
-#[inline(always)]
-fn learn_mf<L: Lanes>(
-    l: L,
-    m: Mfs<L::V>,
-    r: &Fuzzified<L::V>,
-    sxd: L::V,
-    [lo, hi]: [L::V; 2],
-    laws: &Laws<L::V>,
-    n: &mut Tally<L::V>,
-) -> Mfs<L::V> {
-    let [rate_l, rate_u] = r.rate;
-    let cl = l.add(m.cl, l.mul(laws.dt, rate_l));
-    let cu = l.add(m.cu, l.mul(laws.dt, rate_u));
-    // α̇ = ċ + s ẋ, ᾱ̇ = −c̄̇ − s ẋ (type 2 only): they keep each numerator
-    // constant.
-    let al = l.add(m.al, l.mul(laws.dt, l.add(rate_l, sxd)));
-    let au = l.add(m.au, l.mul(laws.dt, l.sub(l.neg(rate_u), sxd)));
-    let (al, au) = (l.sel(laws.type2, al, m.al), l.sel(laws.type2, au, m.au));
-    // `clamp_moved`: only the bound the base points move towards.
-    let bound = l.sel(laws.down, lo, hi);
-    let keep_l = l.sel(laws.down, l.ge(cl, lo), l.le(cl, hi));
-    let keep_u = l.sel(laws.down, l.ge(cu, lo), l.le(cu, hi));
-    n.count_not(l, C_BOUNDED, keep_l);
-    n.count_not(l, C_BOUNDED, keep_u);
-    let cl = l.sel(keep_l, cl, bound);
-    let cu = l.sel(keep_u, cu, bound);
-    let (al, pa_l) = project_alpha(l, al, cl, laws.rho);
-    let (au, pa_u) = project_alpha(l, au, cu, laws.rho);
-    n.count(l, ALPHA_PROJECTED, pa_l);
-    n.count(l, ALPHA_PROJECTED, pa_u);
-    // The FOU `|c̄ − c| ≤ α + ᾱ`, repaired where it fails (rarely: the
-    // repair is computed only then).
-    let invalid = l.not_le(l.abs(l.sub(cu, cl)), l.add(al, au));
-    if l.bits(invalid) == 0 {
-        return Mfs { cl, cu, al, au };
-    }
-    n.count(l, FOU_REPAIRED, invalid);
-    let mean = l.div(l.add(cl, cu), l.sp(L::F::lit(2.0)));
-    let (al2, pa2_l) = project_alpha(l, al, mean, laws.rho);
-    let (au2, pa2_u) = project_alpha(l, au, mean, laws.rho);
-    n.count(l, ALPHA_PROJECTED, l.and(invalid, pa2_l));
-    n.count(l, ALPHA_PROJECTED, l.and(invalid, pa2_u));
-    Mfs {
-        cl: l.sel(invalid, mean, cl),
-        cu: l.sel(invalid, mean, cu),
-        al: l.sel(invalid, al2, al),
-        au: l.sel(invalid, au2, au),
-    }
+    /// The period in every lane; `ρ`, `β sgn(τ_fb) ≥ 0` and the type-2
+    /// joints a joint a lane.
+    mf: MfLaws<V, Lanewise<V>>,
 }
 
 /// An MF of an input `x` whose rate is `xd`: its lower and upper
@@ -396,7 +362,8 @@ fn mf_step<L: Lanes, const EVEN: bool>(
     let r = fuzzify(l, mf, sx, laws.ramp);
     n.count(l, BREAKPOINT, r.bp[0]);
     n.count(l, BREAKPOINT, r.bp[1]);
-    let next = learn_mf(l, mf, &r, sxd, [l.v(bounds[0]), l.v(bounds[1])], laws, n);
+    // Every lane live: the spare lanes repeat the last joint.
+    let next = learn_mf(l, mf, &r, || sxd, bounds, laws.mf, 0b1111, n);
     let next = MfLanes {
         cl: l.arr(next.cl),
         cu: l.arr(next.cu),
@@ -438,11 +405,10 @@ fn input_step<L: Lanes, const K: usize>(
     mu
 }
 
-/// `clamp_counted(v, lo, hi)` lane by lane, without its count: `lo` for a
-/// NaN, which fails the first comparison.
+/// `clamp_counted(v, lo, hi)` lane by lane, without its count.
 #[inline(always)]
 fn clamp<L: Lanes>(l: L, v: L::V, lo: L::V, hi: L::V) -> L::V {
-    l.sel(l.ge(v, lo), l.sel(l.le(v, hi), v, hi), lo)
+    clamp_acted(l, v, lo, hi).0
 }
 
 /// `v`'s lanes of the live joints finite (an infinity or a NaN fails).
@@ -495,10 +461,12 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
             neg_b: l.neg(b),
             tol: c(&lanes.tol),
         },
-        dt: l.sp(dt),
-        down: l.ge(b, vzero),
-        type2: l.gt(c(&lanes.type2), vzero),
-        rho: c(&lanes.rho),
+        mf: MfLaws {
+            dt: l.sp(dt),
+            rho: c(&lanes.rho),
+            down: Lanewise(l.ge(b, vzero)),
+            type2: Lanewise(l.gt(c(&lanes.type2), vzero)),
+        },
     };
     let mut n = Tally { sum: vzero };
     // Layer 2 and the MFs' learning, each input's MFs from the current
@@ -567,7 +535,7 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
             big_s = l.add(big_s, l.mul(f[i][j], l.sub(w_l[i][j], w_u[i][j])));
         }
     }
-    let gain = l.div(l.mul(laws.dt, b), d_f);
+    let gain = l.div(l.mul(laws.mf.dt, b), d_f);
     let mut f_new = [[vzero; J]; I];
     for i in 0..I {
         for j in 0..J {
@@ -597,13 +565,16 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
     let q_next = l.sub(
         q,
         l.div(
-            l.mul(l.mul(laws.dt, b), big_s),
+            l.mul(l.mul(laws.mf.dt, b), big_s),
             l.add(l.mul(big_s, big_s), l.mul(eps, eps)),
         ),
     );
     // `clamp_finite` of `q`, as for `f`.
-    let t2 = l.bits(laws.type2) & live;
-    let q_out = l.and_not(l.and(l.ge(q_next, vzero), l.le(q_next, vone)), laws.type2);
+    let t2 = l.bits(laws.mf.type2.0) & live;
+    let q_out = l.and_not(
+        l.and(l.ge(q_next, vzero), l.le(q_next, vone)),
+        laws.mf.type2.0,
+    );
     let mut q_next = q_next;
     if l.bits(q_out) & live != 0 {
         if l.bits(l.le(l.abs(q_next), l.sp(L::F::max_value()))) & t2 != t2 {
@@ -612,8 +583,12 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
         q_next = clamp(l, q_next, vzero, vone);
         cons.count(l, Q_CLAMPED, q_out);
     }
-    let q_new = l.sel(laws.type2, q_next, q);
-    cons.count(l, Q_REGULARIZED, l.and(l.lt(l.abs(big_s), eps), laws.type2));
+    let q_new = l.sel(laws.mf.type2.0, q_next, q);
+    cons.count(
+        l,
+        Q_REGULARIZED,
+        l.and(l.lt(l.abs(big_s), eps), laws.mf.type2.0),
+    );
     // Nothing below can fail: the learned MFs made current.
     state.bank = 1 - old;
     for i in 0..I {
