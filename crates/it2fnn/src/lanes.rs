@@ -611,7 +611,8 @@ pub(crate) struct MfLaws<V, C> {
 }
 
 /// What takes the counts of [`learn_mf`]'s guards, each as the lanes
-/// where it acted, as soon as it has (so that no mask is held longer).
+/// where it acted, given as soon as it has: the joints' tally adds it at
+/// once, one network's [`Acted`] keeps the lanes until the FOU's check.
 pub(crate) trait MfCounts<L: Lanes> {
     /// Where the lower and the upper base point stayed within its bound.
     fn kept(&mut self, x: L, keep: [L::V; 2]);
