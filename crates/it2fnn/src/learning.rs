@@ -204,8 +204,37 @@ impl StepCounts {
         q_clamped: u32,
         q_regularized: u32,
     ) {
+        self.add_each::<true>(stats, f_bounded, q_clamped, q_regularized);
+    }
+
+    /// [`add_to`](Self::add_to) without a test per counter, for a step
+    /// already known to have counted something (the joints in lockstep
+    /// test that once a joint): on x86-64 a saturating add costs what the
+    /// test would.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[inline(always)]
+    pub(crate) fn add_all_to(
+        self,
+        stats: &mut GuardStats,
+        f_bounded: u32,
+        q_clamped: u32,
+        q_regularized: u32,
+    ) {
+        self.add_each::<false>(stats, f_bounded, q_clamped, q_regularized);
+    }
+
+    /// The one list of which count goes to which counter, each added
+    /// (`TESTED`: only where it is not zero).
+    #[inline(always)]
+    fn add_each<const TESTED: bool>(
+        self,
+        stats: &mut GuardStats,
+        f_bounded: u32,
+        q_clamped: u32,
+        q_regularized: u32,
+    ) {
         let add = |a: &mut u64, b: u32| {
-            if b != 0 {
+            if !TESTED || b != 0 {
                 add_count(a, b);
             }
         };

@@ -31,7 +31,7 @@ use crate::lanes::{
     F32x4, F64x4, Lanes, Lanewise, MfCounts, MfLaws, Mfs, RampFactors, avx2, clamp_acted, fuzzify,
     learn_mf,
 };
-use crate::learning::Kind;
+use crate::learning::{Kind, StepCounts};
 use crate::membership::TrapezoidIt2;
 use crate::real::Real;
 
@@ -606,22 +606,20 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
         let (mfs, cons) = (l.whole(n.sum), l.whole(cons.sum));
         for (k, j) in js.iter_mut().enumerate() {
             if bit(acted, k) == 1 {
-                // Every counter added to, without a test each: on x86-64
-                // a saturating add costs what the test would.
                 let m = Tally::<L::V>::split(mfs[k]);
                 let c = Tally::<L::V>::split(cons[k]);
-                let st = &mut j.stats;
-                for (counter, n) in [
-                    (&mut st.breakpoint, m[BREAKPOINT as usize]),
-                    (&mut st.c_bounded, m[C_BOUNDED as usize]),
-                    (&mut st.alpha_projected, m[ALPHA_PROJECTED as usize]),
-                    (&mut st.fou_repaired, m[FOU_REPAIRED as usize]),
-                    (&mut st.f_bounded, c[F_BOUNDED as usize]),
-                    (&mut st.q_clamped, c[Q_CLAMPED as usize]),
-                    (&mut st.q_regularized, c[Q_REGULARIZED as usize]),
-                ] {
-                    *counter = counter.saturating_add(u64::from(n));
+                StepCounts {
+                    breakpoint: m[BREAKPOINT as usize],
+                    c_bounded: m[C_BOUNDED as usize],
+                    alpha_projected: m[ALPHA_PROJECTED as usize],
+                    fou_repaired: m[FOU_REPAIRED as usize],
                 }
+                .add_all_to(
+                    &mut j.stats,
+                    c[F_BOUNDED as usize],
+                    c[Q_CLAMPED as usize],
+                    c[Q_REGULARIZED as usize],
+                );
             }
         }
     }
