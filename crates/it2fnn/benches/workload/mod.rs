@@ -43,34 +43,75 @@ pub(crate) fn record<F: Real, const I: usize, const J: usize>() -> Vec<(F, F)> {
         .collect()
 }
 
+/// The recording replayed in a loop: the cursor of the workloads below.
+pub(crate) struct Replay<F> {
+    inputs: Vec<(F, F)>,
+    k: usize,
+}
+
+impl<F: Copy> Replay<F> {
+    /// [`record`]'s inputs, at their start.
+    pub(crate) fn new<const I: usize, const J: usize>() -> Self
+    where
+        F: Real,
+    {
+        Self {
+            inputs: record::<F, I, J>(),
+            k: 0,
+        }
+    }
+
+    /// Moves on to the next input; `true` where the recording starts
+    /// again, and the networks are to be reset with it.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self) -> bool {
+        self.k += 1;
+        let wrapped = self.k == self.inputs.len();
+        if wrapped {
+            self.k = 0;
+        }
+        wrapped
+    }
+
+    /// The current input.
+    #[inline(always)]
+    pub(crate) fn current(&self) -> (F, F) {
+        self.inputs[self.k]
+    }
+
+    /// The input `n` parts in `parts` of the recording ahead of the current
+    /// one (the joints' offsets).
+    #[inline(always)]
+    pub(crate) fn ahead(&self, n: usize, parts: usize) -> (F, F) {
+        let len = self.inputs.len();
+        self.inputs[(self.k + n * len / parts) % len]
+    }
+}
+
 /// One network replaying the recording: [`step`](Self::step) is one
 /// `Slit2fnn::step` (PD, forward pass and one learning step).
 pub(crate) struct OneNetwork<F: Real, const I: usize, const J: usize> {
-    inputs: Vec<(F, F)>,
+    replay: Replay<F>,
     ctl: Slit2fnn<F, I, J>,
-    k: usize,
 }
 
 impl<F: Real, const I: usize, const J: usize> OneNetwork<F, I, J> {
     /// The default network at the recording's start.
     pub(crate) fn new() -> Self {
         Self {
-            inputs: record::<F, I, J>(),
+            replay: Replay::new::<I, J>(),
             ctl: Slit2fnn::new(Config::default()).expect("valid default"),
-            k: 0,
         }
     }
 
-    /// The next input's index, the network reset where the recording
-    /// starts again.
+    /// The next input, the network reset where the recording starts
+    /// again.
     #[inline(always)]
     fn next(&mut self) -> (F, F) {
-        self.k += 1;
-        if self.k == self.inputs.len() {
-            self.k = 0;
+        if self.replay.advance() {
             self.ctl.reset();
         }
-        self.inputs[self.k]
+        self.replay.current()
     }
 
     /// One learning step on the next input.
@@ -94,10 +135,9 @@ impl<F: Real, const I: usize, const J: usize> OneNetwork<F, I, J> {
 /// (`it2fnn::Joints`) or, `apart`, each joint's own `Slit2fnn::step` in
 /// turn, the same-run baseline.
 pub(crate) struct ThreeJoints<F: Real, const I: usize, const J: usize> {
-    inputs: Vec<(F, F)>,
+    replay: Replay<F>,
     joints: Joints<F, I, J, 3>,
     apart: bool,
-    i: usize,
 }
 
 impl<F: Real, const I: usize, const J: usize> ThreeJoints<F, I, J> {
@@ -105,26 +145,22 @@ impl<F: Real, const I: usize, const J: usize> ThreeJoints<F, I, J> {
     pub(crate) fn new(apart: bool) -> Self {
         let one = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
         Self {
-            inputs: record::<F, I, J>(),
+            replay: Replay::new::<I, J>(),
             joints: Joints::new([one.clone(), one.clone(), one]),
             apart,
-            i: 0,
         }
     }
 
     /// The three joints' steps on their next inputs.
     #[inline(always)]
     pub(crate) fn step(&mut self) {
-        let len = self.inputs.len();
-        self.i += 1;
-        if self.i == len {
-            self.i = 0;
+        if self.replay.advance() {
             self.joints
                 .joints_mut()
                 .iter_mut()
                 .for_each(Slit2fnn::reset);
         }
-        let x: [(F, F); 3] = core::array::from_fn(|k| self.inputs[(self.i + k * len / 3) % len]);
+        let x: [(F, F); 3] = core::array::from_fn(|k| self.replay.ahead(k, 3));
         let dt = F::lit(DT);
         if self.apart {
             for (c, (e, de)) in self.joints.joints_mut().iter_mut().zip(x) {
