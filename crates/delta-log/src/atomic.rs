@@ -55,6 +55,17 @@ fn io_msg(path: &Path, kind: std::io::ErrorKind, message: String) -> Error {
     io(path, std::io::Error::new(kind, message))
 }
 
+/// An error of the temporary file `tmp` that stands for `path`, named by
+/// `path` as the user gave it (a name they never typed would not say which
+/// output failed), the temporary file in the message.
+fn io_tmp(path: &Path, tmp: &Path, e: std::io::Error) -> Error {
+    io_msg(
+        path,
+        e.kind(),
+        format!("{e} (writing its temporary file {})", tmp.display()),
+    )
+}
+
 /// Staged files made by this process so far (their names).
 static STAGED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
@@ -137,7 +148,7 @@ impl AtomicFile {
                         std::process::id(),
                         STAGED.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
                     ));
-                    std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+                    std::fs::File::create(&tmp).map_err(|e| io_tmp(path, &tmp, e))?;
                     Target::Staged {
                         tmp,
                         out: Some(file),
@@ -176,7 +187,7 @@ impl AtomicFile {
             .map(|e| format!(".{}", e.to_string_lossy()))
             .unwrap_or_default();
         let tmp = dir.join(format!(".{stem}.partial-{}{ext}", std::process::id()));
-        std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+        std::fs::File::create(&tmp).map_err(|e| io_tmp(path, &tmp, e))?;
         let f = Self {
             target: Target::Atomic {
                 tmp: tmp.clone(),
@@ -187,7 +198,7 @@ impl AtomicFile {
         };
         if let Some(m) = existing {
             // The replaced file's permissions and owner carry over.
-            std::fs::set_permissions(&tmp, m.permissions()).map_err(|e| io(&tmp, e))?;
+            std::fs::set_permissions(&tmp, m.permissions()).map_err(|e| io_tmp(path, &tmp, e))?;
             #[cfg(unix)]
             {
                 use std::os::unix::fs::MetadataExt;
@@ -226,7 +237,7 @@ impl AtomicFile {
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), Error> {
         match &mut self.target {
             Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } => {
-                std::fs::write(&*tmp, bytes).map_err(|e| io(tmp, e))
+                std::fs::write(&*tmp, bytes).map_err(|e| io_tmp(&self.path, tmp, e))
             }
             Target::Direct { file, .. } => match file {
                 Some(f) => f.write_all(bytes).map_err(|e| io(&self.path, e)),

@@ -737,6 +737,16 @@ fn writer_stopped() -> delta_dyn::Error {
     delta_dyn::Error::Sink("the MCAP log writer stopped".into())
 }
 
+/// `e`, a log's error, naming the log's path as the user gave it: the
+/// writer's own errors say what failed (a write, the summary), not which
+/// output (a file's errors, `Error::Io`, name it already).
+fn named(path: &std::path::Path, e: delta_dyn::Error) -> delta_dyn::Error {
+    match e {
+        delta_dyn::Error::Sink(m) => delta_dyn::Error::Sink(format!("{}: {m}", path.display())),
+        other => other,
+    }
+}
+
 /// Samples whose messages are handed to the writer thread at a time.
 const BATCH: usize = 256;
 
@@ -769,6 +779,8 @@ pub struct McapSink {
     /// The writer, back from its thread.
     done: Option<McapWriter>,
     counts: BTreeMap<&'static str, u64>,
+    /// The path the user gave (for messages).
+    path: std::path::PathBuf,
 }
 
 impl McapSink {
@@ -778,7 +790,8 @@ impl McapSink {
     /// here.
     pub fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
         use std::sync::atomic::{AtomicBool, Ordering};
-        let (mut writer, encoder) = McapWriter::create(path, options)?;
+        let (mut writer, encoder) =
+            McapWriter::create(path, options).map_err(|e| named(path, e))?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Encoded>(IN_FLIGHT);
         let (give_back, recycled) = std::sync::mpsc::channel::<Encoded>();
         let failed = std::sync::Arc::new(AtomicBool::new(false));
@@ -798,7 +811,12 @@ impl McapSink {
                 }
                 (writer, Ok(()))
             })
-            .map_err(|e| delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")))?;
+            .map_err(|e| {
+                named(
+                    path,
+                    delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")),
+                )
+            })?;
         Ok(Self {
             encoder,
             batch: Encoded::default(),
@@ -808,12 +826,18 @@ impl McapSink {
             failed,
             done: None,
             counts: BTreeMap::new(),
+            path: path.to_path_buf(),
         })
     }
 
     /// Sends what is batched, stops the writer thread and takes the writer
-    /// back with its error, if any.
+    /// back with its error, if any (naming the log).
     fn join(&mut self) -> Result<(), delta_dyn::Error> {
+        let path = self.path.clone();
+        self.join_writer().map_err(|e| named(&path, e))
+    }
+
+    fn join_writer(&mut self) -> Result<(), delta_dyn::Error> {
         if let Some(tx) = self.to_writer.take() {
             if !self.batch.messages.is_empty() {
                 // A closed channel means the writer stopped: its error is
@@ -869,7 +893,7 @@ impl Sink for McapSink {
             return Err(self.stopped_error());
         }
         let Some(tx) = &self.to_writer else {
-            return Err(already_finished());
+            return Err(named(&self.path, already_finished()));
         };
         self.encoder.record(s, &mut self.batch)?;
         if self.batch.samples == BATCH {
@@ -895,7 +919,7 @@ impl Sink for McapSink {
     fn finish(&mut self) -> Result<(), delta_dyn::Error> {
         self.join()?;
         match self.done.as_mut() {
-            Some(w) => w.finish(),
+            Some(w) => w.finish().map_err(|e| named(&self.path, e)),
             None => Ok(()),
         }
     }
@@ -972,5 +996,24 @@ mod tests {
                 assert_eq!(out, serde_json::to_vec(&Pose::at(&x)).unwrap(), "pose {k}");
             }
         }
+    }
+
+    /// The writer's errors reach the user naming the log as given; a
+    /// file's own errors, which name it already, pass unchanged. (What a
+    /// full disk gives, checked by hand on a 1 MB tmpfs: `error:
+    /// /tmp/small/a.mcap: writing the MCAP log: No space left on device`.)
+    #[test]
+    fn a_logs_errors_name_its_path() {
+        let p = std::path::Path::new("runs/a.mcap");
+        let e = named(p, mcap_err(std::io::Error::other("disk full")));
+        assert_eq!(
+            e.to_string(),
+            "runs/a.mcap: writing the MCAP log: disk full"
+        );
+        let io = delta_dyn::Error::Io {
+            path: "runs/a.mcap".into(),
+            source: std::io::Error::other("denied"),
+        };
+        assert_eq!(named(p, io).to_string(), "runs/a.mcap: denied");
     }
 }

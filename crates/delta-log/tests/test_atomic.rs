@@ -127,6 +127,31 @@ fn a_device_stays_a_device_and_its_errors_are_reported() {
     }
 }
 
+/// A temporary file's error names the output as the user gave it (a name
+/// they never typed would not say which output failed), then the
+/// temporary file, and leaves the output as it was.
+#[test]
+fn a_temporary_files_error_names_the_output_as_given() {
+    // A regular file in a folder that takes no new file, whoever runs
+    // the test (Linux's /proc).
+    let version = std::path::Path::new("/proc/version");
+    if version.is_file() {
+        let before = std::fs::read(version).unwrap();
+        let e = AtomicFile::create(version).unwrap_err().to_string();
+        assert!(e.starts_with("/proc/version: "), "{e}");
+        assert!(e.contains("temporary file /proc/.version.partial-"), "{e}");
+        assert_eq!(std::fs::read(version).unwrap(), before);
+    }
+    // The temporary file's folder gone while the output is written.
+    let d = dir("gone");
+    let out = d.join("x.json");
+    let mut f = AtomicFile::create(&out).unwrap();
+    std::fs::remove_dir_all(&d).unwrap();
+    let e = f.write_all(b"lost").unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}: ", out.display())), "{e}");
+    assert!(e.contains("temporary file"), "{e}");
+}
+
 #[test]
 fn a_folder_is_an_error_and_an_abandoned_write_leaves_nothing() {
     let d = dir("folder");

@@ -220,6 +220,7 @@ def test_a_log_write_failing_mid_run_is_one_error_with_the_systems_reason_and_le
     log = tmp_path / "run.mcap"
     p = subprocess.run([sys.executable, "-c", FULL_CHILD, str(log)], capture_output=True, text=True, timeout=120)
     out = p.stdout.strip()
-    assert out.startswith("ValueError writing the MCAP log: File too large"), (out, p.stderr)
+    # The log named as the user gave it, then what failed and why.
+    assert out.startswith(f"ValueError {log}: writing the MCAP log: File too large"), (out, p.stderr)
     assert "panicked" not in p.stderr, p.stderr
     assert os.listdir(tmp_path) == []
