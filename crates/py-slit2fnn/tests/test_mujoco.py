@@ -157,16 +157,30 @@ def test_sim1_pd_agrees_with_mujoco_and_reports_the_speed_ratio(capsys):
         mujoco.mj_step(m, d, nstep=n)
         return (time.perf_counter() - t0) / n * 1e6
 
-    rounds = [
-        (mj_us("RK4"), slit2fnn.sim1("pd")["wall_time_s"] / len(q) * 1e6, mj_us("IMPLICITFAST"))
-        for _ in range(7)
-    ]
+    # Both sides on one CPU: the project's run steps on a worker thread
+    # (the GIL released, Ctrl-C watched), which the system may place on
+    # another CPU than MuJoCo's; on the 2-vCPU test machine that put the
+    # ratio at 17-19x in some runs of the whole suite, 25x pinned
+    # (docs/PERFORMANCE.md, "MuJoCo"). A thread inherits the mask.
+    pinned = hasattr(os, "sched_setaffinity")
+    if pinned:
+        mask = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {min(mask)})
+    try:
+        rounds = [
+            (mj_us("RK4"), slit2fnn.sim1("pd")["wall_time_s"] / len(q) * 1e6, mj_us("IMPLICITFAST"))
+            for _ in range(7)
+        ]
+        slit_us = min(slit2fnn.sim1()["wall_time_s"] for _ in range(3)) / len(q) * 1e6
+    finally:
+        if pinned:
+            os.sched_setaffinity(0, mask)
     rk4, ours_us, fast = (min(r[i] for r in rounds) for i in range(3))
     pairs = np.median([r[0] / r[1] for r in rounds])
-    slit_us = min(slit2fnn.sim1()["wall_time_s"] for _ in range(3)) / len(q) * 1e6
     with capsys.disabled():
         print(
-            f"\n[mujoco] sim 1 PD joint RMSE rel. difference {rel.max():.1e}; per 1 ms period, best of 7 rounds in turns: "
+            f"\n[mujoco] sim 1 PD joint RMSE rel. difference {rel.max():.1e}; per 1 ms period, best of 7 rounds in turns"
+            f"{' on one CPU' if pinned else ''}: "
             f"MuJoCo mj_step RK4 {rk4:.2f} us, implicitfast {fast:.2f} us; project PD {ours_us:.2f} us, "
             f"SLIT2FNN {slit_us:.2f} us; ratio (MuJoCo RK4 / project PD) {rk4 / ours_us:.1f}x "
             f"(median of the rounds' ratios {pairs:.1f}x), (implicitfast / project PD) {fast / ours_us:.1f}x"
