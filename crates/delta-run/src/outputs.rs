@@ -9,7 +9,7 @@ use delta_dyn::{
 };
 use delta_log::{AtomicFile, LogCompression, LogOptions, McapSink};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What to write besides the [`Report`] a run returns.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -138,10 +138,7 @@ impl Job {
         ])?;
         let plots = match &outputs.plots {
             Some(dir) => {
-                std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-                    path: dir.display().to_string(),
-                    source,
-                })?;
+                create_output_folder(dir)?;
                 let every = ((PLOT_PERIOD_S / run.spec().dt_s).round() as usize).max(1);
                 Some((Recorder::every(every), dir.clone()))
             }
@@ -322,4 +319,31 @@ pub fn run_checked(
     checks: &WorkspaceChecks,
 ) -> Result<Outcome, Error> {
     Job::new(checks.validate(spec)?, outputs)?.run(cancel, None)
+}
+
+/// Creates an output folder (the plots', [`reproduce`](crate::reproduce)'s)
+/// with its parents if it does not exist: the one place outputs' folders
+/// are made. A caller that tells bad input from a failed run calls it
+/// before the run. A file at `d`, or at one of its parents, is an error
+/// that names it (the system's own "File exists" and "Not a directory"
+/// would not say which).
+pub fn create_output_folder(d: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(d).map_err(|source| {
+        let file = d.ancestors().find(|a| a.exists() && !a.is_dir());
+        let source = match file {
+            Some(f) if f == d => std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "is a file, not a folder: give a folder's name (made if it does not exist)",
+            ),
+            Some(f) => std::io::Error::new(
+                std::io::ErrorKind::NotADirectory,
+                format!("{} is a file, not a folder", f.display()),
+            ),
+            None => source,
+        };
+        Error::Io {
+            path: d.display().to_string(),
+            source,
+        }
+    })
 }

@@ -2,7 +2,7 @@
 //! SLIT2FNN, beside the paper's Tables 1 and 2.
 
 use crate::paper::{PAPER_SIM1_PD, PAPER_SIM1_SLIT2FNN, PAPER_SIM3_PD, PAPER_SIM3_SLIT2FNN};
-use crate::{Job, Outcome, Outputs};
+use crate::{Job, Outcome, Outputs, create_output_folder};
 use delta_dyn::{
     Cancel, ControllerKind, DeltaParams, Error, Preset, Recorder, Report, Rmse, RunSpec,
     WorkspaceChecks, metrics_of,
@@ -53,16 +53,6 @@ pub fn improvement(pd: &Rmse, s: &Rmse) -> [f64; 6] {
 /// `sim2-pd+slit2fnn`, …
 pub fn run_label(sim: Preset, controller: &str) -> String {
     format!("{}-{controller}", sim.name())
-}
-
-/// Creates the output folder of [`reproduce`] (with its parents) if it
-/// does not exist, as `reproduce` does first: a caller that tells bad input
-/// from a failed run calls it before.
-pub fn create_output_folder(d: &Path) -> Result<(), Error> {
-    std::fs::create_dir_all(d).map_err(|source| Error::Io {
-        path: d.display().to_string(),
-        source,
-    })
 }
 
 /// Runs sims 1, 2, 3 with PD and SLIT2FNN on `robot` (sim 2 once: PD
