@@ -518,37 +518,19 @@ fn an_output_folder_that_cannot_be_made_is_bad_input_before_any_run() {
     let file = d.join("file");
     std::fs::write(&file, "x").unwrap();
     let under = file.join("out");
-    let (file_s, under_s) = (file.to_str().unwrap(), under.to_str().unwrap());
     // Either output folder (reproduce's, the plots'): the path as given,
     // and which part of it is a file, in words, not the system's "File
     // exists" or "Not a directory".
-    for args in [
-        vec!["reproduce", "--out", under_s],
-        vec![
-            "run",
-            "--preset",
-            "sim1",
-            "--duration",
-            "0.01",
-            "--plots",
-            under_s,
-        ],
-    ] {
+    fn folder_at(p: &str) -> [Vec<&str>; 2] {
+        let run = ["run", "--preset", "sim1", "--duration", "0.01", "--plots"];
+        [vec!["reproduce", "--out", p], [&run[..], &[p]].concat()]
+    }
+    let (file_s, under_s) = (file.to_str().unwrap(), under.to_str().unwrap());
+    for args in folder_at(under_s) {
         let line = refused(&args, 2, &[&format!("{file_s} is a file, not a folder")]);
         assert!(line.contains(under_s), "{line}");
     }
-    for args in [
-        vec!["reproduce", "--out", file_s],
-        vec![
-            "run",
-            "--preset",
-            "sim1",
-            "--duration",
-            "0.01",
-            "--plots",
-            file_s,
-        ],
-    ] {
+    for args in folder_at(file_s) {
         let line = refused(&args, 2, &["is a file, not a folder"]);
         assert!(line.starts_with(&format!("error: {file_s}: ")), "{line}");
         assert!(!line.contains("os error"), "{line}");
