@@ -179,6 +179,29 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// This error of a sink writing the output at `path`, naming it as the
+    /// user gave it: a [`Sink`](Error::Sink) message says what failed (a
+    /// write, the summary, a figure), not which output, so the path goes
+    /// in front; the others, which name their file already
+    /// ([`Io`](Error::Io)) or have none to name, are unchanged.
+    ///
+    /// ```
+    /// use delta_dyn::Error;
+    /// let e = Error::Sink("writing the MCAP log: disk full".into());
+    /// assert_eq!(
+    ///     e.at_output(std::path::Path::new("runs/a.mcap")).to_string(),
+    ///     "runs/a.mcap: writing the MCAP log: disk full"
+    /// );
+    /// ```
+    pub fn at_output(self, path: &std::path::Path) -> Self {
+        match self {
+            Error::Sink(m) => Error::Sink(format!("{}: {m}", path.display())),
+            other => other,
+        }
+    }
+}
+
 /// Checks a parameter: finite and `ok`.
 pub(crate) fn check(
     field: &'static str,

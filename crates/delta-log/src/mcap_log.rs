@@ -737,16 +737,6 @@ fn writer_stopped() -> delta_dyn::Error {
     delta_dyn::Error::Sink("the MCAP log writer stopped".into())
 }
 
-/// `e`, a log's error, naming the log's path as the user gave it: the
-/// writer's own errors say what failed (a write, the summary), not which
-/// output (a file's errors, `Error::Io`, name it already).
-fn named(path: &std::path::Path, e: delta_dyn::Error) -> delta_dyn::Error {
-    match e {
-        delta_dyn::Error::Sink(m) => delta_dyn::Error::Sink(format!("{}: {m}", path.display())),
-        other => other,
-    }
-}
-
 /// Samples whose messages are handed to the writer thread at a time.
 const BATCH: usize = 256;
 
@@ -789,9 +779,13 @@ impl McapSink {
     /// before this returns, so a path that cannot be written is an error
     /// here.
     pub fn create(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
+        Self::start(path, options).map_err(|e| e.at_output(path))
+    }
+
+    /// [`create`](Self::create) before its error names the log.
+    fn start(path: &std::path::Path, options: LogOptions) -> Result<Self, delta_dyn::Error> {
         use std::sync::atomic::{AtomicBool, Ordering};
-        let (mut writer, encoder) =
-            McapWriter::create(path, options).map_err(|e| named(path, e))?;
+        let (mut writer, encoder) = McapWriter::create(path, options)?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Encoded>(IN_FLIGHT);
         let (give_back, recycled) = std::sync::mpsc::channel::<Encoded>();
         let failed = std::sync::Arc::new(AtomicBool::new(false));
@@ -811,12 +805,7 @@ impl McapSink {
                 }
                 (writer, Ok(()))
             })
-            .map_err(|e| {
-                named(
-                    path,
-                    delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")),
-                )
-            })?;
+            .map_err(|e| delta_dyn::Error::Sink(format!("cannot start the log writer: {e}")))?;
         Ok(Self {
             encoder,
             batch: Encoded::default(),
@@ -831,13 +820,8 @@ impl McapSink {
     }
 
     /// Sends what is batched, stops the writer thread and takes the writer
-    /// back with its error, if any (naming the log).
+    /// back with its error, if any.
     fn join(&mut self) -> Result<(), delta_dyn::Error> {
-        let path = self.path.clone();
-        self.join_writer().map_err(|e| named(&path, e))
-    }
-
-    fn join_writer(&mut self) -> Result<(), delta_dyn::Error> {
         if let Some(tx) = self.to_writer.take() {
             if !self.batch.messages.is_empty() {
                 // A closed channel means the writer stopped: its error is
@@ -885,15 +869,14 @@ impl McapSink {
             w.abandon();
         }
     }
-}
 
-impl Sink for McapSink {
-    fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
+    /// [`Sink::record`] before its error names the log.
+    fn push_sample(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
         if self.failed.load(std::sync::atomic::Ordering::Acquire) {
             return Err(self.stopped_error());
         }
         let Some(tx) = &self.to_writer else {
-            return Err(named(&self.path, already_finished()));
+            return Err(already_finished());
         };
         self.encoder.record(s, &mut self.batch)?;
         if self.batch.samples == BATCH {
@@ -912,16 +895,29 @@ impl Sink for McapSink {
         Ok(())
     }
 
-    /// Waits for the writer thread, writes the summary section, flushes
-    /// (so that an error of the last write is reported, not lost in a
-    /// drop) and renames the file over the requested path. A second call
-    /// does nothing.
-    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+    /// [`Sink::finish`] before its error names the log.
+    fn complete(&mut self) -> Result<(), delta_dyn::Error> {
         self.join()?;
         match self.done.as_mut() {
-            Some(w) => w.finish().map_err(|e| named(&self.path, e)),
+            Some(w) => w.finish(),
             None => Ok(()),
         }
+    }
+}
+
+impl Sink for McapSink {
+    /// Encodes a sample; an error (the writer's, the encoder's) names the
+    /// log.
+    fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
+        self.push_sample(s).map_err(|e| e.at_output(&self.path))
+    }
+
+    /// Waits for the writer thread, writes the summary section, flushes
+    /// (so that an error of the last write is reported, not lost in a
+    /// drop) and renames the file over the requested path; an error names
+    /// the log. A second call does nothing.
+    fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+        self.complete().map_err(|e| e.at_output(&self.path))
     }
 }
 
@@ -1001,11 +997,12 @@ mod tests {
     /// The writer's errors reach the user naming the log as given; a
     /// file's own errors, which name it already, pass unchanged. (What a
     /// full disk gives, checked by hand on a 1 MB tmpfs: `error:
-    /// /tmp/small/a.mcap: writing the MCAP log: No space left on device`.)
+    /// /tmp/small/a.mcap: writing the MCAP log: No space left on device`;
+    /// `test_hostile.py` runs a write refused part-way.)
     #[test]
     fn a_logs_errors_name_its_path() {
         let p = std::path::Path::new("runs/a.mcap");
-        let e = named(p, mcap_err(std::io::Error::other("disk full")));
+        let e = mcap_err(std::io::Error::other("disk full")).at_output(p);
         assert_eq!(
             e.to_string(),
             "runs/a.mcap: writing the MCAP log: disk full"
@@ -1014,6 +1011,6 @@ mod tests {
             path: "runs/a.mcap".into(),
             source: std::io::Error::other("denied"),
         };
-        assert_eq!(named(p, io).to_string(), "runs/a.mcap: denied");
+        assert_eq!(io.at_output(p).to_string(), "runs/a.mcap: denied");
     }
 }

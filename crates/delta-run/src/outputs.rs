@@ -329,7 +329,9 @@ pub fn run_checked(
 /// would not say which).
 pub fn create_output_folder(d: &Path) -> Result<(), Error> {
     std::fs::create_dir_all(d).map_err(|source| {
-        let file = d.ancestors().find(|a| a.exists() && !a.is_dir());
+        let file = d
+            .ancestors()
+            .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()));
         let source = match file {
             Some(f) if f == d => std::io::Error::new(
                 std::io::ErrorKind::AlreadyExists,

@@ -117,10 +117,7 @@ fn atomic_figure(
     draw: impl FnOnce(&Path) -> Result<(), Error>,
 ) -> Result<PathBuf, Error> {
     let mut file = AtomicFile::create(&path)?;
-    draw(file.tmp_path()).map_err(|e| match e {
-        Error::Sink(m) => Error::Sink(format!("plot {}: {m}", path.display())),
-        other => other,
-    })?;
+    draw(file.tmp_path()).map_err(|e| e.at_output(&path))?;
     file.commit()?;
     Ok(path)
 }

@@ -49,12 +49,9 @@ pub(crate) struct Replay<F> {
     k: usize,
 }
 
-impl<F: Copy> Replay<F> {
+impl<F: Real> Replay<F> {
     /// [`record`]'s inputs, at their start.
-    pub(crate) fn new<const I: usize, const J: usize>() -> Self
-    where
-        F: Real,
-    {
+    pub(crate) fn new<const I: usize, const J: usize>() -> Self {
         Self {
             inputs: record::<F, I, J>(),
             k: 0,
