@@ -625,8 +625,7 @@ pub fn write_rows_to(
     })?;
     let mut w = RowWriter::new(format, handle);
     for r in rows {
-        w.write(r)
-            .map_err(|m| Error::Sink(format!("{}: {m}", out.display())))?;
+        w.write(r).map_err(|m| Error::Sink(m).at_output(out))?;
     }
     drop(w);
     file.commit()
@@ -676,7 +675,7 @@ pub fn run_sweep(
                 progress(summary.done);
             }
             Err(message) => {
-                *err = Some(Error::Sink(format!("{}: {message}", out.display())));
+                *err = Some(Error::Sink(message).at_output(out));
                 stop.cancel();
             }
         }

@@ -976,7 +976,7 @@ fn step_2x2<L: Lanes>(
     let f = x.arr(out.f[0]);
     p.f = [[f[0], f[1]], [f[2], f[3]]];
     p.q = out.q;
-    n.add_to(stats, out.f_bounded, out.q_clamped, out.q_regularized);
+    n.add_to::<true>(stats, out.f_bounded, out.q_clamped, out.q_regularized);
     Some(out.tau_nn)
 }
 
@@ -1035,7 +1035,7 @@ fn step_grid<L: Lanes, const I: usize, const J: usize>(
         *row = core::array::from_fn(|j| v[j]);
     }
     p.q = out.q;
-    n.add_to(stats, out.f_bounded, out.q_clamped, out.q_regularized);
+    n.add_to::<true>(stats, out.f_bounded, out.q_clamped, out.q_regularized);
     Some(out.tau_nn)
 }
 

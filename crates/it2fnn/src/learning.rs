@@ -190,43 +190,21 @@ pub(crate) struct StepCounts {
 
 impl StepCounts {
     /// These counts and the consequents' (`f` bounded, `q` clamped, `q`
-    /// regularized) added to `stats`. A counter is touched only when its
-    /// guard acted: most are not, most steps, and a 64-bit saturating add
-    /// is about seven instructions on the Cortex-M4F against two for the
-    /// test. The consequents' three are arguments, not fields: as fields
-    /// of this struct, which the MFs' step updates in memory, they cost
-    /// the firmware 5 instructions a joint step.
+    /// regularized) added to `stats`: the one list of which count goes to
+    /// which counter.
+    ///
+    /// `TESTED`: a counter is touched only when its guard acted. Most are
+    /// not, most steps, and a 64-bit saturating add is about seven
+    /// instructions on the Cortex-M4F against two for the test. Without
+    /// it, every counter is added, for a step already known to have
+    /// counted something (the joints in lockstep test that once a joint):
+    /// on x86-64 a saturating add costs what the test would.
+    ///
+    /// The consequents' three are arguments, not fields: as fields of this
+    /// struct, which the MFs' step updates in memory, they cost the
+    /// firmware 5 instructions a joint step.
     #[inline(always)]
-    pub(crate) fn add_to(
-        self,
-        stats: &mut GuardStats,
-        f_bounded: u32,
-        q_clamped: u32,
-        q_regularized: u32,
-    ) {
-        self.add_each::<true>(stats, f_bounded, q_clamped, q_regularized);
-    }
-
-    /// [`add_to`](Self::add_to) without a test per counter, for a step
-    /// already known to have counted something (the joints in lockstep
-    /// test that once a joint): on x86-64 a saturating add costs what the
-    /// test would.
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[inline(always)]
-    pub(crate) fn add_all_to(
-        self,
-        stats: &mut GuardStats,
-        f_bounded: u32,
-        q_clamped: u32,
-        q_regularized: u32,
-    ) {
-        self.add_each::<false>(stats, f_bounded, q_clamped, q_regularized);
-    }
-
-    /// The one list of which count goes to which counter, each added
-    /// (`TESTED`: only where it is not zero).
-    #[inline(always)]
-    fn add_each<const TESTED: bool>(
+    pub(crate) fn add_to<const TESTED: bool>(
         self,
         stats: &mut GuardStats,
         f_bounded: u32,
@@ -523,7 +501,7 @@ fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
         mfs.learn::<TYPE2, false>(params, bounds, g, &mut n);
     }
     params.q = q_new;
-    n.add_to(stats, f_bounded, q_clamped, q_regularized);
+    n.add_to::<true>(stats, f_bounded, q_clamped, q_regularized);
     Ok(())
 }
 

@@ -614,7 +614,7 @@ fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
                     alpha_projected: m[ALPHA_PROJECTED as usize],
                     fou_repaired: m[FOU_REPAIRED as usize],
                 }
-                .add_all_to(
+                .add_to::<false>(
                     &mut j.stats,
                     c[F_BOUNDED as usize],
                     c[Q_CLAMPED as usize],
