@@ -219,16 +219,18 @@ impl AtomicFile {
         }
     }
 
-    /// A write handle on what is written.
-    pub fn handle(&self) -> std::io::Result<std::fs::File> {
+    /// A write handle on what is written. Its error names the path the
+    /// user gave, as every error of this file does.
+    pub fn handle(&self) -> Result<std::fs::File, Error> {
         match &self.target {
             Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } => std::fs::OpenOptions::new()
                 .write(true)
                 .truncate(true)
-                .open(tmp),
+                .open(tmp)
+                .map_err(|e| io_tmp(&self.path, tmp, e)),
             Target::Direct { file, .. } => match file {
-                Some(f) => f.try_clone(),
-                None => Err(committed()),
+                Some(f) => f.try_clone().map_err(|e| io(&self.path, e)),
+                None => Err(io(&self.path, committed())),
             },
         }
     }

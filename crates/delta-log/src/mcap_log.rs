@@ -354,7 +354,7 @@ impl McapWriter {
             compression,
         } = options;
         let file = AtomicFile::create_seekable(path)?;
-        let out = SeekBuf::new(file.handle().map_err(mcap_err)?).map_err(mcap_err)?;
+        let out = SeekBuf::new(file.handle()?).map_err(mcap_err)?;
         let mut writer = mcap::WriteOptions::new()
             .compression(match compression {
                 LogCompression::None => None,

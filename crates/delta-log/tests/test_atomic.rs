@@ -150,6 +150,10 @@ fn a_temporary_files_error_names_the_output_as_given() {
     let e = f.write_all(b"lost").unwrap_err().to_string();
     assert!(e.starts_with(&format!("{}: ", out.display())), "{e}");
     assert!(e.contains("temporary file"), "{e}");
+    // A write handle asked for then (the sweep's and the MCAP log's way).
+    let e = f.handle().unwrap_err().to_string();
+    assert!(e.starts_with(&format!("{}: ", out.display())), "{e}");
+    assert!(e.contains("temporary file"), "{e}");
 }
 
 #[test]

@@ -619,10 +619,7 @@ pub fn write_rows_to(
     format: RowFormat,
     rows: &[Row],
 ) -> Result<(), Error> {
-    let handle = file.handle().map_err(|source| Error::Io {
-        path: out.display().to_string(),
-        source,
-    })?;
+    let handle = file.handle()?;
     let mut w = RowWriter::new(format, handle);
     for r in rows {
         w.write(r).map_err(|m| Error::Sink(m).at_output(out))?;
@@ -644,10 +641,7 @@ pub fn run_sweep(
 ) -> Result<SweepSummary, Error> {
     let format = RowFormat::for_path(out)?;
     let mut file = AtomicFile::create(out)?;
-    let handle = file.handle().map_err(|source| Error::Io {
-        path: out.display().to_string(),
-        source,
-    })?;
+    let handle = file.handle()?;
     let state = Mutex::new((
         RowWriter::new(format, handle),
         SweepSummary::default(),

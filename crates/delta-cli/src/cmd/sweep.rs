@@ -125,7 +125,7 @@ fn emit(plan: &SweepPlan, path: &std::path::Path) -> Result<usize, delta_dyn::Er
         source,
     };
     let mut file = AtomicFile::create(path)?;
-    let mut w = std::io::BufWriter::new(file.handle().map_err(io)?);
+    let mut w = std::io::BufWriter::new(file.handle()?);
     for i in 0..n {
         let line = serde_json::to_string(&delta_run::EmittedRun::from(&plan.run_at(i)?))
             .map_err(|e| delta_dyn::Error::Sink(e.to_string()))?;
