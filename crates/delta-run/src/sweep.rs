@@ -353,6 +353,29 @@ impl SweepPlan {
         self.check_axes()?;
         (0..n).map(|i| self.run_at(i)).collect()
     }
+
+    /// Writes every run to `out` as an [`EmittedRun`] JSON line (what
+    /// `delta-cli sweep --emit-specs` writes), complete or not at all;
+    /// returns how many. The runs are made one at a time, not held.
+    pub fn write_runs(&self, out: &Path) -> Result<usize, Error> {
+        let n = self.len()?;
+        self.check_axes()?;
+        let io = |source| Error::Io {
+            path: out.display().to_string(),
+            source,
+        };
+        let mut file = AtomicFile::create(out)?;
+        let mut w = std::io::BufWriter::new(file.handle()?);
+        for i in 0..n {
+            let line = serde_json::to_string(&EmittedRun::from(&self.run_at(i)?))
+                .map_err(|e| Error::Sink(e.to_string()).at_output(out))?;
+            writeln!(w, "{line}").map_err(io)?;
+        }
+        w.flush().map_err(io)?;
+        drop(w);
+        file.commit()?;
+        Ok(n)
+    }
 }
 
 /// A sweep run as a line of `delta-cli sweep --emit-specs`: its index,

@@ -1,7 +1,7 @@
 //! Sweeps and comparisons: the expansion into descriptions, the rows, and
 //! that every run equals the same description run alone.
 use delta_dyn::{Cancel, ControllerKind, ControllerSpec, Noise, Preset, RunSpec};
-use delta_run::{Axis, Comparison, Outputs, Row, SweepAxes, SweepPlan, run, run_sweep};
+use delta_run::{Axis, Comparison, EmittedRun, Outputs, Row, SweepAxes, SweepPlan, run, run_sweep};
 
 fn base() -> RunSpec {
     RunSpec {
@@ -94,6 +94,47 @@ fn monte_carlo_draws_are_seeded_and_in_range() {
             .all(|p| [0.5, 2.0].contains(&p.friction_scale.unwrap()))
     );
     assert!(a.iter().all(|p| p.kp.is_none() && p.beta.is_none()));
+}
+
+#[test]
+fn written_runs_are_the_plans_runs_line_by_line() {
+    let d = std::env::temp_dir().join(format!("delta-run-emit-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let plan = SweepPlan {
+        base: base(),
+        controllers: vec![ControllerKind::Pd, ControllerKind::Slit2fnn],
+        axes: SweepAxes {
+            payload_kg: Some(Axis::Values(vec![0.0, 2.0, 5.0])),
+            ..SweepAxes::default()
+        },
+        ..SweepPlan::default()
+    };
+    let out = d.join("runs.jsonl");
+    assert_eq!(plan.write_runs(&out).unwrap(), 6);
+    let written: Vec<EmittedRun> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let expanded: Vec<EmittedRun> = plan
+        .expand()
+        .unwrap()
+        .iter()
+        .map(EmittedRun::from)
+        .collect();
+    assert_eq!(written, expanded);
+    // A plan its axes refuse leaves no file (and none half-written).
+    let bad = SweepPlan {
+        axes: SweepAxes {
+            beta: Some(Axis::Range(1.0, 2.0)),
+            ..SweepAxes::default()
+        },
+        ..plan
+    };
+    let none = d.join("none.jsonl");
+    assert!(bad.write_runs(&none).is_err());
+    assert!(!none.exists());
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]

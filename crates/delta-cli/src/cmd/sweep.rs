@@ -4,9 +4,8 @@
 use crate::args::ScenarioArgs;
 use crate::{Fail, INTERRUPTED};
 use delta_dyn::{Cancel, ControllerKind};
-use delta_log::AtomicFile;
 use delta_run::{SweepAxes, SweepPlan};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Where a sweep goes: rows of runs, or the expanded runs themselves.
@@ -75,7 +74,7 @@ pub fn sweep(
         monte_carlo,
     };
     if let Some(p) = &target.emit_specs {
-        let n = emit(&plan, p).map_err(input)?;
+        let n = plan.write_runs(p).map_err(input)?;
         outln!("sweep: {n} run descriptions written to {}", p.display());
         return Ok(0);
     }
@@ -114,25 +113,4 @@ pub fn sweep(
     } else {
         0
     })
-}
-
-/// Writes every run of `plan` as a JSON line, complete or not at all.
-fn emit(plan: &SweepPlan, path: &std::path::Path) -> Result<usize, delta_dyn::Error> {
-    let n = plan.len()?;
-    plan.check_axes()?;
-    let io = |source| delta_dyn::Error::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let mut file = AtomicFile::create(path)?;
-    let mut w = std::io::BufWriter::new(file.handle()?);
-    for i in 0..n {
-        let line = serde_json::to_string(&delta_run::EmittedRun::from(&plan.run_at(i)?))
-            .map_err(|e| delta_dyn::Error::Sink(e.to_string()))?;
-        writeln!(w, "{line}").map_err(io)?;
-    }
-    w.flush().map_err(io)?;
-    drop(w);
-    file.commit()?;
-    Ok(n)
 }
