@@ -7,7 +7,7 @@ use clap::{ArgGroup, Args};
 use delta_dyn::{
     ControllerConfig, ControllerKind, DeltaParams, Error, Preset, TrajectorySpec, Tuning,
 };
-use delta_run::{ActuatorOverrides, Base, DriveOverrides, RunOverrides};
+use delta_run::{ActuatorOverrides, Base, DriveOverrides, RunInput, RunOverrides};
 use std::path::PathBuf;
 
 /// The scenario of a run. Every option is optional: without one the run
@@ -193,37 +193,15 @@ impl ScenarioArgs {
 }
 
 impl crate::Flags for ScenarioArgs {
-    /// The flag that set a description's field, if the user gave it: for
-    /// error messages in the user's words.
-    fn flag_for(&self, field: &str) -> Option<&'static str> {
-        let given = |o: bool, flag| o.then_some(flag);
-        match field {
-            "payload_kg" | "payload event kg" => given(self.payload.is_some(), "--payload"),
-            "payload event at_s" => given(self.payload_at.is_some(), "--payload-at"),
-            "duration_s" => given(self.duration.is_some(), "--duration"),
-            "dt_s" => given(self.dt.is_some(), "--dt"),
-            "substeps" => given(self.substeps.is_some(), "--substeps"),
-            "control steps" | "plant steps" => match (self.duration, self.dt) {
-                (Some(_), Some(_)) => Some("--duration and --dt"),
-                (Some(_), None) => Some("--duration"),
-                (None, Some(_)) => Some("--dt"),
-                (None, None) => given(self.substeps.is_some(), "--substeps"),
-            },
-            "switch_at_s" => given(self.switch_at.is_some(), "--switch-at"),
-            "pick-place cycle_s" => match (self.trajectory.is_some(), self.dt.is_some()) {
-                (true, true) => Some("--trajectory and --dt"),
-                (true, false) => Some("--trajectory"),
-                (false, true) => Some("--dt"),
-                (false, false) => None,
-            },
-            "noise q_std_rad" | "noise qd_std_rad_s" => given(self.noise.is_some(), "--noise"),
-            "actuator torque_limit_nm" => given(self.torque_limit.is_some(), "--torque-limit"),
-            "actuator slew_nm_per_s" => given(self.slew.is_some(), "--slew"),
-            "actuator encoder_counts" => given(self.encoder_counts.is_some(), "--encoder-counts"),
-            "actuator delay_periods" => given(self.delay.is_some(), "--delay"),
-            "drive ticks" => given(self.drive_ticks.is_some(), "--drive-ticks"),
-            _ => None,
-        }
+    /// The flags that set a description's field, if the user gave them:
+    /// for error messages in the user's words (which inputs set which
+    /// field is `delta_run::set_by`'s table).
+    fn flag_for(&self, field: &str) -> Option<String> {
+        let flags: Vec<&str> = delta_run::set_by(field, |i| self.gives(i))
+            .into_iter()
+            .map(flag)
+            .collect();
+        (!flags.is_empty()).then(|| flags.join(" and "))
     }
 
     /// What to change when a field the user did not give is out of range
@@ -236,5 +214,47 @@ impl crate::Flags for ScenarioArgs {
             }
             _ => None,
         }
+    }
+}
+
+impl ScenarioArgs {
+    /// Whether the user gave the flag of `input`.
+    fn gives(&self, input: RunInput) -> bool {
+        use RunInput::*;
+        match input {
+            Payload => self.payload.is_some(),
+            PayloadAt => self.payload_at.is_some(),
+            Duration => self.duration.is_some(),
+            Dt => self.dt.is_some(),
+            Substeps => self.substeps.is_some(),
+            SwitchAt => self.switch_at.is_some(),
+            Trajectory => self.trajectory.is_some(),
+            Noise => self.noise.is_some(),
+            TorqueLimit => self.torque_limit.is_some(),
+            Slew => self.slew.is_some(),
+            EncoderCounts => self.encoder_counts.is_some(),
+            Delay => self.delay.is_some(),
+            DriveTicks => self.drive_ticks.is_some(),
+        }
+    }
+}
+
+/// The flag of `input`, as the user types it.
+fn flag(input: RunInput) -> &'static str {
+    use RunInput::*;
+    match input {
+        Payload => "--payload",
+        PayloadAt => "--payload-at",
+        Duration => "--duration",
+        Dt => "--dt",
+        Substeps => "--substeps",
+        SwitchAt => "--switch-at",
+        Trajectory => "--trajectory",
+        Noise => "--noise",
+        TorqueLimit => "--torque-limit",
+        Slew => "--slew",
+        EncoderCounts => "--encoder-counts",
+        Delay => "--delay",
+        DriveTicks => "--drive-ticks",
     }
 }

@@ -281,8 +281,9 @@ pub struct Fail {
 /// Which of a command's flags set what an error names, for messages in the
 /// user's words ("(set by --payload)").
 pub trait Flags {
-    /// The flag that set a description's `field`, if the user gave it.
-    fn flag_for(&self, field: &str) -> Option<&'static str>;
+    /// The flag (or flags, "--duration and --dt") that set a
+    /// description's `field`, if the user gave it.
+    fn flag_for(&self, field: &str) -> Option<String>;
     /// The flag that gave a sweep's `axis`.
     fn axis_flag(&self, _axis: &str) -> Option<&'static str> {
         None
@@ -296,7 +297,7 @@ pub trait Flags {
 
 /// No flag sets anything (the inputs are files).
 impl Flags for () {
-    fn flag_for(&self, _: &str) -> Option<&'static str> {
+    fn flag_for(&self, _: &str) -> Option<String> {
         None
     }
 }
@@ -304,16 +305,16 @@ impl Flags for () {
 /// A command's own table, field → flag (a field it sets only from a flag
 /// the user gave).
 impl<const N: usize> Flags for [(&'static str, &'static str); N] {
-    fn flag_for(&self, field: &str) -> Option<&'static str> {
+    fn flag_for(&self, field: &str) -> Option<String> {
         self.iter()
             .find(|(f, _)| *f == field)
-            .map(|&(_, flag)| flag)
+            .map(|&(_, flag)| flag.into())
     }
 }
 
 /// The first of two that knows.
 impl<A: Flags, B: Flags> Flags for (&A, B) {
-    fn flag_for(&self, field: &str) -> Option<&'static str> {
+    fn flag_for(&self, field: &str) -> Option<String> {
         self.0.flag_for(field).or_else(|| self.1.flag_for(field))
     }
     fn axis_flag(&self, axis: &str) -> Option<&'static str> {

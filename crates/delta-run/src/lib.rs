@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod compare;
+mod inputs;
 mod outputs;
 mod overrides;
 mod paper;
@@ -12,6 +13,7 @@ mod sweep;
 pub use compare::*;
 /// How a log is compressed ([`Outputs::log_compression`]).
 pub use delta_log::LogCompression;
+pub use inputs::*;
 pub use outputs::*;
 pub use overrides::*;
 pub use paper::*;

@@ -154,3 +154,128 @@ fn run_files_load_as_toml_or_json() {
     let e = load_spec(&d.join("bad.toml")).unwrap_err().to_string();
     assert!(e.contains("bad.toml") && e.contains("line 1"), "{e}");
 }
+
+/// Every input a user names, given alone out of its range, is refused by
+/// the description's checks with a field that `set_by` traces back to that
+/// input and no other: the CLI's "(set by --flag)" and Python's "(set by
+/// `keyword`)" name what the user typed, whatever field names the checks
+/// use.
+#[test]
+fn each_input_out_of_range_is_traced_back_to_it() {
+    use delta_run::{RunInput, set_by};
+    let bad: Vec<(RunInput, RunOverrides)> = vec![
+        (
+            RunInput::Payload,
+            RunOverrides {
+                payload_kg: Some(-1.0),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::PayloadAt,
+            RunOverrides {
+                payload_kg: Some(1.0),
+                payload_at_s: Some(-1.0),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::Duration,
+            RunOverrides {
+                duration_s: Some(f64::NAN),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::Dt,
+            RunOverrides {
+                dt_s: Some(0.0),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::Substeps,
+            RunOverrides {
+                substeps: Some(0),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::SwitchAt,
+            RunOverrides {
+                switch_at_s: Some(-1.0),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::Trajectory,
+            RunOverrides {
+                trajectory: Some(parse_trajectory("pick-place:0.0001").unwrap()),
+                ..Default::default()
+            },
+        ),
+        (
+            RunInput::Noise,
+            RunOverrides {
+                noise_q_std_rad: Some(-1.0),
+                ..Default::default()
+            },
+        ),
+        (RunInput::TorqueLimit, {
+            let mut o = RunOverrides::default();
+            o.actuator.torque_limit_nm = Some(-1.0);
+            o
+        }),
+        (RunInput::Slew, {
+            let mut o = RunOverrides::default();
+            o.actuator.slew_nm_per_s = Some(-1.0);
+            o
+        }),
+        (RunInput::EncoderCounts, {
+            let mut o = RunOverrides::default();
+            o.actuator.encoder_counts = Some(1);
+            o
+        }),
+        (RunInput::Delay, {
+            let mut o = RunOverrides::default();
+            o.actuator.delay_periods = Some(1_000_000);
+            o
+        }),
+        (RunInput::DriveTicks, {
+            let mut o = RunOverrides::default();
+            o.drive.kind = Some(ControllerKind::Pd);
+            o.drive.ticks = Some(0);
+            o
+        }),
+    ];
+    for (input, o) in bad {
+        assert!(o.gives(input), "{input:?}");
+        let e = o
+            .spec()
+            .and_then(|s| s.validate().map(|_| ()))
+            .expect_err(&format!("{input:?} out of range is refused"));
+        let Error::InvalidParam { field, .. } = &e else {
+            panic!("{input:?}: {e}");
+        };
+        assert_eq!(set_by(field, |i| o.gives(i)), [input], "{input:?}: {e}");
+    }
+    // Both inputs that make the step count, where both are given.
+    let both = RunOverrides {
+        duration_s: Some(1e6),
+        dt_s: Some(1e-5),
+        ..Default::default()
+    };
+    let e = both
+        .spec()
+        .and_then(|s| s.validate().map(|_| ()))
+        .unwrap_err();
+    let Error::InvalidParam { field, .. } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(
+        set_by(field, |i| both.gives(i)),
+        [RunInput::Duration, RunInput::Dt]
+    );
+    // A value from the base description is no input's.
+    assert!(set_by("duration_s", |i| RunOverrides::default().gives(i)).is_empty());
+}

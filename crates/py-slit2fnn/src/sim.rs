@@ -6,7 +6,7 @@ use crate::convert::{dict_to_json, from_json, to_json, value_error};
 use crate::robot::PyDeltaRobot;
 use crate::user::{PyController, PyTrajectory, Raised};
 use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
-use delta_run::{Base, Job, Outcome, Outputs, RunOverrides};
+use delta_run::{Base, Job, Outcome, Outputs, RunInput, RunOverrides};
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
 use pyo3::exceptions::PyTypeError;
@@ -293,6 +293,44 @@ pub(crate) fn parse_with(
     Ok((o, out, user))
 }
 
+/// A run's error in the user's words: where keywords the user gave set
+/// the field an invalid parameter names, "(set by `duration`)" (which
+/// inputs set which field is `delta_run::set_by`'s table).
+pub(crate) fn run_error(e: delta_dyn::Error, over: &RunOverrides) -> PyErr {
+    let keys: Vec<String> = match &e {
+        delta_dyn::Error::InvalidParam { field, .. } => delta_run::set_by(field, |i| over.gives(i))
+            .into_iter()
+            .map(|i| format!("`{}`", keyword(i)))
+            .collect(),
+        _ => Vec::new(),
+    };
+    if keys.is_empty() {
+        value_error(e)
+    } else {
+        value_error(format!("{e} (set by {})", keys.join(" and ")))
+    }
+}
+
+/// The keyword of `input`, as [`parse_with`] takes it.
+fn keyword(input: RunInput) -> &'static str {
+    use RunInput::*;
+    match input {
+        Payload => "payload",
+        PayloadAt => "payload_at",
+        Duration => "duration",
+        Dt => "dt",
+        Substeps => "substeps",
+        SwitchAt => "switch_at",
+        Trajectory => "trajectory",
+        Noise => "noise",
+        TorqueLimit => "torque_limit",
+        Slew => "slew",
+        EncoderCounts => "encoder_counts",
+        Delay => "delay",
+        DriveTicks => "drive_ticks",
+    }
+}
+
 fn spec_dict<'py>(py: Python<'py>, spec: &RunSpec) -> PyResult<Bound<'py, PyAny>> {
     from_json(py, &serde_json::to_value(spec).map_err(value_error)?)
 }
@@ -363,9 +401,9 @@ pub(crate) fn simulate<'py>(
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (over, outputs, user) = parse(spec, options)?;
-    let spec = user.complete(over.spec().map_err(value_error)?)?;
+    let spec = user.complete(over.spec().map_err(|e| run_error(e, &over))?)?;
     // User code's own exception wins over the error it caused.
-    let raised = |e: delta_dyn::Error| user.raised.take().unwrap_or_else(|| value_error(e));
+    let raised = |e: delta_dyn::Error| user.raised.take().unwrap_or_else(|| run_error(e, &over));
     let has_trajectory_fn = user.trajectory.is_some();
     let valid = match user.trajectory {
         Some(f) => delta_dyn::ValidRun::with_trajectory(spec.clone(), std::sync::Arc::new(f)),
@@ -517,5 +555,8 @@ pub(crate) fn run_spec<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (over, _, user) = parse(spec, options)?;
     user.none("a run description")?;
-    spec_dict(py, &user.complete(over.spec().map_err(value_error)?)?)
+    spec_dict(
+        py,
+        &user.complete(over.spec().map_err(|e| run_error(e, &over))?)?,
+    )
 }

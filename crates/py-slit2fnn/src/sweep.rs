@@ -77,7 +77,7 @@ pub(crate) fn sweep_plan(
             "a sweep's outputs are `out` and `mcap_dir`, not `mcap`, `summary` or `plots`",
         ));
     }
-    let base = over.spec().map_err(value_error)?;
+    let base = over.spec().map_err(|e| crate::sim::run_error(e, &over))?;
     let plan = SweepPlan {
         controllers: if controllers.is_empty() {
             vec![base.controller.kind()]

@@ -40,6 +40,30 @@ def test_a_bad_keyword_value_names_the_keyword():
         slit2fnn.DeltaRobot(arm_mass_kg=float("inf"))
 
 
+@pytest.mark.parametrize(
+    "kw, by",
+    [
+        (dict(duration=float("nan")), "`duration`"),
+        (dict(dt=0.0), "`dt`"),
+        (dict(duration=1e6, dt=1e-5), "`duration` and `dt`"),
+        (dict(payload=1.0, payload_at=-1.0), "`payload_at`"),
+        (dict(trajectory="pick-place:0.0001"), "`trajectory`"),
+        (dict(torque_limit=-1.0), "`torque_limit`"),
+        (dict(drive="pd", drive_ticks=0), "`drive_ticks`"),
+    ],
+)
+def test_a_run_keyword_out_of_range_is_named_as_typed(kw, by):
+    # The checks name the description's field (`duration_s`); the message
+    # also names the keyword that set it.
+    with pytest.raises(ValueError) as e:
+        slit2fnn.simulate(**kw)
+    assert str(e.value).endswith(f"(set by {by})"), str(e.value)
+    # A value from a description the user gave whole is the description's.
+    with pytest.raises(ValueError) as e:
+        slit2fnn.simulate({**slit2fnn.run_spec(), "duration_s": -1.0})
+    assert "duration_s" in str(e.value) and "set by" not in str(e.value)
+
+
 def test_the_step_refuses_long_steps_and_keeps_its_state():
     j = slit2fnn.Slit2fnn()
     before = j.state

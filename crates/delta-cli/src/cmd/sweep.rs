@@ -22,9 +22,9 @@ struct SweepFlags {
 }
 
 impl crate::Flags for SweepFlags {
-    fn flag_for(&self, field: &str) -> Option<&'static str> {
+    fn flag_for(&self, field: &str) -> Option<String> {
         let counted = field == "monte_carlo" || field == "runs (points x controllers)";
-        (counted && self.monte_carlo).then_some("--monte-carlo")
+        (counted && self.monte_carlo).then(|| "--monte-carlo".into())
     }
     fn axis_flag(&self, axis: &str) -> Option<&'static str> {
         Some(match axis {
