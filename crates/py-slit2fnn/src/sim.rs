@@ -9,7 +9,7 @@ use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
 use delta_run::{Base, Job, Outcome, Outputs, RunInput, RunOverrides};
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
@@ -70,12 +70,59 @@ pub(crate) fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
         .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a path (str or os.PathLike)")))
 }
 
-pub(crate) fn number<T: for<'a> FromPyObject<'a, 'a>>(
+/// A keyword's number: a `TypeError` for what is not a number, a
+/// `ValueError` naming the values the keyword takes for a number it cannot
+/// hold (a negative or huge count, a fraction where a count is asked).
+pub(crate) fn number<T: Holds + for<'a> FromPyObject<'a, 'a>>(
     key: &str,
     v: &Bound<'_, PyAny>,
 ) -> PyResult<T> {
-    v.extract()
-        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a number")))
+    v.extract().map_err(|_| {
+        let numeric = ["__index__", "__float__"]
+            .iter()
+            .any(|m| v.hasattr(*m).unwrap_or(false));
+        if !numeric {
+            return PyTypeError::new_err(format!("`{key}` must be a number"));
+        }
+        // An integer's text can be thousands of digits (or refused).
+        let text = v.str().map(|t| t.to_string()).unwrap_or_default();
+        let given = if text.is_empty() || text.chars().count() > 32 {
+            String::new()
+        } else {
+            format!(" = {text}")
+        };
+        PyValueError::new_err(format!("`{key}`{given} is not {}", T::holds()))
+    })
+}
+
+/// The values a keyword's number type holds, for [`number`]'s message.
+pub(crate) trait Holds {
+    /// The values, in words ("an int in 0..=4294967295").
+    fn holds() -> String;
+}
+
+impl Holds for f64 {
+    fn holds() -> String {
+        format!("a number within ±{:e}", f64::MAX)
+    }
+}
+
+impl Holds for u32 {
+    fn holds() -> String {
+        format!("an int in 0..={}", u32::MAX)
+    }
+}
+
+impl Holds for u64 {
+    fn holds() -> String {
+        format!("an int in 0..={}", u64::MAX)
+    }
+}
+
+impl Holds for usize {
+    fn holds() -> String {
+        format!("an int in 0..={}", usize::MAX)
+    }
 }
 
 /// What a run takes from Python besides its description: the caller's own
@@ -410,7 +457,14 @@ pub(crate) fn simulate<'py>(
         None => spec.clone().validate(),
     }
     .map_err(raised)?;
-    let job = Job::new(valid, &outputs).map_err(value_error)?;
+    // The outputs' one checked number is the log rate, set only by its keyword.
+    let job = Job::new(valid, &outputs).map_err(|e| match &e {
+        delta_dyn::Error::InvalidParam {
+            field: "log_rate_hz",
+            ..
+        } => value_error(format!("{e} (set by `log_rate`)")),
+        _ => value_error(e),
+    })?;
     let mut rec = Recorder::new();
     // With Python code in the loop, the loop runs here with the GIL held
     // (the code looks for Ctrl-C itself); otherwise on a worker thread with

@@ -64,6 +64,27 @@ def test_a_run_keyword_out_of_range_is_named_as_typed(kw, by):
     assert "duration_s" in str(e.value) and "set by" not in str(e.value)
 
 
+@pytest.mark.parametrize(
+    "kw, error, message",
+    [
+        (dict(seed=-1), ValueError, f"`seed` = -1 is not an int in 0..={2**64 - 1}"),
+        (dict(seed=2**70), ValueError, f"`seed` = {2**70} is not an int in 0..={2**64 - 1}"),
+        (dict(substeps=2**40), ValueError, f"`substeps` = {2**40} is not an int in 0..={2**32 - 1}"),
+        (dict(delay=np.int64(-1)), ValueError, f"`delay` = -1 is not an int in 0..={2**32 - 1}"),
+        (dict(substeps=1.5), ValueError, f"`substeps` = 1.5 is not an int in 0..={2**32 - 1}"),
+        # Too many digits to show: the keyword and the range only.
+        (dict(seed=10**100), ValueError, f"`seed` is not an int in 0..={2**64 - 1}"),
+        (dict(payload=10**400), ValueError, "`payload` is not a number within ±1.7976931348623157e308"),
+        (dict(seed="7"), TypeError, "`seed` must be a number"),
+        (dict(log_rate=0), ValueError, "(set by `log_rate`)"),
+    ],
+)
+def test_a_number_a_keyword_cannot_take_is_named_with_its_range(kw, error, message):
+    with pytest.raises(error) as e:
+        slit2fnn.simulate(duration=0.02, **kw)
+    assert str(e.value).endswith(message), str(e.value)
+
+
 def test_the_step_refuses_long_steps_and_keeps_its_state():
     j = slit2fnn.Slit2fnn()
     before = j.state
