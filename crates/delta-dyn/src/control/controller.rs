@@ -113,6 +113,18 @@ pub struct NetworkView {
     pub q: f64,
 }
 
+impl<const I: usize, const J: usize> From<&it2fnn::Params<f64, I, J>> for NetworkView {
+    /// The view of a network's parameters, whatever its MF grid.
+    fn from(p: &it2fnn::Params<f64, I, J>) -> Self {
+        NetworkView {
+            mf_e: p.mf_e.to_vec(),
+            mf_de: p.mf_de.to_vec(),
+            f: p.f.iter().map(|row| row.to_vec()).collect(),
+            q: p.q,
+        }
+    }
+}
+
 impl NetworkView {
     /// Lower and upper membership of input `input` (0 for `e`, 1 for `ė`)
     /// in its MF `k` (0-based) at `x`: the crate's own formulas

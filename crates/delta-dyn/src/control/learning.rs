@@ -137,15 +137,12 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
     }
 
     fn networks(&self) -> Option<[crate::NetworkView; 3]> {
-        Some(self.joints.joints().each_ref().map(|c| {
-            let p = c.params();
-            crate::NetworkView {
-                mf_e: p.mf_e.to_vec(),
-                mf_de: p.mf_de.to_vec(),
-                f: p.f.iter().map(|row| row.to_vec()).collect(),
-                q: p.q,
-            }
-        }))
+        Some(
+            self.joints
+                .joints()
+                .each_ref()
+                .map(|c| crate::NetworkView::from(c.params())),
+        )
     }
 
     fn learns(&self) -> bool {
