@@ -12,6 +12,43 @@ pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A crate's type from the JSON of a Python value; the error names the
+/// field where it failed, under `key` when given: "`spec.duration_s`:
+/// invalid type: string \"a\", expected f64" (serde alone says where
+/// only for text it parsed itself).
+pub(crate) fn deserialize<T: serde::de::DeserializeOwned>(
+    key: Option<&str>,
+    v: Value,
+) -> Result<T, String> {
+    use serde_path_to_error::Segment;
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let mut segments: Vec<&Segment> = e.path().iter().collect();
+        let message = e.inner().to_string();
+        // The message of an unknown field names it; the path is where it is.
+        if message.starts_with("unknown field") {
+            segments.pop();
+        }
+        let mut at = key.unwrap_or_default().to_string();
+        for s in segments {
+            match s {
+                Segment::Seq { index } => at.push_str(&format!("[{index}]")),
+                Segment::Map { key } | Segment::Enum { variant: key } => {
+                    if !at.is_empty() {
+                        at.push('.');
+                    }
+                    at.push_str(key);
+                }
+                Segment::Unknown => at.push_str(".?"),
+            }
+        }
+        if at.is_empty() {
+            message
+        } else {
+            format!("`{at}`: {message}")
+        }
+    })
+}
+
 /// A Python value (number, bool, string, list/tuple, dict, None, numpy
 /// array) as JSON, for serde.
 pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
@@ -22,8 +59,25 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         return Ok(Value::Bool(obj.extract()?));
     }
     if obj.is_instance_of::<PyInt>() {
-        let v: i64 = obj.extract()?;
-        return Ok(Value::from(v));
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(Value::from(v));
+        }
+        if let Ok(v) = obj.extract::<u64>() {
+            return Ok(Value::from(v));
+        }
+        // Past 64 bits, the number a float holds, as JSON would read it.
+        return obj
+            .extract::<f64>()
+            .ok()
+            .and_then(serde_json::Number::from_f64)
+            .map(Value::Number)
+            .ok_or_else(|| {
+                let what = shown(obj).unwrap_or_else(|| {
+                    let bits = obj.call_method0("bit_length").map(|b| b.to_string());
+                    format!("an int of {} bits", bits.unwrap_or_default())
+                });
+                PyValueError::new_err(format!("{what} is not a number within ±{:e}", f64::MAX))
+            });
     }
     if obj.is_instance_of::<PyFloat>() {
         let v: f64 = obj.extract()?;
@@ -58,6 +112,15 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         "cannot use a {} here",
         obj.get_type().name()?
     )))
+}
+
+/// A value's text as the user gave it, for a message, when it is short
+/// enough to read (an int's can be thousands of digits).
+pub(crate) fn shown(v: &Bound<'_, PyAny>) -> Option<String> {
+    v.str()
+        .ok()
+        .map(|t| t.to_string())
+        .filter(|t| !t.is_empty() && t.chars().count() <= 32)
 }
 
 /// A dict (string keys) as a JSON object.

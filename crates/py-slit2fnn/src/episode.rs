@@ -47,8 +47,9 @@ impl PyEpisode {
     #[new]
     #[pyo3(signature = (spec, residual = None))]
     fn new(spec: &Bound<'_, PyAny>, residual: Option<String>) -> PyResult<Self> {
-        let spec: RunSpec = serde_json::from_value(crate::convert::to_json(spec)?)
-            .map_err(|e| value_error(format!("spec: {e}")))?;
+        let spec: RunSpec =
+            crate::convert::deserialize(Some("spec"), crate::convert::to_json(spec)?)
+                .map_err(value_error)?;
         let residual = match residual {
             None => None,
             Some(name) => {

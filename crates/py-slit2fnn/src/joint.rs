@@ -29,6 +29,7 @@ trait Joint: Send + Sync {
     fn reset_stats(&mut self);
     fn mfs(&self) -> (usize, usize);
     fn config(&self) -> Config<f64>;
+    fn view(&self) -> delta_dyn::NetworkView;
 }
 
 fn arr1<'py, const N: usize>(py: Python<'py>, a: [f64; N]) -> Bound<'py, PyAny> {
@@ -132,7 +133,13 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
             "q",
         ];
         for k in d.keys() {
-            let k: String = k.extract()?;
+            let k: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "state's keys must be str (allowed are {}), got {}",
+                    KEYS.join(", "),
+                    crate::convert::shown(&k).unwrap_or_else(|| "another type".into())
+                ))
+            })?;
             if !KEYS.contains(&k.as_str()) {
                 return Err(PyKeyError::new_err(format!(
                     "state has an unknown key `{k}`: allowed are {}",
@@ -184,7 +191,7 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
                 p.f[i][j] = fv[[i, j]];
             }
         }
-        p.q = get(d, "q")?.extract()?;
+        p.q = crate::sim::number("q", &get(d, "q")?)?;
         self.set_params(p).map_err(value_error)
     }
 
@@ -212,6 +219,9 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
     }
     fn config(&self) -> Config<f64> {
         *Slit2fnn::config(self)
+    }
+    fn view(&self) -> delta_dyn::NetworkView {
+        self.params().into()
     }
 }
 
@@ -255,7 +265,7 @@ fn config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(usize, usize, Config<
         }
     };
     let (i, j) = (take("mfs_e")?, take("mfs_de")?);
-    let cfg: Config<f64> = serde_json::from_value(v)
+    let cfg: Config<f64> = crate::convert::deserialize(None, v)
         .map_err(|e| value_error(format!("invalid configuration: {e}")))?;
     cfg.validate().map_err(value_error)?;
     Ok((i, j, cfg))
@@ -270,6 +280,12 @@ macro_rules! joint_class {
         }
 
         impl $name {
+            /// What this joint has learned, as a run's `network_end` holds
+            /// it (for `membership_curves`).
+            pub(crate) fn view(&self) -> delta_dyn::NetworkView {
+                self.inner.view()
+            }
+
             /// This joint's settings as the three joints of a run's
             /// controller (every joint with the same settings).
             pub(crate) fn controller_spec(&self) -> delta_dyn::ControllerSpec {

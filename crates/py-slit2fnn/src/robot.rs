@@ -101,12 +101,20 @@ fn payload_ok(payload: f64) -> PyResult<()> {
 }
 
 impl PyDeltaRobot {
-    /// Parameters from keyword arguments.
-    pub(crate) fn params_from(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<DeltaParams> {
+    /// Parameters from keyword arguments, or from the dict of keyword
+    /// `key` (its errors then name it: `robot.arm_length_m`).
+    pub(crate) fn params_from(
+        key: Option<&str>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<DeltaParams> {
         match kwargs {
             None => Ok(DeltaParams::default()),
-            Some(d) => serde_json::from_value(dict_to_json(d)?)
-                .map_err(|e| value_error(format!("DeltaRobot: {e}"))),
+            Some(d) => crate::convert::deserialize(key, dict_to_json(d)?).map_err(|e| {
+                value_error(match key {
+                    Some(_) => e,
+                    None => format!("DeltaRobot: {e}"),
+                })
+            }),
         }
     }
 }
@@ -116,7 +124,7 @@ impl PyDeltaRobot {
     #[new]
     #[pyo3(signature = (**params))]
     fn new(params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let p = Self::params_from(params)?;
+        let p = Self::params_from(None, params)?;
         Ok(Self {
             robot: Delta::new(p).map_err(value_error)?,
         })

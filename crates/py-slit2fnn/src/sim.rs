@@ -2,7 +2,8 @@
 //! into the run path's description and outputs, the run made by
 //! `delta_run` (the CLI's path), returned as numpy arrays plus the report.
 
-use crate::convert::{dict_to_json, from_json, to_json, value_error};
+use crate::convert::{deserialize, dict_to_json, from_json, shown, to_json, value_error};
+use crate::joint::{PySlit2fnn, PyT1fnn};
 use crate::robot::PyDeltaRobot;
 use crate::user::{PyController, PyTrajectory, Raised};
 use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
@@ -62,7 +63,20 @@ fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> P
 /// A value of the description's JSON form (a dict, or a string for the
 /// enums), through serde.
 fn from_py<T: serde::de::DeserializeOwned>(key: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
-    serde_json::from_value(to_json(v)?).map_err(|e| value_error(format!("`{key}`: {e}")))
+    deserialize(Some(key), to_json(v)?).map_err(value_error)
+}
+
+/// A keyword's list of numbers (a list, tuple or 1-D array).
+fn numbers(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    v.extract().map_err(|_| {
+        PyTypeError::new_err(format!("`{key}` must be a list or 1-D array of numbers"))
+    })
+}
+
+/// A keyword's text: a `TypeError` naming the keyword for what is not a str.
+pub(crate) fn text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    v.extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a str")))
 }
 
 pub(crate) fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
@@ -84,13 +98,7 @@ pub(crate) fn number<T: Holds + for<'a> FromPyObject<'a, 'a>>(
         if !numeric {
             return PyTypeError::new_err(format!("`{key}` must be a number"));
         }
-        // An integer's text can be thousands of digits (or refused).
-        let text = v.str().map(|t| t.to_string()).unwrap_or_default();
-        let given = if text.is_empty() || text.chars().count() > 32 {
-            String::new()
-        } else {
-            format!(" = {text}")
-        };
+        let given = shown(v).map(|t| format!(" = {t}")).unwrap_or_default();
         PyValueError::new_err(format!("`{key}`{given} is not {}", T::holds()))
     })
 }
@@ -221,10 +229,9 @@ pub(crate) fn parse_with(
                         "give a run description (`spec`) or a `preset`, not both",
                     ));
                 }
-                let name: String = v.extract()?;
-                o.base = Base::Preset(name.parse().map_err(value_error)?);
+                o.base = Base::Preset(text(&key, v)?.parse().map_err(value_error)?);
             }
-            "name" => o.name = Some(v.extract()?),
+            "name" => o.name = Some(text(&key, v)?),
             "trajectory" => {
                 if v.is_instance_of::<PyString>() {
                     o.trajectory = Some(
@@ -250,9 +257,9 @@ pub(crate) fn parse_with(
                     o.controller = Some(name.parse().map_err(value_error)?);
                 } else if v.is_instance_of::<PyDict>() {
                     o.controller_spec = Some(from_py("controller", v)?);
-                } else if let Ok(j) = v.cast::<crate::joint::PySlit2fnn>() {
+                } else if let Ok(j) = v.cast::<PySlit2fnn>() {
                     o.controller_spec = Some(j.borrow().controller_spec());
-                } else if let Ok(j) = v.cast::<crate::joint::PyT1fnn>() {
+                } else if let Ok(j) = v.cast::<PyT1fnn>() {
                     o.controller_spec = Some(j.borrow().controller_spec());
                 } else {
                     user.controller = Some(PyController::new(v, user.raised.clone())?.ok_or_else(|| {
@@ -266,21 +273,22 @@ pub(crate) fn parse_with(
                 let d = v.cast::<PyDict>().map_err(|_| {
                     PyTypeError::new_err("`controller_config` must be a dict of sections")
                 })?;
-                let c: ControllerConfig = serde_json::from_value(dict_to_json(d)?)
-                    .map_err(|e| value_error(format!("controller_config: {e}")))?;
+                let c: ControllerConfig = deserialize(Some("controller_config"), dict_to_json(d)?)
+                    .map_err(value_error)?;
                 c.validate().map_err(value_error)?;
                 o.controller_config = Some(c);
             }
             "robot" => {
                 o.robot = Some(match v.cast::<PyDeltaRobot>() {
                     Ok(r) => r.get().robot.params().clone(),
-                    Err(_) => {
-                        PyDeltaRobot::params_from(Some(v.cast::<PyDict>().map_err(|_| {
+                    Err(_) => PyDeltaRobot::params_from(
+                        Some("robot"),
+                        Some(v.cast::<PyDict>().map_err(|_| {
                             PyTypeError::new_err(
                                 "`robot` must be a DeltaRobot or a dict of its parameters",
                             )
-                        })?))?
-                    }
+                        })?),
+                    )?,
                 })
             }
             "payload" => o.payload_kg = Some(number(&key, v)?),
@@ -517,24 +525,35 @@ pub(crate) fn simulate<'py>(
     Ok(d)
 }
 
-/// The membership functions of one joint's network (a dict of
-/// `network_start` / `network_end`, or `Slit2fnn.state`-like keys
-/// `mf_e`, `mf_de`) for `input` ("e", rad, or "de", rad/s): a dict of `x`
-/// (n,) and `lower`, `upper` (number of MFs, n), computed with the
-/// controller crate's own formulas (Eqs. 10–17). Without `x`, `n` points
-/// over 1.3 times the MFs' widest support.
+/// The membership functions of one joint's network (a `Slit2fnn` or
+/// `T1fnn`, or one joint's entry of a run's `network_start` /
+/// `network_end`, a dict of `mf_e`, `mf_de`, `f` and `q`) for `input`
+/// ("e", rad, or "de", rad/s): a dict of `x` (n,) and `lower`, `upper`
+/// (number of MFs, n), computed with the controller crate's own formulas
+/// (Eqs. 10–17). Without `x` (finite numbers), `n` points (2 to
+/// 1,000,000) over 1.3 times the MFs' widest support.
 #[pyfunction]
-#[pyo3(signature = (network, input = "e", x = None, n = 201))]
+#[pyo3(signature = (network, input = None, x = None, n = None))]
 pub(crate) fn membership_curves<'py>(
     py: Python<'py>,
     network: &Bound<'py, PyAny>,
-    input: &str,
-    x: Option<Vec<f64>>,
-    n: usize,
+    input: Option<&Bound<'py, PyAny>>,
+    x: Option<&Bound<'py, PyAny>>,
+    n: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let net: delta_dyn::NetworkView = serde_json::from_value(to_json(network)?)
-        .map_err(|e| value_error(format!("network: {e}")))?;
-    let which = match input {
+    let net: delta_dyn::NetworkView = if let Ok(j) = network.cast::<PySlit2fnn>() {
+        j.borrow().view()
+    } else if let Ok(j) = network.cast::<PyT1fnn>() {
+        j.borrow().view()
+    } else {
+        deserialize(Some("network"), to_json(network)?).map_err(|e| {
+            value_error(format!(
+                "`network` must be a Slit2fnn, a T1fnn or one joint's entry of a run's `network_end` ({e})"
+            ))
+        })?
+    };
+    let input = input.map(|v| text("input", v)).transpose()?;
+    let which = match input.as_deref().unwrap_or("e") {
         "e" => 0,
         "de" => 1,
         other => {
@@ -545,11 +564,28 @@ pub(crate) fn membership_curves<'py>(
     };
     let mfs = if which == 0 { &net.mf_e } else { &net.mf_de };
     let xs = match x {
-        Some(v) => v,
-        None => {
-            if n < 2 {
+        Some(v) => {
+            let xs: Vec<f64> = numbers("x", v)?;
+            if let Some(bad) = xs.iter().find(|v| !v.is_finite()) {
                 return Err(value_error(format!(
-                    "invalid parameter: `n` = {n} is outside [2, inf)"
+                    "invalid parameter: `x` holds {bad}, and its values must be finite"
+                )));
+            }
+            xs
+        }
+        None => {
+            // More points than any plot can show; a count of 10^9 would
+            // take gigabytes before the user saw anything.
+            const POINTS: std::ops::RangeInclusive<usize> = 2..=1_000_000;
+            let n = n
+                .map(|v| number::<usize>("n", v))
+                .transpose()?
+                .unwrap_or(201);
+            if !POINTS.contains(&n) {
+                return Err(value_error(format!(
+                    "invalid parameter: `n` = {n} is outside {}..={}",
+                    POINTS.start(),
+                    POINTS.end()
                 )));
             }
             let half = 1.3

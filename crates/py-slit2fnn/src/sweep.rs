@@ -3,7 +3,7 @@
 //! run through `delta_run`, the GIL released, one row dict per run. The
 //! scheduling (threads, Dask) is Python's.
 
-use crate::convert::{from_json, to_json, value_error};
+use crate::convert::{deserialize, from_json, to_json, value_error};
 use crate::sim::{number, parse_with};
 use delta_dyn::{Cancel, ControllerKind, Error, RunSpec, WorkspaceChecks};
 use delta_run::{Axis, Row, SweepAxes, SweepPlan, SweepPoint, sweep_row};
@@ -51,7 +51,11 @@ pub(crate) fn sweep_plan(
                         .map(|s| s.trim().to_string())
                         .collect()
                 } else {
-                    v.extract()?
+                    v.extract().map_err(|_| {
+                        PyTypeError::new_err(
+                            "`controllers` must be a list of names or a string like `pd,slit2fnn`",
+                        )
+                    })?
                 };
                 controllers = names
                     .iter()
@@ -200,9 +204,9 @@ pub(crate) fn run_rows<'py>(
             let parsed = if s.is_instance_of::<PyString>() {
                 RunSpec::from_json_str(&s.extract::<String>()?)
             } else {
-                serde_json::from_value(to_json(s)?).map_err(|e| Error::Parse {
+                deserialize(None, to_json(s)?).map_err(|message| Error::Parse {
                     path: format!("run {id}"),
-                    message: e.to_string(),
+                    message,
                 })
             };
             Ok((*id, parsed))

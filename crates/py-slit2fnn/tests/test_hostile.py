@@ -85,6 +85,94 @@ def test_a_number_a_keyword_cannot_take_is_named_with_its_range(kw, error, messa
     assert str(e.value).endswith(message), str(e.value)
 
 
+def _state_with(key, value):
+    j = slit2fnn.Slit2fnn()
+    s = dict(j.state)
+    s[key] = value
+    j.load_state(s)
+
+
+def _with_spec_file(tmp_path, text):
+    f = tmp_path / "specs.jsonl"
+    f.write_text(text)
+    return slit2fnn.sweep(os.fspath(f))
+
+
+SHORT = dict(preset="sim1", duration=0.02, controllers="pd")
+
+
+@pytest.mark.parametrize(
+    "call, error, message",
+    [
+        # A str keyword given something else.
+        (lambda: slit2fnn.simulate(duration=0.02, name=3), TypeError, "`name` must be a str"),
+        (lambda: slit2fnn.simulate(preset=3), TypeError, "`preset` must be a str"),
+        (lambda: slit2fnn.sweep_plan(controllers=[1]), TypeError,
+         "`controllers` must be a list of names or a string like `pd,slit2fnn`"),
+        (lambda: slit2fnn.sweep_specs(3), TypeError, "`plan_json` must be the JSON text of sweep_plan(...), got 3"),
+        # A dict's field of the wrong type, named by its path.
+        (lambda: slit2fnn.simulate(spec={"duration_s": "a"}), ValueError,
+         '`spec.duration_s`: invalid type: string "a", expected f64'),
+        (lambda: slit2fnn.simulate(duration=0.02, robot={"shoulder_angles_deg": [0, "a", 240]}), ValueError,
+         '`robot.shoulder_angles_deg[1]`: invalid type: string "a", expected f64'),
+        (lambda: slit2fnn.simulate(duration=0.02, controller_config={"pd": {"kp": "a"}}), ValueError,
+         '`controller_config.pd.kp`: invalid type: string "a", expected f64'),
+        (lambda: slit2fnn.Slit2fnn(kp="a"), ValueError, '`kp`: invalid type: string "a", expected f64'),
+        (lambda: slit2fnn.DeltaRobot(arm_length_m="a"), ValueError, '`arm_length_m`: invalid type: string "a"'),
+        # An unknown field: where it is, and its name once.
+        (lambda: slit2fnn.simulate(spec={"nope": 1}), ValueError, "`spec`: unknown field `nope`, expected one of"),
+        # An int no number holds (a float overflows at 2**1024).
+        (lambda: slit2fnn.Slit2fnn(kp=2**1400), ValueError,
+         "`kp`: an int of 1401 bits is not a number within ±1.7976931348623157e308"),
+        # A network's state.
+        (lambda: _state_with("q", "x"), TypeError, "`q` must be a number"),
+        (lambda: _state_with(3, 0.5), TypeError, "state's keys must be str (allowed are c_e_lower"),
+        # The curves' points.
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=0), ValueError,
+         "`n` = 0 is outside 2..=1000000"),
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=10**9), ValueError,
+         "`n` = 1000000000 is outside 2..=1000000"),
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x=[0.0, math.nan]), ValueError,
+         "`x` holds NaN, and its values must be finite"),
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x="a"), TypeError,
+         "`x` must be a list or 1-D array of numbers"),
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), input=3), TypeError, "`input` must be a str"),
+        (lambda: slit2fnn.membership_curves(3), ValueError, "`network` must be a Slit2fnn, a T1fnn or one joint's"),
+        # A sweep's own keywords.
+        (lambda: slit2fnn.sweep(threads="a", **SHORT), TypeError, "`threads` must be an int, got 'a'"),
+        (lambda: slit2fnn.sweep(threads=0, **SHORT), ValueError, "`threads` = 0 is outside [1, inf)"),
+        (lambda: slit2fnn.sweep(batch_size=1.5, **SHORT), TypeError, "`batch_size` must be an int, got 1.5"),
+        (lambda: slit2fnn.sweep(out=3, **SHORT), TypeError, "`out` must be a path (str or os.PathLike), got 3"),
+        (lambda: slit2fnn.sweep(3), TypeError, "`specs` must be run descriptions (dicts), an iterable of them"),
+        (lambda: slit2fnn.compare(["pd"], scenarios=3), TypeError,
+         "`scenarios` must be preset names, run descriptions (dicts) or files, got 3"),
+    ],
+)
+def test_a_wrong_type_or_field_is_named_as_given(call, error, message):
+    with pytest.raises(error) as e:
+        call()
+    assert message in str(e.value), str(e.value)
+    # One line: the input and what it takes.
+    assert "\n" not in str(e.value)
+
+
+def test_a_specs_file_line_that_is_not_json_is_named_by_file_and_line(tmp_path):
+    with pytest.raises(ValueError) as e:
+        _with_spec_file(tmp_path, '{"run": 0, "spec": {}}\n\n{not json\n')
+    assert str(e.value).startswith(f"{tmp_path / 'specs.jsonl'} line 3: not a JSON run description"), str(e.value)
+
+
+@pytest.mark.parametrize("option", ["--threads", "--batch-size", "--local"])
+def test_the_sweep_command_refuses_a_count_below_one(tmp_path, option):
+    import subprocess
+
+    r = subprocess.run([sys.executable, "-m", "slit2fnn.sweep", "--out", str(tmp_path / "r.csv"), "--preset",
+                        "sim1", "--duration", "0.02", option, "0"], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert f"argument {option}: '0' is outside [1, inf)" in r.stderr, r.stderr
+    assert not (tmp_path / "r.csv").exists()
+
+
 def test_the_step_refuses_long_steps_and_keeps_its_state():
     j = slit2fnn.Slit2fnn()
     before = j.state

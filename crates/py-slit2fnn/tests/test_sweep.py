@@ -108,6 +108,13 @@ def test_a_failing_run_is_a_row_with_its_error_and_the_sweep_finishes(tmp_path):
     assert rows[0]["rmse_joint1_rad"] == rows[2]["rmse_joint1_rad"]
 
 
+def test_one_run_description_is_a_sweep_of_one_run():
+    spec = slit2fnn.run_spec(preset="sim1", duration=0.2)
+    one, listed = slit2fnn.sweep(spec), slit2fnn.sweep([spec])
+    assert len(one) == 1 and one[0]["error"] is None
+    assert one == listed
+
+
 def test_an_interrupted_sweep_resumes_to_exactly_the_full_set(tmp_path):
     want = slit2fnn.sweep(**PLAN)
     out = tmp_path / "rows.csv"

@@ -181,3 +181,31 @@ def test_what_was_learned_is_visible():
     assert np.all(curves["lower"] <= curves["upper"] + 1e-15)
     with pytest.raises(ValueError, match="input"):
         slit2fnn.membership_curves(end[1], "x")
+
+
+def test_the_curves_of_a_controller_are_those_of_its_state_in_a_run():
+    # A Slit2fnn's curves are those of the same network as a run reports it.
+    j = slit2fnn.Slit2fnn(c0_e=0.3)
+    for _ in range(50):
+        j.step(0.05, -0.2, 1e-3)
+    s = j.state
+    view = {
+        "mf_e": [dict(c_lower=s["c_e_lower"][k], c_upper=s["c_e_upper"][k], alpha_lower=s["alpha_e_lower"][k],
+                      alpha_upper=s["alpha_e_upper"][k]) for k in range(2)],
+        "mf_de": [dict(c_lower=s["c_de_lower"][k], c_upper=s["c_de_upper"][k], alpha_lower=s["alpha_de_lower"][k],
+                       alpha_upper=s["alpha_de_upper"][k]) for k in range(2)],
+        "f": s["f"].tolist(),
+        "q": s["q"],
+    }
+    for inp in ("e", "de"):
+        a, b = slit2fnn.membership_curves(j, inp, n=51), slit2fnn.membership_curves(view, inp, n=51)
+        for k in ("x", "lower", "upper"):
+            assert np.array_equal(a[k], b[k])
+    assert slit2fnn.membership_curves(j, x=np.array([0.0, 0.1]))["lower"].shape == (2, 2)
+
+
+def test_compare_takes_one_controller_and_one_scenario_as_lists_of_one():
+    one = slit2fnn.compare("pd", "sim1", duration=0.02)
+    listed = slit2fnn.compare(["pd"], ["sim1"], duration=0.02)
+    assert [r["controller"] for r in one] == ["pd"]
+    assert [r["rmse_joint_rad"] for r in one] == [r["rmse_joint_rad"] for r in listed]

@@ -4,6 +4,9 @@ built-in controllers."""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
+
 from . import _native
 
 #: The report fields a row keeps (no arrays).
@@ -20,12 +23,17 @@ def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords)
     the report's figures) per run, scenario by scenario.
 
     ``controllers``: names, settings dicts, ``Slit2fnn``/``T1fnn`` objects
-    or Python controllers (anything ``simulate(controller=...)`` takes).
-    ``scenarios``: preset names, run descriptions (dicts) or files; the
-    keywords (``duration``, ``payload``, ...) apply to every scenario.
+    or Python controllers (anything ``simulate(controller=...)`` takes), or
+    one of them. ``scenarios``: preset names, run descriptions (dicts) or
+    files, or one of them; the keywords (``duration``, ``payload``, ...)
+    apply to every scenario.
     ``as_frame=True`` returns a pandas DataFrame (pandas must be
     installed), one column per joint and axis.
     """
+    controllers, scenarios = _listed(controllers), _listed(scenarios)
+    for sc in scenarios:
+        if not isinstance(sc, (str, dict, os.PathLike)):
+            raise TypeError(f"`scenarios` must be preset names, run descriptions (dicts) or files, got {sc!r:.40}")
     rows = []
     for sc in scenarios:
         base = {"preset": sc} if isinstance(sc, str) and sc in ("sim1", "sim2", "sim3") else {"spec": sc}
@@ -45,3 +53,11 @@ def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords)
             f[f"rmse_{'xyz'[j]}_m"] = r["rmse_position_m"][j]
         flat.append(f)
     return pd.DataFrame(flat)
+
+
+def _listed(value):
+    """A list of what was given: one name, settings dict, file or controller
+    object is a list of one."""
+    if isinstance(value, (str, dict, os.PathLike)) or not isinstance(value, Iterable):
+        return [value]
+    return list(value)

@@ -28,9 +28,11 @@ import argparse
 import csv
 import hashlib
 import json
+import numbers
 import os
 import sys
 import time
+from collections.abc import Iterable
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures import as_completed as _threads_completed
 
@@ -61,6 +63,8 @@ def sweep_specs(plan_json, ids=None):
     """The runs of a plan (all, or those of ``ids``) as dicts of ``run``,
     ``controller``, ``point`` and ``spec``: what ``delta-cli sweep
     --emit-specs`` writes."""
+    if not isinstance(plan_json, str):
+        raise TypeError(f"`plan_json` must be the JSON text of sweep_plan(...), got {_shown(plan_json)}")
     if ids is None:
         ids = range(_native.sweep_len(plan_json))
     return _native.sweep_specs(plan_json, list(ids))
@@ -97,8 +101,12 @@ class _Work:
     @staticmethod
     def _items(specs):
         if isinstance(specs, (str, os.PathLike)):
-            with open(specs, encoding="utf-8") as f:
-                specs = [json.loads(line) for line in f if line.strip()]
+            specs = _spec_lines(specs)
+        elif isinstance(specs, dict):
+            specs = [specs]
+        elif not isinstance(specs, Iterable):
+            raise TypeError(f"`specs` must be run descriptions (dicts), an iterable of them or the path "
+                            f"of a `delta-cli sweep --emit-specs` file, got {_shown(specs)}")
         seen = set()
         for k, s in enumerate(specs):
             # A line of `delta-cli sweep --emit-specs` carries its run id.
@@ -110,6 +118,53 @@ class _Work:
                 raise ValueError(f"run {run} is given twice")
             seen.add(run)
             yield run, s if isinstance(s, str) else json.dumps(s)
+
+
+def _spec_lines(path):
+    """The runs of a `delta-cli sweep --emit-specs` file, a JSON value a line."""
+    runs = []
+    with open(path, encoding="utf-8") as f:
+        for n, line in enumerate(f, 1):
+            if line.strip():
+                try:
+                    runs.append(json.loads(line))
+                except ValueError as e:
+                    raise ValueError(f"{os.fspath(path)} line {n}: not a JSON run description ({e})") from None
+    return runs
+
+
+def _shown(value):
+    """A value as the user gave it, for a message, cut where it is long."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _path(name, value):
+    """A path keyword: a str or os.PathLike of text."""
+    path = os.fspath(value) if isinstance(value, (str, os.PathLike)) else None
+    if not isinstance(path, str):
+        raise TypeError(f"`{name}` must be a path (str or os.PathLike), got {_shown(value)}")
+    return path
+
+
+def _count(name, value):
+    """A count keyword (threads, runs per batch): an int of at least 1."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"`{name}` must be an int, got {_shown(value)}")
+    if value < 1:
+        raise ValueError(f"invalid parameter: `{name}` = {value} is outside [1, inf)")
+    return int(value)
+
+
+def _count_arg(text):
+    """argparse's type for a count option: an int of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an int") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is outside [1, inf)")
+    return value
 
 
 def _parse_csv_row(r):
@@ -132,7 +187,7 @@ class _RowFile:
     dropped), read for the runs already done, appended to batch by batch."""
 
     def __init__(self, out, fingerprint, runs):
-        self.path = os.fspath(out)
+        self.path = _path("out", out)
         # CSV or JSON lines by the name, by the CLI's rule (another
         # extension is a ValueError before any run).
         self.json = _native.sweep_row_format(self.path) == "jsonl"
@@ -220,7 +275,7 @@ def sweep(specs=None, *, client=None, out=None, mcap_dir=None, batch_size=DEFAUL
           threads=None, progress=None, **options):
     """Runs a sweep and returns its rows (dicts, in run order).
 
-    ``specs``: run descriptions (dicts, an iterable of them, or the path of a
+    ``specs``: run descriptions (a dict, an iterable of them, or the path of a
     ``delta-cli sweep --emit-specs`` file); without them the keywords make a
     plan (see :func:`sweep_plan`), expanded like ``delta-cli sweep``.
     ``client``: a ``dask.distributed.Client``; without one, ``threads`` threads
@@ -232,11 +287,11 @@ def sweep(specs=None, *, client=None, out=None, mcap_dir=None, batch_size=DEFAUL
     standard error (the default on a terminal), or a callable
     ``progress(done, total)``.
     """
-    if batch_size < 1:
-        raise ValueError(f"invalid parameter: `batch_size` = {batch_size} is outside [1, inf)")
+    batch_size = _count("batch_size", batch_size)
+    threads = None if threads is None else _count("threads", threads)
     work = _Work(specs, options)
     if mcap_dir is not None:
-        mcap_dir = os.fspath(mcap_dir)
+        mcap_dir = _path("mcap_dir", mcap_dir)
         os.makedirs(mcap_dir, exist_ok=True)
     rows_file = _RowFile(out, work.fingerprint, len(work.ids)) if out is not None else None
     rows = dict(rows_file.rows) if rows_file else {}
@@ -290,11 +345,11 @@ def _args(argv):
                     "Quantities are in SI units (s, kg, rad).")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://HOST:8786")
-    where.add_argument("--local", type=int, metavar="N", help="start a local Dask cluster of N worker processes")
-    p.add_argument("--threads", type=int, help="without a cluster: threads here [default: one per core]")
+    where.add_argument("--local", type=_count_arg, metavar="N", help="start a local Dask cluster of N worker processes")
+    p.add_argument("--threads", type=_count_arg, help="without a cluster: threads here [default: one per core]")
     p.add_argument("--out", required=True, help="rows file: .csv, or .jsonl for JSON lines")
     p.add_argument("--mcap-dir", help="a folder for one MCAP log per run (shared by the workers)")
-    p.add_argument("--batch-size", type=int, default=DEFAULT_BATCH, help="runs per task [default: %(default)s]")
+    p.add_argument("--batch-size", type=_count_arg, default=DEFAULT_BATCH, help="runs per task [default: %(default)s]")
     p.add_argument("--specs", metavar="FILE", help="run the descriptions of `delta-cli sweep --emit-specs`")
     base = p.add_mutually_exclusive_group()
     base.add_argument("--preset", choices=["sim1", "sim2", "sim3"], help="the paper's experiment to start from")
