@@ -106,3 +106,34 @@ def test_leaving_the_workspace_terminates():
         sgym.DeltaTrackingEnv(render_mode="human")
     with pytest.raises(ValueError, match="torque_limit"):
         sgym.DeltaTrackingEnv(torque_limit=0.0)
+
+
+def _stepped(action):
+    env = sgym.DeltaTrackingEnv(preset="sim1", duration=0.02)
+    env.reset()
+    return env.step(action)
+
+
+@pytest.mark.parametrize(
+    "call, error, message",
+    [
+        (lambda: sgym.DeltaTrackingEnv(torque_limit="a"), TypeError, "`torque_limit` must be a number, got 'a'"),
+        (lambda: sgym.DeltaTrackingEnv(torque_weight=None), TypeError, "`torque_weight` must be a number, got None"),
+        (lambda: sgym.DeltaTrackingEnv(torque_limit=10**400), ValueError,
+         "`torque_limit` is not a number within ±1.7976931348623157e308"),
+        (lambda: sgym.DeltaTrackingEnv(residual=3), TypeError, "`residual` must be a built-in controller's name"),
+        (lambda: sgym.DeltaTrackingEnv(duration=0.02).reset(options=3), TypeError,
+         "`options` must be a dict of `spec` and run_spec's keywords, got 3"),
+        (lambda: _stepped([1.0, 2.0]), ValueError, "`action` must be 3 joint torques in N·m, got an array of shape (2,)"),
+        (lambda: _stepped(["a", 0, 0]), TypeError, "`action` must be 3 joint torques in N·m, got ['a', 0, 0]"),
+    ],
+)
+def test_a_bad_argument_is_named_as_given(call, error, message):
+    with pytest.raises(error) as e:
+        call()
+    assert str(e.value) == message or str(e.value).startswith(message), str(e.value)
+
+
+def test_an_action_of_three_torques_in_any_shape_is_taken():
+    a, b = _stepped(np.full((1, 3), 0.5)), _stepped([0.5, 0.5, 0.5])
+    assert np.array_equal(a[0], b[0]) and a[1] == b[1]
