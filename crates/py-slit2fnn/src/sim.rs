@@ -115,23 +115,18 @@ impl Holds for f64 {
     }
 }
 
-impl Holds for u32 {
-    fn holds() -> String {
-        format!("an int in 0..={}", u32::MAX)
-    }
+/// The counts' types: every int from 0 to the type's largest.
+macro_rules! holds_count {
+    ($($t:ty),*) => {$(
+        impl Holds for $t {
+            fn holds() -> String {
+                format!("an int in 0..={}", <$t>::MAX)
+            }
+        }
+    )*};
 }
 
-impl Holds for u64 {
-    fn holds() -> String {
-        format!("an int in 0..={}", u64::MAX)
-    }
-}
-
-impl Holds for usize {
-    fn holds() -> String {
-        format!("an int in 0..={}", usize::MAX)
-    }
-}
+holds_count!(u32, u64, usize);
 
 /// What a run takes from Python besides its description: the caller's own
 /// controller and reference, and a reference given as points (whose times
