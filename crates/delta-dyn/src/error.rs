@@ -220,8 +220,77 @@ pub(crate) fn check(
     }
 }
 
-/// A TOML error on one line: `line L: message`.
-fn toml_message(text: &str, e: &toml::de::Error) -> String {
+/// Deserializes a `T` from `de`; on an error, also the path of the field
+/// where it failed (`robot.shoulder_angles_deg[1]`; empty at the top). An
+/// unknown field's path is the table that holds it, as its message names
+/// the field. Inside an internally tagged enum (a `kind = ...` table) the
+/// path stops at the table: serde reads such a table whole first.
+///
+/// ```
+/// let e = delta_dyn::deserialize_at::<_, delta_dyn::RunSpec>(
+///     serde_json::json!({"robot": {"shoulder_angles_deg": [0, "a", 240]}}),
+/// )
+/// .unwrap_err();
+/// assert_eq!(e.0, "robot.shoulder_angles_deg[1]");
+/// ```
+pub fn deserialize_at<'de, D, T>(de: D) -> Result<T, (String, D::Error)>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    use serde_path_to_error::Segment;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut segments: Vec<Segment> = e.path().iter().cloned().collect();
+        let error = e.into_inner();
+        let unknown = matches!(segments.last(), Some(Segment::Map { key })
+            if error.to_string().contains(&format!("unknown field `{key}`")));
+        if unknown {
+            segments.pop();
+        }
+        let mut at = String::new();
+        for s in segments {
+            match s {
+                Segment::Seq { index } => at.push_str(&format!("[{index}]")),
+                Segment::Map { key } | Segment::Enum { variant: key } => {
+                    if !at.is_empty() {
+                        at.push('.');
+                    }
+                    at.push_str(&key);
+                }
+                Segment::Unknown => at.push_str(".?"),
+            }
+        }
+        (at, error)
+    })
+}
+
+/// `message` led by the field it is about, when there is one.
+fn at_field(at: &str, message: &str) -> String {
+    if at.is_empty() {
+        message.to_string()
+    } else {
+        format!("`{at}`: {message}")
+    }
+}
+
+/// Parses JSON `text` (from `path`, for the message) into `T`: `line L:
+/// `field`: message`.
+pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
+    path: &str,
+    text: &str,
+) -> Result<T, Error> {
+    let parse = |at: &str, e: serde_json::Error| Error::Parse {
+        path: path.to_string(),
+        message: format!("line {}: {}", e.line(), at_field(at, &e.to_string())),
+    };
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = deserialize_at(&mut de).map_err(|(at, e)| parse(&at, e))?;
+    de.end().map_err(|e| parse("", e))?;
+    Ok(value)
+}
+
+/// A TOML error on one line: `line L (`source`): `field`: message`.
+fn toml_message(text: &str, at: &str, e: &toml::de::Error) -> String {
     let line = e.span().map_or(0, |s| {
         text[..s.start.min(text.len())].matches('\n').count() + 1
     });
@@ -234,9 +303,9 @@ fn toml_message(text: &str, e: &toml::de::Error) -> String {
         Some(src) => format!(
             "line {line} (`{}`): {}",
             src.chars().take(80).collect::<String>(),
-            e.message().trim()
+            at_field(at, e.message().trim())
         ),
-        None => format!("line {line}: {}", e.message().trim()),
+        None => format!("line {line}: {}", at_field(at, e.message().trim())),
     }
 }
 
@@ -245,10 +314,12 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
     path: &str,
     text: &str,
 ) -> Result<T, Error> {
-    toml::from_str(text).map_err(|e| Error::Parse {
+    let parse = |at: &str, e: toml::de::Error| Error::Parse {
         path: path.to_string(),
-        message: toml_message(text, &e),
-    })
+        message: toml_message(text, at, &e),
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| parse("", e))?;
+    deserialize_at(de).map_err(|(at, e)| parse(&at, e))
 }
 
 /// A number as messages print it: as typed when short (`0.5`, `2000`,

@@ -106,6 +106,55 @@ fn missing_keys_take_defaults_and_unknown_keys_are_errors() {
     assert!(RunSpec::from_json_str("{\"seed\": -1}").is_err());
 }
 
+#[test]
+fn a_value_of_the_wrong_type_is_named_by_its_field_path() {
+    // TOML: the line, then the field; JSON (one line, as sweeps write it):
+    // the field, then serde's column.
+    for (text, want) in [
+        (
+            "duration_s = \"a\"\n",
+            "line 1 (`duration_s = \"a\"`): `duration_s`: invalid type: string \"a\", expected f64",
+        ),
+        (
+            "name = \"x\"\n[robot]\nshoulder_angles_deg = [0, \"a\", 240]\n",
+            "line 3 (`shoulder_angles_deg = [0, \"a\", 240]`): `robot.shoulder_angles_deg[1]`: invalid type",
+        ),
+        (
+            "[noise]\nq_std_rad = true\n",
+            "line 2 (`q_std_rad = true`): `noise.q_std_rad`: invalid type: boolean `true`",
+        ),
+        // An unknown field is named once, by its message, on its line.
+        (
+            "duration_s = 1.0\nnope = 3\n",
+            "line 2 (`nope = 3`): unknown field `nope`, expected one of",
+        ),
+    ] {
+        let e = RunSpec::from_toml_str(text).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("<string>: {want}")), "{text:?}: {e}");
+    }
+    for (text, want) in [
+        (
+            r#"{"duration_s": "a"}"#,
+            r#"line 1: `duration_s`: invalid type: string "a", expected f64 at line 1 column 18"#,
+        ),
+        (
+            r#"{"robot": {"shoulder_angles_deg": [0, "a", 240]}}"#,
+            "line 1: `robot.shoulder_angles_deg[1]`: invalid type",
+        ),
+        (
+            r#"{"seed": -1}"#,
+            "line 1: `seed`: invalid value: integer `-1`",
+        ),
+        (
+            r#"{"duration_s": 1} x"#,
+            "line 1: trailing characters at line 1 column 19",
+        ),
+    ] {
+        let e = RunSpec::from_json_str(text).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("<json>: {want}")), "{text:?}: {e}");
+    }
+}
+
 /// The field an invalid description is rejected for.
 fn rejected(s: RunSpec) -> String {
     match s.validate() {

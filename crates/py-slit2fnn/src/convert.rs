@@ -20,31 +20,17 @@ pub(crate) fn deserialize<T: serde::de::DeserializeOwned>(
     key: Option<&str>,
     v: Value,
 ) -> Result<T, String> {
-    use serde_path_to_error::Segment;
-    serde_path_to_error::deserialize(v).map_err(|e| {
-        let mut segments: Vec<&Segment> = e.path().iter().collect();
-        let message = e.inner().to_string();
-        // The message of an unknown field names it; the path is where it is.
-        if message.starts_with("unknown field") {
-            segments.pop();
-        }
-        let mut at = key.unwrap_or_default().to_string();
-        for s in segments {
-            match s {
-                Segment::Seq { index } => at.push_str(&format!("[{index}]")),
-                Segment::Map { key } | Segment::Enum { variant: key } => {
-                    if !at.is_empty() {
-                        at.push('.');
-                    }
-                    at.push_str(key);
-                }
-                Segment::Unknown => at.push_str(".?"),
-            }
-        }
+    delta_dyn::deserialize_at(v).map_err(|(field, e)| {
+        let at = match (key, field.as_str()) {
+            (None, f) => f.to_string(),
+            (Some(k), "") => k.to_string(),
+            (Some(k), f) if f.starts_with('[') => format!("{k}{f}"),
+            (Some(k), f) => format!("{k}.{f}"),
+        };
         if at.is_empty() {
-            message
+            e.to_string()
         } else {
-            format!("`{at}`: {message}")
+            format!("`{at}`: {e}")
         }
     })
 }

@@ -296,10 +296,7 @@ impl RunSpec {
 
     /// Parses JSON.
     pub fn from_json_str(text: &str) -> Result<Self, Error> {
-        serde_json::from_str(text).map_err(|e| Error::Parse {
-            path: "<json>".into(),
-            message: format!("line {}: {e}", e.line()),
-        })
+        crate::error::parse_json("<json>", text)
     }
 
     /// The description as TOML (exact: it parses back to the same value).
