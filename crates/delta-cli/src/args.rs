@@ -140,17 +140,7 @@ impl ScenarioArgs {
     /// The base and the options, as the run path takes them (the robot and
     /// controller files are read here).
     pub fn overrides(&self, tuning: Tuning) -> Result<RunOverrides, Error> {
-        let base = match (&self.preset, &self.spec, &self.spec_from) {
-            (Some(p), _, _) => Base::Preset(*p),
-            (_, Some(f), _) | (_, _, Some(f)) => Base::File(f.clone()),
-            _ => Base::Default,
-        };
         Ok(RunOverrides {
-            base,
-            name: self.name.clone(),
-            trajectory: self.trajectory.clone(),
-            controller: None,
-            controller_spec: None,
             controller_config: self
                 .controller_config
                 .as_ref()
@@ -162,6 +152,27 @@ impl ScenarioArgs {
                 .as_ref()
                 .map(DeltaParams::from_toml_file)
                 .transpose()?,
+            ..self.given()
+        })
+    }
+
+    /// The options the flags give, without reading the files they name
+    /// (no robot, controller settings or gains).
+    fn given(&self) -> RunOverrides {
+        let base = match (&self.preset, &self.spec, &self.spec_from) {
+            (Some(p), _, _) => Base::Preset(*p),
+            (_, Some(f), _) | (_, _, Some(f)) => Base::File(f.clone()),
+            _ => Base::Default,
+        };
+        RunOverrides {
+            base,
+            name: self.name.clone(),
+            trajectory: self.trajectory.clone(),
+            controller: None,
+            controller_spec: None,
+            controller_config: None,
+            tuning: Tuning::default(),
+            robot: None,
             payload_kg: self.payload,
             payload_at_s: self.payload_at,
             duration_s: self.duration,
@@ -188,7 +199,7 @@ impl ScenarioArgs {
                     beta: None,
                 },
             },
-        })
+        }
     }
 }
 
@@ -197,7 +208,8 @@ impl crate::Flags for ScenarioArgs {
     /// for error messages in the user's words (which inputs set which
     /// field is `delta_run::set_by`'s table).
     fn flag_for(&self, field: &str) -> Option<String> {
-        let flags: Vec<&str> = delta_run::set_by(field, |i| self.gives(i))
+        let given = self.given();
+        let flags: Vec<&str> = delta_run::set_by(field, |i| given.gives(i))
             .into_iter()
             .map(flag)
             .collect();
@@ -213,28 +225,6 @@ impl crate::Flags for ScenarioArgs {
                 Some("the base's payload step; move it with --payload-at or lengthen --duration")
             }
             _ => None,
-        }
-    }
-}
-
-impl ScenarioArgs {
-    /// Whether the user gave the flag of `input`.
-    fn gives(&self, input: RunInput) -> bool {
-        use RunInput::*;
-        match input {
-            Payload => self.payload.is_some(),
-            PayloadAt => self.payload_at.is_some(),
-            Duration => self.duration.is_some(),
-            Dt => self.dt.is_some(),
-            Substeps => self.substeps.is_some(),
-            SwitchAt => self.switch_at.is_some(),
-            Trajectory => self.trajectory.is_some(),
-            Noise => self.noise.is_some(),
-            TorqueLimit => self.torque_limit.is_some(),
-            Slew => self.slew.is_some(),
-            EncoderCounts => self.encoder_counts.is_some(),
-            Delay => self.delay.is_some(),
-            DriveTicks => self.drive_ticks.is_some(),
         }
     }
 }
