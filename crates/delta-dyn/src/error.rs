@@ -221,19 +221,25 @@ pub(crate) fn check(
 }
 
 /// Deserializes a `T` from `de`; on an error, also the path of the field
-/// where it failed (`robot.shoulder_angles_deg[1]`; empty at the top). An
+/// where it failed, under `root` (`robot.shoulder_angles_deg[1]`; `root`
+/// itself at the top, empty for the root of a file). An
 /// unknown field's path is the table that holds it, as its message names
 /// the field. Inside an internally tagged enum (a `kind = ...` table) the
 /// path stops at the table: serde reads such a table whole first.
 ///
 /// ```
 /// let e = delta_dyn::deserialize_at::<_, delta_dyn::RunSpec>(
+///     "spec",
 ///     serde_json::json!({"robot": {"shoulder_angles_deg": [0, "a", 240]}}),
 /// )
 /// .unwrap_err();
-/// assert_eq!(e.0, "robot.shoulder_angles_deg[1]");
+/// assert_eq!(e.0, "spec.robot.shoulder_angles_deg[1]");
+/// assert_eq!(
+///     delta_dyn::at_field(&e.0, &e.1.to_string()),
+///     "`spec.robot.shoulder_angles_deg[1]`: invalid type: string \"a\", expected f64"
+/// );
 /// ```
-pub fn deserialize_at<'de, D, T>(de: D) -> Result<T, (String, D::Error)>
+pub fn deserialize_at<'de, D, T>(root: &str, de: D) -> Result<T, (String, D::Error)>
 where
     D: serde::Deserializer<'de>,
     T: serde::Deserialize<'de>,
@@ -247,7 +253,7 @@ where
         if unknown {
             segments.pop();
         }
-        let mut at = String::new();
+        let mut at = root.to_string();
         for s in segments {
             match s {
                 Segment::Seq { index } => at.push_str(&format!("[{index}]")),
@@ -264,8 +270,9 @@ where
     })
 }
 
-/// `message` led by the field it is about, when there is one.
-fn at_field(at: &str, message: &str) -> String {
+/// `message` led by the field it is about (a path of
+/// [`deserialize_at`]), when there is one.
+pub fn at_field(at: &str, message: &str) -> String {
     if at.is_empty() {
         message.to_string()
     } else {
@@ -284,7 +291,7 @@ pub(crate) fn parse_json<T: serde::de::DeserializeOwned>(
         message: format!("line {}: {}", e.line(), at_field(at, &e.to_string())),
     };
     let mut de = serde_json::Deserializer::from_str(text);
-    let value = deserialize_at(&mut de).map_err(|(at, e)| parse(&at, e))?;
+    let value = deserialize_at("", &mut de).map_err(|(at, e)| parse(&at, e))?;
     de.end().map_err(|e| parse("", e))?;
     Ok(value)
 }
@@ -319,7 +326,7 @@ pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
         message: toml_message(text, at, &e),
     };
     let de = toml::Deserializer::parse(text).map_err(|e| parse("", e))?;
-    deserialize_at(de).map_err(|(at, e)| parse(&at, e))
+    deserialize_at("", de).map_err(|(at, e)| parse(&at, e))
 }
 
 /// A number as messages print it: as typed when short (`0.5`, `2000`,

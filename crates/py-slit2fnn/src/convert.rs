@@ -20,19 +20,8 @@ pub(crate) fn deserialize<T: serde::de::DeserializeOwned>(
     key: Option<&str>,
     v: Value,
 ) -> Result<T, String> {
-    delta_dyn::deserialize_at(v).map_err(|(field, e)| {
-        let at = match (key, field.as_str()) {
-            (None, f) => f.to_string(),
-            (Some(k), "") => k.to_string(),
-            (Some(k), f) if f.starts_with('[') => format!("{k}{f}"),
-            (Some(k), f) => format!("{k}.{f}"),
-        };
-        if at.is_empty() {
-            e.to_string()
-        } else {
-            format!("`{at}`: {e}")
-        }
-    })
+    delta_dyn::deserialize_at(key.unwrap_or_default(), v)
+        .map_err(|(at, e)| delta_dyn::at_field(&at, &e.to_string()))
 }
 
 /// A Python value (number, bool, string, list/tuple, dict, None, numpy
@@ -62,7 +51,7 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
                     let bits = obj.call_method0("bit_length").map(|b| b.to_string());
                     format!("an int of {} bits", bits.unwrap_or_default())
                 });
-                PyValueError::new_err(format!("{what} is not a number within ±{:e}", f64::MAX))
+                PyValueError::new_err(format!("{what} is not {}", f64::holds()))
             });
     }
     if obj.is_instance_of::<PyFloat>() {
@@ -99,6 +88,32 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         obj.get_type().name()?
     )))
 }
+
+/// The values a keyword's number type holds, for the messages of
+/// a number it cannot hold (`crate::sim::number`, [`to_json`]).
+pub(crate) trait Holds {
+    /// The values, in words ("an int in 0..=4294967295").
+    fn holds() -> String;
+}
+
+impl Holds for f64 {
+    fn holds() -> String {
+        format!("a number within ±{:e}", f64::MAX)
+    }
+}
+
+/// The counts' types: every int from 0 to the type's largest.
+macro_rules! holds_count {
+    ($($t:ty),*) => {$(
+        impl Holds for $t {
+            fn holds() -> String {
+                format!("an int in 0..={}", <$t>::MAX)
+            }
+        }
+    )*};
+}
+
+holds_count!(u32, u64, usize);
 
 /// A value's text as the user gave it, for a message, when it is short
 /// enough to read (an int's can be thousands of digits).

@@ -2,7 +2,7 @@
 //! into the run path's description and outputs, the run made by
 //! `delta_run` (the CLI's path), returned as numpy arrays plus the report.
 
-use crate::convert::{deserialize, dict_to_json, from_json, shown, to_json, value_error};
+use crate::convert::{Holds, deserialize, dict_to_json, from_json, shown, to_json, value_error};
 use crate::joint::{PySlit2fnn, PyT1fnn};
 use crate::robot::PyDeltaRobot;
 use crate::user::{PyController, PyTrajectory, Raised};
@@ -102,31 +102,6 @@ pub(crate) fn number<T: Holds + for<'a> FromPyObject<'a, 'a>>(
         PyValueError::new_err(format!("`{key}`{given} is not {}", T::holds()))
     })
 }
-
-/// The values a keyword's number type holds, for [`number`]'s message.
-pub(crate) trait Holds {
-    /// The values, in words ("an int in 0..=4294967295").
-    fn holds() -> String;
-}
-
-impl Holds for f64 {
-    fn holds() -> String {
-        format!("a number within ±{:e}", f64::MAX)
-    }
-}
-
-/// The counts' types: every int from 0 to the type's largest.
-macro_rules! holds_count {
-    ($($t:ty),*) => {$(
-        impl Holds for $t {
-            fn holds() -> String {
-                format!("an int in 0..={}", <$t>::MAX)
-            }
-        }
-    )*};
-}
-
-holds_count!(u32, u64, usize);
 
 /// What a run takes from Python besides its description: the caller's own
 /// controller and reference, and a reference given as points (whose times
