@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 
-from . import _native
+from . import _check, _native
 
 #: The report fields a row keeps (no arrays).
 ROW_KEYS = ("scenario", "controller", "duration_s", "payload_kg", "rmse_joint_rad", "rmse_position_m",
@@ -33,7 +33,7 @@ def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords)
     controllers, scenarios = _listed(controllers), _listed(scenarios)
     for sc in scenarios:
         if not isinstance(sc, (str, dict, os.PathLike)):
-            raise TypeError(f"`scenarios` must be preset names, run descriptions (dicts) or files, got {sc!r:.40}")
+            raise TypeError(f"`scenarios` must be preset names, run descriptions (dicts) or files, got {_check.shown(sc)}")
     rows = []
     for sc in scenarios:
         base = {"preset": sc} if isinstance(sc, str) and sc in ("sim1", "sim2", "sim3") else {"spec": sc}

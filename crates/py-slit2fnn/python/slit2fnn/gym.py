@@ -33,8 +33,6 @@ No rendering (``render_mode`` must be None); log a run with
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 
 try:
@@ -43,7 +41,7 @@ try:
 except ImportError as e:  # pragma: no cover - the extra is not installed
     raise ImportError('slit2fnn.gym needs gymnasium: pip install "slit2fnn[gym]"') from e
 
-from . import _native, run_spec
+from . import _check, _native, run_spec
 
 #: The observation's entries, in order.
 OBSERVATION_NAMES = tuple(
@@ -73,13 +71,14 @@ class DeltaTrackingEnv(gymnasium.Env):
                  torque_weight=DEFAULT_TORQUE_WEIGHT, render_mode=None, **keywords):
         if render_mode is not None:
             raise ValueError(f"invalid parameter: `render_mode` = {render_mode!r}: this environment does not render")
-        torque_limit, torque_weight = _number("torque_limit", torque_limit), _number("torque_weight", torque_weight)
+        torque_limit = _check.number("torque_limit", torque_limit)
+        torque_weight = _check.number("torque_weight", torque_weight)
         if not (np.isfinite(torque_limit) and torque_limit > 0):
             raise ValueError(f"invalid parameter: `torque_limit` = {torque_limit} is outside (0, inf) N·m")
         if not (np.isfinite(torque_weight) and torque_weight >= 0):
             raise ValueError(f"invalid parameter: `torque_weight` = {torque_weight} is outside [0, inf)")
         if residual is not None and not isinstance(residual, str):
-            raise TypeError(f"`residual` must be a built-in controller's name (str) or None, got {residual!r:.40}")
+            raise TypeError(f"`residual` must be a built-in controller's name (str) or None, got {_check.shown(residual)}")
         self.spec_dict = run_spec(spec, **keywords)
         self.residual = residual
         self.torque_limit = float(torque_limit)
@@ -93,7 +92,7 @@ class DeltaTrackingEnv(gymnasium.Env):
         super().reset(seed=seed)
         spec = self.spec_dict
         if options is not None and not isinstance(options, dict):
-            raise TypeError(f"`options` must be a dict of `spec` and run_spec's keywords, got {options!r:.40}")
+            raise TypeError(f"`options` must be a dict of `spec` and run_spec's keywords, got {_check.shown(options)}")
         if options:
             options = dict(options)
             spec = run_spec(options.pop("spec", spec), **options)
@@ -111,7 +110,7 @@ class DeltaTrackingEnv(gymnasium.Env):
         try:
             torques = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):
-            raise TypeError(f"`action` must be 3 joint torques in N·m, got {action!r:.40}") from None
+            raise TypeError(f"`action` must be 3 joint torques in N·m, got {_check.shown(action)}") from None
         if torques.size != 3:
             raise ValueError(f"`action` must be 3 joint torques in N·m, got an array of shape {torques.shape}")
         obs, reward, terminated, reason = self._episode.step(
@@ -123,16 +122,6 @@ class DeltaTrackingEnv(gymnasium.Env):
         if terminated or truncated:
             info["report"] = self._episode.report()
         return obs, reward, bool(terminated), truncated, info
-
-
-def _number(name, value):
-    """A number keyword (bool is not one), as a float."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"`{name}` must be a number, got {value!r:.40}")
-    try:
-        return float(value)
-    except OverflowError:
-        raise ValueError(f"`{name}` is not a number within ±{sys.float_info.max!r}".replace("e+", "e")) from None
 
 
 gymnasium.register(id=ENV_ID, entry_point="slit2fnn.gym:DeltaTrackingEnv")

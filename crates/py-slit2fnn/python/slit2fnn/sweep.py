@@ -28,7 +28,6 @@ import argparse
 import csv
 import hashlib
 import json
-import numbers
 import os
 import sys
 import time
@@ -36,7 +35,7 @@ from collections.abc import Iterable
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures import as_completed as _threads_completed
 
-from . import _native
+from . import _check, _native
 
 #: The columns of a row, in order (the CSV header of ``delta-cli sweep``).
 ROW_FIELDS = tuple(_native.sweep_row_fields())
@@ -64,7 +63,7 @@ def sweep_specs(plan_json, ids=None):
     ``controller``, ``point`` and ``spec``: what ``delta-cli sweep
     --emit-specs`` writes."""
     if not isinstance(plan_json, str):
-        raise TypeError(f"`plan_json` must be the JSON text of sweep_plan(...), got {_shown(plan_json)}")
+        raise TypeError(f"`plan_json` must be the JSON text of sweep_plan(...), got {_check.shown(plan_json)}")
     if ids is None:
         ids = range(_native.sweep_len(plan_json))
     return _native.sweep_specs(plan_json, list(ids))
@@ -106,7 +105,7 @@ class _Work:
             specs = [specs]
         elif not isinstance(specs, Iterable):
             raise TypeError(f"`specs` must be run descriptions (dicts), an iterable of them or the path "
-                            f"of a `delta-cli sweep --emit-specs` file, got {_shown(specs)}")
+                            f"of a `delta-cli sweep --emit-specs` file, got {_check.shown(specs)}")
         seen = set()
         for k, s in enumerate(specs):
             # A line of `delta-cli sweep --emit-specs` carries its run id.
@@ -131,29 +130,6 @@ def _spec_lines(path):
                 except ValueError as e:
                     raise ValueError(f"{os.fspath(path)} line {n}: not a JSON run description ({e})") from None
     return runs
-
-
-def _shown(value):
-    """A value as the user gave it, for a message, cut where it is long."""
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def _path(name, value):
-    """A path keyword: a str or os.PathLike of text."""
-    path = os.fspath(value) if isinstance(value, (str, os.PathLike)) else None
-    if not isinstance(path, str):
-        raise TypeError(f"`{name}` must be a path (str or os.PathLike), got {_shown(value)}")
-    return path
-
-
-def _count(name, value):
-    """A count keyword (threads, runs per batch): an int of at least 1."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"`{name}` must be an int, got {_shown(value)}")
-    if value < 1:
-        raise ValueError(f"invalid parameter: `{name}` = {value} is outside [1, inf)")
-    return int(value)
 
 
 def _count_arg(text):
@@ -187,7 +163,7 @@ class _RowFile:
     dropped), read for the runs already done, appended to batch by batch."""
 
     def __init__(self, out, fingerprint, runs):
-        self.path = _path("out", out)
+        self.path = _check.path("out", out)
         # CSV or JSON lines by the name, by the CLI's rule (another
         # extension is a ValueError before any run).
         self.json = _native.sweep_row_format(self.path) == "jsonl"
@@ -287,11 +263,11 @@ def sweep(specs=None, *, client=None, out=None, mcap_dir=None, batch_size=DEFAUL
     standard error (the default on a terminal), or a callable
     ``progress(done, total)``.
     """
-    batch_size = _count("batch_size", batch_size)
-    threads = None if threads is None else _count("threads", threads)
+    batch_size = _check.count("batch_size", batch_size)
+    threads = None if threads is None else _check.count("threads", threads)
     work = _Work(specs, options)
     if mcap_dir is not None:
-        mcap_dir = _path("mcap_dir", mcap_dir)
+        mcap_dir = _check.path("mcap_dir", mcap_dir)
         os.makedirs(mcap_dir, exist_ok=True)
     rows_file = _RowFile(out, work.fingerprint, len(work.ids)) if out is not None else None
     rows = dict(rows_file.rows) if rows_file else {}
