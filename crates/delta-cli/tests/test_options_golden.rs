@@ -136,7 +136,11 @@ fn inputs(dir: &Path) {
         "arm_mass_kg = 1.2\nplatform_mass_kg = 0.9\n",
     )
     .unwrap();
-    std::fs::write(dir.join("ctl.toml"), "[pd]\nkp = 90.0\nkd = 5.5\n[pid]\nki = 40.0\n[network.it2fnn]\nbeta = 2.5\n").unwrap();
+    std::fs::write(
+        dir.join("ctl.toml"),
+        "[pd]\nkp = 90.0\nkd = 5.5\n[pid]\nki = 40.0\n[network.it2fnn]\nbeta = 2.5\n",
+    )
+    .unwrap();
     std::fs::write(
         dir.join("points.csv"),
         "t,x,y,z\n0,0,0,-0.6769\n1,0.05,0,-0.7\n2,0,0.05,-0.7\n",
@@ -222,4 +226,56 @@ fn every_option_keeps_its_meaning() {
         }
     }
     assert!(differ.is_empty(), "{}", differ.join("\n"));
+}
+
+/// The rows a sweep writes, as CSV and as JSON lines: the columns, their
+/// order and the numbers, against `tests/golden/sweep-rows.*`.
+#[test]
+fn sweep_rows_keep_their_columns() {
+    let dir = common::tmp("options-golden-rows");
+    for ext in ["csv", "jsonl"] {
+        let out = dir.join(format!("rows.{ext}"));
+        let o = common::run(&[
+            "sweep",
+            "--preset",
+            "sim1",
+            "--duration",
+            "50ms",
+            "--controllers",
+            "pd,slit2fnn",
+            "--payloads",
+            "0,1",
+            "--noise-std",
+            "0,1e-4",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // Rows are written as runs finish: compared in run order.
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut lines: Vec<&str> = text.lines().collect();
+        let header = (ext == "csv").then(|| lines.remove(0));
+        let run = |l: &str| -> u64 {
+            if ext == "csv" {
+                l.split(',').next().unwrap().parse().unwrap()
+            } else {
+                serde_json::from_str::<Value>(l).unwrap()["run"]
+                    .as_u64()
+                    .unwrap()
+            }
+        };
+        lines.sort_by_key(|l| run(l));
+        let sorted: String = header
+            .into_iter()
+            .chain(lines)
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/sweep-rows.{ext}"));
+        if std::env::var_os("SLIT2FNN_RECORD_GOLDEN").is_some() {
+            std::fs::write(&path, &sorted).unwrap();
+        } else {
+            assert_eq!(sorted, std::fs::read_to_string(&path).unwrap(), "{ext}");
+        }
+    }
 }
