@@ -8,15 +8,15 @@ use crate::real::Real;
 /// the paper's continuous-time laws break (`docs/MODEL.md` §6).
 ///
 /// Each guard is counted every time it acts, in
-/// [`GuardStats`](crate::GuardStats).
+/// [`GuardStats`](crate::learning::GuardStats).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: crate::Real + serde::Serialize",
-        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+        serialize = "F: crate::real::Real + serde::Serialize",
+        deserialize = "F: crate::real::Real + serde::Deserialize<'de>"
     ))
 )]
 pub struct Guards<F> {
@@ -84,8 +84,8 @@ impl<F: Real> Default for Guards<F> {
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: crate::Real + serde::Serialize",
-        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+        serialize = "F: crate::real::Real + serde::Serialize",
+        deserialize = "F: crate::real::Real + serde::Deserialize<'de>"
     ))
 )]
 pub struct Config<F> {

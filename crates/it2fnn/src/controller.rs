@@ -48,8 +48,8 @@ pub struct Feedback<F> {
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: crate::Real + serde::Serialize",
-        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+        serialize = "F: crate::real::Real + serde::Serialize",
+        deserialize = "F: crate::real::Real + serde::Deserialize<'de>"
     ))
 )]
 pub struct Snapshot<F, const I: usize, const J: usize> {
@@ -299,7 +299,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
     /// x86-64 CPU with AVX2 steps in packed registers (`lanes`), to the
     /// same bits as the scalar code.
     pub(crate) fn learning_step(&mut self, e: F, de: F, tau_fb: F, dt: F) -> Result<F, Error> {
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         {
             let dde = self.dde(de, dt);
             if let Some(tau_nn) = crate::lanes::try_step(

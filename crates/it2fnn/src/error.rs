@@ -11,7 +11,7 @@ pub enum Error {
     /// finite).
     #[error("invalid configuration: `{field}` = {value} is outside {allowed}")]
     InvalidConfig {
-        /// Name of the field, as in [`Config`](crate::Config).
+        /// Name of the field, as in [`Config`](crate::config::Config).
         field: &'static str,
         /// The rejected value.
         value: f64,
@@ -50,9 +50,9 @@ pub enum Error {
     #[error("snapshot of a {found:?} controller cannot be restored into a {expected:?} controller")]
     KindMismatch {
         /// The kind of the controller restored into.
-        expected: crate::Kind,
+        expected: crate::learning::Kind,
         /// The kind recorded in the snapshot.
-        found: crate::Kind,
+        found: crate::learning::Kind,
     },
     /// A learning step would have produced a non-finite parameter (inputs
     /// so large that the update overflowed). The step was rejected and the

@@ -13,8 +13,8 @@ use crate::real::Real;
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: crate::Real + serde::Serialize",
-        deserialize = "F: crate::Real + serde::Deserialize<'de>"
+        serialize = "F: crate::real::Real + serde::Serialize",
+        deserialize = "F: crate::real::Real + serde::Deserialize<'de>"
     ))
 )]
 pub struct Layers<F, const I: usize, const J: usize> {

@@ -1,8 +1,8 @@
 //! From run-time MF counts to the const generics `I`, `J` of
-//! [`Slit2fnn`](crate::Slit2fnn): the one table that every caller choosing
+//! [`Slit2fnn`](crate::controller::Slit2fnn): the one table that every caller choosing
 //! the grid at run time (a configuration file, the CLI, Python) goes through.
 
-use crate::Error;
+use crate::error::Error;
 
 /// The MF counts per input that [`with_mf_grid`] accepts, each input
 /// independently. 2 × 2 is the paper's grid; 3 and 5 are the ablations of

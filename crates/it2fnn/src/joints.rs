@@ -9,7 +9,7 @@ use crate::real::Real;
 /// `N` joints' controllers (three for a Delta robot, Fig. 6) stepped
 /// together: [`step`](Self::step) and [`step_feedback`](Self::step_feedback)
 /// give, bit for bit, what stepping each joint in turn gives, and on an
-/// x86-64 CPU with AVX2 (the `std` feature) the joints' learning steps
+/// x86-64 CPU with AVX2 (the `simd` feature, on by default) the joints' learning steps
 /// run in lockstep, a joint a lane of one register, so that their chains
 /// of dependent operations overlap (`docs/PERFORMANCE.md`, "The joints in
 /// lockstep"): for 2 to 4 joints, `f64` or `f32`, any MF grid.
@@ -44,7 +44,7 @@ pub struct Joints<F, const I: usize = 2, const J: usize = 2, const N: usize = 3>
     /// joints step in lockstep: built at the first such step, written back
     /// into `joints` (and dropped) when those are handed out mutably or a
     /// step is taken joint by joint.
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[cfg(all(feature = "simd", target_arch = "x86_64"))]
     lanes: Option<crate::lockstep::LaneState<F, I, J>>,
 }
 
@@ -70,7 +70,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
     pub fn new(joints: [Slit2fnn<F, I, J>; N]) -> Self {
         Self {
             joints,
-            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            #[cfg(all(feature = "simd", target_arch = "x86_64"))]
             lanes: None,
         }
     }
@@ -78,7 +78,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
     /// The joint controllers as they are now (copies: while the joints
     /// step in lockstep, what they learned is kept in the lanes).
     pub fn joints(&self) -> [Slit2fnn<F, I, J>; N] {
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         if let Some(lanes) = &self.lanes {
             let mut out = self.joints.clone();
             lanes.write_into(&mut out);
@@ -90,7 +90,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
     /// Joint `k`'s learned parameters (`None` for `k ≥ N`).
     pub fn params(&self, k: usize) -> Option<Params<F, I, J>> {
         let j = self.joints.get(k)?;
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         if let Some(lanes) = &self.lanes {
             return Some(lanes.params(k));
         }
@@ -117,7 +117,7 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
     /// What the lanes learned written back into the joints, and the lanes
     /// dropped (rebuilt at the next step in lockstep).
     fn leave_lanes(&mut self) {
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         if let Some(lanes) = self.lanes.take() {
             lanes.write_into(&mut self.joints);
         }
@@ -191,11 +191,11 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
         if self.joints.iter().any(|c| c.frozen) {
             return None;
         }
-        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         {
             crate::lockstep::try_step(&mut self.joints, &mut self.lanes, x, dt)
         }
-        #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+        #[cfg(not(all(feature = "simd", target_arch = "x86_64")))]
         {
             let _ = (x, dt);
             None
@@ -206,8 +206,10 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
 #[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::Joints;
+    use crate::controller::{Feedback, Slit2fnn};
+    use crate::learning::{GuardStats, Kind};
+    use crate::real::Real;
     use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
-    use crate::{Feedback, GuardStats, Kind, Real, Slit2fnn};
 
     /// A controller of a random configuration, kind and network.
     fn joint<F: Real, const I: usize, const J: usize>(r: &mut Rng) -> Slit2fnn<F, I, J> {
@@ -238,8 +240,8 @@ mod tests {
         cases: u32,
     ) {
         // Where the lockstep runs: 2 to 4 joints on a CPU with AVX2, with
-        // the `std` feature (the no_std build steps the joints in turn).
-        let avx2 = cfg!(feature = "std") && std::is_x86_feature_detected!("avx2");
+        // the `simd` feature (without it the joints step in turn).
+        let avx2 = cfg!(feature = "simd") && std::is_x86_feature_detected!("avx2");
         let lanes = avx2 && (2..=4).contains(&N);
         let l = F::lit;
         let mut r = Rng(7 + 100 * N as u64 + 10 * I as u64 + J as u64);

@@ -927,7 +927,7 @@ impl<F: Real> StepInput<F> {
     }
 }
 
-/// The learning step of [`Slit2fnn::step`](crate::Slit2fnn::step) for a
+/// The learning step of [`Slit2fnn::step`](crate::controller::Slit2fnn::step) for a
 /// 2 × 2 network from `p`, as the scalar `learning_step` and `learn`
 /// do it. Returns `τ_NN`, or `None`, having touched nothing, for a step
 /// the scalar code refuses.
@@ -1168,8 +1168,10 @@ fn packed<L: Lanes, F: Real, const I: usize, const J: usize>(
 
 #[cfg(test)]
 mod tests {
+    use crate::controller::Slit2fnn;
+    use crate::learning::{GuardStats, Kind};
+    use crate::real::Real;
     use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
-    use crate::{GuardStats, Kind, Real, Slit2fnn};
 
     /// The packed step against the scalar one, bit for bit, over random
     /// configurations, networks and inputs from 1e-6 to far beyond their

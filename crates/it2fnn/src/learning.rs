@@ -35,7 +35,7 @@ pub struct GuardStats {
     #[cfg_attr(feature = "serde", serde(default))]
     pub f_bounded: u64,
     /// Steps whose learning was frozen because the actuator saturated
-    /// ([`Feedback::saturated`](crate::Feedback)).
+    /// ([`Feedback::saturated`](crate::controller::Feedback)).
     #[cfg_attr(feature = "serde", serde(default))]
     pub saturation_frozen: u64,
 }

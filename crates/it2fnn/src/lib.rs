@@ -14,10 +14,10 @@ mod error;
 mod firing;
 mod grid;
 mod joints;
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
 mod lanes;
 mod learning;
-#[cfg(all(feature = "std", target_arch = "x86_64"))]
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
 mod lockstep;
 pub mod membership;
 mod network;
@@ -27,13 +27,13 @@ mod serde_arrays;
 #[cfg(test)]
 mod test_cases;
 
-pub use config::*;
-pub use controller::*;
-pub use error::*;
-pub use firing::*;
-pub use grid::*;
-pub use joints::*;
-pub use learning::*;
+pub use config::{Config, F_MAX_DEFAULT, Guards};
+pub use controller::{Feedback, MAX_DT_S, Output, Slit2fnn, Snapshot};
+pub use error::Error;
+pub use firing::Layers;
+pub use grid::{MF_COUNTS, MfGrid, check_mf_grid, with_mf_grid};
+pub use joints::Joints;
+pub use learning::{GuardStats, Kind, c_rate, smooth_sign};
 pub use membership::TrapezoidIt2;
-pub use network::*;
+pub use network::Params;
 pub use real::Real;

@@ -1,5 +1,5 @@
 //! The learning steps of 2 to 4 joints' controllers in lockstep, a joint
-//! a lane, where the CPU has AVX2: what [`Joints`](crate::Joints) runs.
+//! a lane, where the CPU has AVX2: what [`Joints`](crate::joints::Joints) runs.
 //!
 //! One network's step is a long chain of dependent operations (`e` →
 //! ramps → strengths → their normalization → the consequents' gain), and
@@ -66,7 +66,7 @@ impl<F: Real, const I: usize, const J: usize> LaneConfig<F, I, J> {
     /// The lanes of `joints` (at least one).
     pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
         let lane = |f: &dyn Fn(&Slit2fnn<F, I, J>) -> F| lanes_of(joints, f);
-        let g = |f: fn(&crate::Guards<F>) -> F| lane(&|c| f(&c.config.guards));
+        let g = |f: fn(&crate::config::Guards<F>) -> F| lane(&|c| f(&c.config.guards));
         Self {
             beta: lane(&|c| c.config.beta),
             delta: lane(&|c| c.config.delta),
@@ -100,7 +100,7 @@ struct MfLanes<F> {
 
 /// The joints' learned parameters as lanes, a joint a lane (the spare
 /// lanes a copy of the last joint, which they stay: they take its
-/// inputs), and their configuration: while a [`Joints`](crate::Joints)
+/// inputs), and their configuration: while a [`Joints`](crate::joints::Joints)
 /// steps in lockstep, these are its joints' parameters, and the joints'
 /// own are written from them only when read.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -124,8 +124,9 @@ pub(crate) struct LaneState<F, const I: usize, const J: usize> {
 impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
     /// The lanes of `joints` (2 to 4 of them).
     pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
-        let p = |f: &dyn Fn(&crate::Params<F, I, J>) -> F| lanes_of(joints, |j| f(&j.params));
-        let mf = |m: &dyn Fn(&crate::Params<F, I, J>) -> TrapezoidIt2<F>| MfLanes {
+        let p =
+            |f: &dyn Fn(&crate::network::Params<F, I, J>) -> F| lanes_of(joints, |j| f(&j.params));
+        let mf = |m: &dyn Fn(&crate::network::Params<F, I, J>) -> TrapezoidIt2<F>| MfLanes {
             cl: p(&|p| m(p).c_lower),
             cu: p(&|p| m(p).c_upper),
             al: p(&|p| m(p).alpha_lower),
@@ -164,14 +165,14 @@ impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
     }
 
     /// Joint `k`'s parameters.
-    pub(crate) fn params(&self, k: usize) -> crate::Params<F, I, J> {
+    pub(crate) fn params(&self, k: usize) -> crate::network::Params<F, I, J> {
         let mf = |m: &MfLanes<F>| TrapezoidIt2 {
             c_lower: m.cl[k],
             c_upper: m.cu[k],
             alpha_lower: m.al[k],
             alpha_upper: m.au[k],
         };
-        crate::Params {
+        crate::network::Params {
             mf_e: self.mf_e[self.bank].each_ref().map(mf),
             mf_de: self.mf_de[self.bank].each_ref().map(mf),
             f: self.f.map(|row| row.map(|v| v[k])),

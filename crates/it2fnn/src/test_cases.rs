@@ -1,7 +1,12 @@
 //! Random configurations, networks and their bits, for the tests that
 //! compare a packed step with the scalar one (`lanes`, `lockstep`).
 
-use crate::{Config, GuardStats, Guards, Kind, Params, Real, Snapshot, TrapezoidIt2};
+use crate::config::{Config, Guards};
+use crate::controller::Snapshot;
+use crate::learning::{GuardStats, Kind};
+use crate::membership::TrapezoidIt2;
+use crate::network::Params;
+use crate::real::Real;
 
 /// splitmix64: a small, fixed sequence of random numbers.
 pub(crate) struct Rng(pub(crate) u64);
