@@ -102,17 +102,18 @@ const WALKED_STEPS: f64 = 200.0;
 pub fn descriptions(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     for s in [
-        delta_dyn::RunSpec::from_toml_str(&text),
-        delta_dyn::RunSpec::from_json_str(&text),
+        delta_dyn::sim::RunSpec::from_toml_str(&text),
+        delta_dyn::sim::RunSpec::from_json_str(&text),
     ]
     .into_iter()
     .flatten()
     {
         if let Ok(t) = s.to_toml() {
-            let back = delta_dyn::RunSpec::from_toml_str(&t).expect("its own TOML parses");
+            let back = delta_dyn::sim::RunSpec::from_toml_str(&t).expect("its own TOML parses");
             assert_eq!(format!("{back:?}"), format!("{s:?}"), "TOML round trip");
         }
-        let back = delta_dyn::RunSpec::from_json_str(&s.to_json()).expect("its own JSON parses");
+        let back =
+            delta_dyn::sim::RunSpec::from_json_str(&s.to_json()).expect("its own JSON parses");
         assert_eq!(format!("{back:?}"), format!("{s:?}"), "JSON round trip");
         // Validation only (no run: a valid description may be long). Its
         // workspace check walks every step, so a long valid description
@@ -122,7 +123,7 @@ pub fn descriptions(data: &[u8]) {
         // `WALKED_STEPS` steps; longer ones are refused before any walk
         // and are validated as they are.
         let steps = s.duration_s / s.dt_s;
-        if steps > WALKED_STEPS && steps <= delta_dyn::MAX_STEPS {
+        if steps > WALKED_STEPS && steps <= delta_dyn::sim::MAX_STEPS {
             let mut short = s.clone();
             short.duration_s = WALKED_STEPS * s.dt_s;
             let _ = short.validate();
@@ -130,10 +131,10 @@ pub fn descriptions(data: &[u8]) {
             let _ = s.validate();
         }
     }
-    if let Ok(p) = delta_dyn::DeltaParams::from_toml_str(&text) {
-        let _ = delta_dyn::Delta::new(p);
+    if let Ok(p) = delta_dyn::model::DeltaParams::from_toml_str(&text) {
+        let _ = delta_dyn::model::Delta::new(p);
     }
-    if let Ok(c) = delta_dyn::ControllerConfig::from_toml_str(&text) {
+    if let Ok(c) = delta_dyn::control::ControllerConfig::from_toml_str(&text) {
         let _ = c.validate();
     }
 }
@@ -142,7 +143,7 @@ pub fn descriptions(data: &[u8]) {
 /// or an error.
 pub fn waypoints(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    if let Ok(points) = delta_dyn::Waypoints::csv_points(&text) {
+    if let Ok(points) = delta_dyn::reference::Waypoints::csv_points(&text) {
         assert!(points.iter().flatten().all(|v| v.is_finite()));
         assert!(
             points.windows(2).all(|w| w[1][0] > w[0][0]),
@@ -171,7 +172,7 @@ pub fn units(data: &[u8]) {
 /// numbers are finite, never a panic or an allocation beyond the input's
 /// bounds.
 pub fn inspect(data: &[u8]) {
-    if let Ok(ins) = delta_log::inspect_bytes("fuzz.mcap", data) {
+    if let Ok(ins) = delta_log::inspect::inspect_bytes("fuzz.mcap", data) {
         assert!(ins.start_s.is_finite() && ins.end_s.is_finite());
         for r in ins.rmse_joint_rad.iter().chain(&ins.rmse_position_m) {
             assert!(r.iter().all(|v| v.is_finite()));

@@ -2,7 +2,8 @@
 //! closed-loop run through the adapter equals stepping three controllers by
 //! hand on the same inputs, and a learned state saved mid-run (JSON)
 //! restores the run bit for bit.
-use delta_dyn::{Cancel, ControlOutput, LearningJoints, Preset, Recorder, RunSpec};
+use delta_dyn::control::{ControlOutput, LearningJoints};
+use delta_dyn::sim::{Cancel, Preset, Recorder, RunSpec};
 use it2fnn::{Config, Slit2fnn};
 
 #[test]

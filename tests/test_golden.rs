@@ -7,7 +7,8 @@
 //! `SLIT2FNN_RECORD_GOLDEN=1` before the redesign; without it the test
 //! compares today's runs against them. Re-record only with a commit that
 //! says why the numbers changed.
-use delta_dyn::{Cancel, ControllerKind, NullSink, Preset, Recorder, RunSpec, Sample, Sink, Tee};
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::{Cancel, NullSink, Preset, Recorder, RunSpec, Sample, Sink, Tee};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 

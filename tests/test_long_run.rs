@@ -2,9 +2,10 @@
 //! the learned parameters stay bounded and tracking does not degrade.
 //! Prints the per-minute RMSE and the final parameter ranges (run with
 //! `--release -- --nocapture` for the report).
-use delta_dyn::{
-    Cancel, Error, Event, LearningJoints, PickPlace, RunSpec, Sample, Sink, TrajectorySpec,
-};
+use delta_dyn::Error;
+use delta_dyn::control::LearningJoints;
+use delta_dyn::reference::{PickPlace, TrajectorySpec};
+use delta_dyn::sim::{Cancel, Event, RunSpec, Sample, Sink};
 
 /// Payload in each minute, kg.
 const SCHEDULE: [f64; 10] = [0.0, 2.0, 1.0, 3.0, 0.0, 2.0, 1.0, 3.0, 0.0, 2.0];

@@ -1,11 +1,11 @@
 //! The reproduction's outcomes as properties (docs/REPRODUCTION.md): not
 //! pinned floats, but the shape of the paper's result.
-use delta_dyn::{Cancel, Preset, Recorder, RunSpec, metrics_of};
+use delta_dyn::sim::{Cancel, Preset, Recorder, RunSpec, metrics_of};
 use delta_run::{SimTable, reproduce};
 
 fn tables() -> Vec<SimTable> {
     reproduce(
-        &delta_dyn::DeltaParams::default(),
+        &delta_dyn::model::DeltaParams::default(),
         None,
         "test",
         &Cancel::new(),
@@ -56,7 +56,7 @@ fn after_takeover_pd_is_small_against_the_network() {
     s.run(&mut rec, &Cancel::new()).unwrap();
     let late: Vec<_> = rec.samples.iter().filter(|x| x.t >= 2.0).collect();
     for j in 0..3 {
-        let rms = |f: &dyn Fn(&delta_dyn::Sample) -> f64| {
+        let rms = |f: &dyn Fn(&delta_dyn::sim::Sample) -> f64| {
             (late.iter().map(|x| f(x).powi(2)).sum::<f64>() / late.len() as f64).sqrt()
         };
         let (pd, nn) = (rms(&|x| x.tau_pd[j]), rms(&|x| x.tau_nn[j]));

@@ -4,9 +4,11 @@
 
 use crate::units;
 use clap::{ArgGroup, Args};
-use delta_dyn::{
-    ControllerConfig, ControllerKind, DeltaParams, Error, Preset, TrajectorySpec, Tuning,
-};
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerConfig, ControllerKind, Tuning};
+use delta_dyn::model::DeltaParams;
+use delta_dyn::reference::TrajectorySpec;
+use delta_dyn::sim::Preset;
 use delta_run::{ActuatorOverrides, Base, DriveOverrides, RunInput, RunOverrides};
 use std::path::PathBuf;
 

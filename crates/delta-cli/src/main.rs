@@ -45,7 +45,9 @@ mod units;
 
 use args::{ScenarioArgs, TuningArgs};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use delta_dyn::{Cancel, ControllerKind, Error, Preset, RunSpec};
+use delta_dyn::Error;
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::{Cancel, Preset, RunSpec};
 use delta_run::Axis;
 use std::path::PathBuf;
 

@@ -1,8 +1,9 @@
 //! What the commands print: the tables of reports, comparisons, the
 //! reproduction and inspections.
 
-use delta_dyn::{Report, Rmse};
-use delta_log::{Inspection, TOPICS};
+use delta_dyn::sim::{Report, Rmse};
+use delta_log::Inspection;
+use delta_log::schemas::TOPICS;
 use delta_run::{PAPER_TAKEOVER_S, SimTable};
 
 const COLUMNS: [&str; 6] = ["joint 1", "joint 2", "joint 3", "x", "y", "z"];

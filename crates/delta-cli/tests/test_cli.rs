@@ -100,10 +100,13 @@ fn summary_fields_equal_the_library_metrics() {
         assert!(v.get(f).is_some(), "summary lacks `{f}`: {v}");
     }
     assert_eq!(v["scenario"], "sim1");
-    let lib = delta_dyn::RunSpec::preset(delta_dyn::Preset::Sim1)
+    let lib = delta_dyn::sim::RunSpec::preset(delta_dyn::sim::Preset::Sim1)
         .validate()
         .unwrap()
-        .run(&mut delta_dyn::NullSink, &delta_dyn::Cancel::new())
+        .run(
+            &mut delta_dyn::sim::NullSink,
+            &delta_dyn::sim::Cancel::new(),
+        )
         .unwrap();
     for j in 0..3 {
         assert_eq!(
@@ -570,7 +573,7 @@ fn numbers(path: &Path) -> serde_json::Value {
 #[test]
 fn every_preset_from_the_cli_equals_the_library() {
     let d = tmp("presets");
-    for p in delta_dyn::Preset::ALL {
+    for p in delta_dyn::sim::Preset::ALL {
         let s = d.join(format!("{}.json", p.name()));
         ok(&[
             "run",
@@ -579,10 +582,13 @@ fn every_preset_from_the_cli_equals_the_library() {
             "--summary",
             s.to_str().unwrap(),
         ]);
-        let lib = delta_dyn::RunSpec::preset(p)
+        let lib = delta_dyn::sim::RunSpec::preset(p)
             .validate()
             .unwrap()
-            .run(&mut delta_dyn::NullSink, &delta_dyn::Cancel::new())
+            .run(
+                &mut delta_dyn::sim::NullSink,
+                &delta_dyn::sim::Cancel::new(),
+            )
             .unwrap();
         let mut want = serde_json::to_value(&lib).unwrap();
         let m = want.as_object_mut().unwrap();
@@ -800,8 +806,11 @@ fn export_writes_the_library_model_for_the_given_robot_and_payload() {
     let xml = d.join("robot.xml");
     let (x, r) = (xml.to_str().unwrap(), robot.to_str().unwrap());
     ok(&["export", "--mjcf", x, "--robot", r, "--payload", "500g"]);
-    let params = delta_dyn::DeltaParams::from_toml_file(&robot).unwrap();
-    let want = delta_dyn::Delta::new(params).unwrap().to_mjcf(0.5).unwrap();
+    let params = delta_dyn::model::DeltaParams::from_toml_file(&robot).unwrap();
+    let want = delta_dyn::model::Delta::new(params)
+        .unwrap()
+        .to_mjcf(0.5)
+        .unwrap();
     assert_eq!(std::fs::read_to_string(&xml).unwrap(), want);
     // The robot file and the payload are what the model holds.
     assert!(want.contains(r#"fromto="0 0 0 0.32 0 0""#), "{want}");

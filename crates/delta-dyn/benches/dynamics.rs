@@ -1,6 +1,7 @@
 //! Inverse and forward dynamics and one integration step.
 use criterion::{Criterion, criterion_group, criterion_main};
-use delta_dyn::{Delta, DeltaParams, Integrator, State, Vector3};
+use delta_dyn::Vector3;
+use delta_dyn::model::{Delta, DeltaParams, Integrator, State};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {

@@ -1,6 +1,7 @@
 //! Inverse and forward kinematics and the Jacobian.
 use criterion::{Criterion, criterion_group, criterion_main};
-use delta_dyn::{Delta, DeltaParams, Vector3};
+use delta_dyn::Vector3;
+use delta_dyn::model::{Delta, DeltaParams};
 use std::hint::black_box;
 
 fn benches(c: &mut Criterion) {

@@ -1,7 +1,8 @@
 //! Whole closed-loop runs: sim 1 (8 s at 1 kHz) with PD and with SLIT2FNN,
 //! and the one validation of a run description alone.
 use criterion::{Criterion, criterion_group, criterion_main};
-use delta_dyn::{Cancel, ControllerKind, NullSink, Preset, RunSpec};
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::{Cancel, NullSink, Preset, RunSpec};
 
 fn benches(c: &mut Criterion) {
     let slit = RunSpec::preset(Preset::Sim1);

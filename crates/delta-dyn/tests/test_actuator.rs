@@ -4,7 +4,14 @@
 //! drive running the paper's PD beside SLIT2FNN is the paper's controller
 //! bit for bit; the drive runs at its own rate; the drive's saturation
 //! status keeps learning from winding up; bad values name their field.
-use delta_dyn::*;
+
+use delta_dyn::control::{
+    ControlInput, ControlOutput, Controller, ControllerKind, ControllerSpec, Pd, PdGains,
+};
+use delta_dyn::sim::{
+    Actuator, Cancel, Drive, Noise, NullSink, Preset, Recorder, Report, RunSpec, Sample,
+};
+use delta_dyn::{Error, Vector3};
 
 /// A controller that records what it saw and what it commanded.
 struct Spy<C> {

@@ -1,6 +1,7 @@
 //! Dynamics: energy conservation, dissipation, inverse/forward
 //! consistency, and the holding torque against a hand computation.
-use delta_dyn::{Delta, DeltaParams, Integrator, State, Vector3};
+use delta_dyn::Vector3;
+use delta_dyn::model::{Delta, DeltaParams, Integrator, State};
 use proptest::prelude::*;
 
 fn frictionless() -> DeltaParams {

@@ -1,7 +1,8 @@
 //! Kinematics: IK and FK invert each other, the Jacobian and J̇q̇ match
 //! finite differences, and bad points give typed errors.
 use approx::assert_relative_eq;
-use delta_dyn::{Delta, DeltaParams, Error, Vector3};
+use delta_dyn::model::{Delta, DeltaParams};
+use delta_dyn::{Error, Vector3};
 use proptest::prelude::*;
 
 fn robot() -> Delta {

@@ -1,5 +1,6 @@
 //! Parameters: TOML round trip, defaults, validation naming the field.
-use delta_dyn::{Delta, DeltaParams, Error};
+use delta_dyn::Error;
+use delta_dyn::model::{Delta, DeltaParams};
 
 #[test]
 fn toml_round_trip_and_partial_files() {

@@ -1,7 +1,16 @@
 //! Runs: computed torque ties trajectory derivatives, IK and dynamics
 //! together; the presets are the paper's; events happen when they should;
 //! the learning controller beats PD; cancellation stops a run.
-use delta_dyn::*;
+
+use delta_dyn::control::{
+    ComputedTorqueConfig, ControlInput, ControlOutput, Controller, ControllerKind, ControllerSpec,
+    NetworkConfig, Tuning,
+};
+use delta_dyn::reference::{PickPlace, TrajectorySpec};
+use delta_dyn::sim::{
+    Cancel, Event, Noise, NullSink, Preset, Recorder, Report, RunSpec, Sample, Sink, metrics_of,
+};
+use delta_dyn::{Error, Vector3};
 
 fn run_with(spec: RunSpec, ctl: &mut dyn Controller, sink: &mut dyn Sink) -> Report {
     spec.validate()

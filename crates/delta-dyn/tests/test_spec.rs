@@ -1,6 +1,14 @@
 //! The run description: exact TOML and JSON round trips, one validation
 //! naming the field at fault, and the helpers the front ends fill it with.
-use delta_dyn::*;
+
+use delta_dyn::Error;
+use delta_dyn::control::{
+    ComputedTorqueConfig, ControllerKind, ControllerSpec, NetworkConfig, PdGains, PdGravityConfig,
+    PidGains, Tuning,
+};
+use delta_dyn::model::{DeltaParams, Integrator};
+use delta_dyn::reference::{PickPlace, TrajectorySpec};
+use delta_dyn::sim::{Event, Noise, Preset, RunSpec};
 use proptest::prelude::*;
 
 fn every_kind_and_preset() -> Vec<RunSpec> {

@@ -1,8 +1,9 @@
 //! Trajectories: derivatives against finite differences, the paper's
 //! start point, the pick-and-place geometry, the spline, the CSV errors.
-use delta_dyn::{
-    Circle, Delta, DeltaParams, Error, PickPlace, Trajectory, Waypoints, check_workspace,
-    joint_reference,
+use delta_dyn::Error;
+use delta_dyn::model::{Delta, DeltaParams};
+use delta_dyn::reference::{
+    Circle, PickPlace, Trajectory, Waypoints, check_workspace, joint_reference,
 };
 
 fn check_derivatives(tr: &dyn Trajectory, from: f64, to: f64) {

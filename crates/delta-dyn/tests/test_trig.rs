@@ -1,7 +1,7 @@
 //! `sin_cos3` against `f64::sin_cos` (glibc's, correctly rounded in all
 //! but rare cases): within one ulp over the angles a run visits, two up
 //! to where it hands over to `f64::sin_cos`, and exactly that beyond.
-use delta_dyn::sin_cos3;
+use delta_dyn::model::sin_cos3;
 
 /// Distance in units in the last place of the exact value `b`.
 fn ulps(a: f64, b: f64) -> f64 {

@@ -3,7 +3,7 @@
 //! a folder is an error, a replaced file keeps its mode, and a discarded
 //! or dropped write leaves nothing.
 #![cfg(unix)]
-use delta_log::{AtomicFile, check_distinct_outputs, landing_path};
+use delta_files::{AtomicFile, check_distinct_outputs, landing_path};
 use std::os::unix::fs::{FileTypeExt, PermissionsExt};
 use std::path::PathBuf;
 

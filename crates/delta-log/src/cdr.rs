@@ -12,7 +12,9 @@
 //! 20 characters per number and a float formatting; this spends 8 bytes and
 //! a copy, exact to the bit.
 
-use delta_dyn::{JointLearning, Sample, Vector3};
+use delta_dyn::Vector3;
+use delta_dyn::control::JointLearning;
+use delta_dyn::sim::Sample;
 use serde_json::{Value, json};
 
 /// The definition of `builtin_interfaces/Time`, appended to every schema.

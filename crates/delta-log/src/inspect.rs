@@ -33,15 +33,15 @@ pub struct Inspection {
 
 /// The run description stored in a log's `run` metadata record: running
 /// it again replays the logged run bit for bit.
-pub fn spec_from_log(file: &Path) -> Result<delta_dyn::RunSpec, Error> {
+pub fn spec_from_log(file: &Path) -> Result<delta_dyn::sim::RunSpec, Error> {
     let name = file.display().to_string();
     let ins = inspect(file)?;
-    let key = format!("run.{}", crate::SPEC_KEY);
+    let key = format!("run.{}", crate::metadata::SPEC_KEY);
     let json = ins.metadata.get(&key).ok_or_else(|| Error::Parse {
         path: name.clone(),
         message: "the log has no run description (`run` metadata `spec`); it was written by an older version or another program".into(),
     })?;
-    delta_dyn::RunSpec::from_json_str(json).map_err(|e| match e {
+    delta_dyn::sim::RunSpec::from_json_str(json).map_err(|e| match e {
         Error::Parse { message, .. } => Error::Parse {
             path: name,
             message: format!("run description: {message}"),
@@ -53,7 +53,7 @@ pub fn spec_from_log(file: &Path) -> Result<delta_dyn::RunSpec, Error> {
 /// Reads an MCAP log back: channels, counts, time range, metadata and the
 /// metrics recomputed from the logged messages.
 pub fn inspect(file: &Path) -> Result<Inspection, Error> {
-    let bytes = delta_dyn::read_bounded(file, MAX_LOG_BYTES)?;
+    let bytes = delta_dyn::input::read_bounded(file, MAX_LOG_BYTES)?;
     inspect_bytes(&file.display().to_string(), &bytes)
 }
 

@@ -1,16 +1,22 @@
-//! MCAP logs of `delta-dyn` runs that open in Foxglove, and files that
-//! appear at their path only when complete. Used by `delta-cli` and the
-//! Python module, so both write the same logs.
+//! MCAP logs of `delta-dyn` runs that open in Foxglove, written whole or
+//! not at all (through `delta-files`), and read back. Used by `delta-cli`
+//! and the Python module, so both write the same logs.
 
-mod atomic;
 pub mod cdr;
-mod inspect;
-mod json_template;
-mod mcap_log;
-mod mcap_tail;
+pub mod compression;
+pub(crate) mod encoder;
+pub mod inspect;
+pub(crate) mod json_template;
+pub(crate) mod mcap_tail;
 pub mod messages;
-mod seek_buf;
+pub mod metadata;
+pub(crate) mod scene;
+pub mod schemas;
+pub(crate) mod seek_buf;
+pub mod sink;
+pub mod writer;
 
-pub use atomic::*;
-pub use inspect::*;
-pub use mcap_log::*;
+pub use compression::LogCompression;
+pub use inspect::{Inspection, inspect, spec_from_log};
+pub use metadata::{SPEC_KEY, run_metadata};
+pub use sink::{LogOptions, McapSink};

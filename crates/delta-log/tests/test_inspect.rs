@@ -2,7 +2,7 @@
 //! byte anywhere is found, a truncated log says so, a chunk declaring
 //! gigabytes is refused before anything is allocated, another tool's
 //! `/joint_state` is listed but gives no metrics.
-use delta_dyn::{Cancel, Preset, RunSpec};
+use delta_dyn::sim::{Cancel, Preset, RunSpec};
 use delta_log::{LogCompression, LogOptions, McapSink, inspect, run_metadata};
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -13,10 +13,10 @@
 //! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
 //! `sim3` / `sim3-log` / `sim3-log-new` (sim 3 without and with a full-rate
 //! MCAP log, written over the last run's or to a new file).
-use delta_dyn::{
-    Cancel, ControllerKind, Delta, DeltaParams, Integrator, NullSink, Preset, Recorder, RunSpec,
-    State, Vector3,
-};
+use delta_dyn::Vector3;
+use delta_dyn::control::ControllerKind;
+use delta_dyn::model::{Delta, DeltaParams, Integrator, State};
+use delta_dyn::sim::{Cancel, NullSink, Preset, Recorder, RunSpec};
 use delta_run::Outputs;
 use it2fnn::Real;
 use std::hint::black_box;

@@ -1,9 +1,9 @@
 //! Several controllers on the same scenario, one report each.
 
 use crate::{Outcome, Outputs, controller_for, run_checked};
-use delta_dyn::{
-    Cancel, ControllerConfig, ControllerKind, Error, Report, RunSpec, Tuning, WorkspaceChecks,
-};
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerConfig, ControllerKind, Tuning};
+use delta_dyn::sim::{Cancel, Report, RunSpec, WorkspaceChecks};
 
 /// The runs of a comparison: `base` with each controller of `kinds`.
 #[derive(Debug, Clone, PartialEq)]

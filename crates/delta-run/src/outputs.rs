@@ -4,12 +4,13 @@
 //! appears at its path only when complete.
 
 use crate::plots::write_plots;
-use delta_dyn::{
-    Cancel, Controller, Error, NetworkView, Recorder, Report, Sink, Tee, ValidRun, WorkspaceChecks,
-};
-use delta_log::{AtomicFile, LogCompression, LogOptions, McapSink};
+use delta_dyn::Error;
+use delta_dyn::control::{Controller, NetworkView};
+use delta_dyn::sim::{Cancel, Recorder, Report, Sink, Tee, ValidRun, WorkspaceChecks};
+use delta_files::AtomicFile;
+use delta_log::{LogCompression, LogOptions, McapSink};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// What to write besides the [`Report`] a run returns.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -125,7 +126,7 @@ impl Job {
                 });
             }
         }
-        delta_log::check_distinct_outputs(&[
+        delta_files::check_distinct_outputs(&[
             ("the log: --out, mcap=", outputs.mcap.as_deref()),
             (
                 "the summary: --summary, summary=",
@@ -138,7 +139,7 @@ impl Job {
         ])?;
         let plots = match &outputs.plots {
             Some(dir) => {
-                create_output_folder(dir)?;
+                delta_files::create_output_folder(dir)?;
                 let every = ((PLOT_PERIOD_S / run.spec().dt_s).round() as usize).max(1);
                 Some((Recorder::every(every), dir.clone()))
             }
@@ -299,53 +300,28 @@ impl Job {
 /// `simulate`.
 ///
 /// ```
-/// use delta_dyn::{Cancel, Preset, RunSpec};
+/// use delta_dyn::sim::{Cancel, Preset, RunSpec};
 /// use delta_run::{Outputs, run};
 ///
 /// let out = run(RunSpec::preset(Preset::Sim1), &Outputs::default(), &Cancel::new())?;
 /// assert!(out.report().unwrap().metrics.rmse.joint_rad[0] < 0.02);
 /// # Ok::<(), delta_dyn::Error>(())
 /// ```
-pub fn run(spec: delta_dyn::RunSpec, outputs: &Outputs, cancel: &Cancel) -> Result<Outcome, Error> {
+pub fn run(
+    spec: delta_dyn::sim::RunSpec,
+    outputs: &Outputs,
+    cancel: &Cancel,
+) -> Result<Outcome, Error> {
     run_checked(spec, outputs, cancel, &WorkspaceChecks::new())
 }
 
 /// As [`run`], validated through `checks`: the runs of a batch (a sweep,
 /// a comparison) that share `checks` walk their common trajectory once.
 pub fn run_checked(
-    spec: delta_dyn::RunSpec,
+    spec: delta_dyn::sim::RunSpec,
     outputs: &Outputs,
     cancel: &Cancel,
     checks: &WorkspaceChecks,
 ) -> Result<Outcome, Error> {
     Job::new(checks.validate(spec)?, outputs)?.run(cancel, None)
-}
-
-/// Creates an output folder (the plots', [`reproduce`](crate::reproduce)'s)
-/// with its parents if it does not exist: the one place outputs' folders
-/// are made. A caller that tells bad input from a failed run calls it
-/// before the run. A file at `d`, or at one of its parents, is an error
-/// that names it (the system's own "File exists" and "Not a directory"
-/// would not say which).
-pub fn create_output_folder(d: &Path) -> Result<(), Error> {
-    std::fs::create_dir_all(d).map_err(|source| {
-        let file = d
-            .ancestors()
-            .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()));
-        let source = match file {
-            Some(f) if f == d => std::io::Error::new(
-                std::io::ErrorKind::AlreadyExists,
-                "is a file, not a folder: give a folder's name (made if it does not exist)",
-            ),
-            Some(f) => std::io::Error::new(
-                std::io::ErrorKind::NotADirectory,
-                format!("{} is a file, not a folder", f.display()),
-            ),
-            None => source,
-        };
-        Error::Io {
-            path: d.display().to_string(),
-            source,
-        }
-    })
 }

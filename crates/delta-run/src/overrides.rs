@@ -3,10 +3,11 @@
 //! and Python's keywords both fill a [`RunOverrides`]; this is the one
 //! place where they become a [`RunSpec`].
 
-use delta_dyn::{
-    Actuator, ControllerConfig, ControllerKind, ControllerSpec, DeltaParams, Drive, Error, Noise,
-    PickPlace, Preset, RunSpec, TrajectorySpec, Tuning, Waypoints,
-};
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, Tuning};
+use delta_dyn::model::DeltaParams;
+use delta_dyn::reference::{PickPlace, TrajectorySpec, Waypoints};
+use delta_dyn::sim::{Actuator, Drive, Noise, Preset, RunSpec};
 use std::path::{Path, PathBuf};
 
 /// Where a run description starts from before options are applied.
@@ -45,7 +46,7 @@ pub fn load_spec(path: &Path) -> Result<RunSpec, Error> {
         return delta_log::spec_from_log(path);
     }
     let name = path.display().to_string();
-    let text = delta_dyn::read_input(path)?;
+    let text = delta_dyn::input::read_input(path)?;
     let named = |e: Error| match e {
         Error::Parse { message, .. } => Error::Parse {
             path: name.clone(),

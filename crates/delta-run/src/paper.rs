@@ -1,7 +1,7 @@
 //! The paper's published numbers (Lu, Zhao, Liu 2018, Tables 1 and 2),
 //! kept apart from everything computed.
 
-use delta_dyn::Rmse;
+use delta_dyn::sim::Rmse;
 
 /// Table 1 (sim 1), PD.
 pub const PAPER_SIM1_PD: Rmse = Rmse {

@@ -4,8 +4,9 @@
 //! `assets/` with its licence, so no system font is needed.
 
 use crate::Learned;
-use delta_dyn::{Error, Sample};
-use delta_log::AtomicFile;
+use delta_dyn::Error;
+use delta_dyn::sim::Sample;
+use delta_files::AtomicFile;
 use plotters::coord::types::RangedCoordf64;
 use plotters::drawing::DrawingAreaErrorKind;
 use plotters::prelude::*;

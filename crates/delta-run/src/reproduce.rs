@@ -2,11 +2,14 @@
 //! SLIT2FNN, beside the paper's Tables 1 and 2.
 
 use crate::paper::{PAPER_SIM1_PD, PAPER_SIM1_SLIT2FNN, PAPER_SIM3_PD, PAPER_SIM3_SLIT2FNN};
-use crate::{Job, Outcome, Outputs, create_output_folder};
-use delta_dyn::{
-    Cancel, ControllerKind, DeltaParams, Error, Preset, Recorder, Report, Rmse, RunSpec,
-    WorkspaceChecks, metrics_of,
+use crate::{Job, Outcome, Outputs};
+use delta_dyn::Error;
+use delta_dyn::control::ControllerKind;
+use delta_dyn::model::DeltaParams;
+use delta_dyn::sim::{
+    Cancel, Preset, Recorder, Report, Rmse, RunSpec, WorkspaceChecks, metrics_of,
 };
+use delta_files::create_output_folder;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -5,10 +5,10 @@
 //! shows it.
 
 use crate::{Outcome, Outputs, run};
-use delta_dyn::{
-    Actuator, Cancel, ControllerKind, ControllerSpec, Drive, Error, PickPlace, Preset, Report,
-    RunSpec, TrajectorySpec,
-};
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerKind, ControllerSpec};
+use delta_dyn::reference::{PickPlace, TrajectorySpec};
+use delta_dyn::sim::{Actuator, Cancel, Drive, Preset, Report, RunSpec};
 use serde::Serialize;
 
 /// The scenarios of the study: the paper's three and pick-and-place with

@@ -3,11 +3,10 @@
 //! function, one row per run written as soon as it finishes.
 
 use crate::{Outcome, Outputs, controller_for, run_checked};
-use delta_dyn::{
-    Cancel, ControllerConfig, ControllerKind, Error, Gaussian, Noise, Report, RunSpec, Tuning,
-    WorkspaceChecks,
-};
-use delta_log::AtomicFile;
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerConfig, ControllerKind, Tuning};
+use delta_dyn::sim::{Cancel, Gaussian, Noise, Report, RunSpec, WorkspaceChecks};
+use delta_files::AtomicFile;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::io::Write;

@@ -1,7 +1,8 @@
 //! The one run function: outputs checked and opened before the run,
 //! complete or absent after it, a valid truncated log when cancelled, and
 //! a log whose stored description replays the run bit for bit.
-use delta_dyn::{Cancel, Error, Preset, RunSpec, Sample, Sink};
+use delta_dyn::Error;
+use delta_dyn::sim::{Cancel, Preset, RunSpec, Sample, Sink};
 use delta_run::{Job, Outcome, Outputs, run};
 use std::path::{Path, PathBuf};
 
@@ -172,7 +173,7 @@ fn a_log_replays_its_run_bit_for_bit() {
     let d = tmp("replay");
     for p in Preset::ALL {
         let mut spec = short(p);
-        spec.noise = Some(delta_dyn::Noise::from_q_std(1e-4));
+        spec.noise = Some(delta_dyn::sim::Noise::from_q_std(1e-4));
         spec.seed = 9;
         let first = Outputs {
             mcap: Some(d.join("a.mcap")),

@@ -1,9 +1,9 @@
 //! Filling a description from a base and options: what the CLI's flags
 //! and Python's keywords do.
-use delta_dyn::{
-    ControllerConfig, ControllerKind, ControllerSpec, Error, PdGains, PickPlace, Preset, RunSpec,
-    TrajectorySpec, Tuning,
-};
+use delta_dyn::Error;
+use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, PdGains, Tuning};
+use delta_dyn::reference::{PickPlace, TrajectorySpec};
+use delta_dyn::sim::{Preset, RunSpec};
 use delta_run::{Base, RunOverrides, controller_for, load_spec, parse_trajectory};
 
 fn over(base: Base) -> RunOverrides {

@@ -1,7 +1,8 @@
 //! The retrofit study: SLIT2FNN beside an existing drive removes most of
 //! the drive's error on the ideal actuator, the torque limit binds where
 //! the study says, and `docs/RETROFIT.md` shows what the study computes.
-use delta_dyn::{Cancel, ControllerKind, NullSink, RunSpec};
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::{Cancel, NullSink, RunSpec};
 use delta_run::{RetrofitCase, RetrofitStudy, retrofit_markdown, retrofit_scenario};
 
 #[test]

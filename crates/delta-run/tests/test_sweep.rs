@@ -1,6 +1,7 @@
 //! Sweeps and comparisons: the expansion into descriptions, the rows, and
 //! that every run equals the same description run alone.
-use delta_dyn::{Cancel, ControllerKind, ControllerSpec, Noise, Preset, RunSpec};
+use delta_dyn::control::{ControllerKind, ControllerSpec};
+use delta_dyn::sim::{Cancel, Noise, Preset, RunSpec};
 use delta_run::{Axis, Comparison, EmittedRun, Outputs, Row, SweepAxes, SweepPlan, run, run_sweep};
 
 fn base() -> RunSpec {
@@ -196,7 +197,7 @@ fn compare_equals_each_run_alone() {
         ControllerKind::ComputedTorque,
         ControllerKind::Slit2fnn,
     ];
-    let tuning = delta_dyn::Tuning {
+    let tuning = delta_dyn::control::Tuning {
         beta: Some(3.0),
         ..Default::default()
     };
@@ -243,7 +244,7 @@ fn any_run_is_computed_without_the_runs_before_it() {
     };
     // The draws written out sequentially: seven per point, one per axis in
     // order (payload, friction, mass, noise, beta, kp, kd).
-    let mut g = delta_dyn::Gaussian::new(17);
+    let mut g = delta_dyn::sim::Gaussian::new(17);
     for pi in 0..40 {
         let u: Vec<f64> = (0..7).map(|_| g.uniform()).collect();
         let p = mc.point(pi);

@@ -20,8 +20,8 @@ pub(crate) fn deserialize<T: serde::de::DeserializeOwned>(
     key: Option<&str>,
     v: Value,
 ) -> Result<T, String> {
-    delta_dyn::deserialize_at(key.unwrap_or_default(), v)
-        .map_err(|(at, e)| delta_dyn::at_field(&at, &e.to_string()))
+    delta_dyn::input::deserialize_at(key.unwrap_or_default(), v)
+        .map_err(|(at, e)| delta_dyn::input::at_field(&at, &e.to_string()))
 }
 
 /// A Python value (number, bool, string, list/tuple, dict, None, numpy

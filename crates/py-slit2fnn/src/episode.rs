@@ -4,10 +4,9 @@
 //! `Stepper`.
 
 use crate::convert::{from_json, value_error};
-use delta_dyn::{
-    ControlOutput, Controller, ControllerKind, ControllerSpec, Error, NullSink, RunSpec, Stepper,
-    Vector3,
-};
+use delta_dyn::control::{ControlOutput, Controller, ControllerKind, ControllerSpec};
+use delta_dyn::sim::{NullSink, RunSpec, Stepper};
+use delta_dyn::{Error, Vector3};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;

@@ -29,7 +29,7 @@ trait Joint: Send + Sync {
     fn reset_stats(&mut self);
     fn mfs(&self) -> (usize, usize);
     fn config(&self) -> Config<f64>;
-    fn view(&self) -> delta_dyn::NetworkView;
+    fn view(&self) -> delta_dyn::control::NetworkView;
 }
 
 fn arr1<'py, const N: usize>(py: Python<'py>, a: [f64; N]) -> Bound<'py, PyAny> {
@@ -220,7 +220,7 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
     fn config(&self) -> Config<f64> {
         *Slit2fnn::config(self)
     }
-    fn view(&self) -> delta_dyn::NetworkView {
+    fn view(&self) -> delta_dyn::control::NetworkView {
         self.params().into()
     }
 }
@@ -282,23 +282,23 @@ macro_rules! joint_class {
         impl $name {
             /// What this joint has learned, as a run's `network_end` holds
             /// it (for `membership_curves`).
-            pub(crate) fn view(&self) -> delta_dyn::NetworkView {
+            pub(crate) fn view(&self) -> delta_dyn::control::NetworkView {
                 self.inner.view()
             }
 
             /// This joint's settings as the three joints of a run's
             /// controller (every joint with the same settings).
-            pub(crate) fn controller_spec(&self) -> delta_dyn::ControllerSpec {
+            pub(crate) fn controller_spec(&self) -> delta_dyn::control::ControllerSpec {
                 let (mfs_e, mfs_de) = self.inner.mfs();
-                let n = delta_dyn::NetworkConfig {
+                let n = delta_dyn::control::NetworkConfig {
                     mfs_e,
                     mfs_de,
                     it2fnn: self.inner.config(),
                 };
                 if $type1 {
-                    delta_dyn::ControllerSpec::T1fnn(n)
+                    delta_dyn::control::ControllerSpec::T1fnn(n)
                 } else {
-                    delta_dyn::ControllerSpec::Slit2fnn(n)
+                    delta_dyn::control::ControllerSpec::Slit2fnn(n)
                 }
             }
         }

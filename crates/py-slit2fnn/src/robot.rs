@@ -1,7 +1,8 @@
 //! `slit2fnn.DeltaRobot`: the robot model of `delta-dyn`.
 
 use crate::convert::{dict_to_json, from_json, points, same_points, value_error};
-use delta_dyn::{Delta, DeltaParams, Matrix3, Vector3};
+use delta_dyn::model::{Delta, DeltaParams};
+use delta_dyn::{Matrix3, Vector3};
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2, Array3};
 use pyo3::prelude::*;
@@ -97,7 +98,7 @@ fn triples<'py>(
 }
 
 fn payload_ok(payload: f64) -> PyResult<()> {
-    delta_dyn::check_payload("payload", payload).map_err(value_error)
+    delta_dyn::model::check_payload("payload", payload).map_err(value_error)
 }
 
 impl PyDeltaRobot {

@@ -6,7 +6,8 @@ use crate::convert::{Holds, deserialize, dict_to_json, from_json, shown, to_json
 use crate::joint::{PySlit2fnn, PyT1fnn};
 use crate::robot::PyDeltaRobot;
 use crate::user::{PyController, PyTrajectory, Raised};
-use delta_dyn::{Cancel, ControllerConfig, Recorder, RunSpec, Sample, Tuning};
+use delta_dyn::control::{ControllerConfig, Tuning};
+use delta_dyn::sim::{Cancel, Recorder, RunSpec, Sample};
 use delta_run::{Base, Job, Outcome, Outputs, RunInput, RunOverrides};
 use numpy::IntoPyArray;
 use numpy::ndarray::{Array1, Array2};
@@ -46,7 +47,7 @@ fn arrays<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, samples: &[Sample]) -> P
         "payload",
         Array1::from_vec(samples.iter().map(|s| s.payload_kg).collect()).into_pyarray(py),
     )?;
-    let learn = |f: &dyn Fn(&delta_dyn::JointLearning) -> f64| {
+    let learn = |f: &dyn Fn(&delta_dyn::control::JointLearning) -> f64| {
         col3(&|s| {
             s.learning
                 .map_or([f64::NAN; 3], |l| [f(&l[0]), f(&l[1]), f(&l[2])])
@@ -143,13 +144,13 @@ impl User {
                     ))),
                 })
                 .collect::<PyResult<Vec<[f64; 4]>>>()?;
-            spec.trajectory = delta_dyn::TrajectorySpec::Waypoints { points };
+            spec.trajectory = delta_dyn::reference::TrajectorySpec::Waypoints { points };
         }
         if self.controller.is_some() {
-            spec.controller = delta_dyn::ControllerSpec::External {};
+            spec.controller = delta_dyn::control::ControllerSpec::External {};
         }
         if self.trajectory.is_some() {
-            spec.trajectory = delta_dyn::TrajectorySpec::External {};
+            spec.trajectory = delta_dyn::reference::TrajectorySpec::External {};
         }
         Ok(spec)
     }
@@ -431,7 +432,7 @@ pub(crate) fn simulate<'py>(
     let raised = |e: delta_dyn::Error| user.raised.take().unwrap_or_else(|| run_error(e, &over));
     let has_trajectory_fn = user.trajectory.is_some();
     let valid = match user.trajectory {
-        Some(f) => delta_dyn::ValidRun::with_trajectory(spec.clone(), std::sync::Arc::new(f)),
+        Some(f) => delta_dyn::sim::ValidRun::with_trajectory(spec.clone(), std::sync::Arc::new(f)),
         None => spec.clone().validate(),
     }
     .map_err(raised)?;
@@ -457,13 +458,13 @@ pub(crate) fn simulate<'py>(
             match spec.switch_at_s {
                 // Beside a drive, the drive alone before the switch.
                 Some(_) if spec.drive.is_some() => {
-                    let mut none = delta_dyn::NoTorque;
+                    let mut none = delta_dyn::control::NoTorque;
                     job.run_with(&never, Some(&mut rec), &mut none, Some(&mut ctl))
                 }
                 // Sim 2's first half: PD with the default gains (the
                 // caller's controller has none the description knows).
                 Some(_) => {
-                    let mut pd = delta_dyn::Pd::default();
+                    let mut pd = delta_dyn::control::Pd::default();
                     job.run_with(&never, Some(&mut rec), &mut pd, Some(&mut ctl))
                 }
                 None => job.run_with(&never, Some(&mut rec), &mut ctl, None),
@@ -485,7 +486,7 @@ pub(crate) fn simulate<'py>(
         .cast_into::<PyDict>()?;
     d.set_item("spec", spec_dict(py, &spec)?)?;
     if let Some(l) = learned {
-        let json = |v: &[delta_dyn::NetworkView; 3]| {
+        let json = |v: &[delta_dyn::control::NetworkView; 3]| {
             from_json(py, &serde_json::to_value(v).map_err(value_error)?)
         };
         d.set_item("network_start", json(&l.start)?)?;
@@ -511,7 +512,7 @@ pub(crate) fn membership_curves<'py>(
     x: Option<&Bound<'py, PyAny>>,
     n: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let net: delta_dyn::NetworkView = if let Ok(j) = network.cast::<PySlit2fnn>() {
+    let net: delta_dyn::control::NetworkView = if let Ok(j) = network.cast::<PySlit2fnn>() {
         j.borrow().view()
     } else if let Ok(j) = network.cast::<PyT1fnn>() {
         j.borrow().view()

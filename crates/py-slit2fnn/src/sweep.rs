@@ -5,7 +5,9 @@
 
 use crate::convert::{deserialize, from_json, to_json, value_error};
 use crate::sim::{number, parse_with};
-use delta_dyn::{Cancel, ControllerKind, Error, RunSpec, WorkspaceChecks};
+use delta_dyn::Error;
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::{Cancel, RunSpec, WorkspaceChecks};
 use delta_run::{Axis, Row, SweepAxes, SweepPlan, SweepPoint, sweep_row};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

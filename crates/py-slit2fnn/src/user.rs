@@ -7,7 +7,9 @@
 //! look for Ctrl-C every [`SIGNAL_EVERY`] calls. An exception raised by
 //! user code stops the run and is re-raised as it is (traceback intact).
 
-use delta_dyn::{ControlInput, ControlOutput, Controller, Error, Pose, Trajectory, Vector3};
+use delta_dyn::control::{ControlInput, ControlOutput, Controller};
+use delta_dyn::reference::{Pose, Trajectory};
+use delta_dyn::{Error, Vector3};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;

@@ -2,8 +2,9 @@
 
 use crate::args::{ScenarioArgs, TuningArgs};
 use crate::{Fail, INTERRUPTED, table};
-use delta_dyn::{Cancel, ControllerKind};
-use delta_log::AtomicFile;
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::Cancel;
+use delta_files::AtomicFile;
 use delta_run::{Comparison, Row, SweepPoint};
 use std::path::PathBuf;
 
@@ -26,7 +27,7 @@ pub fn compare(
     );
     c.validate().map_err(input)?;
     // The outputs are checked and opened before any run.
-    delta_log::check_distinct_outputs(&[("--json", json.as_deref()), ("--csv", csv.as_deref())])
+    delta_files::check_distinct_outputs(&[("--json", json.as_deref()), ("--csv", csv.as_deref())])
         .map_err(input)?;
     let open = |p: &Option<PathBuf>| p.as_deref().map(AtomicFile::create).transpose();
     let (json_file, csv_file) = (open(&json).map_err(input)?, open(&csv).map_err(input)?);

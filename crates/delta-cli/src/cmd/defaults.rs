@@ -2,8 +2,10 @@
 //! description, as TOML to edit.
 
 use crate::Fail;
-use delta_dyn::{ControllerConfig, DeltaParams, Preset, RunSpec};
-use delta_log::AtomicFile;
+use delta_dyn::control::ControllerConfig;
+use delta_dyn::model::DeltaParams;
+use delta_dyn::sim::{Preset, RunSpec};
+use delta_files::AtomicFile;
 use std::path::Path;
 
 pub fn defaults(
@@ -40,7 +42,7 @@ pub fn defaults(
             ),
         ),
     ];
-    delta_log::check_distinct_outputs(&[
+    delta_files::check_distinct_outputs(&[
         ("--robot-file", files[0].1),
         ("--controller-file", files[1].1),
         ("--spec-file", files[2].1),

@@ -1,8 +1,9 @@
 //! `export`: the robot as a MuJoCo model (`Delta::to_mjcf`).
 
 use crate::Fail;
-use delta_dyn::{Delta, DeltaParams, Error};
-use delta_log::AtomicFile;
+use delta_dyn::Error;
+use delta_dyn::model::{Delta, DeltaParams};
+use delta_files::AtomicFile;
 use std::path::Path;
 
 pub fn export(mjcf: &Path, robot: Option<&Path>, payload_kg: f64) -> Result<i32, Fail> {

@@ -11,7 +11,8 @@ mod run;
 mod sweep;
 
 use crate::{Command, Fail};
-use delta_dyn::{Cancel, Error};
+use delta_dyn::Error;
+use delta_dyn::sim::Cancel;
 use std::io::Write;
 
 /// Runs a subcommand; returns the exit code.

@@ -1,7 +1,8 @@
 //! `reproduce`: the paper's Tables 1 and 2 beside ours.
 
 use crate::{Fail, INTERRUPTED, table};
-use delta_dyn::{Cancel, DeltaParams};
+use delta_dyn::model::DeltaParams;
+use delta_dyn::sim::Cancel;
 use std::path::Path;
 
 pub fn reproduce(
@@ -16,7 +17,7 @@ pub fn reproduce(
     };
     // A folder that cannot be made is bad input, found before any run.
     if let Some(d) = out {
-        delta_run::create_output_folder(d).map_err(|e| Fail::input(e, &()))?;
+        delta_files::create_output_folder(d).map_err(|e| Fail::input(e, &()))?;
     }
     let Some(tables) =
         delta_run::reproduce(&params, out, &super::source(), cancel).map_err(Fail::run)?

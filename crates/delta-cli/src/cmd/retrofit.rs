@@ -2,7 +2,7 @@
 //! SLIT2FNN beside it, on ideal and real actuators).
 
 use crate::{Fail, INTERRUPTED};
-use delta_dyn::Cancel;
+use delta_dyn::sim::Cancel;
 use delta_run::{RetrofitStudy, retrofit_markdown};
 
 pub fn retrofit(

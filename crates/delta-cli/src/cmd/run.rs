@@ -2,7 +2,8 @@
 
 use crate::args::{ScenarioArgs, TuningArgs};
 use crate::{Fail, INTERRUPTED, table};
-use delta_dyn::{Cancel, ControllerKind};
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::Cancel;
 use delta_run::{Job, Outcome, Outputs};
 use std::path::PathBuf;
 

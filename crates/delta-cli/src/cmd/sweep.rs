@@ -3,7 +3,8 @@
 
 use crate::args::ScenarioArgs;
 use crate::{Fail, INTERRUPTED};
-use delta_dyn::{Cancel, ControllerKind};
+use delta_dyn::control::ControllerKind;
+use delta_dyn::sim::Cancel;
 use delta_run::{SweepAxes, SweepPlan};
 use std::io::IsTerminal;
 use std::path::PathBuf;

@@ -1,8 +1,8 @@
 //! The `Controller` trait that runs call at the control period, and what
 //! goes in and out of it.
 
-use crate::JointRef;
 use crate::error::Error;
+use crate::reference::trajectory::JointRef;
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
 
@@ -20,12 +20,12 @@ pub struct ControlInput<'a> {
     /// The joint reference.
     pub reference: &'a JointRef,
     /// The command of the existing drive this controller works beside, at
-    /// this step, N·m: present when the run has a [`Drive`](crate::Drive),
+    /// this step, N·m: present when the run has a [`Drive`](crate::sim::drive::Drive),
     /// whose torque the plant adds to this controller's. SLIT2FNN and
     /// T1FNN then learn from it in place of their own PD.
     pub tau_fb: Option<Vector3<f64>>,
     /// Per joint, whether the actuator limited the torque during the
-    /// previous period (an [`Actuator`](crate::Actuator) that reports
+    /// previous period (an [`Actuator`](crate::sim::actuator::Actuator) that reports
     /// saturation): SLIT2FNN and T1FNN freeze learning for the joint.
     pub saturated: [bool; 3],
 }

@@ -1,8 +1,8 @@
 //! Feedback controllers on each joint: PD (Eq. 29) and PID with
 //! anti-windup, with their gains as run descriptions hold them.
 
+use crate::control::controller::{ControlInput, ControlOutput, Controller};
 use crate::error::{Error, check};
-use crate::{ControlInput, ControlOutput, Controller};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -68,7 +68,7 @@ impl Controller for Pd {
 }
 
 /// No controller: zero torque on every joint. Beside a
-/// [`Drive`](crate::Drive) the drive alone controls the robot (the
+/// [`Drive`](crate::sim::drive::Drive) the drive alone controls the robot (the
 /// baseline a retrofit is measured against).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct NoTorque;

@@ -1,8 +1,8 @@
 //! The adapter that runs one `it2fnn::Slit2fnn` per joint (Fig. 6: three
 //! identical controllers, one per active joint).
 
+use crate::control::controller::{ControlInput, ControlOutput, Controller, JointLearning};
 use crate::error::Error;
-use crate::{ControlInput, ControlOutput, Controller, JointLearning};
 use it2fnn::{Config, Feedback, Joints, Kind, Slit2fnn};
 use serde::{Deserialize, Serialize};
 
@@ -136,12 +136,12 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
         }
     }
 
-    fn networks(&self) -> Option<[crate::NetworkView; 3]> {
+    fn networks(&self) -> Option<[crate::control::controller::NetworkView; 3]> {
         Some(
             self.joints
                 .joints()
                 .each_ref()
-                .map(|c| crate::NetworkView::from(c.params())),
+                .map(|c| crate::control::controller::NetworkView::from(c.params())),
         )
     }
 

@@ -2,14 +2,14 @@
 //! controllers, the three learning joints, and their description in a run
 //! ([`ControllerSpec`]).
 
-mod controller;
-mod feedback;
-mod learning;
-mod model_based;
-mod spec;
+pub(crate) mod controller;
+pub(crate) mod feedback;
+pub(crate) mod learning;
+pub(crate) mod model_based;
+pub(crate) mod spec;
 
-pub use controller::*;
-pub use feedback::*;
-pub use learning::*;
-pub use model_based::*;
-pub use spec::*;
+pub use controller::{ControlInput, ControlOutput, Controller, JointLearning, NetworkView};
+pub use feedback::{NoTorque, Pd, PdGains, Pid, PidGains};
+pub use learning::{LearningJoints, NetworkConfig, learning_controller};
+pub use model_based::{ComputedTorque, ComputedTorqueConfig, PdGravity, PdGravityConfig};
+pub use spec::{ControllerConfig, ControllerKind, ControllerSpec, Tuning};

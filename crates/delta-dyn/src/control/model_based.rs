@@ -1,8 +1,11 @@
 //! Controllers with a model of the robot, possibly wrong: PD with gravity
 //! compensation and computed torque.
 
+use crate::control::controller::{ControlInput, ControlOutput, Controller};
+use crate::control::feedback::{Pd, PdGains};
 use crate::error::{Error, check};
-use crate::{ControlInput, ControlOutput, Controller, Delta, DeltaParams, Pd, PdGains};
+use crate::model::kinematics::Delta;
+use crate::model::params::DeltaParams;
 use serde::{Deserialize, Serialize};
 
 fn check_mass_scale(mass_scale: f64) -> Result<(), Error> {

@@ -2,11 +2,14 @@
 //! as a run description holds it, and the bundle of every controller's
 //! settings that `--controller-config` files hold.
 
-use crate::error::Error;
-use crate::{
-    ComputedTorque, ComputedTorqueConfig, Controller, DeltaParams, NetworkConfig, NoTorque, Pd,
-    PdGains, PdGravity, PdGravityConfig, Pid, PidGains, learning_controller,
+use crate::control::controller::Controller;
+use crate::control::feedback::{NoTorque, Pd, PdGains, Pid, PidGains};
+use crate::control::learning::{NetworkConfig, learning_controller};
+use crate::control::model_based::{
+    ComputedTorque, ComputedTorqueConfig, PdGravity, PdGravityConfig,
 };
+use crate::error::Error;
+use crate::model::params::DeltaParams;
 use it2fnn::Kind;
 use serde::{Deserialize, Serialize};
 
@@ -28,11 +31,11 @@ pub enum ControllerKind {
     PdGravity,
     /// Model-based computed torque.
     ComputedTorque,
-    /// No controller, zero torque: beside a [`Drive`](crate::Drive), the
+    /// No controller, zero torque: beside a [`Drive`](crate::sim::drive::Drive), the
     /// drive alone (the baseline of a retrofit).
     None,
     /// The caller's own controller (Python code, a policy): a description
-    /// can name it but not build it; see [`ValidRun::run_with`](crate::ValidRun::run_with).
+    /// can name it but not build it; see [`ValidRun::run_with`](crate::sim::valid::ValidRun::run_with).
     #[cfg_attr(feature = "clap", value(skip))]
     External,
 }
@@ -292,14 +295,14 @@ impl ControllerConfig {
 
     /// Parses TOML and checks every section.
     pub fn from_toml_str(text: &str) -> Result<Self, Error> {
-        let c: Self = crate::error::parse_toml("<string>", text)?;
+        let c: Self = crate::input::parse_toml("<string>", text)?;
         c.validate()?;
         Ok(c)
     }
 
     /// Reads a TOML file and checks every section.
     pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
-        let c: Self = crate::error::load_toml(path.as_ref())?;
+        let c: Self = crate::input::load_toml(path.as_ref())?;
         c.validate()?;
         Ok(c)
     }

@@ -14,8 +14,7 @@
 //! friction.
 
 use crate::error::{Error, check};
-use crate::model::kinematics::Arms;
-use crate::{Delta, KinState};
+use crate::model::kinematics::{Arms, Delta, KinState};
 use nalgebra::{Matrix3, Vector3};
 
 /// Checks a payload mass (named `field` in the error): finite and ≥ 0 kg.
@@ -47,7 +46,7 @@ impl Delta {
 
     /// Joint friction `F_v q̇ + F_c q̇ / √(q̇² + ω_s²)`, N·m: the Coulomb sign
     /// is smoothed within a few `coulomb_smoothing_rad_s` of rest (see
-    /// [`DeltaParams`](crate::DeltaParams)) and within 0.5 % of exact beyond
+    /// [`DeltaParams`](crate::model::params::DeltaParams)) and within 0.5 % of exact beyond
     /// 10 ω_s. (An algebraic sigmoid: a third of the cost of `tanh`, which
     /// the integrator evaluates 12 times per control step.)
     pub fn friction(&self, qd: &Vector3<f64>) -> Vector3<f64> {
@@ -157,7 +156,7 @@ impl Delta {
         payload_kg: f64,
     ) -> Result<(Vector3<f64>, Vector3<f64>), Error> {
         let p = self.params();
-        let sc = crate::joint_sin_cos(q);
+        let sc = crate::model::kinematics::joint_sin_cos(q);
         let x = self.fk_sc(q, &sc)?;
         let arms = self.arms(&x, &sc);
         let Arms { s, d, .. } = arms;

@@ -1,7 +1,7 @@
 //! Fixed-step integrators of the robot's state under a held torque.
 
-use crate::Delta;
 use crate::error::Error;
+use crate::model::kinematics::Delta;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

@@ -8,7 +8,7 @@
 //! rows `s_iᵀ` in `S` and `D = diag(s_i · E_i')`, so `J = S⁻¹ D`.
 
 use crate::error::Error;
-use crate::{DeltaParams, HOME};
+use crate::model::params::{DeltaParams, HOME};
 use nalgebra::{Matrix3, Vector3};
 
 /// A validated Delta robot: its parameters and the quantities derived from
@@ -410,11 +410,11 @@ impl Delta {
 }
 
 /// `(sin qᵢ, cos qᵢ)` of the joint angles, as every kinematic and dynamic
-/// quantity takes them ([`sin_cos3`](crate::sin_cos3)): one evaluation,
+/// quantity takes them ([`sin_cos3`](crate::model::trig::sin_cos3)): one evaluation,
 /// so that the forward kinematics inside the dynamics and on their own
 /// give the same bits.
 #[inline]
 pub(crate) fn joint_sin_cos(q: &Vector3<f64>) -> Vector3<(f64, f64)> {
-    let [a, b, c] = crate::sin_cos3([q.x, q.y, q.z]);
+    let [a, b, c] = crate::model::trig::sin_cos3([q.x, q.y, q.z]);
     Vector3::new(a, b, c)
 }

@@ -36,7 +36,9 @@
 //! paper's home (0, 0, −0.6769) m.
 
 use crate::error::Error;
-use crate::{Delta, HOME, check_payload};
+use crate::model::dynamics::check_payload;
+use crate::model::kinematics::Delta;
+use crate::model::params::HOME;
 use core::fmt::Write;
 use nalgebra::Vector3;
 
@@ -74,7 +76,7 @@ impl Delta {
     /// (see the module documentation for what maps to what).
     ///
     /// ```
-    /// # use delta_dyn::{Delta, DeltaParams};
+    /// # use delta_dyn::model::{Delta, DeltaParams};
     /// let robot = Delta::new(DeltaParams::default())?;
     /// let xml = robot.to_mjcf(2.0)?;
     /// assert!(xml.contains(r#"<motor name="shoulder1" joint="shoulder1""#));
@@ -110,7 +112,7 @@ impl Delta {
         let _ = writeln!(
             w,
             "<!-- A Delta robot exported by slit2fnn's delta-dyn {} (Codourey's model, see \
-             delta_dyn::Delta::to_mjcf). SI units; payload {} kg. -->",
+             delta_dyn::model::Delta::to_mjcf). SI units; payload {} kg. -->",
             env!("CARGO_PKG_VERSION"),
             N(payload_kg)
         );

@@ -100,7 +100,7 @@ pub const HOME: [f64; 3] = [0.0, 0.0, -0.6769];
 
 impl DeltaParams {
     /// Checks every field; the home must also be reachable, which
-    /// [`Delta::new`](crate::Delta::new) checks.
+    /// [`Delta::new`](crate::model::kinematics::Delta::new) checks.
     pub fn validate(&self) -> Result<(), Error> {
         let pos = "(0, inf)";
         let nonneg = "[0, inf)";
@@ -272,7 +272,7 @@ impl DeltaParams {
     /// limits and the singularity bound, everything inverse kinematics and
     /// the workspace check read (masses, friction and gravity are not).
     /// Robots that agree here have the same joint references along any
-    /// trajectory, bit for bit ([`WorkspaceChecks`](crate::WorkspaceChecks)
+    /// trajectory, bit for bit ([`WorkspaceChecks`](crate::sim::workspace_checks::WorkspaceChecks)
     /// shares them).
     pub fn same_kinematics(&self, other: &Self) -> bool {
         // Destructured, so that a new field does not compile until it is
@@ -318,14 +318,14 @@ impl DeltaParams {
 
     /// Parses TOML (missing keys take their defaults) and validates.
     pub fn from_toml_str(s: &str) -> Result<Self, Error> {
-        let p: Self = crate::error::parse_toml("<string>", s)?;
+        let p: Self = crate::input::parse_toml("<string>", s)?;
         p.validate()?;
         Ok(p)
     }
 
     /// Reads and validates a TOML file.
     pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
-        let p: Self = crate::error::load_toml(path.as_ref())?;
+        let p: Self = crate::input::load_toml(path.as_ref())?;
         p.validate()?;
         Ok(p)
     }

@@ -25,7 +25,7 @@
 /// bounds what it moves.
 ///
 /// ```
-/// let [(s, c), _, _] = delta_dyn::sin_cos3([0.5, 1.0, -2.0]);
+/// let [(s, c), _, _] = delta_dyn::model::sin_cos3([0.5, 1.0, -2.0]);
 /// assert!((s - 0.5f64.sin()).abs() <= f64::EPSILON * s.abs());
 /// assert!((c - 0.5f64.cos()).abs() <= f64::EPSILON * c.abs());
 /// ```

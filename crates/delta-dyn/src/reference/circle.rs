@@ -1,6 +1,7 @@
 //! The paper's circle (Eq. 62) and the helix of Eq. (63).
 
-use crate::{HOME, Pose, Trajectory};
+use crate::model::params::HOME;
+use crate::reference::trajectory::{Pose, Trajectory};
 use nalgebra::Vector3;
 
 /// A circle in a horizontal plane, optionally with a sinusoidal height:

@@ -2,14 +2,16 @@
 //! references, the paper's circle and helix, pick-and-place, waypoints, and
 //! their description in a run ([`TrajectorySpec`]).
 
-mod circle;
-mod pick_place;
-mod spec;
-mod trajectory;
-mod waypoints;
+pub(crate) mod circle;
+pub(crate) mod pick_place;
+pub(crate) mod spec;
+pub(crate) mod trajectory;
+pub(crate) mod waypoints;
 
-pub use circle::*;
-pub use pick_place::*;
-pub use spec::*;
-pub use trajectory::*;
-pub use waypoints::*;
+pub use circle::Circle;
+pub use pick_place::PickPlace;
+pub use spec::TrajectorySpec;
+pub use trajectory::{
+    JointRef, Pose, Trajectory, check_workspace, joint_reference, workspace_references,
+};
+pub use waypoints::{Waypoints, check_points};

@@ -1,9 +1,9 @@
 //! The industry's standard pick-and-place cycle: up 25 mm, across 305 mm,
 //! down 25 mm, and back, each segment on a smooth jerk-limited profile.
 
-use crate::HOME;
 use crate::error::{Error, check};
-use crate::{Pose, Trajectory};
+use crate::model::params::HOME;
+use crate::reference::trajectory::{Pose, Trajectory};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

@@ -2,11 +2,14 @@
 //! as it is written in a run description (TOML or JSON).
 
 use crate::error::Error;
-use crate::{Circle, PickPlace, Trajectory, Waypoints};
+use crate::reference::circle::Circle;
+use crate::reference::pick_place::PickPlace;
+use crate::reference::trajectory::Trajectory;
+use crate::reference::waypoints::Waypoints;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-/// A tool-centre trajectory in a [`RunSpec`](crate::RunSpec), tagged by
+/// A tool-centre trajectory in a [`RunSpec`](crate::sim::spec::RunSpec), tagged by
 /// `kind`:
 ///
 /// ```toml
@@ -34,7 +37,7 @@ pub enum TrajectorySpec {
         points: Vec<[f64; 4]>,
     },
     /// The caller's own trajectory (a Python function), given to
-    /// [`ValidRun::with_trajectory`](crate::ValidRun::with_trajectory).
+    /// [`ValidRun::with_trajectory`](crate::sim::valid::ValidRun::with_trajectory).
     External {},
 }
 

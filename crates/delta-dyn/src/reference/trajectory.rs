@@ -1,8 +1,8 @@
 //! Reference trajectories of the tool-centre point, their joint-space
 //! references through IK and the Jacobian, and the workspace check.
 
-use crate::Delta;
 use crate::error::Error;
+use crate::model::kinematics::Delta;
 use nalgebra::Vector3;
 
 /// Position, velocity and acceleration of the tool-centre point.
@@ -52,7 +52,7 @@ fn reference(robot: &Delta, traj: &dyn Trajectory, t: f64, check: bool) -> Resul
     // Row by row, without S⁻¹: `S Ẋ = D q̇` gives q̇_i = s_i·Ẋ / d_i, and
     // its derivative `S Ẍ = D q̈ + c` (c as in `forward_dynamics`, with the
     // reference's own Ẋ) gives q̈_i = (s_i·Ẍ − c_i) / d_i.
-    let a = robot.arms(&pose.x, &crate::joint_sin_cos(&q));
+    let a = robot.arms(&pose.x, &crate::model::kinematics::joint_sin_cos(&q));
     let limit = robot.params().max_condition;
     if a.d.iter().any(|&d| d == 0.0) {
         return Err(Error::Singular {

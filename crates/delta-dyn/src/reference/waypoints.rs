@@ -2,7 +2,7 @@
 //! by a clamped cubic spline per axis (C², at rest at both ends).
 
 use crate::error::Error;
-use crate::{Pose, Trajectory};
+use crate::reference::trajectory::{Pose, Trajectory};
 use nalgebra::Vector3;
 
 /// A clamped cubic spline through the waypoints: position, velocity and
@@ -117,11 +117,11 @@ impl Waypoints {
     }
 
     /// The checked points of a waypoint CSV file (for a description that
-    /// carries them, see [`TrajectorySpec::Waypoints`](crate::TrajectorySpec)).
+    /// carries them, see [`TrajectorySpec::Waypoints`](crate::reference::spec::TrajectorySpec)).
     pub fn read_csv_points(path: impl AsRef<std::path::Path>) -> Result<Vec<[f64; 4]>, Error> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let text = crate::read_input(path)?;
+        let text = crate::input::read_input(path)?;
         Self::csv_points(&text).map_err(|e| match e {
             Error::Csv { line, message, .. } => Error::Csv {
                 path: name,

@@ -1,12 +1,9 @@
-//! The actuator and the drive around the plant: what a real servo does to
-//! the commanded torque (saturation, slew-rate limit, computation delay)
-//! and to the measured angle (encoder quantization, velocity by finite
-//! differences), and an existing drive controller running at its own rate,
-//! whose command the run's controller only sees (a retrofit,
-//! `docs/RETROFIT.md`).
+//! The actuator around the plant: what a real servo does to the commanded
+//! torque (saturation, slew-rate limit, computation delay) and to the
+//! measured angle (encoder quantization, velocity by finite differences)
+//! (`docs/RETROFIT.md`).
 
 use crate::error::{Error, check};
-use crate::{ControllerKind, ControllerSpec, PdGains};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
@@ -33,14 +30,14 @@ pub struct Actuator {
     /// the nearest count (`2π / counts` rad apart) and the measured rate
     /// the difference of two successive measured angles over the drive's
     /// period, as a drive computes it (the rate noise of
-    /// [`Noise`](crate::Noise) is then unused; its angle noise is added
+    /// [`Noise`](crate::sim::spec::Noise) is then unused; its angle noise is added
     /// before quantization). Default none (exact angles). Range: 2 to
     /// 2³⁰.
     pub encoder_counts: Option<u32>,
     /// Computation delay, whole control periods: the controller's command
     /// of step `k` is applied during period `k + delay_periods` (zero
     /// torque from the controller before its first command arrives). With
-    /// a [`Drive`], it delays the run controller's torque, not the drive's
+    /// a [`Drive`](crate::sim::Drive), it delays the run controller's torque, not the drive's
     /// own loop. Default 0. Range: 0 to 1000.
     pub delay_periods: u32,
     /// Whether the drive tells the controller that it limited the torque
@@ -99,71 +96,8 @@ impl Actuator {
     }
 }
 
-/// An existing drive's own controller, run by the plant at `ticks` drive
-/// periods per control period (`ticks = 4` with a 1 ms control period: a
-/// 4 kHz drive loop under a 1 kHz learning loop). The run's controller
-/// sees the drive's command `τ_fb` at the start of each control period
-/// ([`ControlInput::tau_fb`](crate::ControlInput::tau_fb)) and adds its
-/// own torque to the drive's, held over the period: SLIT2FNN then learns
-/// from the drive (feedback-error learning) and adds `−τ_NN`.
-///
-/// ```toml
-/// [drive]
-/// ticks = 4
-/// [drive.controller]
-/// kind = "pid"
-/// kp = 80.0
-/// kd = 5.0
-/// ki = 50.0
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Drive {
-    /// The drive's controller: `pd`, `pid`, `pd-gravity` or
-    /// `computed-torque` with its settings. Default PD with the default
-    /// gains ([`PdGains::default`]).
-    pub controller: ControllerSpec,
-    /// Drive periods per control period. Default 1. Range: 1 to 100.
-    pub ticks: u32,
-}
-
-impl Default for Drive {
-    fn default() -> Self {
-        Self {
-            controller: ControllerSpec::Pd(PdGains::default()),
-            ticks: 1,
-        }
-    }
-}
-
-impl Drive {
-    /// Largest [`ticks`](Self::ticks).
-    pub const MAX_TICKS: u32 = 100;
-
-    /// Checks the drive's controller and its rate.
-    pub fn validate(&self) -> Result<(), Error> {
-        check(
-            "drive ticks",
-            f64::from(self.ticks),
-            (1..=Self::MAX_TICKS).contains(&self.ticks),
-            "1 to 100 drive periods per control period",
-        )?;
-        match self.controller.kind() {
-            ControllerKind::Pd
-            | ControllerKind::Pid
-            | ControllerKind::PdGravity
-            | ControllerKind::ComputedTorque => self.controller.validate(),
-            other => Err(Error::UnknownName {
-                what: "drive controller",
-                name: other.name().to_string(),
-                allowed: "pd, pid, pd-gravity, computed-torque",
-            }),
-        }
-    }
-}
-
 /// How often the actuator limited each joint's torque during a run, and
-/// the largest torque asked of it: in the [`Report`](crate::Report) of a
+/// the largest torque asked of it: in the [`Report`](crate::sim::report::Report) of a
 /// run with an [`Actuator`].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct ActuatorStats {

@@ -6,11 +6,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A cancellation token: clones share one flag. A run given a token stops
 /// at the next control step after [`cancel`](Self::cancel) with
-/// [`Error::Interrupted`](crate::Error::Interrupted); what it streamed so
+/// [`Error::Interrupted`](crate::error::Error::Interrupted); what it streamed so
 /// far is the caller's to keep (a log finished truncated) or drop.
 ///
 /// ```
-/// let token = delta_dyn::Cancel::new();
+/// let token = delta_dyn::sim::Cancel::new();
 /// let handler = token.clone(); // e.g. moved into a Ctrl-C handler
 /// handler.cancel();
 /// assert!(token.is_cancelled());

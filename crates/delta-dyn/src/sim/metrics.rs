@@ -1,7 +1,7 @@
 //! Tracking metrics: RMSE and maximum error per joint and per axis over a
 //! time window, and the learning takeover time.
 
-use crate::Sample;
+use crate::sim::sink::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Root-mean-square tracking errors: per joint (rad) and per axis (m). The

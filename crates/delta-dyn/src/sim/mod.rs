@@ -1,25 +1,31 @@
-//! Runs: the description ([`RunSpec`]), its one validation
+//! Runs: the description ([`RunSpec`]), its checks and its one validation
 //! ([`ValidRun`]; a batch's runs share their workspace walk through
-//! [`WorkspaceChecks`]), the closed loop, where samples go ([`Sink`]),
-//! metrics, sensor noise, the actuator and drive around the plant,
-//! cancellation and the [`Report`].
+//! [`WorkspaceChecks`]), the closed loop ([`Stepper`]), where samples go
+//! ([`Sink`]), metrics, sensor noise, the actuator and the drive around the
+//! plant, cancellation and the [`Report`].
 
-mod actuator;
-mod cancel;
-mod metrics;
-mod noise;
-mod report;
-mod run;
-mod sink;
-mod spec;
-mod workspace_checks;
+pub(crate) mod actuator;
+pub(crate) mod cancel;
+pub(crate) mod check;
+pub(crate) mod drive;
+pub(crate) mod metrics;
+pub(crate) mod noise;
+pub(crate) mod report;
+pub(crate) mod sink;
+pub(crate) mod spec;
+pub(crate) mod stepper;
+pub(crate) mod valid;
+pub(crate) mod workspace_checks;
 
-pub use actuator::*;
-pub use cancel::*;
-pub use metrics::*;
-pub use noise::*;
-pub use report::*;
-pub use run::*;
-pub use sink::*;
-pub use spec::*;
-pub use workspace_checks::*;
+pub use actuator::{Actuator, ActuatorStats};
+pub use cancel::Cancel;
+pub use check::{MAX_PLANT_STEPS, MAX_STEPS, MAX_SUBSTEPS};
+pub use drive::Drive;
+pub use metrics::{Metrics, MetricsAccumulator, Rmse, Takeover, metrics_of};
+pub use noise::Gaussian;
+pub use report::Report;
+pub use sink::{NullSink, Recorder, Sample, Sink, Tee};
+pub use spec::{Event, Noise, Preset, RunSpec};
+pub use stepper::Stepper;
+pub use valid::{MAX_KEPT_REFERENCES, ValidRun};
+pub use workspace_checks::WorkspaceChecks;

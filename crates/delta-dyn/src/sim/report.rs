@@ -2,7 +2,7 @@
 //! stable field names of the CLI's `--summary` file and Python's
 //! `simulate`.
 
-use crate::Metrics;
+use crate::sim::metrics::Metrics;
 use it2fnn::GuardStats;
 use serde::{Deserialize, Serialize};
 
@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 /// (runs with an actuator only), `wall_time_s`, `real_time_factor`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
-    /// The run's name ([`RunSpec::display_name`](crate::RunSpec::display_name)).
+    /// The run's name ([`RunSpec::display_name`](crate::sim::spec::RunSpec::display_name)).
     pub scenario: String,
     /// Controller name, `first+second` after a switch (`pd+slit2fnn`).
     pub controller: String,
@@ -39,9 +39,9 @@ pub struct Report {
     /// controllers that do not learn.
     pub guard_counts: Option<GuardStats>,
     /// What the actuator limited, for runs with an
-    /// [`Actuator`](crate::Actuator) (absent otherwise).
+    /// [`Actuator`](crate::sim::actuator::Actuator) (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub actuator: Option<crate::ActuatorStats>,
+    pub actuator: Option<crate::sim::actuator::ActuatorStats>,
     /// Wall-clock time of the closed loop, s.
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.

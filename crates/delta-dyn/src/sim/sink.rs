@@ -1,7 +1,7 @@
 //! Where a run's time series go: a `Sink` receives one `Sample` per control
 //! step, so a caller can stream to a file or collect into arrays.
 
-use crate::JointLearning;
+use crate::control::controller::JointLearning;
 use crate::error::Error;
 use nalgebra::Vector3;
 

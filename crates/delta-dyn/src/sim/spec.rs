@@ -1,10 +1,16 @@
 //! The run description: everything that defines one closed-loop run, as
 //! one serde type that every front end fills (the CLI's flags and run
 //! files, Python's keywords, sweeps, MCAP metadata) and that is validated
-//! in one place, [`ValidRun::new`](crate::ValidRun::new).
+//! in one place, [`ValidRun::new`](crate::sim::valid::ValidRun::new).
 
+use crate::control::spec::ControllerSpec;
 use crate::error::Error;
-use crate::{Actuator, ControllerSpec, DeltaParams, Drive, Integrator, TrajectorySpec, ValidRun};
+use crate::model::integrator::Integrator;
+use crate::model::params::DeltaParams;
+use crate::reference::spec::TrajectorySpec;
+use crate::sim::actuator::Actuator;
+use crate::sim::drive::Drive;
+use crate::sim::valid::ValidRun;
 use serde::{Deserialize, Serialize};
 
 /// Something that happens during a run.
@@ -110,7 +116,8 @@ impl std::str::FromStr for Preset {
 /// [`ValidRun`], which cannot be changed afterwards.
 ///
 /// ```
-/// use delta_dyn::{ControllerKind, Preset, RunSpec};
+/// use delta_dyn::control::ControllerKind;
+/// use delta_dyn::sim::{Preset, RunSpec};
 ///
 /// let mut spec = RunSpec::preset(Preset::Sim3);
 /// spec.controller = ControllerKind::Pd.default_spec();
@@ -271,7 +278,7 @@ impl RunSpec {
     /// checks the values of its axes with it before running any.
     ///
     /// ```
-    /// use delta_dyn::RunSpec;
+    /// use delta_dyn::sim::RunSpec;
     ///
     /// let spec = RunSpec { payload_kg: -1.0, ..RunSpec::default() };
     /// let e = spec.check_parameters().unwrap_err();
@@ -279,24 +286,24 @@ impl RunSpec {
     /// assert!(RunSpec::default().check_parameters().is_ok());
     /// ```
     pub fn check_parameters(&self) -> Result<(), Error> {
-        crate::sim::run::check_spec(self)?;
-        crate::Delta::new(self.robot.clone()).map(drop)
+        crate::sim::check::check_spec(self)?;
+        crate::model::kinematics::Delta::new(self.robot.clone()).map(drop)
     }
 
     /// Parses TOML (missing keys take their defaults; unknown keys are
     /// errors). Not validated: see [`validate`](Self::validate).
     pub fn from_toml_str(text: &str) -> Result<Self, Error> {
-        crate::error::parse_toml("<string>", text)
+        crate::input::parse_toml("<string>", text)
     }
 
     /// Reads a TOML file.
     pub fn from_toml_file(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
-        crate::error::load_toml(path.as_ref())
+        crate::input::load_toml(path.as_ref())
     }
 
     /// Parses JSON.
     pub fn from_json_str(text: &str) -> Result<Self, Error> {
-        crate::error::parse_json("<json>", text)
+        crate::input::parse_json("<json>", text)
     }
 
     /// The description as TOML (exact: it parses back to the same value).

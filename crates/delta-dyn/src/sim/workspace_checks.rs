@@ -1,10 +1,12 @@
 //! One workspace check for a batch of runs on the same trajectory.
 
-use crate::{Error, RunSpec, ValidRun};
+use crate::error::Error;
+use crate::sim::spec::RunSpec;
+use crate::sim::valid::ValidRun;
 use std::sync::{Mutex, PoisonError};
 
 /// Most distinct workspaces a [`WorkspaceChecks`] keeps: each holds up to
-/// [`MAX_KEPT_REFERENCES`](crate::MAX_KEPT_REFERENCES) joint references
+/// [`MAX_KEPT_REFERENCES`](crate::sim::valid::MAX_KEPT_REFERENCES) joint references
 /// (15 MB), and a sweep has one.
 const KEPT_WORKSPACES: usize = 4;
 
@@ -13,14 +15,14 @@ const KEPT_WORKSPACES: usize = 4;
 /// those of a run already validated here takes that run's workspace check
 /// and joint references instead of walking the trajectory again (the walk
 /// would find the same, bit for bit; see
-/// [`DeltaParams::same_kinematics`](crate::DeltaParams::same_kinematics)).
+/// [`DeltaParams::same_kinematics`](crate::model::params::DeltaParams::same_kinematics)).
 /// A sweep's runs differ in payloads, masses, friction, noise and gains,
 /// so its thousand runs walk the trajectory once, where the walk is a fifth
 /// of a sim-1 run's work. Every other check still runs for every run.
 /// Shared by reference across threads.
 ///
 /// ```
-/// use delta_dyn::{Preset, RunSpec, WorkspaceChecks};
+/// use delta_dyn::sim::{Preset, RunSpec, WorkspaceChecks};
 ///
 /// let checks = WorkspaceChecks::new();
 /// let light = checks.validate(RunSpec::preset(Preset::Sim1))?;
@@ -66,8 +68,12 @@ impl WorkspaceChecks {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Cancel;
-    use crate::{ControllerKind, NullSink, Preset, Report, TrajectorySpec};
+    use crate::control::spec::ControllerKind;
+    use crate::reference::spec::TrajectorySpec;
+    use crate::sim::cancel::Cancel;
+    use crate::sim::report::Report;
+    use crate::sim::sink::NullSink;
+    use crate::sim::spec::Preset;
 
     fn report(run: &ValidRun) -> Report {
         run.run(&mut NullSink, &Cancel::new()).expect("runs")
@@ -98,7 +104,7 @@ mod tests {
                 ..base.clone()
             },
             RunSpec {
-                robot: crate::DeltaParams {
+                robot: crate::model::params::DeltaParams {
                     gravity_m_s2: 9.7,
                     ..base.robot.clone()
                 },

@@ -1,0 +1,71 @@
+//! An existing drive controller running at its own rate beside the run's
+//! controller, which only sees its command (a retrofit,
+//! `docs/RETROFIT.md`).
+
+use crate::control::feedback::PdGains;
+use crate::control::spec::{ControllerKind, ControllerSpec};
+use crate::error::{Error, check};
+use serde::{Deserialize, Serialize};
+
+/// An existing drive's own controller, run by the plant at `ticks` drive
+/// periods per control period (`ticks = 4` with a 1 ms control period: a
+/// 4 kHz drive loop under a 1 kHz learning loop). The run's controller
+/// sees the drive's command `τ_fb` at the start of each control period
+/// ([`ControlInput::tau_fb`](crate::control::controller::ControlInput::tau_fb)) and adds its
+/// own torque to the drive's, held over the period: SLIT2FNN then learns
+/// from the drive (feedback-error learning) and adds `−τ_NN`.
+///
+/// ```toml
+/// [drive]
+/// ticks = 4
+/// [drive.controller]
+/// kind = "pid"
+/// kp = 80.0
+/// kd = 5.0
+/// ki = 50.0
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Drive {
+    /// The drive's controller: `pd`, `pid`, `pd-gravity` or
+    /// `computed-torque` with its settings. Default PD with the default
+    /// gains ([`PdGains::default`]).
+    pub controller: ControllerSpec,
+    /// Drive periods per control period. Default 1. Range: 1 to 100.
+    pub ticks: u32,
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Self {
+            controller: ControllerSpec::Pd(PdGains::default()),
+            ticks: 1,
+        }
+    }
+}
+
+impl Drive {
+    /// Largest [`ticks`](Self::ticks).
+    pub const MAX_TICKS: u32 = 100;
+
+    /// Checks the drive's controller and its rate.
+    pub fn validate(&self) -> Result<(), Error> {
+        check(
+            "drive ticks",
+            f64::from(self.ticks),
+            (1..=Self::MAX_TICKS).contains(&self.ticks),
+            "1 to 100 drive periods per control period",
+        )?;
+        match self.controller.kind() {
+            ControllerKind::Pd
+            | ControllerKind::Pid
+            | ControllerKind::PdGravity
+            | ControllerKind::ComputedTorque => self.controller.validate(),
+            other => Err(Error::UnknownName {
+                what: "drive controller",
+                name: other.name().to_string(),
+                allowed: "pd, pid, pd-gravity, computed-torque",
+            }),
+        }
+    }
+}

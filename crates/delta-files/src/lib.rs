@@ -1,0 +1,14 @@
+//! The files a run writes, and how: whole or not at all (a temporary file
+//! beside the output, renamed when complete, for a regular file; a FIFO or
+//! a device written in place), never two outputs on one file, and output
+//! folders that name the file in their way. The CSV rows, the PNG figures,
+//! the summaries and the MCAP logs of every front end are written through
+//! it.
+
+pub mod atomic;
+pub mod folder;
+pub mod landing;
+
+pub use atomic::AtomicFile;
+pub use folder::create_output_folder;
+pub use landing::{check_distinct_outputs, landing_path};

@@ -1,0 +1,284 @@
+//! Writing the messages into the MCAP file (on the writer thread of
+//! [`McapSink`](crate::sink::McapSink)), and the data section's CRC.
+
+use crate::compression::LogCompression;
+use crate::encoder::Encoded;
+use crate::encoder::Encoder;
+use crate::encoder::PATH_POSES;
+use crate::encoder::Topic;
+use crate::messages::{self};
+use crate::scene::Templates;
+use crate::schemas::TOPICS;
+use crate::schemas::schema;
+use crate::seek_buf::SeekBuf;
+use crate::sink::LogOptions;
+use crate::sink::already_finished;
+use delta_files::AtomicFile;
+use std::collections::{BTreeMap, VecDeque};
+use std::io::{Seek, Write};
+
+/// Writes the messages of a run into an MCAP file, on the thread of
+/// [`McapSink`]'s writer: the file, its channels and the message counts.
+pub(crate) struct McapWriter {
+    /// `None` once the log is finished.
+    pub(crate) writer: Option<mcap::Writer<SeekBuf<std::fs::File>>>,
+    pub(crate) file: AtomicFile,
+    /// Channel id per topic, in the order of [`TOPICS`].
+    pub(crate) channels: [u16; TOPICS.len()],
+    pub(crate) seq: u32,
+    /// Messages written per topic, in the order of [`TOPICS`].
+    pub(crate) counts: [u64; TOPICS.len()],
+}
+
+/// An I/O or MCAP error as a one-line message (the operating system's
+/// reason included: `mcap`'s own text for an I/O error names none, so a
+/// full disk said only "I/O error from writing").
+pub fn mcap_err(e: impl Into<McapOrIo>) -> delta_dyn::Error {
+    let text = match e.into() {
+        McapOrIo::Io(io) => io.to_string(),
+        McapOrIo::Mcap(mcap::McapError::Io(io)) => io.to_string(),
+        McapOrIo::Mcap(other) => other.to_string(),
+        McapOrIo::Json(j) => j.to_string(),
+    };
+    delta_dyn::Error::Sink(format!("writing the MCAP log: {text}"))
+}
+
+/// What [`mcap_err`] takes.
+#[derive(Debug)]
+pub enum McapOrIo {
+    /// An error of the `mcap` crate.
+    Mcap(mcap::McapError),
+    /// An I/O error.
+    Io(std::io::Error),
+    /// A message that did not serialize.
+    Json(serde_json::Error),
+}
+
+impl From<serde_json::Error> for McapOrIo {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Json(e)
+    }
+}
+
+impl From<mcap::McapError> for McapOrIo {
+    fn from(e: mcap::McapError) -> Self {
+        Self::Mcap(e)
+    }
+}
+
+impl From<std::io::Error> for McapOrIo {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+impl McapWriter {
+    /// The file with its header, schemas, channels and metadata written,
+    /// and the encoder of its messages.
+    pub(crate) fn create(
+        path: &std::path::Path,
+        options: LogOptions,
+    ) -> Result<(Self, Encoder), delta_dyn::Error> {
+        let LogOptions {
+            robot,
+            dt_s,
+            log_rate_hz,
+            metadata,
+            compression,
+        } = options;
+        let file = AtomicFile::create_seekable(path)?;
+        let out = SeekBuf::new(file.handle()?).map_err(mcap_err)?;
+        let mut writer = mcap::WriteOptions::new()
+            .compression(match compression {
+                LogCompression::None => None,
+                LogCompression::Lz4 => Some(mcap::Compression::Lz4),
+                LogCompression::Zstd => Some(mcap::Compression::Zstd),
+            })
+            // Level 1 (zstd) on the writer thread: measured on sim 3
+            // against the crate's default (level 3 on a pool of
+            // compression threads), as fast on wall time, a smaller file,
+            // and no extra threads per log for sweeps that log every run.
+            .compression_level(1)
+            .compression_threads(0)
+            // The CRCs are `SeekBuf`'s: the crate's hash each piece it
+            // writes, seven a message record (a logged sim 3 run's writer
+            // thread: 81 M instructions with them, 57 M with these,
+            // docs/PERFORMANCE.md). The data section's CRC,
+            // filled in by `finish`, covers every chunk's bytes (`inspect`
+            // checks it: a flipped byte is found); the chunks' own are 0,
+            // the MCAP specification's "not computed". (The crate's data
+            // section CRC is wrong without its chunk CRCs: 0.26 adds the
+            // chunks to it through their hashers.)
+            .calculate_chunk_crcs(false)
+            .calculate_data_section_crc(false)
+            .profile("")
+            .create(out)
+            .map_err(mcap_err)?;
+        let mut schemas = BTreeMap::new();
+        let mut channels = [0u16; TOPICS.len()];
+        for (k, (topic, name)) in TOPICS.into_iter().enumerate() {
+            let (schema_encoding, data, encoding) = match crate::cdr::schema_text(topic) {
+                Some(text) => ("ros2msg", text.into_bytes(), "cdr"),
+                None => (
+                    "jsonschema",
+                    serde_json::to_vec(&schema(name)).map_err(mcap_err)?,
+                    "json",
+                ),
+            };
+            let id = match schemas.get(name) {
+                Some(&id) => id,
+                None => {
+                    let id = writer
+                        .add_schema(name, schema_encoding, &data)
+                        .map_err(mcap_err)?;
+                    schemas.insert(name, id);
+                    id
+                }
+            };
+            channels[k] = writer
+                .add_channel(id, topic, encoding, &BTreeMap::new())
+                .map_err(mcap_err)?;
+        }
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "run".into(),
+                metadata,
+            })
+            .map_err(mcap_err)?;
+        let steps_per = |hz: f64| ((1.0 / (hz * dt_s)).round() as usize).max(1);
+        let every = log_rate_hz.map_or(1, steps_per);
+        let encoder = Encoder {
+            templates: Templates::new(&robot)?,
+            robot,
+            every,
+            scene_every: every.max(steps_per(50.0)),
+            path_every: steps_per(5.0).max(every),
+            seen: 0,
+            last_payload: None,
+            last_controller: None,
+            path_ref: VecDeque::with_capacity(PATH_POSES + 1),
+            path_act: VecDeque::with_capacity(PATH_POSES + 1),
+        };
+        let writer = Self {
+            writer: Some(writer),
+            file,
+            channels,
+            seq: 0,
+            counts: [0; TOPICS.len()],
+        };
+        Ok((writer, encoder))
+    }
+
+    /// Messages written per topic.
+    pub(crate) fn counts(&self) -> BTreeMap<&'static str, u64> {
+        TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
+    }
+
+    /// Writes the messages of `batch`.
+    pub(crate) fn write_all(&mut self, batch: &Encoded) -> Result<(), delta_dyn::Error> {
+        let mut start = 0;
+        for &(topic, t, end) in &batch.messages {
+            self.write(topic, t, &batch.bytes[start..end])?;
+            start = end;
+        }
+        Ok(())
+    }
+
+    /// Writes `data` as a message on `topic` at log time `t`.
+    pub(crate) fn write(
+        &mut self,
+        topic: Topic,
+        t: f64,
+        data: &[u8],
+    ) -> Result<(), delta_dyn::Error> {
+        let ns = messages::nanos(t);
+        let header = mcap::records::MessageHeader {
+            channel_id: self.channels[topic as usize],
+            sequence: self.seq,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        self.writer
+            .as_mut()
+            .ok_or_else(already_finished)?
+            .write_to_known_channel(&header, data)
+            .map_err(mcap_err)?;
+        self.counts[topic as usize] += 1;
+        Ok(())
+    }
+
+    /// Writes the summary section, flushes (so that an error of the last
+    /// write is reported, not lost in a drop) and renames the file over the
+    /// requested path. A second call does nothing.
+    pub(crate) fn finish(&mut self) -> Result<(), delta_dyn::Error> {
+        let Some(mut w) = self.writer.take() else {
+            return Ok(());
+        };
+        w.finish().map_err(mcap_err)?;
+        let mut out = w.into_inner();
+        fill_data_section_crc(&mut out).map_err(mcap_err)?;
+        out.flush().map_err(mcap_err)?;
+        self.file.commit()
+    }
+
+    /// Removes the partial file (the requested path is left untouched).
+    pub(crate) fn abandon(self) {
+        drop(self.writer);
+        self.file.discard();
+    }
+}
+
+/// Writes the CRC-32 of the data section into its data end record, from
+/// the finished log still held in `out` ([`crate::mcap_tail`]: the footer
+/// says where the summary starts, and the data end record ends there).
+/// The summary's CRC, which starts after it, does not change. Left 0
+/// ("not computed") if any of it is no longer held or the stream's CRC is
+/// not known, which the `mcap` writer's appends and seeks within a chunk
+/// never cause (the integrity tests of `inspect` fail if they did).
+pub(crate) fn fill_data_section_crc<W: Write + Seek>(out: &mut SeekBuf<W>) -> std::io::Result<()> {
+    use crate::mcap_tail::{DATA_END_HEAD, DATA_END_LEN, FOOTER_LEN, data_end, footer_at};
+    let len = out.stream_position()?;
+    let Some(at) = footer_at(len) else {
+        return Ok(());
+    };
+    let Some(footer) = out.held(at, FOOTER_LEN) else {
+        return Ok(());
+    };
+    let end = data_end(at, crate::mcap_tail::summary_start(footer));
+    let Some(data_end_at) = end.checked_sub(DATA_END_LEN as u64) else {
+        return Ok(());
+    };
+    if out.held(data_end_at, DATA_END_HEAD.len()) != Some(&DATA_END_HEAD[..]) {
+        return Ok(());
+    }
+    if let Some(crc) = out.crc_of_prefix(data_end_at) {
+        out.patch_held(data_end_at + DATA_END_HEAD.len() as u64, &crc.to_le_bytes())?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The writer's errors reach the user naming the log as given; a
+    /// file's own errors, which name it already, pass unchanged. (What a
+    /// full disk gives, checked by hand on a 1 MB tmpfs: `error:
+    /// /tmp/small/a.mcap: writing the MCAP log: No space left on device`;
+    /// `test_hostile.py` runs a write refused part-way.)
+    #[test]
+    fn a_logs_errors_name_its_path() {
+        let p = std::path::Path::new("runs/a.mcap");
+        let e = mcap_err(std::io::Error::other("disk full")).at_output(p);
+        assert_eq!(
+            e.to_string(),
+            "runs/a.mcap: writing the MCAP log: disk full"
+        );
+        let io = delta_dyn::Error::Io {
+            path: "runs/a.mcap".into(),
+            source: std::io::Error::other("denied"),
+        };
+        assert_eq!(io.at_output(p).to_string(), "runs/a.mcap: denied");
+    }
+}
