@@ -6,9 +6,7 @@
 
 use it2fnn::{Config, Feedback, Slit2fnn};
 
-#[path = "../crates/delta-cli/src/units.rs"]
-#[allow(dead_code, unreachable_pub)]
-mod units;
+use delta_run::units;
 
 /// Reads `f64`s from 8-byte groups (every bit pattern: NaN, inf,
 /// subnormals), and a byte of flags after every group of four.

@@ -1,7 +1,7 @@
 //! The reproduction's outcomes as properties (docs/REPRODUCTION.md): not
 //! pinned floats, but the shape of the paper's result.
 use delta_dyn::sim::{Cancel, Preset, Recorder, RunSpec, metrics_of};
-use delta_run::{SimTable, reproduce};
+use delta_run::reproduce::{SimTable, reproduce};
 
 fn tables() -> Vec<SimTable> {
     reproduce(

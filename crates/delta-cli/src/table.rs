@@ -4,7 +4,8 @@
 use delta_dyn::sim::{Report, Rmse};
 use delta_log::Inspection;
 use delta_log::schemas::TOPICS;
-use delta_run::{PAPER_TAKEOVER_S, SimTable};
+use delta_run::paper::PAPER_TAKEOVER_S;
+use delta_run::reproduce::SimTable;
 
 const COLUMNS: [&str; 6] = ["joint 1", "joint 2", "joint 3", "x", "y", "z"];
 

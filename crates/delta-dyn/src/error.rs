@@ -158,7 +158,7 @@ pub enum Error {
     /// Carlo draws: a grid takes lists of values.
     #[error("sweep axis `{axis}` is a range ({} to {}), which needs a number of Monte Carlo draws (a grid takes a list of values)", Short(*lo), Short(*hi))]
     RangeWithoutDraws {
-        /// The axis (a field of `delta_run::SweepValues`).
+        /// The axis (its column, `delta_run::options::SweepAxis::column`).
         axis: &'static str,
         /// The range's ends.
         lo: f64,
@@ -169,7 +169,7 @@ pub enum Error {
     /// sweep is refused before any run.
     #[error("sweep axis `{axis}` = {}: {source}", Short(*value))]
     InAxis {
-        /// The axis (a field of `delta_run::SweepValues`: `payload_kg`,
+        /// The axis (its column, `delta_run::options::SweepAxis::column`: `payload_kg`,
         /// `noise_std_rad`, …).
         axis: &'static str,
         /// The value, as given.

@@ -4,7 +4,7 @@
 
 use delta_dyn::control::{
     ComputedTorqueConfig, ControlInput, ControlOutput, Controller, ControllerKind, ControllerSpec,
-    NetworkConfig, Tuning,
+    Gain, NetworkConfig,
 };
 use delta_dyn::reference::{PickPlace, TrajectorySpec};
 use delta_dyn::sim::{
@@ -114,10 +114,7 @@ fn the_pd_before_a_switch_has_the_controllers_gains() {
     // K_P 120 give the same first 3 s; after it they differ.
     let tuned = |kind: ControllerKind| {
         let mut c = kind.default_spec();
-        c.tune(&Tuning {
-            kp: Some(120.0),
-            ..Tuning::default()
-        });
+        c.set_gain(Gain::Kp, 120.0);
         RunSpec {
             controller: c,
             switch_at_s: Some(3.0),

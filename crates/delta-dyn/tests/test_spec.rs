@@ -3,8 +3,8 @@
 
 use delta_dyn::Error;
 use delta_dyn::control::{
-    ComputedTorqueConfig, ControllerKind, ControllerSpec, NetworkConfig, PdGains, PdGravityConfig,
-    PidGains, Tuning,
+    ComputedTorqueConfig, ControllerKind, ControllerSpec, Gain, NetworkConfig, PdGains,
+    PdGravityConfig, PidGains,
 };
 use delta_dyn::model::{DeltaParams, Integrator};
 use delta_dyn::reference::{PickPlace, TrajectorySpec};
@@ -67,7 +67,8 @@ proptest! {
         kp in 0.0f64..1e6, at in 0.0f64..100.0,
     ) {
         let mut c = ControllerKind::T1fnn.default_spec();
-        c.tune(&Tuning { kp: Some(kp), kd: None, beta: Some(beta) });
+        c.set_gain(Gain::Kp, kp);
+        c.set_gain(Gain::Beta, beta);
         let mut s = RunSpec {
             controller: c,
             dt_s: dt,
@@ -288,10 +289,7 @@ fn validation_names_the_field() {
         assert_eq!(rejected(s), field);
     }
     let mut tuned = ControllerKind::Slit2fnn.default_spec();
-    tuned.tune(&Tuning {
-        beta: Some(0.0),
-        ..Tuning::default()
-    });
+    tuned.set_gain(Gain::Beta, 0.0);
     assert_eq!(
         rejected(RunSpec {
             controller: tuned,
@@ -346,7 +344,8 @@ fn a_perturbed_plant_keeps_the_nominal_model() {
         controller: ControllerKind::ComputedTorque.default_spec(),
         ..RunSpec::default()
     };
-    s.perturb_plant(2.0, 1.25);
+    s.scale_friction(2.0);
+    s.scale_masses(1.25);
     assert_eq!(
         s.robot.arm_mass_kg,
         1.25 * DeltaParams::default().arm_mass_kg
@@ -362,15 +361,15 @@ fn a_perturbed_plant_keeps_the_nominal_model() {
 }
 
 #[test]
-fn tuning_applies_where_the_gain_exists() {
-    let t = Tuning {
-        kp: Some(100.0),
-        kd: Some(4.0),
-        beta: Some(3.0),
-    };
+fn gains_are_set_where_the_controller_has_them() {
+    let gains = [(Gain::Kp, 100.0), (Gain::Kd, 4.0), (Gain::Beta, 3.0)];
     for k in ControllerKind::ALL {
         let mut c = k.default_spec();
-        let unused = c.tune(&t);
+        let unused: Vec<&str> = gains
+            .iter()
+            .filter(|&&(g, v)| !c.set_gain(g, v))
+            .map(|(g, _)| g.name())
+            .collect();
         match k {
             ControllerKind::Slit2fnn | ControllerKind::T1fnn => assert!(unused.is_empty()),
             ControllerKind::ComputedTorque => assert_eq!(unused, ["kp", "kd", "beta"]),

@@ -1,6 +1,6 @@
 //! The log's JSON messages (events and the 3-D view) as typed structs,
 //! serialized by serde straight into a buffer: the JSON the schemas of
-//! [`schema`](crate::schema) describe, with no value trees built per
+//! [`schema`](crate::schemas::schema) describe, with no value trees built per
 //! message.
 
 use delta_dyn::Vector3;

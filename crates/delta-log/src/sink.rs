@@ -39,7 +39,7 @@ pub struct LogOptions {
     /// 3-D scene is logged at up to 50 Hz whatever this is).
     pub log_rate_hz: Option<f64>,
     /// The run's metadata, stored as the log's `run` metadata record
-    /// ([`run_metadata`] gives the description and its source).
+    /// ([`run_metadata`](crate::metadata::run_metadata) gives the description and its source).
     pub metadata: BTreeMap<String, String>,
     /// How the chunks are compressed. Default none.
     pub compression: LogCompression,

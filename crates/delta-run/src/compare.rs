@@ -1,11 +1,13 @@
 //! Several controllers on the same scenario, one report each.
 
-use crate::{Outcome, Outputs, controller_for, run_checked};
+use crate::options::{self, Value};
+use crate::outputs::{Outcome, Outputs, run_checked};
+use crate::overrides::RunOverrides;
 use delta_dyn::Error;
-use delta_dyn::control::{ControllerConfig, ControllerKind, Tuning};
+use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::{Cancel, Report, RunSpec, WorkspaceChecks};
 
-/// The runs of a comparison: `base` with each controller of `kinds`.
+/// The runs of a comparison: one scenario with each of several controllers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
     /// One description per controller, in the order asked.
@@ -15,29 +17,30 @@ pub struct Comparison {
 }
 
 impl Comparison {
-    /// `base` with each controller of `kinds` (their settings from
-    /// `config`, or the base's own for its kind, see [`controller_for`]),
-    /// `tuning` applied where it applies.
-    pub fn new(
-        base: &RunSpec,
-        kinds: &[ControllerKind],
-        config: Option<&ControllerConfig>,
-        tuning: &Tuning,
-    ) -> Self {
+    /// The runs of `over` with each controller of `kinds`: each is `over`
+    /// with the controller option set to it (its settings from the given
+    /// settings, or the base's own for its kind), its gains applied where
+    /// it has them, through the one application of options.
+    pub fn new(over: &RunOverrides, kinds: &[ControllerKind]) -> Result<Self, Error> {
+        let controller = options::get("controller").ok_or_else(|| Error::UnknownName {
+            what: "option",
+            name: "controller".into(),
+            allowed: "the names of delta_run::options::OPTIONS",
+        })?;
         let mut out = Self {
             specs: Vec::new(),
             unused_tuning: Vec::new(),
         };
         for &k in kinds {
-            let mut spec = base.clone();
-            spec.controller = controller_for(k, &base.controller, config);
-            let unused = spec.controller.tune(tuning);
-            if !unused.is_empty() {
-                out.unused_tuning.push((k, unused));
+            let mut one = over.clone();
+            one.set(controller, Value::ControllerKind(k));
+            let a = one.apply()?;
+            if !a.unused_gains.is_empty() {
+                out.unused_tuning.push((k, a.unused_gains));
             }
-            out.specs.push(spec);
+            out.specs.push(a.spec);
         }
-        out
+        Ok(out)
     }
 
     /// Checks every run before any starts (the errors are the input's).

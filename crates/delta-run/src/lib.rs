@@ -1,23 +1,24 @@
 #![doc = include_str!("../README.md")]
+//!
+//! [`RunSpec`]: delta_dyn::sim::RunSpec
+//! [`Cancel`]: delta_dyn::sim::Cancel
+//! [`RunOverrides`]: overrides::RunOverrides
+//! [`run`]: outputs::run
+//! [`Job`]: outputs::Job
+//! [`Comparison`]: compare::Comparison
+//! [`SweepPlan`]: sweep::SweepPlan
+//! [`run_sweep`]: sweep::run_sweep
+//! [`reproduce`]: reproduce::reproduce
+//! [`PAPER_SIM1_PD`]: paper::PAPER_SIM1_PD
 
-mod compare;
-mod inputs;
-mod outputs;
-mod overrides;
-mod paper;
-mod plots;
-mod reproduce;
-mod retrofit;
-mod sweep;
-
-pub use compare::*;
-/// How a log is compressed ([`Outputs::log_compression`]).
-pub use delta_log::LogCompression;
-pub use inputs::*;
-pub use outputs::*;
-pub use overrides::*;
-pub use paper::*;
-pub use plots::*;
-pub use reproduce::*;
-pub use retrofit::*;
-pub use sweep::*;
+pub mod compare;
+pub mod options;
+pub mod outputs;
+pub mod overrides;
+pub mod paper;
+pub mod plots;
+pub mod prelude;
+pub mod reproduce;
+pub mod retrofit;
+pub mod sweep;
+pub mod units;

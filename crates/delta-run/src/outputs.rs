@@ -8,7 +8,8 @@ use delta_dyn::Error;
 use delta_dyn::control::{Controller, NetworkView};
 use delta_dyn::sim::{Cancel, Recorder, Report, Sink, Tee, ValidRun, WorkspaceChecks};
 use delta_files::AtomicFile;
-use delta_log::{LogCompression, LogOptions, McapSink};
+pub use delta_log::LogCompression;
+use delta_log::{LogOptions, McapSink};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -200,6 +201,22 @@ impl Job {
         self.run_controllers(cancel, extra, Some((first, second)))
     }
 
+    /// As [`run`](Self::run) with the caller's own controller `own` as
+    /// the description's controller: from the switch on, when the
+    /// description has one, after what runs before it
+    /// ([`ValidRun::before_switch`]).
+    pub fn run_own(
+        self,
+        cancel: &Cancel,
+        extra: Option<&mut (dyn Sink + Send)>,
+        own: &mut dyn Controller,
+    ) -> Result<Outcome, Error> {
+        match self.run.before_switch()? {
+            Some(mut first) => self.run_with(cancel, extra, first.as_mut(), Some(own)),
+            None => self.run_with(cancel, extra, own, None),
+        }
+    }
+
     fn run_controllers(
         self,
         cancel: &Cancel,
@@ -301,7 +318,7 @@ impl Job {
 ///
 /// ```
 /// use delta_dyn::sim::{Cancel, Preset, RunSpec};
-/// use delta_run::{Outputs, run};
+/// use delta_run::outputs::{Outputs, run};
 ///
 /// let out = run(RunSpec::preset(Preset::Sim1), &Outputs::default(), &Cancel::new())?;
 /// assert!(out.report().unwrap().metrics.rmse.joint_rad[0] < 0.02);

@@ -1,13 +1,16 @@
 //! What a front end asks for: a base description (default, a preset, a
-//! run file or a log) and the options given on top of it. The CLI's flags
-//! and Python's keywords both fill a [`RunOverrides`]; this is the one
-//! place where they become a [`RunSpec`].
+//! run file or a log) and the options given on top of it
+//! ([`crate::options`]). The CLI's flags and Python's keywords both fill
+//! a [`RunOverrides`]; this is the one place where they become a
+//! [`RunSpec`] and the run's [`Outputs`].
 
+use crate::options::{self, Applying, Group, OPTIONS, RunOption, Value};
+use crate::outputs::Outputs;
 use delta_dyn::Error;
-use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, Tuning};
+use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec};
 use delta_dyn::model::DeltaParams;
 use delta_dyn::reference::{PickPlace, TrajectorySpec, Waypoints};
-use delta_dyn::sim::{Actuator, Drive, Noise, Preset, RunSpec};
+use delta_dyn::sim::{Actuator, Preset, RunSpec};
 use std::path::{Path, PathBuf};
 
 /// Where a run description starts from before options are applied.
@@ -107,256 +110,161 @@ pub fn controller_for(
     }
 }
 
-/// Options on top of a [`Base`], each `None` when not given. Units are SI
-/// (the CLI converts `2kg`, `500ms` before).
+/// The options a front end gave, each once, applied on top of their base
+/// in the order of [`OPTIONS`]: the one way a front end's options become
+/// a description.
+///
+/// ```
+/// use delta_dyn::control::ControllerKind;
+/// use delta_dyn::sim::Preset;
+/// use delta_run::overrides::RunOverrides;
+///
+/// // What `delta-cli run --preset sim3 --controller pd --payload 1kg` fills.
+/// let spec = RunOverrides::default()
+///     .with("preset", Preset::Sim3)?
+///     .with("controller", ControllerKind::Pd)?
+///     .with("payload", 1.0)?
+///     .spec()?;
+/// assert_eq!(spec.payload_step(), (1.0, 4.0)); // sim 3's step time is kept
+/// assert_eq!(spec.display_name(), "helix"); // no longer the paper's sim 3
+/// # Ok::<(), delta_dyn::Error>(())
+/// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RunOverrides {
-    /// Where the description starts.
-    pub base: Base,
-    /// The name reports give the run.
-    pub name: Option<String>,
-    /// The trajectory.
-    pub trajectory: Option<TrajectorySpec>,
-    /// The controller ([`controller_for`]).
-    pub controller: Option<ControllerKind>,
-    /// The controller with its settings, given whole (Python's
-    /// `controller={"kind": "pid", "ki": 300}`); wins over `controller`.
-    pub controller_spec: Option<ControllerSpec>,
-    /// Every controller's settings (`--controller-config`).
-    pub controller_config: Option<ControllerConfig>,
-    /// Gains set on the controller where it has them.
-    pub tuning: Tuning,
-    /// The robot.
-    pub robot: Option<DeltaParams>,
-    /// Payload, kg: replaces the payload schedule with one step of this
-    /// mass at `payload_at_s` (or the base's step time).
-    pub payload_kg: Option<f64>,
-    /// When the payload arrives, s (0 = from the start).
-    pub payload_at_s: Option<f64>,
-    /// Duration, s.
-    pub duration_s: Option<f64>,
-    /// Control period, s.
-    pub dt_s: Option<f64>,
-    /// Plant integration steps per control period.
-    pub substeps: Option<u32>,
-    /// PD alone until this time, then the controller, s.
-    pub switch_at_s: Option<f64>,
-    /// Sensor noise on `q`, rad ([`Noise::from_q_std`]).
-    pub noise_q_std_rad: Option<f64>,
-    /// Seed of the noise.
-    pub seed: Option<u64>,
-    /// The actuator's limits, encoder and delay.
-    pub actuator: ActuatorOverrides,
-    /// The existing drive the controller works beside.
-    pub drive: DriveOverrides,
+    /// Each option given (its index in [`OPTIONS`]) with its value.
+    given: Vec<(usize, Value)>,
 }
 
-/// Actuator fields given on top of the base's actuator (or the ideal one):
-/// each `None` when not given. See [`Actuator`] for units and ranges.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ActuatorOverrides {
-    /// The whole actuator (Python's `actuator={...}`); the fields below
-    /// apply on top of it.
-    pub whole: Option<Actuator>,
-    /// Torque saturation, N·m.
-    pub torque_limit_nm: Option<f64>,
-    /// Torque slew-rate limit, N·m/s.
-    pub slew_nm_per_s: Option<f64>,
-    /// Encoder counts per revolution.
-    pub encoder_counts: Option<u32>,
-    /// Computation delay, control periods.
-    pub delay_periods: Option<u32>,
-    /// Whether the drive reports saturation to the controller.
-    pub report_saturation: Option<bool>,
-}
-
-impl ActuatorOverrides {
-    /// Whether any field is given.
-    pub fn any(&self) -> bool {
-        self.whole.is_some()
-            || self.torque_limit_nm.is_some()
-            || self.slew_nm_per_s.is_some()
-            || self.encoder_counts.is_some()
-            || self.delay_periods.is_some()
-            || self.report_saturation.is_some()
-    }
-
-    /// The actuator of a description whose base has `base`.
-    pub fn apply(&self, base: Option<Actuator>) -> Option<Actuator> {
-        if !self.any() {
-            return base;
-        }
-        let mut a = self.whole.or(base).unwrap_or_default();
-        if let Some(v) = self.torque_limit_nm {
-            a.torque_limit_nm = Some(v);
-        }
-        if let Some(v) = self.slew_nm_per_s {
-            a.slew_nm_per_s = Some(v);
-        }
-        if let Some(v) = self.encoder_counts {
-            a.encoder_counts = Some(v);
-        }
-        if let Some(v) = self.delay_periods {
-            a.delay_periods = v;
-        }
-        if let Some(v) = self.report_saturation {
-            a.report_saturation = v;
-        }
-        Some(a)
-    }
-}
-
-/// Drive fields given on top of the base's drive (or
-/// [`Drive::default`], PD with the default gains at the control rate).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct DriveOverrides {
-    /// The drive's controller kind, with the base drive's settings when it
-    /// is that kind (the defaults otherwise).
-    pub kind: Option<ControllerKind>,
-    /// The drive's controller with its settings, given whole (Python's
-    /// `drive={"kind": "pid", "ki": 50}`); wins over `kind`.
-    pub spec: Option<ControllerSpec>,
-    /// Drive periods per control period.
-    pub ticks: Option<u32>,
-    /// The drive's gains (`kp`, `kd`; `beta` is not a drive gain).
-    pub tuning: Tuning,
-}
-
-impl DriveOverrides {
-    /// Whether any field is given.
-    pub fn any(&self) -> bool {
-        self.kind.is_some()
-            || self.spec.is_some()
-            || self.ticks.is_some()
-            || self.tuning.kp.is_some()
-            || self.tuning.kd.is_some()
-            || self.tuning.beta.is_some()
-    }
-
-    /// The drive of a description whose base has `base`; an error names a
-    /// gain the drive's controller does not have.
-    pub fn apply(&self, base: Option<Drive>) -> Result<Option<Drive>, Error> {
-        if !self.any() {
-            return Ok(base);
-        }
-        let mut d = base.unwrap_or_default();
-        if let Some(c) = self.spec {
-            d.controller = c;
-        } else if let Some(kind) = self.kind {
-            d.controller = controller_for(kind, &d.controller, None);
-        }
-        if let Some(t) = self.ticks {
-            d.ticks = t;
-        }
-        let unused = d.controller.tune(&self.tuning);
-        if let Some(name) = unused.first() {
-            return Err(Error::UnknownName {
-                what: "gain for the drive",
-                name: format!("{name} (drive {})", d.controller.kind()),
-                allowed: "kp and kd for a pd, pid or pd-gravity drive",
-            });
-        }
-        Ok(Some(d))
-    }
+/// What the options make: the description, the outputs, and what was
+/// learned applying them.
+#[derive(Debug, Clone)]
+pub struct Applied {
+    /// The description (not validated: see [`RunSpec::validate`]).
+    pub spec: RunSpec,
+    /// The outputs asked for (a front end adds their `source`).
+    pub outputs: Outputs,
+    /// Every controller's settings, when given.
+    pub config: Option<ControllerConfig>,
+    /// The names of the gains given that the run's controller does not
+    /// have (`kp`, `kd`, `beta`).
+    pub unused_gains: Vec<&'static str>,
 }
 
 impl RunOverrides {
-    /// The description: the base with every given option applied, and the
-    /// names (`kp`, `kd`, `beta`) of tuning gains the controller does not
-    /// have. Not validated: see [`RunSpec::validate`].
-    ///
-    /// A preset changed in what defines its scenario (trajectory, payload,
-    /// duration, period, substeps, switch, noise, actuator, drive) is no
-    /// longer the paper's experiment: unless a name is given it is then named after its
-    /// trajectory.
-    pub fn apply(&self) -> Result<(RunSpec, Vec<&'static str>), Error> {
-        let mut s = self.base.spec()?;
-        let scenario_changed = self.trajectory.is_some()
-            || self.payload_kg.is_some()
-            || self.payload_at_s.is_some()
-            || self.duration_s.is_some()
-            || self.dt_s.is_some()
-            || self.substeps.is_some()
-            || self.switch_at_s.is_some()
-            || self.noise_q_std_rad.is_some()
-            || self.actuator.any()
-            || self.drive.any();
-        if scenario_changed {
-            s.name = None;
-        }
-        if let Some(n) = &self.name {
-            s.name = Some(n.clone());
-        }
-        if let Some(t) = &self.trajectory {
-            s.trajectory = t.clone();
-        }
-        if let Some(c) = self.controller_spec {
-            s.controller = c;
-        } else if self.controller.is_some() || self.controller_config.is_some() {
-            let kind = self.controller.unwrap_or(s.controller.kind());
-            s.controller = controller_for(kind, &s.controller, self.controller_config.as_ref());
-        }
-        let unused = s.controller.tune(&self.tuning);
-        if let Some(r) = &self.robot {
-            s.robot = r.clone();
-        }
-        if self.payload_kg.is_some() || self.payload_at_s.is_some() {
-            let (kg, at) = s.payload_step();
-            s.set_payload_step(
-                self.payload_kg.unwrap_or(kg),
-                self.payload_at_s.unwrap_or(at),
-            );
-        }
-        if let Some(v) = self.duration_s {
-            s.duration_s = v;
-        }
-        if let Some(v) = self.dt_s {
-            s.dt_s = v;
-        }
-        if let Some(v) = self.substeps {
-            s.substeps = v;
-        }
-        if let Some(v) = self.switch_at_s {
-            s.switch_at_s = Some(v);
-        }
-        if let Some(q) = self.noise_q_std_rad {
-            s.noise = Some(Noise::from_q_std(q));
-        }
-        if let Some(v) = self.seed {
-            s.seed = v;
-        }
-        s.actuator = self.actuator.apply(s.actuator);
-        s.drive = self.drive.apply(s.drive)?;
-        // A payload or a switch asked for must happen inside the run (a
-        // description's own events past its end are left alone: a replay
-        // of a log's first second keeps the log's later payload step).
-        let inside = |field, t: f64| {
-            if t < s.duration_s {
-                Ok(())
-            } else {
-                Err(Error::InvalidParam {
-                    field,
-                    value: t,
-                    allowed: "[0, duration_s) s: inside the run",
-                })
-            }
+    /// Gives `option` the value `value` (again: the last one counts).
+    pub fn set(&mut self, option: &'static RunOption, value: Value) {
+        let Some(i) = OPTIONS.iter().position(|o| std::ptr::eq(o, option)) else {
+            return;
         };
-        if self.payload_kg.is_some_and(|kg| kg > 0.0) || self.payload_at_s.is_some() {
-            inside("payload event at_s", s.payload_step().1)?;
-        }
-        if let Some(t) = self.switch_at_s {
-            inside("switch_at_s", t)?;
-        }
-        Ok((s, unused))
+        self.given.retain(|(j, _)| *j != i);
+        self.given.push((i, value));
     }
 
-    /// As [`spec`](Self::spec), for a front end that supplies no controller
-    /// of its own (the command line): a description naming the caller's
-    /// own controller (`external`, from a Python run's log) is an error
-    /// here, before any run.
+    /// [`set`](Self::set) by the option's name; an error for a name that
+    /// is no option's.
+    pub fn with(mut self, name: &str, value: impl Into<Value>) -> Result<Self, Error> {
+        let option = options::get(name).ok_or_else(|| Error::UnknownName {
+            what: "option",
+            name: name.to_string(),
+            allowed: "the names of delta_run::options::OPTIONS",
+        })?;
+        self.set(option, value.into());
+        Ok(self)
+    }
+
+    /// Removes `option` if it was given.
+    pub fn unset(&mut self, option: &RunOption) {
+        self.given.retain(|(i, _)| OPTIONS[*i].name != option.name);
+    }
+
+    /// The value given to the option named `name`.
+    pub fn get(&self, name: &str) -> Option<&Value> {
+        self.given
+            .iter()
+            .find(|(i, _)| OPTIONS[*i].name == name)
+            .map(|(_, v)| v)
+    }
+
+    /// Whether the user gave `option`.
+    pub fn gives(&self, option: &RunOption) -> bool {
+        self.given
+            .iter()
+            .any(|(i, _)| OPTIONS[*i].name == option.name)
+    }
+
+    /// The options given, in the order of [`OPTIONS`].
+    pub fn given(&self) -> Vec<(&'static RunOption, &Value)> {
+        let mut g: Vec<_> = self.given.iter().map(|(i, v)| (*i, v)).collect();
+        g.sort_by_key(|(i, _)| *i);
+        g.into_iter().map(|(i, v)| (&OPTIONS[i], v)).collect()
+    }
+
+    /// The description, the outputs and the gains the controller lacks:
+    /// the base options first, then every other in the order of
+    /// [`OPTIONS`], then their checks that need the whole description. A
+    /// preset changed in what defines its scenario
+    /// ([`RunOption::scenario`]) is no longer the paper's experiment:
+    /// unless a name is given it is then named after its trajectory.
+    pub fn apply(&self) -> Result<Applied, Error> {
+        let given = self.given();
+        let mut a = Applying::default();
+        for (o, v) in given.iter().filter(|(o, _)| o.group == Group::Base) {
+            (o.apply)(&mut a, v)?;
+        }
+        a.spec = a.base.spec()?;
+        if given.iter().any(|(o, _)| o.scenario) {
+            a.spec.name = None;
+        }
+        for (o, v) in given.iter().filter(|(o, _)| o.group != Group::Base) {
+            (o.apply)(&mut a, v)?;
+        }
+        for (o, v) in &given {
+            if let Some(after) = o.after {
+                after(&a.spec, v)?;
+            }
+        }
+        Ok(Applied {
+            spec: a.spec,
+            outputs: a.outputs,
+            config: a.config,
+            unused_gains: a.unused_gains,
+        })
+    }
+
+    /// As [`apply`](Self::apply), the description alone, for a front end
+    /// running one controller ([`Applied::one_controller`]).
+    pub fn spec(&self) -> Result<RunSpec, Error> {
+        Ok(self.apply()?.one_controller()?.spec)
+    }
+
+    /// As [`spec`](Self::spec), for a front end that supplies no
+    /// controller of its own ([`Applied::built_in`]).
     pub fn spec_to_run(&self) -> Result<RunSpec, Error> {
-        let s = self.spec()?;
-        if s.controller.kind() == ControllerKind::External {
+        Ok(self.apply()?.one_controller()?.built_in()?.spec)
+    }
+}
+
+impl Applied {
+    /// These, or an error naming the first gain the controller does not
+    /// have: for a front end running one controller, such a gain is a
+    /// mistake.
+    pub fn one_controller(self) -> Result<Self, Error> {
+        match self.unused_gains.first() {
+            None => Ok(self),
+            Some(name) => Err(Error::UnknownName {
+                what: "gain for this controller",
+                name: format!("{name} (controller {})", self.spec.controller.kind()),
+                allowed: "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn",
+            }),
+        }
+    }
+
+    /// These, for a front end that supplies no controller of its own (the
+    /// command line): a description naming the caller's own controller
+    /// (`external`, from a Python run's log) is an error here, before any
+    /// run.
+    pub fn built_in(self) -> Result<Self, Error> {
+        if self.spec.controller.kind() == ControllerKind::External {
             return Err(Error::External {
                 what: "controller",
                 message: "the description was run with the caller's own controller (kind = \"external\"); \
@@ -364,21 +272,32 @@ impl RunOverrides {
                     .into(),
             });
         }
-        Ok(s)
-    }
-
-    /// As [`apply`](Self::apply), and an error naming the first tuning gain
-    /// the controller does not have (for a front end running one
-    /// controller, where such a gain is a mistake).
-    pub fn spec(&self) -> Result<RunSpec, Error> {
-        let (s, unused) = self.apply()?;
-        match unused.first() {
-            None => Ok(s),
-            Some(name) => Err(Error::UnknownName {
-                what: "gain for this controller",
-                name: format!("{name} (controller {})", s.controller.kind()),
-                allowed: "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn",
-            }),
-        }
+        Ok(self)
     }
 }
+
+macro_rules! value_from {
+    ($($t:ty => $v:ident),* $(,)?) => {$(
+        impl From<$t> for Value {
+            fn from(x: $t) -> Self {
+                Value::$v(x.into())
+            }
+        }
+    )*};
+}
+
+value_from!(
+    f64 => Number,
+    u32 => Count,
+    u64 => Seed,
+    bool => Switch,
+    Preset => Preset,
+    TrajectorySpec => Trajectory,
+    ControllerKind => ControllerKind,
+    ControllerSpec => Controller,
+    DeltaParams => Robot,
+    ControllerConfig => ControllerConfig,
+    Actuator => Actuator,
+    RunSpec => Spec,
+    PathBuf => Path,
+);

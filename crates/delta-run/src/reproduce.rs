@@ -1,8 +1,8 @@
 //! The paper's experiments (sims 1–3, `docs/MODEL.md` §9) with PD and
 //! SLIT2FNN, beside the paper's Tables 1 and 2.
 
+use crate::outputs::{Job, Outcome, Outputs};
 use crate::paper::{PAPER_SIM1_PD, PAPER_SIM1_SLIT2FNN, PAPER_SIM3_PD, PAPER_SIM3_SLIT2FNN};
-use crate::{Job, Outcome, Outputs};
 use delta_dyn::Error;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::model::DeltaParams;

@@ -4,7 +4,7 @@
 //! a faster drive loop). `delta-cli retrofit` prints it; `docs/RETROFIT.md`
 //! shows it.
 
-use crate::{Outcome, Outputs, run};
+use crate::outputs::{Outcome, Outputs, run};
 use delta_dyn::Error;
 use delta_dyn::control::{ControllerKind, ControllerSpec};
 use delta_dyn::reference::{PickPlace, TrajectorySpec};

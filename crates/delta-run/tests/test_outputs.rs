@@ -3,7 +3,7 @@
 //! a log whose stored description replays the run bit for bit.
 use delta_dyn::Error;
 use delta_dyn::sim::{Cancel, Preset, RunSpec, Sample, Sink};
-use delta_run::{Job, Outcome, Outputs, run};
+use delta_run::outputs::{Job, Outcome, Outputs, run};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {

@@ -3,7 +3,7 @@
 //! the study says, and `docs/RETROFIT.md` shows what the study computes.
 use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::{Cancel, NullSink, RunSpec};
-use delta_run::{RetrofitCase, RetrofitStudy, retrofit_markdown, retrofit_scenario};
+use delta_run::retrofit::{RetrofitCase, RetrofitStudy, retrofit_markdown, retrofit_scenario};
 
 #[test]
 fn the_study_is_what_its_doc_shows_and_the_network_helps_the_drive() {

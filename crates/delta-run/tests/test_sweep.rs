@@ -1,8 +1,20 @@
 //! Sweeps and comparisons: the expansion into descriptions, the rows, and
 //! that every run equals the same description run alone.
-use delta_dyn::control::{ControllerKind, ControllerSpec};
+use delta_dyn::control::{ControllerKind, ControllerSpec, Gain};
 use delta_dyn::sim::{Cancel, Noise, Preset, RunSpec};
-use delta_run::{Axis, Comparison, EmittedRun, Outputs, Row, SweepAxes, SweepPlan, run, run_sweep};
+use delta_run::compare::Comparison;
+use delta_run::outputs::{Outputs, run};
+use delta_run::overrides::RunOverrides;
+use delta_run::sweep::{Axis, EmittedRun, Row, SweepAxes, SweepPlan, run_sweep};
+
+/// The axes of `given` (column, values), the others not swept.
+fn axes(given: &[(&str, Axis)]) -> SweepAxes {
+    let mut a = SweepAxes::default();
+    for (column, axis) in given {
+        a.set(column, axis.clone()).unwrap();
+    }
+    a
+}
 
 fn base() -> RunSpec {
     RunSpec {
@@ -28,12 +40,11 @@ fn a_grid_is_every_combination_and_each_run_is_its_description() {
     let plan = SweepPlan {
         base: base(),
         controllers: vec![ControllerKind::Pd, ControllerKind::Slit2fnn],
-        axes: SweepAxes {
-            payload_kg: Some(Axis::Values(vec![0.0, 2.0])),
-            kp: Some(Axis::Values(vec![60.0, 80.0, 100.0])),
-            noise_std_rad: Some(Axis::Values(vec![1e-4])),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[
+            ("payload_kg", Axis::Values(vec![0.0, 2.0])),
+            ("kp", Axis::Values(vec![60.0, 80.0, 100.0])),
+            ("noise_std_rad", Axis::Values(vec![1e-4])),
+        ]),
         ..SweepPlan::default()
     };
     let runs = plan.expand().unwrap();
@@ -46,21 +57,21 @@ fn a_grid_is_every_combination_and_each_run_is_its_description() {
             base().seed + point as u64,
             "the noise follows the point"
         );
-        assert_eq!(r.spec.payload_step().0, r.point.payload_kg.unwrap());
+        assert_eq!(r.spec.payload_step().0, *r.point.get("payload_kg").unwrap());
         assert_eq!(
             r.spec.controller.pd_gains().unwrap().kp,
-            r.point.kp.unwrap()
+            *r.point.get("kp").unwrap()
         );
         assert_eq!(r.spec.noise, Some(Noise::from_q_std(1e-4)));
     }
     // The last axis varies fastest.
-    let kps: Vec<f64> = runs[..3].iter().map(|r| r.point.kp.unwrap()).collect();
+    let kps: Vec<f64> = runs[..3]
+        .iter()
+        .map(|r| *r.point.get("kp").unwrap())
+        .collect();
     assert_eq!(kps, [60.0, 80.0, 100.0]);
     let ranged = SweepPlan {
-        axes: SweepAxes {
-            beta: Some(Axis::Range(1.0, 2.0)),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[("beta", Axis::Range(1.0, 2.0))]),
         ..plan
     };
     assert!(ranged.expand().is_err(), "ranges need a Monte Carlo");
@@ -71,11 +82,10 @@ fn monte_carlo_draws_are_seeded_and_in_range() {
     let plan = |seed| SweepPlan {
         base: RunSpec { seed, ..base() },
         controllers: vec![ControllerKind::Pd],
-        axes: SweepAxes {
-            payload_kg: Some(Axis::Range(0.0, 5.0)),
-            friction_scale: Some(Axis::Values(vec![0.5, 2.0])),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[
+            ("payload_kg", Axis::Range(0.0, 5.0)),
+            ("friction_scale", Axis::Values(vec![0.5, 2.0])),
+        ]),
         monte_carlo: Some(50),
         ..SweepPlan::default()
     };
@@ -88,13 +98,16 @@ fn monte_carlo_draws_are_seeded_and_in_range() {
     assert_ne!(a, c);
     assert!(
         a.iter()
-            .all(|p| (0.0..=5.0).contains(&p.payload_kg.unwrap()))
+            .all(|p| (0.0..=5.0).contains(p.get("payload_kg").unwrap()))
     );
     assert!(
         a.iter()
-            .all(|p| [0.5, 2.0].contains(&p.friction_scale.unwrap()))
+            .all(|p| [0.5, 2.0].contains(p.get("friction_scale").unwrap()))
     );
-    assert!(a.iter().all(|p| p.kp.is_none() && p.beta.is_none()));
+    assert!(
+        a.iter()
+            .all(|p| p.get("kp").is_none() && p.get("beta").is_none())
+    );
 }
 
 #[test]
@@ -104,10 +117,7 @@ fn written_runs_are_the_plans_runs_line_by_line() {
     let plan = SweepPlan {
         base: base(),
         controllers: vec![ControllerKind::Pd, ControllerKind::Slit2fnn],
-        axes: SweepAxes {
-            payload_kg: Some(Axis::Values(vec![0.0, 2.0, 5.0])),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[("payload_kg", Axis::Values(vec![0.0, 2.0, 5.0]))]),
         ..SweepPlan::default()
     };
     let out = d.join("runs.jsonl");
@@ -126,10 +136,7 @@ fn written_runs_are_the_plans_runs_line_by_line() {
     assert_eq!(written, expanded);
     // A plan its axes refuse leaves no file (and none half-written).
     let bad = SweepPlan {
-        axes: SweepAxes {
-            beta: Some(Axis::Range(1.0, 2.0)),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[("beta", Axis::Range(1.0, 2.0))]),
         ..plan
     };
     let none = d.join("none.jsonl");
@@ -145,11 +152,8 @@ fn sweep_rows_equal_single_runs_and_failures_are_rows() {
     let plan = SweepPlan {
         base: base(),
         controllers: vec![ControllerKind::Slit2fnn],
-        axes: SweepAxes {
-            // Allowed (≥ 0), and the run fails.
-            kd: Some(Axis::Values(vec![5.0, 1e308])),
-            ..SweepAxes::default()
-        },
+        // Allowed (≥ 0), and the run fails.
+        axes: axes(&[("kd", Axis::Values(vec![5.0, 1e308]))]),
         ..SweepPlan::default()
     };
     let runs = plan.expand().unwrap();
@@ -197,11 +201,11 @@ fn compare_equals_each_run_alone() {
         ControllerKind::ComputedTorque,
         ControllerKind::Slit2fnn,
     ];
-    let tuning = delta_dyn::control::Tuning {
-        beta: Some(3.0),
-        ..Default::default()
-    };
-    let c = Comparison::new(&base(), &kinds, None, &tuning);
+    let over = RunOverrides::default()
+        .with("spec", base())
+        .and_then(|o| o.with("beta", 3.0))
+        .unwrap();
+    let c = Comparison::new(&over, &kinds).unwrap();
     c.validate().unwrap();
     let reports = c.run(&Cancel::new()).unwrap().unwrap();
     assert_eq!(reports.len(), 3);
@@ -213,7 +217,7 @@ fn compare_equals_each_run_alone() {
         ]
     );
     let mut tuned = ControllerKind::Slit2fnn.default_spec();
-    tuned.tune(&tuning);
+    tuned.set_gain(Gain::Beta, 3.0);
     assert!(matches!(tuned, ControllerSpec::Slit2fnn(n) if n.it2fnn.beta == 3.0));
     let alone = run(
         RunSpec {
@@ -229,16 +233,15 @@ fn compare_equals_each_run_alone() {
 
 #[test]
 fn any_run_is_computed_without_the_runs_before_it() {
-    let axes = SweepAxes {
-        payload_kg: Some(Axis::Range(0.0, 5.0)),
-        mass_scale: Some(Axis::Values(vec![0.8, 1.0, 1.2])),
-        kd: Some(Axis::Range(4.0, 6.0)),
-        ..SweepAxes::default()
-    };
+    let mc_axes = axes(&[
+        ("payload_kg", Axis::Range(0.0, 5.0)),
+        ("mass_scale", Axis::Values(vec![0.8, 1.0, 1.2])),
+        ("kd", Axis::Range(4.0, 6.0)),
+    ]);
     let mc = SweepPlan {
         base: RunSpec { seed: 17, ..base() },
         controllers: vec![ControllerKind::Pd, ControllerKind::T1fnn],
-        axes: axes.clone(),
+        axes: mc_axes.clone(),
         monte_carlo: Some(40),
         ..SweepPlan::default()
     };
@@ -248,14 +251,19 @@ fn any_run_is_computed_without_the_runs_before_it() {
     for pi in 0..40 {
         let u: Vec<f64> = (0..7).map(|_| g.uniform()).collect();
         let p = mc.point(pi);
-        assert_eq!(p.payload_kg, Some(5.0 * u[0]));
+        assert_eq!(p.get("payload_kg").copied(), Some(5.0 * u[0]));
         assert_eq!(
-            p.mass_scale,
+            p.get("mass_scale").copied(),
             Some([0.8, 1.0, 1.2][((u[2] * 3.0) as usize).min(2)])
         );
-        assert_eq!(p.kd, Some(4.0 + 2.0 * u[6]));
+        assert_eq!(p.get("kd").copied(), Some(4.0 + 2.0 * u[6]));
         assert_eq!(
-            (p.friction_scale, p.noise_std_rad, p.beta, p.kp),
+            (
+                p.get("friction_scale").copied(),
+                p.get("noise_std_rad").copied(),
+                p.get("beta").copied(),
+                p.get("kp").copied()
+            ),
             (None, None, None, None)
         );
     }
@@ -266,12 +274,11 @@ fn any_run_is_computed_without_the_runs_before_it() {
     assert_eq!(all[57].point, mc.point(17));
     // A grid: the last axis fastest.
     let grid = SweepPlan {
-        axes: SweepAxes {
-            payload_kg: Some(Axis::Values(vec![0.0, 1.0])),
-            friction_scale: Some(Axis::Values(vec![0.5, 1.0, 2.0])),
-            kp: Some(Axis::Values(vec![70.0, 90.0])),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[
+            ("payload_kg", Axis::Values(vec![0.0, 1.0])),
+            ("friction_scale", Axis::Values(vec![0.5, 1.0, 2.0])),
+            ("kp", Axis::Values(vec![70.0, 90.0])),
+        ]),
         monte_carlo: None,
         ..mc
     };
@@ -289,9 +296,9 @@ fn any_run_is_computed_without_the_runs_before_it() {
         .iter()
         .map(|p| {
             (
-                p.payload_kg.unwrap(),
-                p.friction_scale.unwrap(),
-                p.kp.unwrap(),
+                *p.get("payload_kg").unwrap(),
+                *p.get("friction_scale").unwrap(),
+                *p.get("kp").unwrap(),
             )
         })
         .collect();
@@ -311,11 +318,10 @@ fn a_plan_travels_as_json() {
     let plan = SweepPlan {
         base: base(),
         controllers: vec![ControllerKind::Pid],
-        axes: SweepAxes {
-            beta: Some(Axis::Range(1.0, 3.0)),
-            kp: Some(Axis::Values(vec![80.0, 90.0])),
-            ..SweepAxes::default()
-        },
+        axes: axes(&[
+            ("beta", Axis::Range(1.0, 3.0)),
+            ("kp", Axis::Values(vec![80.0, 90.0])),
+        ]),
         monte_carlo: Some(3),
         ..SweepPlan::default()
     };
@@ -338,29 +344,16 @@ fn an_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
     // the axis and the value, and holds why a run would be refused.
     for (axes, axis, value) in [
         (
-            SweepAxes {
-                noise_std_rad: Some(Axis::Range(-1e-3, 1e-3)),
-                ..SweepAxes::default()
-            },
+            axes(&[("noise_std_rad", Axis::Range(-1e-3, 1e-3))]),
             "noise_std_rad",
             -1e-3,
         ),
         (
-            SweepAxes {
-                payload_kg: Some(Axis::Values(vec![1.0, -2.0, 3.0])),
-                ..SweepAxes::default()
-            },
+            axes(&[("payload_kg", Axis::Values(vec![1.0, -2.0, 3.0]))]),
             "payload_kg",
             -2.0,
         ),
-        (
-            SweepAxes {
-                kd: Some(Axis::Values(vec![5.0, -0.5])),
-                ..SweepAxes::default()
-            },
-            "kd",
-            -0.5,
-        ),
+        (axes(&[("kd", Axis::Values(vec![5.0, -0.5]))]), "kd", -0.5),
     ] {
         match plan(axes).expand() {
             Err(delta_dyn::Error::InAxis {
@@ -370,10 +363,7 @@ fn an_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
         }
     }
     // A base no run could take is the base's error, not the axis'.
-    let mut bad_base = plan(SweepAxes {
-        payload_kg: Some(Axis::Values(vec![0.0, 1.0])),
-        ..SweepAxes::default()
-    });
+    let mut bad_base = plan(axes(&[("payload_kg", Axis::Values(vec![0.0, 1.0]))]));
     bad_base.base.dt_s = 0.0;
     match bad_base.expand() {
         Err(delta_dyn::Error::InvalidParam { field, .. }) => assert_eq!(field, "dt_s"),
@@ -381,9 +371,6 @@ fn an_axis_value_its_runs_would_refuse_is_refused_before_any_run() {
     }
     // Values inside every range pass, and the runs are the same as without
     // the check.
-    let ok = plan(SweepAxes {
-        noise_std_rad: Some(Axis::Range(0.0, 1e-3)),
-        ..SweepAxes::default()
-    });
+    let ok = plan(axes(&[("noise_std_rad", Axis::Range(0.0, 1e-3))]));
     assert_eq!(ok.expand().unwrap().len(), 6);
 }

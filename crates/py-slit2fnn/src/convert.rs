@@ -90,7 +90,7 @@ pub(crate) fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<Value> {
 }
 
 /// The values a keyword's number type holds, for the messages of
-/// a number it cannot hold (`crate::sim::number`, [`to_json`]).
+/// a number it cannot hold ([`number`], [`to_json`]).
 pub(crate) trait Holds {
     /// The values, in words ("an int in 0..=4294967295").
     fn holds() -> String;
@@ -221,4 +221,51 @@ pub(crate) fn same_points(
         out.push(p);
     }
     Ok((out, batched.is_some_and(|b| b.1)))
+}
+
+/// A value of the description's JSON form (a dict, or a string for the
+/// enums), through serde; the error names the field under `key`.
+pub(crate) fn from_py<T: serde::de::DeserializeOwned>(
+    key: &str,
+    v: &Bound<'_, PyAny>,
+) -> PyResult<T> {
+    deserialize(Some(key), to_json(v)?).map_err(value_error)
+}
+
+/// A keyword's list of numbers (a list, tuple or 1-D array).
+pub(crate) fn numbers(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    v.extract().map_err(|_| {
+        PyTypeError::new_err(format!("`{key}` must be a list or 1-D array of numbers"))
+    })
+}
+
+/// A keyword's text: a `TypeError` naming the keyword for what is not a str.
+pub(crate) fn text(key: &str, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    v.extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a str")))
+}
+
+/// A keyword's path: a str or an `os.PathLike`.
+pub(crate) fn path(key: &str, v: &Bound<'_, PyAny>) -> PyResult<std::path::PathBuf> {
+    v.extract()
+        .map_err(|_| PyTypeError::new_err(format!("`{key}` must be a path (str or os.PathLike)")))
+}
+
+/// A keyword's number: a `TypeError` for what is not a number, a
+/// `ValueError` naming the values the keyword takes for a number it cannot
+/// hold (a negative or huge count, a fraction where a count is asked).
+pub(crate) fn number<T: Holds + for<'a> FromPyObject<'a, 'a>>(
+    key: &str,
+    v: &Bound<'_, PyAny>,
+) -> PyResult<T> {
+    v.extract().map_err(|_| {
+        let numeric = ["__index__", "__float__"]
+            .iter()
+            .any(|m| v.hasattr(*m).unwrap_or(false));
+        if !numeric {
+            return PyTypeError::new_err(format!("`{key}` must be a number"));
+        }
+        let given = shown(v).map(|t| format!(" = {t}")).unwrap_or_default();
+        PyValueError::new_err(format!("`{key}`{given} is not {}", T::holds()))
+    })
 }

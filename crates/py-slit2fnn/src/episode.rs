@@ -53,7 +53,8 @@ impl PyEpisode {
             None => None,
             Some(name) => {
                 let kind: ControllerKind = name.parse().map_err(value_error)?;
-                let c: ControllerSpec = delta_run::controller_for(kind, &spec.controller, None);
+                let c: ControllerSpec =
+                    delta_run::overrides::controller_for(kind, &spec.controller, None);
                 Some(c.build(&spec.robot).map_err(value_error)?)
             }
         };

@@ -191,7 +191,7 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
                 p.f[i][j] = fv[[i, j]];
             }
         }
-        p.q = crate::sim::number("q", &get(d, "q")?)?;
+        p.q = crate::convert::number("q", &get(d, "q")?)?;
         self.set_params(p).map_err(value_error)
     }
 

@@ -2,9 +2,12 @@
 //! re-exported by the `slit2fnn` package. Thin: every number comes from
 //! `it2fnn`, `delta-dyn` and `delta-run`.
 
+mod arrays;
 mod convert;
+mod curves;
 mod episode;
 mod joint;
+mod options;
 mod robot;
 mod sim;
 mod sweep;
@@ -28,7 +31,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_spec, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::membership_curves, m)?)?;
+    m.add_function(wrap_pyfunction!(curves::membership_curves, m)?)?;
+    m.add_function(wrap_pyfunction!(options::run_options, m)?)?;
+    m.add_function(wrap_pyfunction!(options::option_from_text, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_len, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_runs, m)?)?;

@@ -3,17 +3,24 @@
 //! run through `delta_run`, the GIL released, one row dict per run. The
 //! scheduling (threads, Dask) is Python's.
 
-use crate::convert::{deserialize, from_json, to_json, value_error};
-use crate::sim::{number, parse_with};
+use crate::convert::{deserialize, from_json, from_py, number, to_json, value_error};
+use crate::options::{parse, run_error};
+use crate::user::User;
 use delta_dyn::Error;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::{Cancel, RunSpec, WorkspaceChecks};
-use delta_run::{Axis, Row, SweepAxes, SweepPlan, SweepPoint, sweep_row};
+use delta_run::options::{self, Command};
+use delta_run::sweep::{
+    Axis, EmittedRun, Row, RowFormat, SweepAxes, SweepPlan, SweepPoint, SweepRun, sweep_row,
+};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use std::path::PathBuf;
 
+/// A sweep axis' keyword: a list of values, a string `"0,2,5"` or
+/// `"LO..HI"`, or the JSON form `{"values": [...]}` / `{"range": [LO,
+/// HI]}` (what `slit2fnn.uniform(LO, HI)` gives).
 fn axis(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Axis> {
     if v.is_instance_of::<PyString>() {
         return v
@@ -21,19 +28,32 @@ fn axis(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Axis> {
             .parse()
             .map_err(|e: String| value_error(format!("`{key}`: {e}")));
     }
-    let values: Vec<f64> = v.extract().map_err(|_| {
-        PyTypeError::new_err(format!(
-            "`{key}` must be a list of numbers or a string like `0,2,5` or `0..5`"
-        ))
-    })?;
-    Axis::values(values).map_err(|e| value_error(format!("`{key}`: {e}")))
+    let a = if v.is_instance_of::<PyDict>() {
+        from_py::<Axis>(key, v)?
+    } else {
+        Axis::Values(v.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "`{key}` must be a list of numbers, slit2fnn.uniform(LO, HI) or a string like `0,2,5` or `0..5`"
+            ))
+        })?)
+    };
+    match a {
+        Axis::Values(values) => {
+            Axis::values(values).map_err(|e| value_error(format!("`{key}`: {e}")))
+        }
+        Axis::Range(lo, hi) if lo.is_finite() && hi.is_finite() && lo <= hi => {
+            Ok(Axis::Range(lo, hi))
+        }
+        Axis::Range(lo, hi) => Err(value_error(format!(
+            "`{key}`: the range {lo} to {hi} is not from a finite number to a finite number above it"
+        ))),
+    }
 }
 
 /// The plan of a sweep, as JSON: the base description from `spec` and the
-/// keywords of `simulate` (without `kp`, `kd`, `beta` and the outputs),
-/// and the sweep's: `controllers` (names), `payloads`, `friction_scale`,
-/// `mass_scale`, `noise_std`, `beta`, `kp`, `kd` (each a list of values,
-/// or a string `"0,2,5"` / `"LO..HI"`), `monte_carlo` (draws per
+/// run's keywords a sweep takes, and the sweep's: `controllers` (names),
+/// each sweep axis' keyword (a list of values, `slit2fnn.uniform(LO,
+/// HI)`, or a string `"0,2,5"` / `"LO..HI"`), `monte_carlo` (draws per
 /// controller). The same expansion as `delta-cli sweep`.
 #[pyfunction]
 #[pyo3(signature = (spec = None, **options))]
@@ -44,7 +64,12 @@ pub(crate) fn sweep_plan(
     let mut axes = SweepAxes::default();
     let mut controllers: Vec<ControllerKind> = Vec::new();
     let mut monte_carlo = None;
-    let (over, outputs, user) = parse_with(spec, options, &mut |key, v| {
+    let mut user = User::default();
+    let over = parse(Command::Sweep, spec, options, &mut user, &mut |key, v| {
+        if let Some(a) = options::by_axis_keyword(key).and_then(|o| o.axis) {
+            axes.set(a.column, axis(key, v)?).map_err(value_error)?;
+            return Ok(true);
+        }
         match key {
             "controllers" => {
                 let names: Vec<String> = if v.is_instance_of::<PyString>() {
@@ -65,57 +90,45 @@ pub(crate) fn sweep_plan(
                     .collect::<Result<_, Error>>()
                     .map_err(value_error)?;
             }
-            "payloads" => axes.payload_kg = Some(axis(key, v)?),
-            "friction_scale" => axes.friction_scale = Some(axis(key, v)?),
-            "mass_scale" => axes.mass_scale = Some(axis(key, v)?),
-            "noise_std" => axes.noise_std_rad = Some(axis(key, v)?),
-            "beta" => axes.beta = Some(axis(key, v)?),
-            "kp" => axes.kp = Some(axis(key, v)?),
-            "kd" => axes.kd = Some(axis(key, v)?),
             "monte_carlo" => monte_carlo = Some(number::<usize>(key, v)?),
             _ => return Ok(false),
         }
         Ok(true)
     })?;
     user.none("a sweep")?;
-    if outputs.mcap.is_some() || outputs.summary.is_some() || outputs.plots.is_some() {
-        return Err(PyTypeError::new_err(
-            "a sweep's outputs are `out` and `mcap_dir`, not `mcap`, `summary` or `plots`",
-        ));
-    }
-    let base = over.spec().map_err(|e| crate::sim::run_error(e, &over))?;
+    let applied = over
+        .apply()
+        .and_then(|a| a.one_controller())
+        .map_err(|e| run_error(e, &over))?;
     let plan = SweepPlan {
         controllers: if controllers.is_empty() {
-            vec![base.controller.kind()]
+            vec![applied.spec.controller.kind()]
         } else {
             controllers
         },
-        base,
-        config: over.controller_config,
+        base: applied.spec,
+        config: applied.config,
         axes,
         monte_carlo,
     };
-    plan.len().map_err(|e| match &e {
+    let axis_named = |e: Error| match &e {
         Error::RangeWithoutDraws { axis, .. } => {
             value_error(format!("`{}`: {e} (give monte_carlo=N)", python_key(axis)))
         }
-        _ => value_error(e),
-    })?;
-    // A bad axis value is refused before any run, naming the keyword.
-    plan.check_axes().map_err(|e| match &e {
         Error::InAxis { axis, .. } => value_error(format!("`{}`: {e}", python_key(axis))),
         _ => value_error(e),
-    })?;
+    };
+    plan.len().map_err(axis_named)?;
+    // A bad axis value is refused before any run, naming the keyword.
+    plan.check_axes().map_err(axis_named)?;
     serde_json::to_string(&plan).map_err(value_error)
 }
 
-/// The keyword of a sweep axis (`delta_run::SweepValues`' field).
-fn python_key(axis: &str) -> &str {
-    match axis {
-        "payload_kg" => "payloads",
-        "noise_std_rad" => "noise_std",
-        other => other,
-    }
+/// The keyword of the sweep axis whose row column is `column`.
+fn python_key(column: &str) -> &str {
+    options::by_axis_column(column)
+        .and_then(|o| o.axis)
+        .map_or(column, |a| a.keyword)
 }
 
 fn plan_of(plan: &str) -> PyResult<SweepPlan> {
@@ -183,7 +196,7 @@ pub(crate) fn sweep_specs<'py>(
             let r = plan.run_at(i).map_err(value_error)?;
             from_json(
                 py,
-                &serde_json::to_value(delta_run::EmittedRun::from(&r)).map_err(value_error)?,
+                &serde_json::to_value(EmittedRun::from(&r)).map_err(value_error)?,
             )
         })
         .collect::<PyResult<_>>()?;
@@ -222,7 +235,7 @@ pub(crate) fn run_rows<'py>(
             .filter_map(|(id, spec)| match spec {
                 Err(e) => Some(Row::new(id, "", &SweepPoint::default(), 0, Err(&e))),
                 Ok(spec) => {
-                    let r = delta_run::SweepRun {
+                    let r = SweepRun {
                         run: id,
                         controller: spec.controller.kind(),
                         point: SweepPoint::default(),
@@ -240,16 +253,16 @@ pub(crate) fn run_rows<'py>(
 /// `delta-cli sweep`).
 #[pyfunction]
 pub(crate) fn sweep_row_fields() -> Vec<String> {
-    delta_run::row_fields()
+    delta_run::sweep::row_fields()
 }
 
 /// The format of a rows file by its name: `"csv"` or `"jsonl"` (JSON
 /// lines); `ValueError` for a name of no known format
-/// (`delta_run::RowFormat::for_path`, the rule of `delta-cli sweep`).
+/// (`RowFormat::for_path`, the rule of `delta-cli sweep`).
 #[pyfunction]
 pub(crate) fn sweep_row_format(out: PathBuf) -> PyResult<&'static str> {
-    match delta_run::RowFormat::for_path(&out).map_err(value_error)? {
-        delta_run::RowFormat::JsonLines => Ok("jsonl"),
+    match RowFormat::for_path(&out).map_err(value_error)? {
+        RowFormat::JsonLines => Ok("jsonl"),
         _ => Ok("csv"),
     }
 }

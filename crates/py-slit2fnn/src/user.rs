@@ -9,9 +9,10 @@
 
 use delta_dyn::control::{ControlInput, ControlOutput, Controller};
 use delta_dyn::reference::{Pose, Trajectory};
+use delta_dyn::sim::RunSpec;
 use delta_dyn::{Error, Vector3};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
 use std::sync::{Arc, Mutex};
@@ -278,5 +279,60 @@ impl Trajectory for PyTrajectory {
                 }
             }
         }
+    }
+}
+
+/// What a run takes from Python besides its description: the caller's own
+/// controller and reference, and a reference given as points (whose times
+/// need the control period).
+#[derive(Default)]
+pub(crate) struct User {
+    /// The caller's own controller.
+    pub(crate) controller: Option<PyController>,
+    /// The caller's own reference, a function of time.
+    pub(crate) trajectory: Option<PyTrajectory>,
+    /// `(N, 3)` points at the control period, or `(N, 4)` rows `t, x, y, z`.
+    pub(crate) points: Option<Vec<Vec<f64>>>,
+    /// The first exception the caller's code raised.
+    pub(crate) raised: Raised,
+}
+
+impl User {
+    /// An error if any Python object was given: a description (or a sweep)
+    /// holds only data.
+    pub(crate) fn none(&self, what: &str) -> PyResult<()> {
+        if self.controller.is_some() || self.trajectory.is_some() {
+            return Err(PyTypeError::new_err(format!(
+                "{what} holds only data: a Python controller or trajectory function runs with `simulate`"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The description with the points of an array reference filled in.
+    pub(crate) fn complete(&self, mut spec: RunSpec) -> PyResult<RunSpec> {
+        if let Some(rows) = &self.points {
+            let dt = spec.dt_s;
+            let points = rows
+                .iter()
+                .enumerate()
+                .map(|(k, r)| match r.as_slice() {
+                    [x, y, z] => Ok([k as f64 * dt, *x, *y, *z]),
+                    [t, x, y, z] => Ok([*t, *x, *y, *z]),
+                    _ => Err(PyTypeError::new_err(format!(
+                        "`trajectory`: row {k} has {} values; give an (N, 3) array of points at the control period or an (N, 4) array of t, x, y, z",
+                        r.len()
+                    ))),
+                })
+                .collect::<PyResult<Vec<[f64; 4]>>>()?;
+            spec.trajectory = delta_dyn::reference::TrajectorySpec::Waypoints { points };
+        }
+        if self.controller.is_some() {
+            spec.controller = delta_dyn::control::ControllerSpec::External {};
+        }
+        if self.trajectory.is_some() {
+            spec.trajectory = delta_dyn::reference::TrajectorySpec::External {};
+        }
+        Ok(spec)
     }
 }

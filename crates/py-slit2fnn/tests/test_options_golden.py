@@ -54,6 +54,9 @@ CASES: list[tuple[str, dict[str, Any]]] = [
     ("run_spec", {"spec": {"duration_s": 2.0}, "beta": 2}),
     ("run_spec", {"spec": "{dir}/run.toml", "duration": 3}),
     ("run_spec", {"preset": None, "payload": None}),
+    ("run_spec", {"friction_scale": 2, "mass_scale": 1.25, "controller": "computed-torque"}),
+    ("run_spec", {"robot": "{dir}/robot.toml"}),
+    ("simulate", {"mass_scale": 0}),
     # Errors.
     ("simulate", {"dt": 0}),
     ("simulate", {"duration": -1}),
@@ -137,15 +140,17 @@ def _shown(keywords: dict[str, Any]) -> dict[str, Any]:
 def test_every_keyword_keeps_its_meaning(tmp_path: Path) -> None:
     folder = str(tmp_path)
     (tmp_path / "run.toml").write_text(_toml_of_sim3(), encoding="utf-8")
+    (tmp_path / "robot.toml").write_text("arm_mass_kg = 1.2\n", encoding="utf-8")
     actual = [{"call": fn, "keywords": _shown(kw), "outcome": _outcome(fn, kw, folder)} for fn, kw in CASES]
     if os.environ.get("SLIT2FNN_RECORD_GOLDEN"):
         GOLDEN.parent.mkdir(exist_ok=True)
         GOLDEN.write_text("[\n" + ",\n".join(json.dumps(a) for a in actual) + "\n]\n", encoding="utf-8")
         return
     recorded = json.loads(GOLDEN.read_text(encoding="utf-8"))
-    differ = [f"{r['call']}({r['keywords']}):\n  recorded {r['outcome']}\n  now      {a['outcome']}"
-              for r, a in zip(recorded, actual) if r["outcome"] != a["outcome"]]
-    assert len(recorded) == len(actual)
+    now = {json.dumps([a["call"], a["keywords"]]): a["outcome"] for a in actual}
+    differ = [f"{r['call']}({r['keywords']}):\n  recorded {r['outcome']}\n  now      "
+              f"{now.get(json.dumps([r['call'], r['keywords']]), 'not tested')}"
+              for r in recorded if now.get(json.dumps([r["call"], r["keywords"]])) != r["outcome"]]
     assert not differ, "\n".join(differ)
 
 

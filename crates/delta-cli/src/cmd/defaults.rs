@@ -1,21 +1,39 @@
 //! `defaults`: the default robot, controller settings and a run
 //! description, as TOML to edit.
 
-use crate::Fail;
+use crate::fail::Fail;
+use clap::Args;
 use delta_dyn::control::ControllerConfig;
 use delta_dyn::model::DeltaParams;
 use delta_dyn::sim::{Preset, RunSpec};
 use delta_files::AtomicFile;
-use std::path::Path;
+use std::path::PathBuf;
 
-pub fn defaults(
-    robot: Option<&Path>,
-    ctl: Option<&Path>,
-    spec_file: Option<&Path>,
+/// `defaults`' arguments.
+#[derive(Args, Debug)]
+pub struct DefaultsArgs {
+    /// Write the robot TOML here
+    #[arg(long, value_name = "FILE")]
+    robot_file: Option<PathBuf>,
+    /// Write the controller settings TOML here
+    #[arg(long, value_name = "FILE")]
+    controller_file: Option<PathBuf>,
+    /// Write a run description (TOML, for `run --spec`) here
+    #[arg(long, value_name = "FILE")]
+    spec_file: Option<PathBuf>,
+    /// The run description of this preset instead of the default one
+    #[arg(long, value_parser = crate::options::preset())]
     preset: Option<Preset>,
-) -> Result<i32, Fail> {
-    let input = |e| Fail::input(e, &());
-    let spec = preset.map_or_else(RunSpec::default, RunSpec::preset);
+}
+
+pub fn defaults(a: DefaultsArgs) -> Result<i32, Fail> {
+    let input = Fail::bad;
+    let (robot, ctl, spec_file) = (
+        a.robot_file.as_deref(),
+        a.controller_file.as_deref(),
+        a.spec_file.as_deref(),
+    );
+    let spec = a.preset.map_or_else(RunSpec::default, RunSpec::preset);
     let files = [
         (
             "robot.toml",

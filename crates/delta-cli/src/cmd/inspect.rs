@@ -1,14 +1,26 @@
 //! `inspect`: what an MCAP log holds, and its metrics recomputed.
 
-use crate::{Fail, table};
-use std::path::Path;
+use crate::fail::Fail;
+use crate::table;
+use clap::Args;
+use std::path::PathBuf;
 
-pub fn inspect(file: &Path, json: bool) -> Result<i32, Fail> {
-    let out = delta_log::inspect(file).map_err(|e| Fail::input(e, &()))?;
-    if json {
+/// `inspect`'s arguments.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// The MCAP file
+    file: PathBuf,
+    /// Print the result as JSON
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn inspect(a: InspectArgs) -> Result<i32, Fail> {
+    let out = delta_log::inspect(&a.file).map_err(Fail::bad)?;
+    if a.json {
         super::print_json(&out)?;
     } else {
-        table::print_inspection(&file.display().to_string(), &out);
+        table::print_inspection(&a.file.display().to_string(), &out);
     }
     Ok(0)
 }

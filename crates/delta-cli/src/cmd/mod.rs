@@ -1,16 +1,18 @@
-//! The subcommands, one file each. Each parses its options into the run
-//! path's types, calls `delta_run` and prints.
+//! The subcommands, one file each: its arguments and what it does with
+//! them. Each parses its options into the run path's types, calls
+//! `delta_run` and prints.
 
-mod compare;
-mod defaults;
-mod export;
-mod inspect;
-mod reproduce;
-mod retrofit;
-mod run;
-mod sweep;
+pub mod compare;
+pub mod defaults;
+pub mod export;
+pub mod inspect;
+pub mod reproduce;
+pub mod retrofit;
+pub mod run;
+pub mod sweep;
 
-use crate::{Command, Fail};
+use crate::cli::Command;
+use crate::fail::Fail;
 use delta_dyn::Error;
 use delta_dyn::sim::Cancel;
 use std::io::Write;
@@ -18,92 +20,14 @@ use std::io::Write;
 /// Runs a subcommand; returns the exit code.
 pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
     match cmd {
-        Command::Run {
-            scenario,
-            tuning,
-            controller,
-            out,
-            log_rate,
-            log_compression,
-            summary,
-            plots,
-            print_spec,
-        } => run::run(
-            &scenario,
-            &tuning,
-            controller,
-            run::RunOutputs {
-                out,
-                log_rate,
-                log_compression,
-                summary,
-                plots,
-            },
-            print_spec,
-            cancel,
-        ),
-        Command::Compare {
-            scenario,
-            tuning,
-            controllers,
-            json,
-            csv,
-        } => compare::compare(&scenario, &tuning, &controllers, json, csv, cancel),
-        Command::Sweep {
-            scenario,
-            controllers,
-            payloads,
-            friction_scale,
-            mass_scale,
-            noise_std,
-            beta,
-            kp,
-            kd,
-            monte_carlo,
-            out,
-            emit_specs,
-        } => sweep::sweep(
-            &scenario,
-            &controllers,
-            delta_run::SweepAxes {
-                payload_kg: payloads,
-                friction_scale,
-                mass_scale,
-                noise_std_rad: noise_std,
-                beta,
-                kp,
-                kd,
-            },
-            monte_carlo,
-            sweep::Target { out, emit_specs },
-            cancel,
-        ),
-        Command::Retrofit {
-            encoder_counts,
-            delay,
-            limit_fraction,
-            json,
-        } => retrofit::retrofit(encoder_counts, delay, limit_fraction, json, cancel),
-        Command::Reproduce { out, json, robot } => {
-            reproduce::reproduce(out.as_deref(), json, robot.as_deref(), cancel)
-        }
-        Command::Defaults {
-            robot_file,
-            controller_file,
-            spec_file,
-            preset,
-        } => defaults::defaults(
-            robot_file.as_deref(),
-            controller_file.as_deref(),
-            spec_file.as_deref(),
-            preset,
-        ),
-        Command::Export {
-            mjcf,
-            robot,
-            payload,
-        } => export::export(&mjcf, robot.as_deref(), payload),
-        Command::Inspect { file, json } => inspect::inspect(&file, json),
+        Command::Run(a) => run::run(a, cancel),
+        Command::Compare(a) => compare::compare(a, cancel),
+        Command::Sweep(a) => sweep::sweep(a, cancel),
+        Command::Reproduce(a) => reproduce::reproduce(a, cancel),
+        Command::Retrofit(a) => retrofit::retrofit(a, cancel),
+        Command::Defaults(a) => defaults::defaults(a),
+        Command::Export(a) => export::export(a),
+        Command::Inspect(a) => inspect::inspect(a),
     }
 }
 

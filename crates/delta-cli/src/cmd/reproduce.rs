@@ -1,31 +1,43 @@
 //! `reproduce`: the paper's Tables 1 and 2 beside ours.
 
-use crate::{Fail, INTERRUPTED, table};
+use crate::fail::{Fail, INTERRUPTED};
+use crate::table;
+use clap::Args;
 use delta_dyn::model::DeltaParams;
 use delta_dyn::sim::Cancel;
-use std::path::Path;
+use std::path::PathBuf;
 
-pub fn reproduce(
-    out: Option<&Path>,
+/// `reproduce`'s arguments.
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// Write each run's MCAP log and figures into this folder (created if missing)
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print the tables as JSON instead
+    #[arg(long)]
     json: bool,
-    robot: Option<&Path>,
-    cancel: &Cancel,
-) -> Result<i32, Fail> {
-    let params = match robot {
-        Some(p) => DeltaParams::from_toml_file(p).map_err(|e| Fail::input(e, &()))?,
+    /// Robot parameters (TOML); e.g. docs/reproduction/robot-paper-orientation.toml
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+}
+
+pub fn reproduce(a: ReproduceArgs, cancel: &Cancel) -> Result<i32, Fail> {
+    let params = match &a.robot {
+        Some(p) => DeltaParams::from_toml_file(p).map_err(Fail::bad)?,
         None => DeltaParams::default(),
     };
+    let out = a.out.as_deref();
     // A folder that cannot be made is bad input, found before any run.
     if let Some(d) = out {
-        delta_files::create_output_folder(d).map_err(|e| Fail::input(e, &()))?;
+        delta_files::create_output_folder(d).map_err(Fail::bad)?;
     }
-    let Some(tables) =
-        delta_run::reproduce(&params, out, &super::source(), cancel).map_err(Fail::run)?
+    let Some(tables) = delta_run::reproduce::reproduce(&params, out, &super::source(), cancel)
+        .map_err(Fail::run)?
     else {
         errln!("interrupted: the runs done so far are in the output folder");
         return Ok(INTERRUPTED);
     };
-    if json {
+    if a.json {
         super::print_json(&tables)?;
         return Ok(0);
     }

@@ -1,45 +1,40 @@
 //! `run`: one run with its outputs.
 
-use crate::args::{ScenarioArgs, TuningArgs};
-use crate::{Fail, INTERRUPTED, table};
-use delta_dyn::control::ControllerKind;
+use crate::fail::{Fail, Given, INTERRUPTED};
+use crate::options::{OptionArgs, RunScope};
+use crate::table;
+use clap::Args;
 use delta_dyn::sim::Cancel;
-use delta_run::{Job, Outcome, Outputs};
-use std::path::PathBuf;
+use delta_run::outputs::{Job, Outcome, Outputs};
 
-/// The files `run` may write.
-#[derive(Debug)]
-pub struct RunOutputs {
-    pub out: Option<PathBuf>,
-    pub log_rate: Option<f64>,
-    pub log_compression: delta_run::LogCompression,
-    pub summary: Option<PathBuf>,
-    pub plots: Option<PathBuf>,
+/// `run`'s arguments.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    options: OptionArgs<RunScope>,
+    /// Print the run description (TOML) instead of running it
+    #[arg(long)]
+    print_spec: bool,
 }
 
-pub fn run(
-    a: &ScenarioArgs,
-    tuning: &TuningArgs,
-    controller: Option<ControllerKind>,
-    o: RunOutputs,
-    print_spec: bool,
-    cancel: &Cancel,
-) -> Result<i32, Fail> {
-    let flags = (a, [("log_rate_hz", "--log-rate")]);
-    let input = |e| Fail::input(e, &flags);
-    let mut over = a.overrides(tuning.tuning()).map_err(input)?;
-    over.controller = controller;
-    let spec = over.spec_to_run().map_err(input)?;
-    if print_spec {
+pub fn run(a: RunArgs, cancel: &Cancel) -> Result<i32, Fail> {
+    let over = &a.options.over;
+    let given = Given {
+        options: Some(over),
+        own: &[],
+    };
+    let input = |e| Fail::input(e, &given);
+    let applied = over
+        .apply()
+        .and_then(|a| a.one_controller())
+        .and_then(|a| a.built_in())
+        .map_err(input)?;
+    let spec = applied.spec;
+    if a.print_spec {
         out!("{}", spec.to_toml().map_err(input)?);
         return Ok(0);
     }
     let outputs = Outputs {
-        mcap: o.out,
-        log_rate_hz: o.log_rate,
-        log_compression: o.log_compression,
-        summary: o.summary,
-        plots: o.plots,
         source: super::source(),
         metadata: [(
             "command_line".to_string(),
@@ -49,6 +44,7 @@ pub fn run(
                 .join(" "),
         )]
         .into(),
+        ..applied.outputs
     };
     // Every check and every output opened before the run starts.
     let job = Job::new(spec.validate().map_err(input)?, &outputs).map_err(input)?;

@@ -1,98 +1,102 @@
 //! `sweep`: a grid or seeded Monte Carlo of runs in parallel, one row per
 //! run written as soon as it finishes; a failed run is a row with its error.
 
-use crate::args::ScenarioArgs;
-use crate::{Fail, INTERRUPTED};
+use crate::fail::{Fail, Given, INTERRUPTED};
+use crate::options::{OptionArgs, SweepScope, controller_kind};
+use clap::Args;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::Cancel;
-use delta_run::{SweepAxes, SweepPlan};
+use delta_run::sweep::{RowFormat, SweepPlan, run_sweep};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-/// Where a sweep goes: rows of runs, or the expanded runs themselves.
-#[derive(Debug)]
-pub struct Target {
-    pub out: Option<PathBuf>,
-    pub emit_specs: Option<PathBuf>,
+/// `sweep`'s arguments: the scenario's options, the axes, and the sweep's
+/// own.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    options: OptionArgs<SweepScope>,
+    /// Comma-separated controllers [default: the scenario's]
+    #[arg(long, value_delimiter = ',', value_parser = controller_kind())]
+    controllers: Vec<ControllerKind>,
+    /// Number of Monte Carlo runs per controller (ranges LO..HI)
+    #[arg(long)]
+    monte_carlo: Option<usize>,
+    /// Rows file: .csv, or .json / .jsonl for JSON lines
+    #[arg(long, required_unless_present = "emit_specs")]
+    out: Option<PathBuf>,
+    /// Write the expanded runs (index, controller, swept values, run
+    /// description) as JSON lines instead of running them, for another engine
+    /// (e.g. `python -m slit2fnn.sweep --specs FILE`)
+    #[arg(long, value_name = "FILE.jsonl")]
+    emit_specs: Option<PathBuf>,
 }
 
-/// The flags of the sweep's own inputs: its axes (`delta_run::SweepValues`'
-/// fields) and its size.
-struct SweepFlags {
-    monte_carlo: bool,
-}
-
-impl crate::Flags for SweepFlags {
-    fn flag_for(&self, field: &str) -> Option<String> {
-        let counted = field == "monte_carlo" || field == "runs (points x controllers)";
-        (counted && self.monte_carlo).then(|| "--monte-carlo".into())
-    }
-    fn axis_flag(&self, axis: &str) -> Option<&'static str> {
-        Some(match axis {
-            "payload_kg" => "--payloads",
-            "friction_scale" => "--friction-scale",
-            "mass_scale" => "--mass-scale",
-            "noise_std_rad" => "--noise-std",
-            "beta" => "--beta",
-            "kp" => "--kp",
-            "kd" => "--kd",
-            _ => return None,
-        })
-    }
-}
+/// The sweep's own flags, by the fields their errors name.
+const MONTE_CARLO: [(&str, &str); 2] = [
+    ("monte_carlo", "--monte-carlo"),
+    ("runs (points x controllers)", "--monte-carlo"),
+];
 
 /// Runs the sweep; returns the exit code: 0 when some run succeeded (the
 /// failed ones' rows say why), 1 when every run failed.
-pub fn sweep(
-    a: &ScenarioArgs,
-    controllers: &[ControllerKind],
-    axes: SweepAxes,
-    monte_carlo: Option<usize>,
-    target: Target,
-    cancel: &Cancel,
-) -> Result<i32, Fail> {
-    let flags = (
-        a,
-        SweepFlags {
-            monte_carlo: monte_carlo.is_some(),
+pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
+    let given = Given {
+        options: Some(&a.options.over),
+        own: if a.monte_carlo.is_some() {
+            &MONTE_CARLO
+        } else {
+            &[]
         },
-    );
-    let input = |e| Fail::input(e, &flags);
-    let over = a.overrides(Default::default()).map_err(input)?;
-    let base = over.spec().map_err(input)?;
-    let controllers = if controllers.is_empty() {
+    };
+    let input = |e| Fail::input(e, &given);
+    let applied = a
+        .options
+        .over
+        .apply()
+        .and_then(|x| x.one_controller())
+        .map_err(input)?;
+    let controllers = if a.controllers.is_empty() {
         // The description's own controller: it must be one the CLI can
         // build (not a Python run's `external`).
-        vec![over.spec_to_run().map_err(input)?.controller.kind()]
+        vec![
+            applied
+                .clone()
+                .built_in()
+                .map_err(input)?
+                .spec
+                .controller
+                .kind(),
+        ]
     } else {
-        controllers.to_vec()
+        a.controllers
     };
     let plan = SweepPlan {
         controllers,
-        base,
-        config: over.controller_config,
-        axes,
-        monte_carlo,
+        base: applied.spec,
+        config: applied.config,
+        axes: a.options.axes,
+        monte_carlo: a.monte_carlo,
     };
-    if let Some(p) = &target.emit_specs {
+    if let Some(p) = &a.emit_specs {
         let n = plan.write_runs(p).map_err(input)?;
         outln!("sweep: {n} run descriptions written to {}", p.display());
         return Ok(0);
     }
-    let Some(out) = target.out.as_deref() else {
+    let Some(out) = a.out.as_deref() else {
         return Ok(2); // clap requires --out without --emit-specs
     };
     // Before the runs: a rows file named for no format they can be in is
     // bad input.
-    delta_run::RowFormat::for_path(out).map_err(input)?;
+    RowFormat::for_path(out).map_err(input)?;
     let runs = plan.expand().map_err(input)?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(runs.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let s = delta_run::run_sweep(&runs, out, cancel, &|done| bar.set_position(done as u64))
-        .map_err(Fail::run)?;
+    let s =
+        run_sweep(&runs, out, cancel, &|done| bar.set_position(done as u64)).map_err(Fail::run)?;
     bar.finish_and_clear();
     outln!(
         "sweep: {} runs ({} failed) written to {}",

@@ -12,4 +12,4 @@ pub use controller::{ControlInput, ControlOutput, Controller, JointLearning, Net
 pub use feedback::{NoTorque, Pd, PdGains, Pid, PidGains};
 pub use learning::{LearningJoints, NetworkConfig, learning_controller};
 pub use model_based::{ComputedTorque, ComputedTorqueConfig, PdGravity, PdGravityConfig};
-pub use spec::{ControllerConfig, ControllerKind, ControllerSpec, Tuning};
+pub use spec::{ControllerConfig, ControllerKind, ControllerSpec, Gain};

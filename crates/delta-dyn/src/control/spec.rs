@@ -16,7 +16,6 @@ use serde::{Deserialize, Serialize};
 /// The controllers a run can use, by their names (`slit2fnn`, `t1fnn`,
 /// `pd`, `pid`, `pd-gravity`, `computed-torque`, `none`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
     /// PD + interval type-2 FNN (the paper's SLIT2FNN).
@@ -36,7 +35,6 @@ pub enum ControllerKind {
     None,
     /// The caller's own controller (Python code, a policy): a description
     /// can name it but not build it; see [`ValidRun::run_with`](crate::sim::valid::ValidRun::run_with).
-    #[cfg_attr(feature = "clap", value(skip))]
     External,
 }
 
@@ -51,6 +49,33 @@ impl ControllerKind {
         ControllerKind::T1fnn,
         ControllerKind::Slit2fnn,
     ];
+
+    /// Every kind a user can name, in the order help texts list them:
+    /// [`ALL`](Self::ALL)'s with [`None`](Self::None), not
+    /// [`External`](Self::External).
+    pub const NAMED: [ControllerKind; 7] = [
+        ControllerKind::Slit2fnn,
+        ControllerKind::T1fnn,
+        ControllerKind::Pd,
+        ControllerKind::Pid,
+        ControllerKind::PdGravity,
+        ControllerKind::ComputedTorque,
+        ControllerKind::None,
+    ];
+
+    /// What it is, one line (for help texts).
+    pub fn about(self) -> &'static str {
+        match self {
+            ControllerKind::Slit2fnn => "PD + interval type-2 FNN (the paper's SLIT2FNN)",
+            ControllerKind::T1fnn => "PD + type-1 FNN with the same learning laws",
+            ControllerKind::Pd => "PD alone",
+            ControllerKind::Pid => "PID with anti-windup",
+            ControllerKind::PdGravity => "PD with model-based gravity compensation",
+            ControllerKind::ComputedTorque => "Model-based computed torque",
+            ControllerKind::None => "No controller, zero torque: beside a drive, the drive alone",
+            ControllerKind::External => "The caller's own controller",
+        }
+    }
 
     /// The name.
     pub fn name(self) -> &'static str {
@@ -86,9 +111,8 @@ impl std::fmt::Display for ControllerKind {
 impl std::str::FromStr for ControllerKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self, Error> {
-        Self::ALL
+        Self::NAMED
             .into_iter()
-            .chain([ControllerKind::None])
             .find(|k| k.name() == s)
             .ok_or_else(|| Error::UnknownName {
                 what: "controller",
@@ -138,16 +162,28 @@ impl Default for ControllerSpec {
     }
 }
 
-/// Gains to set on a controller, where it has them (the CLI's `--kp`,
-/// `--kd`, `--beta`).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Tuning {
-    /// `K_P`, N·m/rad: every controller with a PD part.
-    pub kp: Option<f64>,
-    /// `K_D`, N·m·s/rad: every controller with a PD part.
-    pub kd: Option<f64>,
-    /// Learning rate β, N·m/s: SLIT2FNN and T1FNN.
-    pub beta: Option<f64>,
+/// A gain a controller may have, by the name options and settings give
+/// it: `kp` (N·m/rad) and `kd` (N·m·s/rad) of every controller with a PD
+/// part, `beta` (N·m/s, the learning rate) of SLIT2FNN and T1FNN.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Gain {
+    /// `K_P`, N·m/rad.
+    Kp,
+    /// `K_D`, N·m·s/rad.
+    Kd,
+    /// The learning rate β, N·m/s.
+    Beta,
+}
+
+impl Gain {
+    /// `kp`, `kd` or `beta`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Gain::Kp => "kp",
+            Gain::Kd => "kd",
+            Gain::Beta => "beta",
+        }
+    }
 }
 
 impl ControllerSpec {
@@ -223,30 +259,40 @@ impl ControllerSpec {
         }
     }
 
-    /// Sets the gains of `t` where this controller has them; returns the
-    /// names (`kp`, `kd`, `beta`) of those it has not. Values are checked
-    /// when the run is validated.
-    pub fn tune(&mut self, t: &Tuning) -> Vec<&'static str> {
-        let (kp, kd, beta): (Option<&mut f64>, Option<&mut f64>, Option<&mut f64>) = match self {
-            Self::Slit2fnn(n) | Self::T1fnn(n) => (
-                Some(&mut n.it2fnn.kp),
-                Some(&mut n.it2fnn.kd),
-                Some(&mut n.it2fnn.beta),
-            ),
-            Self::Pd(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
-            Self::Pid(g) => (Some(&mut g.kp), Some(&mut g.kd), None),
-            Self::PdGravity(c) => (Some(&mut c.kp), Some(&mut c.kd), None),
-            Self::ComputedTorque(_) | Self::None {} | Self::External {} => (None, None, None),
-        };
-        let mut unused = Vec::new();
-        for (name, want, slot) in [("kp", t.kp, kp), ("kd", t.kd, kd), ("beta", t.beta, beta)] {
-            match (want, slot) {
-                (Some(v), Some(s)) => *s = v,
-                (Some(_), None) => unused.push(name),
-                (None, _) => {}
-            }
+    /// The gain `g` of this controller, if it has one.
+    pub fn gain_mut(&mut self, g: Gain) -> Option<&mut f64> {
+        match (self, g) {
+            (Self::Slit2fnn(n) | Self::T1fnn(n), Gain::Kp) => Some(&mut n.it2fnn.kp),
+            (Self::Slit2fnn(n) | Self::T1fnn(n), Gain::Kd) => Some(&mut n.it2fnn.kd),
+            (Self::Slit2fnn(n) | Self::T1fnn(n), Gain::Beta) => Some(&mut n.it2fnn.beta),
+            (Self::Pd(p), Gain::Kp) => Some(&mut p.kp),
+            (Self::Pd(p), Gain::Kd) => Some(&mut p.kd),
+            (Self::Pid(p), Gain::Kp) => Some(&mut p.kp),
+            (Self::Pid(p), Gain::Kd) => Some(&mut p.kd),
+            (Self::PdGravity(c), Gain::Kp) => Some(&mut c.kp),
+            (Self::PdGravity(c), Gain::Kd) => Some(&mut c.kd),
+            _ => None,
         }
-        unused
+    }
+
+    /// Sets the gain `g` to `value` if this controller has it; returns
+    /// whether it has. The value is checked when the run is validated.
+    ///
+    /// ```
+    /// use delta_dyn::control::{ControllerKind, Gain};
+    ///
+    /// let mut pid = ControllerKind::Pid.default_spec();
+    /// assert!(pid.set_gain(Gain::Kp, 90.0));
+    /// assert!(!pid.set_gain(Gain::Beta, 2.0)); // PID does not learn
+    /// ```
+    pub fn set_gain(&mut self, g: Gain, value: f64) -> bool {
+        match self.gain_mut(g) {
+            Some(slot) => {
+                *slot = value;
+                true
+            }
+            None => false,
+        }
     }
 }
 

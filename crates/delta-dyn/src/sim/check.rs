@@ -50,12 +50,7 @@ pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
         plant <= MAX_PLANT_STEPS,
         "at most 1e9 plant steps (duration_s / dt_s × substeps × drive ticks)",
     )?;
-    check(
-        "payload_kg",
-        s.payload_kg,
-        s.payload_kg >= 0.0,
-        "[0, inf) kg",
-    )?;
+    check_payload("payload_kg", s.payload_kg)?;
     // A reference has to be sampled: a pick-and-place cycle of fewer than
     // ten control periods aliases into a motion that is not the one asked
     // for (a 1 ns cycle read every 1 ms is a robot standing still).

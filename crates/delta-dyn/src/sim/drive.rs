@@ -48,6 +48,15 @@ impl Drive {
     /// Largest [`ticks`](Self::ticks).
     pub const MAX_TICKS: u32 = 100;
 
+    /// The controllers a drive can run: feedback and model-based ones, not
+    /// the learning ones (which run beside a drive) nor none.
+    pub const KINDS: [ControllerKind; 4] = [
+        ControllerKind::Pd,
+        ControllerKind::Pid,
+        ControllerKind::PdGravity,
+        ControllerKind::ComputedTorque,
+    ];
+
     /// Checks the drive's controller and its rate.
     pub fn validate(&self) -> Result<(), Error> {
         check(
@@ -56,16 +65,15 @@ impl Drive {
             (1..=Self::MAX_TICKS).contains(&self.ticks),
             "1 to 100 drive periods per control period",
         )?;
-        match self.controller.kind() {
-            ControllerKind::Pd
-            | ControllerKind::Pid
-            | ControllerKind::PdGravity
-            | ControllerKind::ComputedTorque => self.controller.validate(),
-            other => Err(Error::UnknownName {
+        let kind = self.controller.kind();
+        if Self::KINDS.contains(&kind) {
+            self.controller.validate()
+        } else {
+            Err(Error::UnknownName {
                 what: "drive controller",
-                name: other.name().to_string(),
+                name: kind.name().to_string(),
                 allowed: "pd, pid, pd-gravity, computed-torque",
-            }),
+            })
         }
     }
 }

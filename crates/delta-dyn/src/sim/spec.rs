@@ -66,7 +66,6 @@ impl Noise {
 
 /// The paper's experiments (`docs/MODEL.md` §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Preset {
     /// The circle of Eq. (62), 8 s, from rest at the home.
@@ -87,6 +86,15 @@ impl Preset {
             Preset::Sim1 => "sim1",
             Preset::Sim2 => "sim2",
             Preset::Sim3 => "sim3",
+        }
+    }
+
+    /// What it is, one line (for help texts).
+    pub fn about(self) -> &'static str {
+        match self {
+            Preset::Sim1 => "The circle of Eq. (62), 8 s, from rest at the home",
+            Preset::Sim2 => "The circle for 16 s; PD alone until 8 s, then the controller",
+            Preset::Sim3 => "The helix of Eq. (63), 8 s, a 2 kg payload added at 4 s",
         }
     }
 }
@@ -253,16 +261,19 @@ impl RunSpec {
         }
     }
 
-    /// The plant perturbed for a robustness study: friction and every
-    /// mass scaled, while model-based controllers keep the nominal model
-    /// (their own mass scale divided by `mass_scale`).
-    pub fn perturb_plant(&mut self, friction_scale: f64, mass_scale: f64) {
-        self.robot = self
-            .robot
-            .with_friction_scale(friction_scale)
-            .with_mass_scale(mass_scale);
+    /// The plant's friction (viscous and Coulomb) scaled by `factor`, for
+    /// a robustness study.
+    pub fn scale_friction(&mut self, factor: f64) {
+        self.robot = self.robot.with_friction_scale(factor);
+    }
+
+    /// Every mass of the plant scaled by `factor`, for a robustness study,
+    /// while model-based controllers keep the nominal model (their own mass
+    /// scale divided by `factor`).
+    pub fn scale_masses(&mut self, factor: f64) {
+        self.robot = self.robot.with_mass_scale(factor);
         if let Some(m) = self.controller.model_mass_scale_mut() {
-            *m /= mass_scale;
+            *m /= factor;
         }
     }
 

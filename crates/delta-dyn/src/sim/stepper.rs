@@ -2,8 +2,8 @@
 //! actuator and drive, one control step at a time, streamed to a sink and
 //! summed up in a [`Report`](crate::sim::Report).
 
-use crate::control::controller::{ControlInput, ControlOutput, Controller};
 use crate::control::controller::JointLearning;
+use crate::control::controller::{ControlInput, ControlOutput, Controller};
 use crate::error::Error;
 use crate::model::integrator::State;
 use crate::reference::trajectory::{JointRef, joint_reference};
@@ -353,11 +353,7 @@ impl<'a> Stepper<'a> {
     /// whose final learning state is `learning` (for the guard counters).
     /// Beside a drive the report names both: `pd-drive+slit2fnn`, or
     /// `pd-drive` for the drive alone (controller `none`).
-    pub fn report(
-        &self,
-        controller: String,
-        learning: Option<[JointLearning; 3]>,
-    ) -> Report {
+    pub fn report(&self, controller: String, learning: Option<[JointLearning; 3]>) -> Report {
         let spec = &self.run.spec();
         let controller = match (&self.drive, controller.as_str()) {
             (None, _) => controller,

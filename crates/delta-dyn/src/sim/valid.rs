@@ -220,23 +220,33 @@ impl ValidRun {
         )
     }
 
-    /// The description's controllers, as [`run`](Self::run) uses them: the
-    /// controller alone, or, with a switch, PD with its gains first (no
-    /// torque of its own beside a [`Drive`](crate::sim::drive::Drive): the drive alone)
-    /// and the controller second.
+    /// The description's controllers, as [`run`](Self::run) uses them:
+    /// the controller alone, or, with a switch, the one that runs before
+    /// it ([`before_switch`](Self::before_switch)) and the controller
+    /// second.
     #[allow(clippy::type_complexity)]
     pub fn controllers(&self) -> Result<(Box<dyn Controller>, Option<Box<dyn Controller>>), Error> {
-        let c = &self.spec.controller;
-        let ctl = c.build(&self.spec.robot)?;
-        Ok(match self.spec.switch_at_s {
-            // Beside a drive, the drive is the controller before the
-            // switch: the run's controller joins it then (a retrofit).
-            Some(_) if self.spec.drive.is_some() => (Box::new(NoTorque), Some(ctl)),
-            Some(_) => (
-                Box::new(Pd::new(c.pd_gains().unwrap_or_default())?),
-                Some(ctl),
-            ),
+        let ctl = self.spec.controller.build(&self.spec.robot)?;
+        Ok(match self.before_switch()? {
+            Some(first) => (first, Some(ctl)),
             None => (ctl, None),
+        })
+    }
+
+    /// What runs before the description's switch, if it has one: PD with
+    /// the controller's gains (the default gains for a controller without
+    /// a PD part, or the caller's own), or, beside a [`Drive`], no torque
+    /// of its own (the drive alone; the run's controller joins it at the
+    /// switch, a retrofit).
+    ///
+    /// [`Drive`]: crate::sim::Drive
+    pub fn before_switch(&self) -> Result<Option<Box<dyn Controller>>, Error> {
+        Ok(match self.spec.switch_at_s {
+            None => None,
+            Some(_) if self.spec.drive.is_some() => Some(Box::new(NoTorque)),
+            Some(_) => Some(Box::new(Pd::new(
+                self.spec.controller.pd_gains().unwrap_or_default(),
+            )?)),
         })
     }
 

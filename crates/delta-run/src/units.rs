@@ -1,4 +1,13 @@
-//! Quantities with units on the command line: `2kg`, `500g`, `4s`, `1ms`.
+//! Quantities with units as the command line writes them: `2kg`, `500g`,
+//! `4s`, `1ms`, `12Nm`. Each parser returns the value in SI units, or a
+//! message that names the text as given and the units it takes.
+//!
+//! ```
+//! use delta_run::units;
+//! assert_eq!(units::mass("500g"), Ok(0.5));
+//! assert_eq!(units::time("250us"), Ok(250e-6));
+//! assert!(units::time("4 parsecs").unwrap_err().contains("`4 parsecs`"));
+//! ```
 
 /// Parses a number with one of `units` (suffix, SI factor); a bare number
 /// is in the first unit's SI base.

@@ -11,9 +11,9 @@
 //! the breakpoints', no saturation freeze, and `f64` 2×2 only.
 //!
 //! ```sh
-//! cargo run --release -p it2fnn --example lockstep_probe -- 0 check        # τ against the controller
-//! cargo run --release -p it2fnn --example lockstep_probe -- 2000000 calls  # ns a joint step, three calls
-//! cargo run --release -p it2fnn --example lockstep_probe -- 2000000 soa    # ns a joint step, in lockstep
+//! cargo run --release -p slit2fnn-tools --bin lockstep_probe -- 0 check        # τ against the controller
+//! cargo run --release -p slit2fnn-tools --bin lockstep_probe -- 2000000 calls  # ns a joint step, three calls
+//! cargo run --release -p slit2fnn-tools --bin lockstep_probe -- 2000000 soa    # ns a joint step, in lockstep
 //! ```
 //!
 //! `step_soa` takes AVX2 at run time where the CPU has it

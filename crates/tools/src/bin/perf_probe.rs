@@ -17,13 +17,13 @@ use delta_dyn::Vector3;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::model::{Delta, DeltaParams, Integrator, State};
 use delta_dyn::sim::{Cancel, NullSink, Preset, Recorder, RunSpec};
-use delta_run::Outputs;
+use delta_run::outputs::Outputs;
 use it2fnn::Real;
 use std::hint::black_box;
 use std::time::Instant;
 
 // The learning step's workloads, as the criterion bench runs them.
-#[path = "../../it2fnn/benches/workload/mod.rs"]
+#[path = "../../../it2fnn/benches/workload/mod.rs"]
 mod workload;
 use workload::{OneNetwork, ThreeJoints};
 
@@ -159,7 +159,7 @@ fn main() {
                     _ => None,
                 };
                 let spec = RunSpec::preset(Preset::Sim3);
-                black_box(delta_run::run(spec, &outputs, &cancel).expect("runs"));
+                black_box(delta_run::outputs::run(spec, &outputs, &cancel).expect("runs"));
             }
             report(t0, n);
             let _ = std::fs::remove_dir_all(&dir);

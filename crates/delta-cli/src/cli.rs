@@ -1,0 +1,97 @@
+//! The command line: its subcommands, each with the arguments of its own
+//! file in `cmd/`.
+
+use crate::cmd::{compare, defaults, export, inspect, reproduce, retrofit, run, sweep};
+use clap::{Parser, Subcommand};
+
+/// Simulate SLIT2FNN (and other) trajectory control of a Delta parallel
+/// robot, after Lu, Zhao and Liu, Neurocomputing 2018.
+///
+/// Exit codes: 0 done, 1 the run failed, 2 bad input, 130 interrupted.
+#[derive(Parser, Debug)]
+#[command(name = "delta-cli", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run one scenario and print its metrics.
+    ///
+    /// Examples:
+    ///   delta-cli run --preset sim3                                (the paper's sim 3)
+    ///   delta-cli run --trajectory helix --payload 2kg --payload-at 4s   (the same)
+    ///   delta-cli run --preset sim1 --controller pd --out pd.mcap --summary pd.json --plots figs/
+    ///   delta-cli run --preset sim3 --beta 4 --print-spec > run.toml
+    ///   delta-cli run --spec run.toml
+    ///   delta-cli run --spec-from pd.mcap                          (replays the logged run)
+    #[command(verbatim_doc_comment)]
+    Run(run::RunArgs),
+    /// Run several controllers on the same scenario and print one table.
+    ///
+    /// Examples:
+    ///   delta-cli compare                                        (all six on sim 3)
+    ///   delta-cli compare --preset sim1 --controllers pd,computed-torque,slit2fnn --json cmp.json
+    #[command(verbatim_doc_comment)]
+    Compare(compare::CompareArgs),
+    /// Run a grid or a seeded Monte Carlo over uncertainties and gains, in
+    /// parallel, one CSV or JSON-lines row per run.
+    ///
+    /// Each sweep axis takes a comma list (grid) or, with --monte-carlo N,
+    /// a range LO..HI sampled uniformly; a quantity not given keeps the
+    /// scenario's value.
+    ///
+    /// Examples:
+    ///   delta-cli sweep --controllers pd,slit2fnn --payloads 0,2,5 --out grid.csv
+    ///   delta-cli sweep --monte-carlo 200 --payloads 0..5 --friction-scale 0.5..2 --out mc.jsonl
+    ///   delta-cli sweep --preset sim1 --monte-carlo 1000 --payloads 0..5 --emit-specs runs.jsonl
+    #[command(verbatim_doc_comment)]
+    Sweep(sweep::SweepArgs),
+    /// Reproduce the paper's Tables 1 and 2: sims 1-3 with PD and SLIT2FNN,
+    /// beside the paper's numbers.
+    ///
+    /// Examples:
+    ///   delta-cli reproduce
+    ///   delta-cli reproduce --out repro/ --json > tables.json
+    ///   delta-cli reproduce --robot docs/reproduction/robot-paper-orientation.toml
+    #[command(verbatim_doc_comment)]
+    Reproduce(reproduce::ReproduceArgs),
+    /// The retrofit study: sims 1-3 and pick-and-place with an existing PD
+    /// drive, alone and with SLIT2FNN beside it, on an ideal actuator, a
+    /// 2^14-count encoder, one period of delay, a torque limit that binds,
+    /// all three, and a 4x faster drive loop (docs/RETROFIT.md).
+    ///
+    /// Examples:
+    ///   delta-cli retrofit
+    ///   delta-cli retrofit --encoder-counts 4096 --delay 2 --limit-fraction 0.8
+    ///   delta-cli retrofit --json > retrofit.json
+    #[command(verbatim_doc_comment)]
+    Retrofit(retrofit::RetrofitArgs),
+    /// Print the default robot and controller settings and a run description
+    /// as TOML, or write them to files.
+    ///
+    /// Examples:
+    ///   delta-cli defaults --robot-file robot.toml --controller-file ctl.toml
+    ///   delta-cli defaults --preset sim3 --spec-file run.toml
+    #[command(verbatim_doc_comment)]
+    Defaults(defaults::DefaultsArgs),
+    /// Write the robot as a MuJoCo model (MJCF): arms on hinges, the
+    /// platform on slides, the forearms as tendons held at their length by
+    /// equality constraints, motors on the shoulders (see docs/MUJOCO.md).
+    ///
+    /// Examples:
+    ///   delta-cli export --mjcf robot.xml
+    ///   delta-cli export --mjcf robot.xml --robot robot.toml --payload 2kg
+    #[command(verbatim_doc_comment)]
+    Export(export::ExportArgs),
+    /// Describe an MCAP log: channels, message counts, time range, metrics
+    /// recomputed from the logged data.
+    ///
+    /// Example:
+    ///   delta-cli inspect run.mcap
+    #[command(verbatim_doc_comment)]
+    Inspect(inspect::InspectArgs),
+}

@@ -1,0 +1,102 @@
+//! Running a sweep's runs in parallel through the one run function, each
+//! row written as soon as its run finishes.
+
+use crate::outputs::{Outcome, Outputs, run_checked};
+use crate::sweep::plan::SweepRun;
+use crate::sweep::rows::{Row, RowFormat, RowWriter};
+use delta_dyn::Error;
+use delta_dyn::sim::{Cancel, WorkspaceChecks};
+use delta_files::AtomicFile;
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// The row of one sweep run, run through the one run function (its MCAP
+/// log into `mcap_dir` as `run-000042.mcap` when given), validated through
+/// `checks`, which the sweep's runs share (one workspace walk for them
+/// all).
+pub fn sweep_row(
+    r: &SweepRun,
+    mcap_dir: Option<&Path>,
+    cancel: &Cancel,
+    checks: &WorkspaceChecks,
+) -> Option<Row> {
+    let outputs = Outputs {
+        mcap: mcap_dir.map(|d| d.join(format!("run-{:06}.mcap", r.run))),
+        source: "sweep".into(),
+        ..Outputs::default()
+    };
+    match run_checked(r.spec.clone(), &outputs, cancel, checks) {
+        Ok(Outcome::Completed { report, .. }) => Some(Row::of_run(r, Ok(&report))),
+        Ok(Outcome::Interrupted { .. }) => None,
+        Err(e) => Some(Row::of_run(r, Err(&e))),
+    }
+}
+
+/// How a sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SweepSummary {
+    /// Rows written.
+    pub done: usize,
+    /// Of which runs that failed.
+    pub failed: usize,
+    /// Whether it was cancelled before every run was done (the file then
+    /// holds the rows done, complete).
+    pub interrupted: bool,
+}
+
+/// Runs `runs` on all cores, writing each row to `out` as it finishes, in
+/// the format its name asks for ([`RowFormat::for_path`]). The file
+/// appears at `out` when the sweep ends, or is cancelled: then with the
+/// rows done. A write error stops the sweep. `progress(done)` is called
+/// after each row.
+pub fn run_sweep(
+    runs: &[SweepRun],
+    out: &Path,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SweepSummary, Error> {
+    let format = RowFormat::for_path(out)?;
+    let mut file = AtomicFile::create(out)?;
+    let handle = file.handle()?;
+    let state = Mutex::new((
+        RowWriter::new(format, handle),
+        SweepSummary::default(),
+        None,
+    ));
+    // A write error stops the runs not started yet.
+    let stop = Cancel::new();
+    let checks = WorkspaceChecks::new();
+    runs.par_iter().for_each(|r| {
+        if cancel.is_cancelled() || stop.is_cancelled() {
+            return;
+        }
+        let Some(row) = sweep_row(r, None, cancel, &checks) else {
+            return;
+        };
+        let mut st = state.lock().unwrap_or_else(|p| p.into_inner());
+        let (w, summary, err) = &mut *st;
+        if err.is_some() {
+            return;
+        }
+        match w.write(&row) {
+            Ok(()) => {
+                summary.done += 1;
+                summary.failed += usize::from(row.error.is_some());
+                progress(summary.done);
+            }
+            Err(message) => {
+                *err = Some(Error::Sink(message).at_output(out));
+                stop.cancel();
+            }
+        }
+    });
+    let (w, mut summary, err) = state.into_inner().unwrap_or_else(|p| p.into_inner());
+    if let Some(e) = err {
+        return Err(e);
+    }
+    drop(w);
+    summary.interrupted = summary.done < runs.len();
+    file.commit()?;
+    Ok(summary)
+}
