@@ -7,7 +7,7 @@
 use crate::options::{self, Applying, Group, OPTIONS, RunOption, Value};
 use crate::outputs::Outputs;
 use delta_dyn::Error;
-use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec};
+use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, Gain};
 use delta_dyn::model::DeltaParams;
 use delta_dyn::reference::{PickPlace, TrajectorySpec, Waypoints};
 use delta_dyn::sim::{Actuator, Preset, RunSpec};
@@ -254,7 +254,7 @@ impl Applied {
             Some(name) => Err(Error::UnknownName {
                 what: "gain for this controller",
                 name: format!("{name} (controller {})", self.spec.controller.kind()),
-                allowed: "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn",
+                allowed: Gain::OF_CONTROLLERS,
             }),
         }
     }

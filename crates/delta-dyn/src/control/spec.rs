@@ -176,6 +176,15 @@ pub enum Gain {
 }
 
 impl Gain {
+    /// Which gains a drive's controller has, in words (for the error of a
+    /// gain it lacks; [`ControllerSpec::gain_mut`] is the rule).
+    pub const OF_DRIVES: &'static str = "kp and kd for a pd, pid or pd-gravity drive";
+
+    /// Which of the gains a run's options set its controller has, in
+    /// words (for the error of a gain it lacks).
+    pub const OF_CONTROLLERS: &'static str =
+        "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn";
+
     /// `kp`, `kd` or `beta`.
     pub fn name(self) -> &'static str {
         match self {

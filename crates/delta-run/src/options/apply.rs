@@ -63,7 +63,7 @@ impl Applying {
         Err(Error::UnknownName {
             what: "gain for the drive",
             name: format!("{} (drive {})", g.name(), c.kind()),
-            allowed: "kp and kd for a pd, pid or pd-gravity drive",
+            allowed: Gain::OF_DRIVES,
         })
     }
 }
