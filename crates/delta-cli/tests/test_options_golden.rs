@@ -71,6 +71,8 @@ const CASES: &[&str] = &[
     "run --drive-ticks 2",
     "run --preset sim3 --drive pd --torque-limit 7Nm --encoder-counts 16384 --delay 1",
     "run --preset sim2 --drive pd",
+    "run --drive pid --drive-ki 40",
+    "run --drive pid --drive-kp 90 --drive-ki 40 --drive-kd 6",
     "run --friction-scale 2 --mass-scale 1.25",
     "run --controller computed-torque --mass-scale 1.25",
     // Bad input, run (not printed): exit code 2 and one line naming the flag.
@@ -101,6 +103,8 @@ const CASES: &[&str] = &[
     "!run --drive-ticks 0",
     "!run --drive-ticks 101",
     "!run --drive computed-torque --drive-kp 3",
+    "!run --drive-ki 40",
+    "!run --drive pid --drive-ki -1",
     "!run --mass-scale 0",
     "!run --drive slit2fnn",
     "!run --drive none",

@@ -362,7 +362,12 @@ fn a_perturbed_plant_keeps_the_nominal_model() {
 
 #[test]
 fn gains_are_set_where_the_controller_has_them() {
-    let gains = [(Gain::Kp, 100.0), (Gain::Kd, 4.0), (Gain::Beta, 3.0)];
+    let gains = [
+        (Gain::Kp, 100.0),
+        (Gain::Kd, 4.0),
+        (Gain::Ki, 30.0),
+        (Gain::Beta, 3.0),
+    ];
     for k in ControllerKind::ALL {
         let mut c = k.default_spec();
         let unused: Vec<&str> = gains
@@ -371,12 +376,16 @@ fn gains_are_set_where_the_controller_has_them() {
             .map(|(g, _)| g.name())
             .collect();
         match k {
-            ControllerKind::Slit2fnn | ControllerKind::T1fnn => assert!(unused.is_empty()),
-            ControllerKind::ComputedTorque => assert_eq!(unused, ["kp", "kd", "beta"]),
-            _ => assert_eq!(unused, ["beta"]),
+            ControllerKind::Slit2fnn | ControllerKind::T1fnn => assert_eq!(unused, ["ki"]),
+            ControllerKind::ComputedTorque => assert_eq!(unused, ["kp", "kd", "ki", "beta"]),
+            ControllerKind::Pid => assert_eq!(unused, ["beta"]),
+            _ => assert_eq!(unused, ["ki", "beta"]),
         }
         if let Some(g) = c.pd_gains() {
             assert_eq!((g.kp, g.kd), (100.0, 4.0), "{k}");
+        }
+        if let ControllerSpec::Pid(p) = c {
+            assert_eq!(p.ki, 30.0);
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Filling a description from a base and options: what the CLI's flags
 //! and Python's keywords do, through the one table of options.
 use delta_dyn::Error;
-use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, PdGains};
+use delta_dyn::control::{ControllerConfig, ControllerKind, ControllerSpec, PdGains, PidGains};
 use delta_dyn::reference::{PickPlace, TrajectorySpec};
 use delta_dyn::sim::{Preset, RunSpec};
 use delta_run::options::{self, Command, Group, OPTIONS, Value, set_by};
@@ -103,6 +103,39 @@ fn a_gain_the_controller_lacks_is_an_error_for_one_run() {
     assert!(e.contains("beta") && e.contains("pd"), "{e}");
 }
 
+#[test]
+fn the_drive_takes_the_gains_of_its_controller() {
+    let pid = over()
+        .with("drive", ControllerKind::Pid)
+        .and_then(|o| o.with("drive_kp", 90.0))
+        .and_then(|o| o.with("drive_kd", 6.0))
+        .and_then(|o| o.with("drive_ki", 40.0))
+        .and_then(|o| o.with("drive_ticks", 4u32))
+        .unwrap()
+        .spec()
+        .unwrap();
+    let d = pid.drive.unwrap();
+    assert_eq!(d.ticks, 4);
+    assert_eq!(
+        d.controller,
+        ControllerSpec::Pid(PidGains {
+            kp: 90.0,
+            kd: 6.0,
+            ki: 40.0,
+            ..PidGains::default()
+        })
+    );
+    // A PD drive has no integral gain: the error names the gain and the
+    // drive.
+    let e = over()
+        .with("drive_ki", 40.0)
+        .unwrap()
+        .spec()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("ki (drive pd)"), "{e}");
+}
+
 /// Each option of the table, given a value unlike the default
 /// description's, changes the description (or the outputs): no entry is
 /// declared without its effect.
@@ -120,6 +153,7 @@ fn every_option_applies_what_it_declares() {
     let plain = over().apply().unwrap();
     for o in &OPTIONS {
         let v = match (o.name, o.kind) {
+            ("drive_ki", _) => None,
             (_, Kind::Mass | Kind::Time | Kind::Torque | Kind::TorqueRate | Kind::Number) => {
                 Some(Value::Number(if o.name == "noise" { 1e-4 } else { 1.5 }))
             }
@@ -158,6 +192,14 @@ fn every_option_applies_what_it_declares() {
             assert_eq!(n.is_none(), o.scenario, "`{}`", o.name);
         }
     }
+    // drive_ki needs a PID drive.
+    let ki = over()
+        .with("drive", ControllerKind::Pid)
+        .and_then(|o| o.with("drive_ki", 9.0))
+        .unwrap()
+        .spec()
+        .unwrap();
+    assert!(matches!(ki.drive.unwrap().controller, ControllerSpec::Pid(p) if p.ki == 9.0));
 }
 
 /// Every option a front end can give has a flag or a keyword, the
@@ -314,4 +356,46 @@ fn each_input_out_of_range_is_traced_back_to_it() {
     assert_eq!(names, ["duration", "dt"]);
     // A value from the base description is no input's.
     assert!(set_by("duration_s", |x| over().gives(x)).is_empty());
+}
+
+/// `drive_ki` is the drive's integral gain in the run itself: beside a PID
+/// drive alone on sim 3 (gravity and a 2 kg payload to hold), more
+/// integral action leaves less error, and none leaves the PD drive's.
+#[test]
+fn the_drive_integral_gain_acts_in_the_run() {
+    let rmse = |ki: f64| {
+        let spec = over()
+            .with("preset", Preset::Sim3)
+            .and_then(|o| o.with("controller", ControllerKind::None))
+            .and_then(|o| o.with("drive", ControllerKind::Pid))
+            .and_then(|o| o.with("drive_ki", ki))
+            .and_then(|o| o.with("duration", 5.0))
+            .unwrap()
+            .spec()
+            .unwrap();
+        let out = delta_run::outputs::run(
+            spec,
+            &delta_run::outputs::Outputs::default(),
+            &delta_dyn::sim::Cancel::new(),
+        )
+        .unwrap();
+        out.report().unwrap().metrics.rmse.joint_rad[0]
+    };
+    let (none, some, more) = (rmse(0.0), rmse(50.0), rmse(200.0));
+    assert!(more < some && some < none, "{none} {some} {more}");
+    let pd = over()
+        .with("preset", Preset::Sim3)
+        .and_then(|o| o.with("controller", ControllerKind::None))
+        .and_then(|o| o.with("drive", ControllerKind::Pd))
+        .and_then(|o| o.with("duration", 5.0))
+        .unwrap()
+        .spec()
+        .unwrap();
+    let pd = delta_run::outputs::run(
+        pd,
+        &delta_run::outputs::Outputs::default(),
+        &delta_dyn::sim::Cancel::new(),
+    )
+    .unwrap();
+    assert_eq!(pd.report().unwrap().metrics.rmse.joint_rad[0], none);
 }

@@ -54,8 +54,11 @@ CASES: list[tuple[str, dict[str, Any]]] = [
     ("run_spec", {"spec": {"duration_s": 2.0}, "beta": 2}),
     ("run_spec", {"spec": "{dir}/run.toml", "duration": 3}),
     ("run_spec", {"preset": None, "payload": None}),
+    ("run_spec", {"drive": "pid", "drive_ki": 40}),
+    ("run_spec", {"drive_ki": 40}),
     ("run_spec", {"friction_scale": 2, "mass_scale": 1.25, "controller": "computed-torque"}),
     ("run_spec", {"robot": "{dir}/robot.toml"}),
+    ("simulate", {"drive": "pid", "drive_ki": -1}),
     ("simulate", {"mass_scale": 0}),
     # Errors.
     ("simulate", {"dt": 0}),

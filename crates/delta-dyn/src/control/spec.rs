@@ -164,13 +164,16 @@ impl Default for ControllerSpec {
 
 /// A gain a controller may have, by the name options and settings give
 /// it: `kp` (N·m/rad) and `kd` (N·m·s/rad) of every controller with a PD
-/// part, `beta` (N·m/s, the learning rate) of SLIT2FNN and T1FNN.
+/// part, `ki` (N·m/(rad·s)) of PID, `beta` (N·m/s, the learning rate) of
+/// SLIT2FNN and T1FNN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Gain {
     /// `K_P`, N·m/rad.
     Kp,
     /// `K_D`, N·m·s/rad.
     Kd,
+    /// `K_I`, N·m/(rad·s).
+    Ki,
     /// The learning rate β, N·m/s.
     Beta,
 }
@@ -178,18 +181,20 @@ pub enum Gain {
 impl Gain {
     /// Which gains a drive's controller has, in words (for the error of a
     /// gain it lacks; [`ControllerSpec::gain_mut`] is the rule).
-    pub const OF_DRIVES: &'static str = "kp and kd for a pd, pid or pd-gravity drive";
+    pub const OF_DRIVES: &'static str =
+        "kp and kd for a pd, pid or pd-gravity drive; ki for a pid drive";
 
     /// Which of the gains a run's options set its controller has, in
     /// words (for the error of a gain it lacks).
     pub const OF_CONTROLLERS: &'static str =
         "kp and kd for pd, pid, pd-gravity, slit2fnn, t1fnn; beta for slit2fnn, t1fnn";
 
-    /// `kp`, `kd` or `beta`.
+    /// `kp`, `kd`, `ki` or `beta`.
     pub fn name(self) -> &'static str {
         match self {
             Gain::Kp => "kp",
             Gain::Kd => "kd",
+            Gain::Ki => "ki",
             Gain::Beta => "beta",
         }
     }
@@ -278,6 +283,7 @@ impl ControllerSpec {
             (Self::Pd(p), Gain::Kd) => Some(&mut p.kd),
             (Self::Pid(p), Gain::Kp) => Some(&mut p.kp),
             (Self::Pid(p), Gain::Kd) => Some(&mut p.kd),
+            (Self::Pid(p), Gain::Ki) => Some(&mut p.ki),
             (Self::PdGravity(c), Gain::Kp) => Some(&mut c.kp),
             (Self::PdGravity(c), Gain::Kd) => Some(&mut c.kd),
             _ => None,
@@ -291,7 +297,7 @@ impl ControllerSpec {
     /// use delta_dyn::control::{ControllerKind, Gain};
     ///
     /// let mut pid = ControllerKind::Pid.default_spec();
-    /// assert!(pid.set_gain(Gain::Kp, 90.0));
+    /// assert!(pid.set_gain(Gain::Ki, 40.0));
     /// assert!(!pid.set_gain(Gain::Beta, 2.0)); // PID does not learn
     /// ```
     pub fn set_gain(&mut self, g: Gain, value: f64) -> bool {

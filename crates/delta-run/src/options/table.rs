@@ -44,7 +44,7 @@ fn default_gain(g: Gain) -> Option<String> {
 }
 
 /// Every option of a run, in the order they are applied.
-pub static OPTIONS: [RunOption; 36] = [
+pub static OPTIONS: [RunOption; 37] = [
     // Where the description starts: at most one.
     RunOption {
         name: "preset",
@@ -632,6 +632,19 @@ pub static OPTIONS: [RunOption; 36] = [
         scenario: true,
         sets: &["kd"],
         apply: |a, v| a.drive_gain(Gain::Kd, v.number("drive_kd")?),
+        ..OPTION
+    },
+    RunOption {
+        name: "drive_ki",
+        flag: Some("--drive-ki"),
+        keyword: Some("drive_ki"),
+        field: "drive.controller's ki",
+        unit: "N·m/(rad·s)",
+        help: "K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`)",
+        heading: RETROFIT,
+        scenario: true,
+        sets: &["ki"],
+        apply: |a, v| a.drive_gain(Gain::Ki, v.number("drive_ki")?),
         ..OPTION
     },
     // What the run writes.

@@ -161,6 +161,8 @@ class RunOptions(TypedDict, total=False):
     drive_kp: Optional[float]
     #: K_D (N·m·s/rad) of the drive's controller [N·m·s/rad]
     drive_kd: Optional[float]
+    #: K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`) [N·m/(rad·s)]
+    drive_ki: Optional[float]
     #: Write an MCAP log (opens in Foxglove; stores the run description)
     mcap: Optional[Path]
     #: Logging rate of the MCAP channels (Hz); the simulation still runs at full rate [Hz]
@@ -220,6 +222,8 @@ class SweepOptions(TypedDict, total=False):
     drive_kp: Optional[float]
     #: K_D (N·m·s/rad) of the drive's controller [N·m·s/rad]
     drive_kd: Optional[float]
+    #: K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`) [N·m/(rad·s)]
+    drive_ki: Optional[float]
     #: sweep axis: Payload values (kg) (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
     payloads: Optional[AxisValues]
     #: sweep axis: Friction scale of the plant (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
