@@ -24,10 +24,24 @@ CLI = os.environ.get("DELTA_CLI") or str(ROOT / "target" / "release" / "delta-cl
 REPEAT = int(os.environ.get("REPEAT", "3"))
 
 # 2 controllers x 1000 draws of the paper's sim 1 (8 s at 1 kHz each).
-PLAN = dict(preset="sim1", controllers="pd,slit2fnn", monte_carlo=1000, seed=3, payloads="0..5",
-            friction_scale="0.5..2")
-CLI_ARGS = ["sweep", "--preset", "sim1", "--controllers", "pd,slit2fnn", "--monte-carlo", "1000", "--seed", "3",
-            "--payloads", "0..5", "--friction-scale", "0.5..2"]
+PLAN = dict(
+    preset="sim1", controllers="pd,slit2fnn", monte_carlo=1000, seed=3, payloads="0..5", friction_scale="0.5..2"
+)
+CLI_ARGS = [
+    "sweep",
+    "--preset",
+    "sim1",
+    "--controllers",
+    "pd,slit2fnn",
+    "--monte-carlo",
+    "1000",
+    "--seed",
+    "3",
+    "--payloads",
+    "0..5",
+    "--friction-scale",
+    "0.5..2",
+]
 RUNS = 2000
 
 
@@ -47,15 +61,25 @@ def main():
     startup = time.perf_counter() - t0
     # Warm the workers (import, first run) outside the timings.
     slit2fnn.sweep(client=client, **dict(PLAN, monte_carlo=4))
-    times = {"delta-cli sweep (rayon, 2 threads)": [], "slit2fnn.sweep, LocalCluster(2)": [],
-             "slit2fnn.sweep, 2 threads": []}
+    times = {
+        "delta-cli sweep (rayon, 2 threads)": [],
+        "slit2fnn.sweep, LocalCluster(2)": [],
+        "slit2fnn.sweep, 2 threads": [],
+    }
     for k in range(REPEAT):
-        times["delta-cli sweep (rayon, 2 threads)"].append(timed(lambda: subprocess.run(
-            [CLI, *CLI_ARGS, "--out", str(tmp / f"cli{k}.csv")], check=True, capture_output=True)))
-        times["slit2fnn.sweep, LocalCluster(2)"].append(timed(lambda: slit2fnn.sweep(
-            client=client, out=tmp / f"dask{k}.csv", **PLAN)))
-        times["slit2fnn.sweep, 2 threads"].append(timed(lambda: slit2fnn.sweep(
-            threads=2, out=tmp / f"threads{k}.csv", **PLAN)))
+        times["delta-cli sweep (rayon, 2 threads)"].append(
+            timed(
+                lambda k=k: subprocess.run(
+                    [CLI, *CLI_ARGS, "--out", str(tmp / f"cli{k}.csv")], check=True, capture_output=True
+                )
+            )
+        )
+        times["slit2fnn.sweep, LocalCluster(2)"].append(
+            timed(lambda k=k: slit2fnn.sweep(client=client, out=tmp / f"dask{k}.csv", **PLAN))
+        )
+        times["slit2fnn.sweep, 2 threads"].append(
+            timed(lambda k=k: slit2fnn.sweep(threads=2, out=tmp / f"threads{k}.csv", **PLAN))
+        )
     cli = statistics.median(times["delta-cli sweep (rayon, 2 threads)"])
     print(f"{RUNS} runs of sim 1, {REPEAT} repetitions alternated; LocalCluster start {startup:.1f} s (not counted)\n")
     print("| engine | median s | runs/s | vs delta-cli |")
@@ -71,8 +95,10 @@ def main():
     many = statistics.median(timed(lambda: slit2fnn.sweep(client=client, batch_size=64, **tiny)) for _ in range(3))
     per_task = (one - many) / (256 - 4)
     per_run = statistics.median(times["slit2fnn.sweep, LocalCluster(2)"]) * 2 / RUNS
-    print(f"\nper-task overhead (scheduling, transfer, writing): {1e3 * per_task:.2f} ms; "
-          f"per-run cost on one worker core: {1e3 * per_run:.1f} ms (sim 1, 8 s)")
+    print(
+        f"\nper-task overhead (scheduling, transfer, writing): {1e3 * per_task:.2f} ms; "
+        f"per-run cost on one worker core: {1e3 * per_run:.1f} ms (sim 1, 8 s)"
+    )
     client.close()
     cluster.close()
     return 0

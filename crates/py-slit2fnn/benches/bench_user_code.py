@@ -9,7 +9,6 @@ import statistics
 import time
 
 import numpy as np
-
 import slit2fnn
 import slit2fnn.gym as sgym
 
@@ -32,11 +31,17 @@ def main(repeat=7):
         builtin.append(timed(lambda: slit2fnn.simulate(preset="sim1", controller="pd")))
         python.append(timed(lambda: slit2fnn.simulate(preset="sim1", controller=trivial)))
     b, p = statistics.median(builtin), statistics.median(python)
-    print(f"sim 1 (8000 steps): built-in PD {1e3 * b:.1f} ms, trivial Python controller {1e3 * p:.1f} ms: "
-          f"{1e6 * (p - b) / 8000:.2f} us per step for the callback")
-    for label, env in [("unwrapped", sgym.DeltaTrackingEnv(preset="sim1", residual="pd")),
-                       ("gymnasium.make (with its checking wrappers)",
-                        __import__("gymnasium").make(sgym.ENV_ID, preset="sim1", residual="pd"))]:
+    print(
+        f"sim 1 (8000 steps): built-in PD {1e3 * b:.1f} ms, trivial Python controller {1e3 * p:.1f} ms: "
+        f"{1e6 * (p - b) / 8000:.2f} us per step for the callback"
+    )
+    for label, env in [
+        ("unwrapped", sgym.DeltaTrackingEnv(preset="sim1", residual="pd")),
+        (
+            "gymnasium.make (with its checking wrappers)",
+            __import__("gymnasium").make(sgym.ENV_ID, preset="sim1", residual="pd"),
+        ),
+    ]:
         per = []
         for _ in range(3):
             env.reset(seed=1)

@@ -1,5 +1,5 @@
 //! `slit2fnn._native.Episode`: a run advanced one action at a time, the
-//! native half of the Gymnasium environment (`slit2fnn.gym`). Same plant,
+//! native half of the Gymnasium environment (`slit2fnn.envs`). Same plant,
 //! reference, noise and metrics as `simulate`, through delta-dyn's
 //! `Stepper`.
 
@@ -132,14 +132,20 @@ impl PyEpisode {
 
     /// One environment step in one call: clips `action` to ±`limit` N·m,
     /// applies it, and returns the new observation, the reward
-    /// `−|e|² − weight |τ|²` (e rad, τ the applied torque N·m), whether the
-    /// episode ended early, and why.
+    /// `−|e|² − weight |u|²`, whether the episode ended early, and why. `e`
+    /// (rad) is the measured error, or with `true_error` the true one (the
+    /// plant's state, without the sensor noise); `u` (N·m) is the applied
+    /// torque, or with `penalize_action` the action alone (the residual's
+    /// own torque is then free).
+    #[pyo3(signature = (action, limit, weight, penalize_action = false, true_error = false))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         action: Vec<f64>,
         limit: f64,
         weight: f64,
+        penalize_action: bool,
+        true_error: bool,
     ) -> PyResult<StepResult<'py>> {
         let clipped: Vec<f64> = action
             .iter()
@@ -151,11 +157,20 @@ impl PyEpisode {
                 }
             })
             .collect();
-        let (ended, why) = self.apply(clipped)?;
+        let (ended, why) = self.apply(clipped.clone())?;
         let obs = self.observation(py);
         let i = self.step.input();
-        let e = i.e();
-        let reward = -e.norm_squared() - weight * self.last_tau.norm_squared();
+        let e = if true_error {
+            i.reference.q - self.step.state().q
+        } else {
+            i.e()
+        };
+        let u = if penalize_action && clipped.len() == 3 {
+            v3(&clipped)
+        } else {
+            self.last_tau
+        };
+        let reward = -e.norm_squared() - weight * u.norm_squared();
         Ok((obs, reward, ended, why))
     }
 

@@ -42,5 +42,20 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_row_fields, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_row_format, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // The names the Python half lists (compare's controllers, the presets),
+    // from the crates' own lists.
+    let controllers: Vec<&str> = delta_dyn::control::ControllerKind::ALL
+        .iter()
+        .map(|k| k.name())
+        .collect();
+    m.add(
+        "CONTROLLERS",
+        pyo3::types::PyTuple::new(m.py(), controllers)?,
+    )?;
+    let presets: Vec<&str> = delta_dyn::sim::Preset::ALL
+        .iter()
+        .map(|p| p.name())
+        .collect();
+    m.add("PRESETS", pyo3::types::PyTuple::new(m.py(), presets)?)?;
     Ok(())
 }

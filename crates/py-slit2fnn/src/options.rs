@@ -234,7 +234,7 @@ pub(crate) fn run_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
                 "group": format!("{:?}", o.group).to_lowercase(),
                 "commands": commands,
                 "axis": o.axis.map(|a| serde_json::json!({
-                    "flag": a.flag, "keyword": a.keyword, "column": a.column, "help": a.help,
+                    "flag": a.flag, "keyword": a.keyword, "column": a.column, "help": a.help, "slot": a.slot,
                 })),
             });
             from_json(py, &v)

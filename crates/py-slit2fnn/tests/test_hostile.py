@@ -12,10 +12,9 @@ import sys
 
 import numpy as np
 import pytest
+import slit2fnn
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-import slit2fnn
 
 FINITE_OR_NOT = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
@@ -107,35 +106,58 @@ SHORT = dict(preset="sim1", duration=0.02, controllers="pd")
         # A str keyword given something else.
         (lambda: slit2fnn.simulate(duration=0.02, name=3), TypeError, "`name` must be a str"),
         (lambda: slit2fnn.simulate(preset=3), TypeError, "`preset` must be a str"),
-        (lambda: slit2fnn.sweep_plan(controllers=[1]), TypeError,
-         "`controllers` must be a list of names or a string like `pd,slit2fnn`"),
+        (
+            lambda: slit2fnn.sweep_plan(controllers=[1]),
+            TypeError,
+            "`controllers` must be a list of names or a string like `pd,slit2fnn`",
+        ),
         (lambda: slit2fnn.sweep_specs(3), TypeError, "`plan_json` must be the JSON text of sweep_plan(...), got 3"),
         # A dict's field of the wrong type, named by its path.
-        (lambda: slit2fnn.simulate(spec={"duration_s": "a"}), ValueError,
-         '`spec.duration_s`: invalid type: string "a", expected f64'),
-        (lambda: slit2fnn.simulate(duration=0.02, robot={"shoulder_angles_deg": [0, "a", 240]}), ValueError,
-         '`robot.shoulder_angles_deg[1]`: invalid type: string "a", expected f64'),
-        (lambda: slit2fnn.simulate(duration=0.02, controller_config={"pd": {"kp": "a"}}), ValueError,
-         '`controller_config.pd.kp`: invalid type: string "a", expected f64'),
+        (
+            lambda: slit2fnn.simulate(spec={"duration_s": "a"}),
+            ValueError,
+            '`spec.duration_s`: invalid type: string "a", expected f64',
+        ),
+        (
+            lambda: slit2fnn.simulate(duration=0.02, robot={"shoulder_angles_deg": [0, "a", 240]}),
+            ValueError,
+            '`robot.shoulder_angles_deg[1]`: invalid type: string "a", expected f64',
+        ),
+        (
+            lambda: slit2fnn.simulate(duration=0.02, controller_config={"pd": {"kp": "a"}}),
+            ValueError,
+            '`controller_config.pd.kp`: invalid type: string "a", expected f64',
+        ),
         (lambda: slit2fnn.Slit2fnn(kp="a"), ValueError, '`kp`: invalid type: string "a", expected f64'),
         (lambda: slit2fnn.DeltaRobot(arm_length_m="a"), ValueError, '`arm_length_m`: invalid type: string "a"'),
         # An unknown field: where it is, and its name once.
         (lambda: slit2fnn.simulate(spec={"nope": 1}), ValueError, "`spec`: unknown field `nope`, expected one of"),
         # An int no number holds (a float overflows at 2**1024).
-        (lambda: slit2fnn.Slit2fnn(kp=2**1400), ValueError,
-         "`kp`: an int of 1401 bits is not a number within ±1.7976931348623157e308"),
+        (
+            lambda: slit2fnn.Slit2fnn(kp=2**1400),
+            ValueError,
+            "`kp`: an int of 1401 bits is not a number within ±1.7976931348623157e308",
+        ),
         # A network's state.
         (lambda: _state_with("q", "x"), TypeError, "`q` must be a number"),
         (lambda: _state_with(3, 0.5), TypeError, "state's keys must be str (allowed are c_e_lower"),
         # The curves' points.
-        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=0), ValueError,
-         "`n` = 0 is outside 2..=1000000"),
-        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=10**9), ValueError,
-         "`n` = 1000000000 is outside 2..=1000000"),
-        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x=[0.0, math.nan]), ValueError,
-         "`x` holds NaN, and its values must be finite"),
-        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x="a"), TypeError,
-         "`x` must be a list or 1-D array of numbers"),
+        (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=0), ValueError, "`n` = 0 is outside 2..=1000000"),
+        (
+            lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), n=10**9),
+            ValueError,
+            "`n` = 1000000000 is outside 2..=1000000",
+        ),
+        (
+            lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x=[0.0, math.nan]),
+            ValueError,
+            "`x` holds NaN, and its values must be finite",
+        ),
+        (
+            lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), x="a"),
+            TypeError,
+            "`x` must be a list or 1-D array of numbers",
+        ),
         (lambda: slit2fnn.membership_curves(slit2fnn.Slit2fnn(), input=3), TypeError, "`input` must be a str"),
         (lambda: slit2fnn.membership_curves(3), ValueError, "`network` must be a Slit2fnn, a T1fnn or one joint's"),
         # A sweep's own keywords.
@@ -144,8 +166,11 @@ SHORT = dict(preset="sim1", duration=0.02, controllers="pd")
         (lambda: slit2fnn.sweep(batch_size=1.5, **SHORT), TypeError, "`batch_size` must be an int, got 1.5"),
         (lambda: slit2fnn.sweep(out=3, **SHORT), TypeError, "`out` must be a path (str or os.PathLike), got 3"),
         (lambda: slit2fnn.sweep(3), TypeError, "`specs` must be run descriptions (dicts), an iterable of them"),
-        (lambda: slit2fnn.compare(["pd"], scenarios=3), TypeError,
-         "`scenarios` must be preset names, run descriptions (dicts) or files, got 3"),
+        (
+            lambda: slit2fnn.compare(["pd"], scenarios=3),
+            TypeError,
+            "`scenarios` must be preset names, run descriptions (dicts) or files, got 3",
+        ),
     ],
 )
 def test_a_wrong_type_or_field_is_named_as_given(call, error, message):
@@ -166,8 +191,23 @@ def test_a_specs_file_line_that_is_not_json_is_named_by_file_and_line(tmp_path):
 def test_the_sweep_command_refuses_a_count_below_one(tmp_path, option):
     import subprocess
 
-    r = subprocess.run([sys.executable, "-m", "slit2fnn.sweep", "--out", str(tmp_path / "r.csv"), "--preset",
-                        "sim1", "--duration", "0.02", option, "0"], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "slit2fnn.sweep",
+            "--out",
+            str(tmp_path / "r.csv"),
+            "--preset",
+            "sim1",
+            "--duration",
+            "0.02",
+            option,
+            "0",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2
     assert f"argument {option}: '0' is outside [1, inf)" in r.stderr, r.stderr
     assert not (tmp_path / "r.csv").exists()
@@ -241,9 +281,20 @@ def _finite(x):
 @pytest.mark.filterwarnings("ignore:overflow encountered in cast:RuntimeWarning")
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(
-    st.sampled_from(["forward_kinematics", "inverse_kinematics", "jacobian", "mass_matrix", "gravity_torque",
-                     "inverse_dynamics", "forward_dynamics"]),
-    ARRAYS, ARRAYS, ARRAYS,
+    st.sampled_from(
+        [
+            "forward_kinematics",
+            "inverse_kinematics",
+            "jacobian",
+            "mass_matrix",
+            "gravity_torque",
+            "inverse_dynamics",
+            "forward_dynamics",
+        ]
+    ),
+    ARRAYS,
+    ARRAYS,
+    ARRAYS,
 )
 def test_robot_calls_are_finite_or_raise_value_or_type_errors(name, a, b, c):
     r = slit2fnn.DeltaRobot()
@@ -278,8 +329,11 @@ KEYWORDS = {
 
 
 @settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(st.dictionaries(st.sampled_from(sorted(KEYWORDS)), st.nothing(), max_size=0).flatmap(
-    lambda _: st.fixed_dictionaries({}, optional={k: v for k, v in KEYWORDS.items()})))
+@given(
+    st.dictionaries(st.sampled_from(sorted(KEYWORDS)), st.nothing(), max_size=0).flatmap(
+        lambda _: st.fixed_dictionaries({}, optional={k: v for k, v in KEYWORDS.items()})
+    )
+)
 def test_simulate_with_random_keywords_is_finite_or_raises(kw):
     # Keep every run short: a valid random run still finishes quickly.
     kw = dict(kw)

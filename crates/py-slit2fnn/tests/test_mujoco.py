@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import slit2fnn
 
 mujoco = pytest.importorskip("mujoco")
@@ -31,9 +30,10 @@ def load(xml, timestep=None, integrator=None):
     return m, mujoco.MjData(m)
 
 
-def place(robot, d, q, qd=np.zeros(3)):
-    """The MuJoCo state of joint angles q, rates qd: the platform's slides
-    from the project's forward kinematics and Jacobian."""
+def place(robot, d, q, qd=None):
+    """The MuJoCo state of joint angles q, rates qd (default 0): the
+    platform's slides from the project's forward kinematics and Jacobian."""
+    qd = np.zeros(3) if qd is None else qd
     x0 = robot.forward_kinematics(np.zeros(3))
     d.qpos[:3] = q
     d.qpos[3:] = robot.forward_kinematics(q) - x0
@@ -168,8 +168,7 @@ def test_sim1_pd_agrees_with_mujoco_and_reports_the_speed_ratio(capsys):
         os.sched_setaffinity(0, {min(mask)})
     try:
         rounds = [
-            (mj_us("RK4"), slit2fnn.sim1("pd")["wall_time_s"] / len(q) * 1e6, mj_us("IMPLICITFAST"))
-            for _ in range(7)
+            (mj_us("RK4"), slit2fnn.sim1("pd")["wall_time_s"] / len(q) * 1e6, mj_us("IMPLICITFAST")) for _ in range(7)
         ]
         slit_us = min(slit2fnn.sim1()["wall_time_s"] for _ in range(3)) / len(q) * 1e6
     finally:

@@ -98,10 +98,29 @@ CASES: list[tuple[str, dict[str, Any]]] = [
     ("simulate", {"kp": -1}),
     ("simulate", {"log_rate": 0}),
     # Sweep plans.
-    ("sweep_plan", {"preset": "sim1", "controllers": ["pd", "slit2fnn"], "payloads": [0, 2],
-                    "noise_std": [0, 1e-4], "kp": [80, 100]}),
-    ("sweep_plan", {"preset": "sim3", "monte_carlo": 3, "payloads": "0..5", "friction_scale": "0.5..2",
-                    "mass_scale": "0.8..1.2", "noise_std": "0..1e-4", "beta": "1..3", "kd": "4..6"}),
+    (
+        "sweep_plan",
+        {
+            "preset": "sim1",
+            "controllers": ["pd", "slit2fnn"],
+            "payloads": [0, 2],
+            "noise_std": [0, 1e-4],
+            "kp": [80, 100],
+        },
+    ),
+    (
+        "sweep_plan",
+        {
+            "preset": "sim3",
+            "monte_carlo": 3,
+            "payloads": "0..5",
+            "friction_scale": "0.5..2",
+            "mass_scale": "0.8..1.2",
+            "noise_std": "0..1e-4",
+            "beta": "1..3",
+            "kd": "4..6",
+        },
+    ),
     ("sweep_plan", {"controllers": "pd,t1fnn", "beta": "2,3", "seed": 9, "duration": 1}),
     ("sweep_plan", {"controllers": ["pd"], "payloads": "0..5"}),
     ("sweep_plan", {"controllers": ["pd"], "payloads": [-1, 2]}),
@@ -136,8 +155,10 @@ def _outcome(fn: str, keywords: dict[str, Any], folder: str) -> Any:
 
 def _shown(keywords: dict[str, Any]) -> dict[str, Any]:
     """A case as JSON: a controller or robot object by its class name."""
-    return {k: v if isinstance(v, (str, int, float, list, dict, type(None))) else type(v).__name__
-            for k, v in keywords.items()}
+    return {
+        k: v if isinstance(v, (str, int, float, list, dict, type(None))) else type(v).__name__
+        for k, v in keywords.items()
+    }
 
 
 def test_every_keyword_keeps_its_meaning(tmp_path: Path) -> None:
@@ -151,13 +172,18 @@ def test_every_keyword_keeps_its_meaning(tmp_path: Path) -> None:
         return
     recorded = json.loads(GOLDEN.read_text(encoding="utf-8"))
     now = {json.dumps([a["call"], a["keywords"]]): a["outcome"] for a in actual}
-    differ = [f"{r['call']}({r['keywords']}):\n  recorded {r['outcome']}\n  now      "
-              f"{now.get(json.dumps([r['call'], r['keywords']]), 'not tested')}"
-              for r in recorded if now.get(json.dumps([r["call"], r["keywords"]])) != r["outcome"]]
+    differ = [
+        f"{r['call']}({r['keywords']}):\n  recorded {r['outcome']}\n  now      "
+        f"{now.get(json.dumps([r['call'], r['keywords']]), 'not tested')}"
+        for r in recorded
+        if now.get(json.dumps([r["call"], r["keywords"]])) != r["outcome"]
+    ]
     assert not differ, "\n".join(differ)
 
 
 def _toml_of_sim3() -> str:
     """A run file: sim 3 with beta 3, as TOML (what `delta-cli run --print-spec` writes)."""
-    return 'name = "sim3"\nduration_s = 8.0\n[[events]]\nkind = "payload"\nat_s = 4.0\nkg = 2.0\n' \
-           '[controller]\nkind = "slit2fnn"\n[controller.it2fnn]\nbeta = 3.0\n'
+    return (
+        'name = "sim3"\nduration_s = 8.0\n[[events]]\nkind = "payload"\nat_s = 4.0\nkg = 2.0\n'
+        '[controller]\nkind = "slit2fnn"\n[controller.it2fnn]\nbeta = 3.0\n'
+    )

@@ -3,14 +3,11 @@ description, the drive alone is PD, bad values name the keyword."""
 
 import numpy as np
 import pytest
-
 import slit2fnn
 
 
 def test_drive_keywords_reach_the_description_and_the_report():
-    res = slit2fnn.simulate(
-        preset="sim3", drive="pd", torque_limit=7.0, encoder_counts=16384, delay=1
-    )
+    res = slit2fnn.simulate(preset="sim3", drive="pd", torque_limit=7.0, encoder_counts=16384, delay=1)
     assert res["controller"] == "pd-drive+slit2fnn"
     assert res["spec"]["actuator"]["torque_limit_nm"] == 7.0
     assert res["spec"]["actuator"]["encoder_counts"] == 16384

@@ -4,15 +4,12 @@ import json
 import math
 import os
 import subprocess
-import sys
-import tempfile
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pytest
-
 import slit2fnn
 
 HOME = np.array([0.0, 0.0, -0.6769])
@@ -29,6 +26,7 @@ def points():
 
 
 # ---- DeltaRobot -------------------------------------------------------------
+
 
 def test_home_is_the_paper_configuration(robot):
     q = robot.inverse_kinematics(HOME)
@@ -56,7 +54,9 @@ def test_batches_equal_single_calls(robot):
 def test_jacobian_matches_finite_differences(robot):
     q = robot.inverse_kinematics(points()[1])
     h = 1e-6
-    fd = np.column_stack([(robot.forward_kinematics(q + h * e) - robot.forward_kinematics(q - h * e)) / (2 * h) for e in np.eye(3)])
+    fd = np.column_stack(
+        [(robot.forward_kinematics(q + h * e) - robot.forward_kinematics(q - h * e)) / (2 * h) for e in np.eye(3)]
+    )
     assert np.allclose(robot.jacobian(q), fd, atol=1e-7)
 
 
@@ -109,6 +109,7 @@ def test_parameters_round_trip(tmp_path):
 
 # ---- Slit2fnn ----------------------------------------------------------------
 
+
 def test_step_returns_the_three_torques():
     c = slit2fnn.Slit2fnn()
     tau, tau_pd, tau_nn = c.step(0.01, -0.1, 1e-3)
@@ -139,13 +140,13 @@ def test_forward_returns_every_layer():
     c = slit2fnn.Slit2fnn(mfs_e=3, mfs_de=2)
     for _ in range(50):
         c.step(0.02, 0.1, 1e-3)
-    l = c.forward(0.01, 0.05)
-    assert l["mu_e_lower"].shape == (3,) and l["mu_de_upper"].shape == (2,)
-    assert l["w_lower_norm"].shape == (3, 2)
-    assert math.isclose(l["w_lower_norm"].sum(), 1.0) and math.isclose(l["w_upper_norm"].sum(), 1.0)
-    assert np.all(l["mu_e_lower"] <= l["mu_e_upper"] + 1e-15)
+    layers = c.forward(0.01, 0.05)
+    assert layers["mu_e_lower"].shape == (3,) and layers["mu_de_upper"].shape == (2,)
+    assert layers["w_lower_norm"].shape == (3, 2)
+    assert math.isclose(layers["w_lower_norm"].sum(), 1.0) and math.isclose(layers["w_upper_norm"].sum(), 1.0)
+    assert np.all(layers["mu_e_lower"] <= layers["mu_e_upper"] + 1e-15)
     q = c.state["q"]
-    assert math.isclose(l["tau_nn"], q * l["y_l"] + (1 - q) * l["y_r"], rel_tol=1e-12)
+    assert math.isclose(layers["tau_nn"], q * layers["y_l"] + (1 - q) * layers["y_r"], rel_tol=1e-12)
 
 
 def test_state_round_trip_and_rejected_state():
@@ -158,7 +159,7 @@ def test_state_round_trip_and_rejected_state():
     for key, v in b.state.items():
         assert np.array_equal(v, s[key]), key
     a.load_state(s)  # both now start without a derivative history
-    for k in range(100):
+    for _ in range(100):
         assert a.step(0.01, 0.02, 1e-3) == b.step(0.01, 0.02, 1e-3)
     before = b.state
     bad = dict(before, q=2.0)
@@ -198,7 +199,7 @@ def test_freeze_reset_guards_and_errors():
 
 def pendulum(ctl, seconds=10.0, dt=1e-3):
     """A gravity-loaded arm tracking 0.5 + 0.3 sin(pi t); returns (rmse over the last 4 s, rms tau_pd, rms tau_nn)."""
-    m, l, g, b = 1.0, 0.3, 9.81, 0.1
+    m, length, g, b = 1.0, 0.3, 9.81, 0.1
     th, om = 0.5, 0.0
     errs, pds, nns = [], [], []
     n = int(seconds / dt)
@@ -207,13 +208,16 @@ def pendulum(ctl, seconds=10.0, dt=1e-3):
         e = 0.5 + 0.3 * math.sin(math.pi * t) - th
         de = 0.3 * math.pi * math.cos(math.pi * t) - om
         tau, tau_pd, tau_nn = ctl.step(e, de, dt)
-        om += dt * (tau - m * g * l * math.sin(th) - b * om) / (m * l * l)
+        om += dt * (tau - m * g * length * math.sin(th) - b * om) / (m * length * length)
         th += dt * om
         if k >= n - int(4.0 / dt):
             errs.append(e)
             pds.append(tau_pd)
             nns.append(tau_nn)
-    rms = lambda v: math.sqrt(sum(x * x for x in v) / len(v))
+
+    def rms(v):
+        return math.sqrt(sum(x * x for x in v) / len(v))
+
     return rms(errs), rms(pds), rms(nns)
 
 
@@ -229,6 +233,7 @@ def test_the_network_takes_over_a_gravity_load():
 
 
 # ---- simulate ----------------------------------------------------------------
+
 
 def cli():
     exe = os.environ.get("DELTA_CLI") or str(ROOT / "target" / "debug" / "delta-cli")
@@ -261,7 +266,8 @@ def test_every_preset_equals_the_cli_summary(tmp_path, preset):
 def test_sim_functions_are_the_presets():
     a, b = slit2fnn.sim1(controller="pd"), slit2fnn.simulate(preset="sim1", controller="pd")
     assert stable({k: v for k, v in a.items() if not isinstance(v, np.ndarray)}) == stable(
-        {k: v for k, v in b.items() if not isinstance(v, np.ndarray)})
+        {k: v for k, v in b.items() if not isinstance(v, np.ndarray)}
+    )
 
 
 def test_a_run_replays_from_its_spec_and_from_its_log(tmp_path):
@@ -303,14 +309,24 @@ def test_run_spec_fills_the_description_without_running():
 def test_plots_and_summary_from_python(tmp_path):
     r = slit2fnn.simulate(preset="sim1", duration=1.0, plots=tmp_path / "figs", summary=tmp_path / "s.json")
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(
-        ["joint_errors.png", "position_errors.png", "tau_pd.png", "tau_nn.png", "q.png", "trajectory_xy.png",
-         "membership_functions.png"])
+        [
+            "joint_errors.png",
+            "position_errors.png",
+            "tau_pd.png",
+            "tau_nn.png",
+            "q.png",
+            "trajectory_xy.png",
+            "membership_functions.png",
+        ]
+    )
     assert stable(json.loads((tmp_path / "s.json").read_text())) == stable(
-        {k: v for k, v in r.items() if k in json.loads((tmp_path / "s.json").read_text())})
+        {k: v for k, v in r.items() if k in json.loads((tmp_path / "s.json").read_text())}
+    )
 
 
 def test_ctrl_c_interrupts_a_long_run_and_keeps_a_valid_log(tmp_path):
     import signal
+
     from mcap.reader import make_reader
 
     log = tmp_path / "long.mcap"
@@ -418,5 +434,12 @@ def test_simulate_rejects_bad_input():
         slit2fnn.simulate(duration=0.1, mcap="/no/such/dir/run.mcap")
     with pytest.raises(ValueError, match="none, lz4 or zstd"):
         slit2fnn.simulate(duration=0.1, mcap=str(Path("/tmp") / "x.mcap"), log_compression="gzip")
-    r = slit2fnn.simulate(duration=0.5, robot={"arm_mass_kg": 1.5}, controller_config={"pd": {"kp": 100.0}}, controller="pd", noise=1e-4, seed=3)
+    r = slit2fnn.simulate(
+        duration=0.5,
+        robot={"arm_mass_kg": 1.5},
+        controller_config={"pd": {"kp": 100.0}},
+        controller="pd",
+        noise=1e-4,
+        seed=3,
+    )
     assert r["duration_s"] == 0.5

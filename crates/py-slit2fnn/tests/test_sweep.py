@@ -3,6 +3,7 @@
 doubled when a worker dies; failures are rows; a killed sweep resumes."""
 
 import csv
+import importlib
 import json
 import os
 import signal
@@ -11,21 +12,42 @@ import sys
 from pathlib import Path
 
 import pytest
-
-import importlib
-
 import slit2fnn
 
-# The module (the package's `sweep` attribute is the function).
+# The module (also the package's `sweep` attribute, callable as the function).
 sweep_module = importlib.import_module("slit2fnn.sweep")
 
 ROOT = Path(__file__).resolve().parents[3]
 
 # A small Monte Carlo: 2 controllers x 12 draws of sim 1 shortened to 1 s.
-PLAN = dict(preset="sim1", duration=1.0, controllers="pd,slit2fnn", monte_carlo=12, seed=5,
-            payloads="0..5", friction_scale="0.5..2", noise_std="0..1e-4")
-CLI_ARGS = ["--preset", "sim1", "--duration", "1s", "--controllers", "pd,slit2fnn", "--monte-carlo", "12",
-            "--seed", "5", "--payloads", "0..5", "--friction-scale", "0.5..2", "--noise-std", "0..1e-4"]
+PLAN = dict(
+    preset="sim1",
+    duration=1.0,
+    controllers="pd,slit2fnn",
+    monte_carlo=12,
+    seed=5,
+    payloads="0..5",
+    friction_scale="0.5..2",
+    noise_std="0..1e-4",
+)
+CLI_ARGS = [
+    "--preset",
+    "sim1",
+    "--duration",
+    "1s",
+    "--controllers",
+    "pd,slit2fnn",
+    "--monte-carlo",
+    "12",
+    "--seed",
+    "5",
+    "--payloads",
+    "0..5",
+    "--friction-scale",
+    "0.5..2",
+    "--noise-std",
+    "0..1e-4",
+]
 
 
 def cli():
@@ -46,8 +68,10 @@ def cli_rows(tmp_path):
 @pytest.fixture(scope="module")
 def cluster():
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c,
+        distributed.Client(c) as client,
+    ):
         yield client
 
 
@@ -74,8 +98,9 @@ def test_cluster_rows_equal_the_local_rows(cluster, tmp_path):
     # The same plan again, straight after: each sweep keeps its own copy of
     # the plan on the workers (a shared one was released under the second).
     for _ in range(3):
-        assert slit2fnn.sweep(client=cluster, batch_size=1, **dict(PLAN, duration=0.01)) == \
-            slit2fnn.sweep(**dict(PLAN, duration=0.01))
+        assert slit2fnn.sweep(client=cluster, batch_size=1, **dict(PLAN, duration=0.01)) == slit2fnn.sweep(
+            **dict(PLAN, duration=0.01)
+        )
 
 
 def test_a_killed_worker_loses_and_doubles_no_row(cluster, tmp_path):
@@ -165,9 +190,29 @@ def test_one_log_per_run(tmp_path):
 
 def test_the_command_line(tmp_path):
     out = tmp_path / "rows.jsonl"
-    args = [sys.executable, "-m", "slit2fnn.sweep", "--out", str(out), "--preset", "sim1", "--duration", "1",
-            "--controllers", "pd,slit2fnn", "--monte-carlo", "12", "--seed", "5", "--payloads", "0..5",
-            "--friction-scale", "0.5..2", "--noise-std", "0..1e-4"]
+    args = [
+        sys.executable,
+        "-m",
+        "slit2fnn.sweep",
+        "--out",
+        str(out),
+        "--preset",
+        "sim1",
+        "--duration",
+        "1",
+        "--controllers",
+        "pd,slit2fnn",
+        "--monte-carlo",
+        "12",
+        "--seed",
+        "5",
+        "--payloads",
+        "0..5",
+        "--friction-scale",
+        "0.5..2",
+        "--noise-std",
+        "0..1e-4",
+    ]
     r = subprocess.run(args, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "24 runs (0 failed)" in r.stdout
@@ -189,8 +234,13 @@ def test_bad_sweeps_are_clear_errors():
     with pytest.raises(ValueError, match="unknown controller"):
         slit2fnn.sweep_plan(controllers="pd,lqr")
     # An axis value its runs would refuse, before any run, naming the keyword.
-    for key, value in [("noise_std", "-1"), ("payloads", [0.0, -2.0]), ("kd", "-1..5"),
-                       ("mass_scale", [0.0]), ("beta", "0")]:
+    for key, value in [
+        ("noise_std", "-1"),
+        ("payloads", [0.0, -2.0]),
+        ("kd", "-1..5"),
+        ("mass_scale", [0.0]),
+        ("beta", "0"),
+    ]:
         with pytest.raises(ValueError, match=f"`{key}`"):
             slit2fnn.sweep_plan(preset="sim1", monte_carlo=3, **{key: value})
     with pytest.raises(ValueError, match="batch_size"):
@@ -206,3 +256,42 @@ def test_a_rows_file_of_no_known_format_is_refused_before_any_run(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == []
     assert slit2fnn._native.sweep_row_format("a.JSONL") == "jsonl"
     assert slit2fnn._native.sweep_row_format("a") == "csv"
+
+
+def test_the_sweep_module_is_the_module_and_runs_a_sweep():
+    import types
+
+    import slit2fnn.sweep as module
+
+    assert isinstance(module, types.ModuleType) and slit2fnn.sweep is module is sweep_module
+    assert module.sweep is slit2fnn.run_sweep
+    small = dict(preset="sim1", duration=0.05, controllers="pd", payloads=[0.0, 1.0])
+    assert slit2fnn.sweep(**small) == slit2fnn.run_sweep(**small) == module.sweep(**small)
+
+
+def test_a_range_needs_no_string_and_a_tuple_is_values():
+    as_text = json.loads(slit2fnn.sweep_plan(preset="sim1", monte_carlo=4, friction_scale="0.5..2", payloads="0,1"))
+    as_objects = json.loads(
+        slit2fnn.sweep_plan(preset="sim1", monte_carlo=4, friction_scale=slit2fnn.uniform(0.5, 2.0), payloads=(0, 1))
+    )
+    assert as_text == as_objects
+    assert as_objects["axes"]["friction_scale"] == {"range": [0.5, 2.0]}
+    assert as_objects["axes"]["payload_kg"] == {"values": [0.0, 1.0]}
+    with pytest.raises(ValueError, match="`friction_scale`"):
+        slit2fnn.sweep_plan(preset="sim1", monte_carlo=4, friction_scale=slit2fnn.uniform(2.0, 0.5))
+    with pytest.raises(TypeError, match="`low` must be a number"):
+        slit2fnn.uniform("a", 1.0)
+
+
+def test_the_command_line_takes_every_option_a_sweep_takes():
+    # Its arguments come from the table of run options: the actuator's and
+    # the drive's too, with the CLI's units.
+    r = subprocess.run([sys.executable, "-m", "slit2fnn.sweep", "--help"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for flag in slit2fnn.options.table():
+        if "sweep" in flag["commands"] and flag["flag"] and flag["keyword"]:
+            assert flag["flag"] in r.stdout, flag["flag"]
+    for axis in slit2fnn.options.axes():
+        assert axis["flag"] in r.stdout
+    plan = sweep_module._args(["--out", "x.csv", "--payload", "500g", "--duration", "250ms", "--drive-ki", "40"])
+    assert (plan[0].payload, plan[0].duration, plan[0].drive_ki) == (0.5, 0.25, 40.0)

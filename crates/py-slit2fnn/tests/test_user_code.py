@@ -9,7 +9,6 @@ import traceback
 
 import numpy as np
 import pytest
-
 import slit2fnn
 
 
@@ -83,7 +82,11 @@ def circle(t):
     """Eq. (62) written in Python."""
     w, ph = np.pi / 2, np.pi
     s, c = np.sin(w * t + ph), np.cos(w * t + ph)
-    return [0.1 * c + 0.1, 0.1 * s, -0.6769], [-0.1 * w * s, 0.1 * w * c, 0.0], [-0.1 * w * w * c, -0.1 * w * w * s, 0.0]
+    return (
+        [0.1 * c + 0.1, 0.1 * s, -0.6769],
+        [-0.1 * w * s, 0.1 * w * c, 0.0],
+        [-0.1 * w * w * c, -0.1 * w * w * s, 0.0],
+    )
 
 
 def test_references_written_in_python():
@@ -148,11 +151,20 @@ def test_compare_gives_the_cli_numbers(tmp_path):
 
     rows = slit2fnn.compare(["pd", "slit2fnn", MyPd()], ["sim1", slit2fnn.run_spec(preset="sim3")])
     assert [(r["scenario"], r["controller"]) for r in rows] == [
-        ("sim1", "pd"), ("sim1", "slit2fnn"), ("sim1", "my-pd"), ("sim3", "pd"), ("sim3", "slit2fnn"), ("sim3", "my-pd")]
+        ("sim1", "pd"),
+        ("sim1", "slit2fnn"),
+        ("sim1", "my-pd"),
+        ("sim3", "pd"),
+        ("sim3", "slit2fnn"),
+        ("sim3", "my-pd"),
+    ]
     assert rows[0]["rmse_joint_rad"] == rows[2]["rmse_joint_rad"], "a Python PD equals the built-in one"
     out = tmp_path / "cmp.json"
-    subprocess.run([cli(), "compare", "--preset", "sim1", "--controllers", "pd,slit2fnn", "--json", str(out)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [cli(), "compare", "--preset", "sim1", "--controllers", "pd,slit2fnn", "--json", str(out)],
+        check=True,
+        capture_output=True,
+    )
     for a, b in zip(json.loads(out.read_text()), rows[:2]):
         assert a["rmse_joint_rad"] == b["rmse_joint_rad"] and a["takeover_time_s"] == b["takeover_time_s"]
     # Keywords apply to every scenario (a shortened preset is named after its
@@ -190,10 +202,24 @@ def test_the_curves_of_a_controller_are_those_of_its_state_in_a_run():
         j.step(0.05, -0.2, 1e-3)
     s = j.state
     view = {
-        "mf_e": [dict(c_lower=s["c_e_lower"][k], c_upper=s["c_e_upper"][k], alpha_lower=s["alpha_e_lower"][k],
-                      alpha_upper=s["alpha_e_upper"][k]) for k in range(2)],
-        "mf_de": [dict(c_lower=s["c_de_lower"][k], c_upper=s["c_de_upper"][k], alpha_lower=s["alpha_de_lower"][k],
-                       alpha_upper=s["alpha_de_upper"][k]) for k in range(2)],
+        "mf_e": [
+            dict(
+                c_lower=s["c_e_lower"][k],
+                c_upper=s["c_e_upper"][k],
+                alpha_lower=s["alpha_e_lower"][k],
+                alpha_upper=s["alpha_e_upper"][k],
+            )
+            for k in range(2)
+        ],
+        "mf_de": [
+            dict(
+                c_lower=s["c_de_lower"][k],
+                c_upper=s["c_de_upper"][k],
+                alpha_lower=s["alpha_de_lower"][k],
+                alpha_upper=s["alpha_de_upper"][k],
+            )
+            for k in range(2)
+        ],
         "f": s["f"].tolist(),
         "q": s["q"],
     }

@@ -1,7 +1,7 @@
 //! The project's own tools. The files made from the one table of run
 //! options (`delta_run::options::OPTIONS`): `docs/OPTIONS.md`, and the
-//! keyword types of the Python stub (`_native.pyi`, between its
-//! `generated` markers). `cargo run -p slit2fnn-tools --bin gen` writes
+//! keyword types of the Python package (`slit2fnn/options.py`, between its
+//! `generated` markers, which the stub of the native module imports). `cargo run -p slit2fnn-tools --bin gen` writes
 //! them; the test command checks that they are current
 //! (`tests/test_generated.rs`). The measurement programs of
 //! `docs/PERFORMANCE.md` are this crate's other binaries.
@@ -10,8 +10,9 @@ use delta_run::options::{self, Command, Group, Kind, OPTIONS, RunOption};
 
 /// The files made from the table, relative to the repository's root.
 pub const OPTIONS_DOC: &str = "docs/OPTIONS.md";
-/// The Python stub, whose generated block this crate writes.
-pub const STUB: &str = "crates/py-slit2fnn/python/slit2fnn/_native.pyi";
+/// The Python module of the options' types, whose generated block this
+/// crate writes.
+pub const STUB: &str = "crates/py-slit2fnn/python/slit2fnn/options.py";
 
 /// The line that opens the stub's generated block.
 const BEGIN: &str = "# <generated from delta_run::options::OPTIONS by `cargo run -p slit2fnn-tools --bin gen`: do not edit>";
@@ -20,29 +21,28 @@ const END: &str = "# </generated>";
 
 /// The Python type of a keyword of kind `kind`, in the stub (`None` always
 /// allowed: a keyword left at `None` is not given).
+/// The names a kind takes as a `Literal` (`str` for a kind without a list).
+fn literal(k: Kind) -> String {
+    k.choices()
+        .map(|c| {
+            let names: Vec<String> = c.iter().map(|(n, _)| format!("{n:?}")).collect();
+            format!("Literal[{}]", names.join(", "))
+        })
+        .unwrap_or_else(|| "str".into())
+}
+
 fn python_type(kind: Kind) -> String {
-    let literal = |k: Kind| {
-        k.choices()
-            .map(|c| {
-                let names: Vec<String> = c.iter().map(|(n, _)| format!("{n:?}")).collect();
-                format!("Literal[{}]", names.join(", "))
-            })
-            .unwrap_or_else(|| "str".into())
-    };
     let t = match kind {
+        Kind::Preset => "PresetName".into(),
+        Kind::Controller => "Controller".into(),
+        Kind::DriveController => "Union[DriveName, Dict[str, Any]]".into(),
         Kind::Mass | Kind::Time | Kind::Torque | Kind::TorqueRate | Kind::Number => "float".into(),
         Kind::Count | Kind::Seed => "int".into(),
         Kind::Switch { .. } => "bool".into(),
         Kind::Text => "str".into(),
-        Kind::Preset | Kind::Compression => literal(kind),
-        Kind::Trajectory => {
-            "Union[str, Dict[str, Any], Callable[[float], Tuple[ArrayLike, ArrayLike, ArrayLike]], ArrayLike]".into()
-        }
-        Kind::Controller => {
-            "Union[ControllerName, Dict[str, Any], Slit2fnn, T1fnn, ControllerObject, ControllerFunction]".into()
-        }
-        Kind::DriveController => format!("Union[{}, Dict[str, Any]]", literal(kind)),
-        Kind::Robot => "Union[DeltaRobot, Dict[str, Any], Path]".into(),
+        Kind::Compression => literal(kind),
+        Kind::Trajectory => "Union[str, Dict[str, Any], TrajectoryFunction, ArrayLike]".into(),
+        Kind::Robot => "Robot".into(),
         Kind::ControllerConfig | Kind::RunFile => "Union[Dict[str, Any], Path]".into(),
         Kind::Actuator => "Dict[str, Any]".into(),
         Kind::LogFile | Kind::OutputFile | Kind::OutputFolder => "Path".into(),
@@ -69,31 +69,83 @@ fn keywords(command: Command) -> impl Iterator<Item = (&'static RunOption, &'sta
         .filter(|(_, k)| *k != "spec")
 }
 
-/// The stub's generated block: the keyword types of `simulate` /
-/// `run_spec` (`RunOptions`) and of `sweep_plan` / `sweep`
-/// (`SweepOptions`), as `TypedDict`s for `**options: Unpack[...]`.
+/// One `TypedDict` of keywords, with each key's help as a comment.
+fn typed_dict(
+    out: &mut Vec<String>,
+    name: &str,
+    doc: &str,
+    keys: impl Iterator<Item = (&'static RunOption, &'static str)>,
+) {
+    out.push(String::new());
+    out.push(String::new());
+    out.push(format!("class {name}(TypedDict, total=False):"));
+    out.push(format!("    \"\"\"{doc}\"\"\""));
+    out.push(String::new());
+    for (o, k) in keys {
+        out.push(format!("    #: {}", help_with_unit(o)));
+        out.push(format!("    {k}: {}", python_type(o.kind)));
+    }
+}
+
+/// The generated block of `slit2fnn/options.py`: the keyword types of
+/// `simulate` / `run_spec` (`RunOptions`), of `sim1` … `sim3`
+/// (`PresetOptions`: without the preset and the controller, which they
+/// name) and of `sweep_plan` / `run_sweep` (`SweepOptions`), as
+/// `TypedDict`s for `**options: Unpack[...]`.
 pub fn stub_block() -> String {
     let mut out = vec![BEGIN.to_string()];
     out.push(String::new());
-    out.push("class RunOptions(TypedDict, total=False):".into());
-    out.push(
-        "    \"\"\"The keywords of `simulate` and `run_spec`: every run option (docs/OPTIONS.md).\"\"\""
-            .into(),
-    );
-    for (o, k) in keywords(Command::Run) {
-        out.push(format!("    #: {}", help_with_unit(o)));
-        out.push(format!("    {k}: {}", python_type(o.kind)));
+    for (name, doc, kind) in [
+        (
+            "PresetName",
+            "One of the paper's experiments.",
+            Kind::Preset,
+        ),
+        (
+            "ControllerName",
+            "A built-in controller's name.",
+            Kind::Controller,
+        ),
+        ("DriveName", "A drive's controller.", Kind::DriveController),
+    ] {
+        // A union of literals, as type checkers read `Literal[a, b]`, so that
+        // the runtime object is the union stubtest compares.
+        let names: Vec<String> = kind
+            .choices()
+            .unwrap_or_default()
+            .iter()
+            .map(|(n, _)| format!("Literal[{n:?}]"))
+            .collect();
+        out.push(format!("#: {doc}"));
+        let line = format!("{name}: TypeAlias = Union[{}]", names.join(", "));
+        if line.len() <= 120 {
+            out.push(line);
+        } else {
+            // As `ruff format` splits a line past the project's 120 columns.
+            out.push(format!("{name}: TypeAlias = Union["));
+            out.extend(names.iter().map(|n| format!("    {n},")));
+            out.push("]".into());
+        }
     }
-    out.push(String::new());
-    out.push("class SweepOptions(TypedDict, total=False):".into());
-    out.push(
-        "    \"\"\"The keywords of `sweep_plan` and `sweep`: the scenario's options, the sweep axes, the controllers and the draws.\"\"\""
-            .into(),
+    typed_dict(
+        &mut out,
+        "RunOptions",
+        "The keywords of `simulate` and `run_spec`: every run option (docs/OPTIONS.md).",
+        keywords(Command::Run),
     );
-    for (o, k) in keywords(Command::Sweep) {
-        out.push(format!("    #: {}", help_with_unit(o)));
-        out.push(format!("    {k}: {}", python_type(o.kind)));
-    }
+    typed_dict(
+        &mut out,
+        "PresetOptions",
+        "The keywords of `sim1`, `sim2` and `sim3`: the run options but the preset and the controller.",
+        keywords(Command::Run)
+            .filter(|(o, _)| o.group != Group::Base && o.group != Group::Controller),
+    );
+    typed_dict(
+        &mut out,
+        "SweepOptions",
+        "The keywords of `sweep_plan` and `run_sweep`: the scenario's options, the sweep axes, the controllers and the draws.",
+        keywords(Command::Sweep),
+    );
     for o in options::axes() {
         let Some(a) = o.axis else { continue };
         out.push(format!(
@@ -108,6 +160,8 @@ pub fn stub_block() -> String {
     out.push("    controllers: Optional[Union[str, Sequence[ControllerName]]]".into());
     out.push("    #: Monte Carlo draws per controller (ranges allowed); none: the grid".into());
     out.push("    monte_carlo: Optional[int]".into());
+    out.push(String::new());
+    out.push(String::new());
     out.push(END.to_string());
     out.join("\n")
 }

@@ -6,19 +6,60 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any, Dict, List, Literal, Union, overload
 
 from . import _check, _native
 
+if TYPE_CHECKING:
+    from .options import Controller, Path
+
+#: Scenarios: preset names, run descriptions (dicts) or files, or one of them.
+Scenarios = Union[str, Dict[str, Any], "Path", Iterable[Union[str, Dict[str, Any], "Path"]]]
+#: Controllers: anything ``simulate(controller=...)`` takes, or several.
+Controllers = Union["Controller", Iterable["Controller"]]
+
 #: The report fields a row keeps (no arrays).
-ROW_KEYS = ("scenario", "controller", "duration_s", "payload_kg", "rmse_joint_rad", "rmse_position_m",
-            "max_abs_error_joint_rad", "max_abs_error_position_m", "takeover_time_s", "guard_counts",
-            "wall_time_s")
+ROW_KEYS = (
+    "scenario",
+    "controller",
+    "duration_s",
+    "payload_kg",
+    "rmse_joint_rad",
+    "rmse_position_m",
+    "max_abs_error_joint_rad",
+    "max_abs_error_position_m",
+    "takeover_time_s",
+    "guard_counts",
+    "wall_time_s",
+)
 
-#: The built-in controllers, in the order tables list them.
-ALL = ("pd", "pid", "pd-gravity", "computed-torque", "t1fnn", "slit2fnn")
+
+#: The built-in controllers that control alone, in the order tables list them.
+ALL = _native.CONTROLLERS
+
+#: The paper's experiments, by name.
+PRESETS = _native.PRESETS
 
 
-def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords):
+@overload
+def compare(
+    controllers: Controllers = ..., scenarios: Scenarios = ..., *, as_frame: Literal[False] = ..., **keywords: Any
+) -> List[Dict[str, Any]]: ...
+
+
+@overload
+def compare(
+    controllers: Controllers = ..., scenarios: Scenarios = ..., *, as_frame: Literal[True], **keywords: Any
+) -> Any: ...
+
+
+def compare(
+    controllers: Controllers = ALL,
+    scenarios: Scenarios = ("sim3",),
+    *,
+    as_frame: bool = False,
+    **keywords: Any,
+) -> Any:
     """Runs every controller on every scenario and returns one row (a dict of
     the report's figures) per run, scenario by scenario.
 
@@ -28,18 +69,22 @@ def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords)
     files, or one of them; the keywords (``duration``, ``payload``, ...)
     apply to every scenario.
     ``as_frame=True`` returns a pandas DataFrame (pandas must be
-    installed), one column per joint and axis.
+    installed), one column per joint and axis; otherwise a list of dicts.
     """
-    controllers, scenarios = _listed(controllers), _listed(scenarios)
-    for sc in scenarios:
+    listed_controllers, listed_scenarios = _listed(controllers), _listed(scenarios)
+    for sc in listed_scenarios:
         if not isinstance(sc, (str, dict, os.PathLike)):
-            raise TypeError(f"`scenarios` must be preset names, run descriptions (dicts) or files, got {_check.shown(sc)}")
+            raise TypeError(
+                f"`scenarios` must be preset names, run descriptions (dicts) or files, got {_check.shown(sc)}"
+            )
     rows = []
-    for sc in scenarios:
-        base = {"preset": sc} if isinstance(sc, str) and sc in ("sim1", "sim2", "sim3") else {"spec": sc}
-        for c in controllers:
-            r = _native.simulate(base.get("spec"), controller=c, **{k: v for k, v in base.items() if k != "spec"},
-                                 **keywords)
+    for sc in listed_scenarios:
+        preset = next((p for p in PRESETS if p == sc), None)
+        for c in listed_controllers:
+            if preset is not None:
+                r = _native.simulate(preset=preset, controller=c, **keywords)
+            else:
+                r = _native.simulate(sc, controller=c, **keywords)
             rows.append({k: r[k] for k in ROW_KEYS})
     if not as_frame:
         return rows
@@ -55,7 +100,7 @@ def compare(controllers=ALL, scenarios=("sim3",), *, as_frame=False, **keywords)
     return pd.DataFrame(flat)
 
 
-def _listed(value):
+def _listed(value: Any) -> List[Any]:
     """A list of what was given: one name, settings dict, file or controller
     object is a list of one."""
     if isinstance(value, (str, dict, os.PathLike)) or not isinstance(value, Iterable):
