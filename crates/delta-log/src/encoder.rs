@@ -1,12 +1,10 @@
 //! Turning samples into the log's messages, on the run's thread.
 
 use crate::cdr;
+use crate::errors::mcap_err;
 use crate::json_template::JsonTemplate;
 use crate::messages::{self, Event, Stamp, stamp};
-use crate::scene::Templates;
-use crate::scene::moving_points;
-use crate::scene::scene_numbers;
-use crate::writer::mcap_err;
+use crate::scene::{Templates, moving_points, scene_numbers};
 use delta_dyn::model::Delta;
 use delta_dyn::sim::Sample;
 use std::collections::VecDeque;

@@ -5,8 +5,10 @@
 pub mod cdr;
 pub mod compression;
 pub(crate) mod encoder;
+pub mod errors;
 pub mod inspect;
 pub(crate) mod json_template;
+pub mod log_options;
 pub(crate) mod mcap_tail;
 pub mod messages;
 pub mod metadata;
@@ -18,5 +20,6 @@ pub mod writer;
 
 pub use compression::LogCompression;
 pub use inspect::{Inspection, inspect, spec_from_log};
+pub use log_options::LogOptions;
 pub use metadata::{SPEC_KEY, run_metadata};
-pub use sink::{LogOptions, McapSink};
+pub use sink::McapSink;

@@ -2,17 +2,13 @@
 //! [`McapSink`](crate::sink::McapSink)), and the data section's CRC.
 
 use crate::compression::LogCompression;
-use crate::encoder::Encoded;
-use crate::encoder::Encoder;
-use crate::encoder::PATH_POSES;
-use crate::encoder::Topic;
+use crate::encoder::{Encoded, Encoder, PATH_POSES, Topic};
+use crate::errors::{already_finished, mcap_err};
+use crate::log_options::LogOptions;
 use crate::messages::{self};
 use crate::scene::Templates;
-use crate::schemas::TOPICS;
-use crate::schemas::schema;
+use crate::schemas::{TOPICS, schema};
 use crate::seek_buf::SeekBuf;
-use crate::sink::LogOptions;
-use crate::sink::already_finished;
 use delta_files::AtomicFile;
 use std::collections::{BTreeMap, VecDeque};
 use std::io::{Seek, Write};
@@ -28,48 +24,6 @@ pub(crate) struct McapWriter {
     pub(crate) seq: u32,
     /// Messages written per topic, in the order of [`TOPICS`].
     pub(crate) counts: [u64; TOPICS.len()],
-}
-
-/// An I/O or MCAP error as a one-line message (the operating system's
-/// reason included: `mcap`'s own text for an I/O error names none, so a
-/// full disk said only "I/O error from writing").
-pub fn mcap_err(e: impl Into<McapOrIo>) -> delta_dyn::Error {
-    let text = match e.into() {
-        McapOrIo::Io(io) => io.to_string(),
-        McapOrIo::Mcap(mcap::McapError::Io(io)) => io.to_string(),
-        McapOrIo::Mcap(other) => other.to_string(),
-        McapOrIo::Json(j) => j.to_string(),
-    };
-    delta_dyn::Error::Sink(format!("writing the MCAP log: {text}"))
-}
-
-/// What [`mcap_err`] takes.
-#[derive(Debug)]
-pub enum McapOrIo {
-    /// An error of the `mcap` crate.
-    Mcap(mcap::McapError),
-    /// An I/O error.
-    Io(std::io::Error),
-    /// A message that did not serialize.
-    Json(serde_json::Error),
-}
-
-impl From<serde_json::Error> for McapOrIo {
-    fn from(e: serde_json::Error) -> Self {
-        Self::Json(e)
-    }
-}
-
-impl From<mcap::McapError> for McapOrIo {
-    fn from(e: mcap::McapError) -> Self {
-        Self::Mcap(e)
-    }
-}
-
-impl From<std::io::Error> for McapOrIo {
-    fn from(e: std::io::Error) -> Self {
-        Self::Io(e)
-    }
 }
 
 impl McapWriter {
@@ -256,29 +210,4 @@ pub(crate) fn fill_data_section_crc<W: Write + Seek>(out: &mut SeekBuf<W>) -> st
         out.patch_held(data_end_at + DATA_END_HEAD.len() as u64, &crc.to_le_bytes())?;
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The writer's errors reach the user naming the log as given; a
-    /// file's own errors, which name it already, pass unchanged. (What a
-    /// full disk gives, checked by hand on a 1 MB tmpfs: `error:
-    /// /tmp/small/a.mcap: writing the MCAP log: No space left on device`;
-    /// `test_hostile.py` runs a write refused part-way.)
-    #[test]
-    fn a_logs_errors_name_its_path() {
-        let p = std::path::Path::new("runs/a.mcap");
-        let e = mcap_err(std::io::Error::other("disk full")).at_output(p);
-        assert_eq!(
-            e.to_string(),
-            "runs/a.mcap: writing the MCAP log: disk full"
-        );
-        let io = delta_dyn::Error::Io {
-            path: "runs/a.mcap".into(),
-            source: std::io::Error::other("denied"),
-        };
-        assert_eq!(io.at_output(p).to_string(), "runs/a.mcap: denied");
-    }
 }

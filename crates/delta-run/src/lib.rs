@@ -13,6 +13,7 @@
 
 pub mod compare;
 pub mod options;
+pub mod outcome;
 pub mod outputs;
 pub mod overrides;
 pub mod paper;

@@ -3,17 +3,17 @@
 //! token. Every output is checked and opened before the run starts, and
 //! appears at its path only when complete.
 
+pub use crate::outcome::{Learned, Outcome, Written};
 use crate::plots::write_plots;
 use delta_dyn::Error;
-use delta_dyn::control::{Controller, NetworkView};
-use delta_dyn::sim::{Cancel, Recorder, Report, Sink, Tee, ValidRun, WorkspaceChecks};
+use delta_dyn::control::Controller;
+use delta_dyn::sim::{Cancel, Recorder, Sink, Tee, ValidRun, WorkspaceChecks};
 use delta_files::AtomicFile;
 pub use delta_log::LogCompression;
 use delta_log::{LogOptions, McapSink};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-
-/// What to write besides the [`Report`] a run returns.
+/// What to write besides the [`Report`](delta_dyn::sim::Report) a run returns.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Outputs {
     /// An MCAP log (opens in Foxglove; stores the exact description).
@@ -38,60 +38,6 @@ pub struct Outputs {
 /// Samples kept for figures: one every 5 ms of simulated time (the figures
 /// are 1000 pixels wide; 8 s give 1600 points).
 const PLOT_PERIOD_S: f64 = 0.005;
-
-/// What a finished run wrote.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Written {
-    /// The log.
-    pub mcap: Option<PathBuf>,
-    /// The summary.
-    pub summary: Option<PathBuf>,
-    /// The figures.
-    pub plots: Vec<PathBuf>,
-}
-
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Outcome {
-    /// It ran to its end; its outputs are written.
-    Completed {
-        /// The result.
-        report: Box<Report>,
-        /// The files written.
-        written: Written,
-        /// The learning controller's networks at the start and the end,
-        /// if one ran.
-        learned: Option<Box<Learned>>,
-    },
-    /// It was cancelled at `at_s`; the log (if one was asked for) holds a
-    /// valid log of the run until then, nothing else was written.
-    Interrupted {
-        /// Simulation time of the first step not run, s.
-        at_s: f64,
-        /// The truncated log.
-        log: Option<PathBuf>,
-    },
-}
-
-impl Outcome {
-    /// The report of a completed run.
-    pub fn report(&self) -> Option<&Report> {
-        match self {
-            Outcome::Completed { report, .. } => Some(report),
-            Outcome::Interrupted { .. } => None,
-        }
-    }
-}
-
-/// What a learning controller learned: every joint's network at the start
-/// and at the end of the run.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Learned {
-    /// Before the first step (after sim 2's switch: as the network joins).
-    pub start: [NetworkView; 3],
-    /// After the last step.
-    pub end: [NetworkView; 3],
-}
 
 /// A run with its outputs opened: every path checked, temporary files
 /// created, before any simulation.

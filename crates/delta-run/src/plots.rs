@@ -3,7 +3,7 @@
 //! trajectory (Fig. 13). Text is drawn with DejaVu Sans, shipped in
 //! `assets/` with its licence, so no system font is needed.
 
-use crate::outputs::Learned;
+use crate::outcome::Learned;
 use delta_dyn::Error;
 use delta_dyn::sim::Sample;
 use delta_files::AtomicFile;

@@ -12,7 +12,10 @@
 #![no_std]
 
 mod retrofit;
-pub use retrofit::*;
+pub use retrofit::{
+    DRIVE_KD, DRIVE_KP, DRIVE_LIMIT, DriveOut, RETROFIT_STEPS, RetrofitLine, RetrofitLoop,
+    RetrofitRecord, run_retrofit,
+};
 
 use it2fnn::{Config, Output, Slit2fnn};
 

@@ -2,11 +2,9 @@
 
 use crate::config::Config;
 use crate::error::Error;
-use crate::firing::Layers;
-use crate::firing::infer;
-use crate::learning::{
-    CBounds, GuardStats, Kind, LearnInput, beta_sgn, fuzzify_for_learning, learn,
-};
+use crate::firing::{Layers, infer};
+use crate::kind::Kind;
+use crate::learning::{CBounds, GuardStats, LearnInput, beta_sgn, fuzzify_for_learning, learn};
 use crate::network::Params;
 use crate::real::Real;
 

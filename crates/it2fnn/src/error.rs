@@ -50,9 +50,9 @@ pub enum Error {
     #[error("snapshot of a {found:?} controller cannot be restored into a {expected:?} controller")]
     KindMismatch {
         /// The kind of the controller restored into.
-        expected: crate::learning::Kind,
+        expected: crate::kind::Kind,
         /// The kind recorded in the snapshot.
-        found: crate::learning::Kind,
+        found: crate::kind::Kind,
     },
     /// A learning step would have produced a non-finite parameter (inputs
     /// so large that the update overflowed). The step was rejected and the

@@ -207,7 +207,8 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
 mod tests {
     use super::Joints;
     use crate::controller::{Feedback, Slit2fnn};
-    use crate::learning::{GuardStats, Kind};
+    use crate::kind::Kind;
+    use crate::learning::GuardStats;
     use crate::real::Real;
     use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
 

@@ -1169,7 +1169,8 @@ fn packed<L: Lanes, F: Real, const I: usize, const J: usize>(
 #[cfg(test)]
 mod tests {
     use crate::controller::Slit2fnn;
-    use crate::learning::{GuardStats, Kind};
+    use crate::kind::Kind;
+    use crate::learning::GuardStats;
     use crate::real::Real;
     use crate::test_cases::{Rng, big, bits, config, every_guard_acted, params, wide};
 

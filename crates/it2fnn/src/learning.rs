@@ -5,6 +5,7 @@
 use crate::config::{Config, Guards};
 use crate::error::Error;
 use crate::firing::Layers;
+use crate::kind::Kind;
 use crate::membership::{RampRegion, TrapezoidIt2, mf_sign, ramp_in};
 use crate::network::Params;
 use crate::real::{Real, clamp_counted, clamp_finite, clamp_finite_sym, clamp_moved};
@@ -161,17 +162,6 @@ pub(crate) fn fuzzify_for_learning<F: Real, const N: usize>(
         out.dc[k] = [dc_lower, dc_upper];
     }
     out
-}
-
-/// Which network learns: type-2 (all of Eqs. 31–40) or its type-1
-/// counterpart (FOU collapsed: α stays 0, `c = c̄`, Eqs. 35–39 only).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Kind {
-    /// The interval type-2 network of the paper.
-    Type2,
-    /// The type-1 counterpart with the same laws on `c` and `f`.
-    Type1,
 }
 
 /// How often each MF guard acted in one learning step: local counters,

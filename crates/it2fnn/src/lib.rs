@@ -14,6 +14,7 @@ mod error;
 mod firing;
 mod grid;
 mod joints;
+mod kind;
 #[cfg(all(feature = "simd", target_arch = "x86_64"))]
 mod lanes;
 mod learning;
@@ -33,7 +34,8 @@ pub use error::Error;
 pub use firing::Layers;
 pub use grid::{MF_COUNTS, MfGrid, check_mf_grid, with_mf_grid};
 pub use joints::Joints;
-pub use learning::{GuardStats, Kind, c_rate, smooth_sign};
+pub use kind::Kind;
+pub use learning::{GuardStats, c_rate, smooth_sign};
 pub use membership::TrapezoidIt2;
 pub use network::Params;
 pub use real::Real;

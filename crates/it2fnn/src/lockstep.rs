@@ -27,11 +27,12 @@ use core::any::{Any, TypeId};
 use num_traits::{Float, One, Zero};
 
 use crate::controller::Slit2fnn;
+use crate::kind::Kind;
 use crate::lanes::{
     F32x4, F64x4, Lanes, Lanewise, MfCounts, MfLaws, Mfs, RampFactors, avx2, clamp_acted, fuzzify,
     learn_mf,
 };
-use crate::learning::{Kind, StepCounts};
+use crate::learning::StepCounts;
 use crate::membership::TrapezoidIt2;
 use crate::real::Real;
 

@@ -3,7 +3,8 @@
 
 use crate::config::{Config, Guards};
 use crate::controller::Snapshot;
-use crate::learning::{GuardStats, Kind};
+use crate::kind::Kind;
+use crate::learning::GuardStats;
 use crate::membership::TrapezoidIt2;
 use crate::network::Params;
 use crate::real::Real;

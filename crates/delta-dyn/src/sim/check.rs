@@ -106,3 +106,23 @@ pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
     }
     s.controller.validate()
 }
+
+impl RunSpec {
+    /// The checks of [`validate`](Self::validate) that do not walk the
+    /// reference: every parameter's range, the step counts and the robot's
+    /// parameters. Microseconds, where `validate` walks every step: a sweep
+    /// checks the values of its axes with it before running any.
+    ///
+    /// ```
+    /// use delta_dyn::sim::RunSpec;
+    ///
+    /// let spec = RunSpec { payload_kg: -1.0, ..RunSpec::default() };
+    /// let e = spec.check_parameters().unwrap_err();
+    /// assert!(e.to_string().contains("`payload_kg` = -1"), "{e}");
+    /// assert!(RunSpec::default().check_parameters().is_ok());
+    /// ```
+    pub fn check_parameters(&self) -> Result<(), Error> {
+        crate::sim::check::check_spec(self)?;
+        crate::model::kinematics::Delta::new(self.robot.clone()).map(drop)
+    }
+}

@@ -11,6 +11,7 @@ pub(crate) mod drive;
 pub(crate) mod metrics;
 pub(crate) mod noise;
 pub(crate) mod report;
+pub(crate) mod run;
 pub(crate) mod sink;
 pub(crate) mod spec;
 pub(crate) mod stepper;

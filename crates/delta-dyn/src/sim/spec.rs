@@ -10,7 +10,6 @@ use crate::model::params::DeltaParams;
 use crate::reference::spec::TrajectorySpec;
 use crate::sim::actuator::Actuator;
 use crate::sim::drive::Drive;
-use crate::sim::valid::ValidRun;
 use serde::{Deserialize, Serialize};
 
 /// Something that happens during a run.
@@ -121,7 +120,7 @@ impl std::str::FromStr for Preset {
 /// the helix without payload with SLIT2FNN); the paper's experiments are
 /// [`RunSpec::preset`]. TOML and JSON round-trip exactly. A `RunSpec` is
 /// only data: [`validate`](Self::validate) checks it, once, into a
-/// [`ValidRun`], which cannot be changed afterwards.
+/// [`ValidRun`](crate::sim::ValidRun), which cannot be changed afterwards.
 ///
 /// ```
 /// use delta_dyn::control::ControllerKind;
@@ -275,30 +274,6 @@ impl RunSpec {
         if let Some(m) = self.controller.model_mass_scale_mut() {
             *m /= factor;
         }
-    }
-
-    /// Checks every field, the robot, the controller's settings and that
-    /// the trajectory stays in the workspace: the one validation of a run.
-    pub fn validate(self) -> Result<ValidRun, Error> {
-        ValidRun::new(self)
-    }
-
-    /// The checks of [`validate`](Self::validate) that do not walk the
-    /// reference: every parameter's range, the step counts and the robot's
-    /// parameters. Microseconds, where `validate` walks every step: a sweep
-    /// checks the values of its axes with it before running any.
-    ///
-    /// ```
-    /// use delta_dyn::sim::RunSpec;
-    ///
-    /// let spec = RunSpec { payload_kg: -1.0, ..RunSpec::default() };
-    /// let e = spec.check_parameters().unwrap_err();
-    /// assert!(e.to_string().contains("`payload_kg` = -1"), "{e}");
-    /// assert!(RunSpec::default().check_parameters().is_ok());
-    /// ```
-    pub fn check_parameters(&self) -> Result<(), Error> {
-        crate::sim::check::check_spec(self)?;
-        crate::model::kinematics::Delta::new(self.robot.clone()).map(drop)
     }
 
     /// Parses TOML (missing keys take their defaults; unknown keys are
