@@ -300,7 +300,7 @@ impl<F: Real, const I: usize, const J: usize> Slit2fnn<F, I, J> {
         #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         {
             let dde = self.dde(de, dt);
-            if let Some(tau_nn) = crate::lanes::try_step(
+            if let Some(tau_nn) = crate::packed::try_step(
                 &mut self.params,
                 &mut self.stats,
                 &self.config,

@@ -16,12 +16,16 @@ mod grid;
 mod joints;
 mod kind;
 #[cfg(all(feature = "simd", target_arch = "x86_64"))]
+mod lane_laws;
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
 mod lanes;
 mod learning;
 #[cfg(all(feature = "simd", target_arch = "x86_64"))]
 mod lockstep;
 pub mod membership;
 mod network;
+#[cfg(all(feature = "simd", target_arch = "x86_64"))]
+mod packed;
 mod real;
 #[cfg(feature = "serde")]
 mod serde_arrays;

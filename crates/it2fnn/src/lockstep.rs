@@ -28,12 +28,13 @@ use num_traits::{Float, One, Zero};
 
 use crate::controller::Slit2fnn;
 use crate::kind::Kind;
-use crate::lanes::{
-    F32x4, F64x4, Lanes, Lanewise, MfCounts, MfLaws, Mfs, RampFactors, avx2, clamp_acted, fuzzify,
-    learn_mf,
+use crate::lane_laws::{
+    Lanewise, MfCounts, MfLaws, Mfs, RampFactors, clamp_acted, fuzzify, learn_mf,
 };
+use crate::lanes::{F32x4, F64x4, Lanes};
 use crate::learning::StepCounts;
 use crate::membership::TrapezoidIt2;
+use crate::packed::avx2;
 use crate::real::Real;
 
 /// What one joint gives the step: `[e, ė, τ_fb]` (rad, rad/s, N·m).
@@ -236,7 +237,7 @@ fn packed<L: Lanes, F: Real, const I: usize, const J: usize, const N: usize>(
 }
 
 /// The step as `V3::vectorize` runs it, with AVX2 enabled (see
-/// `lanes::Step`).
+/// `packed::Step`).
 struct Step<'a, L: Lanes, const I: usize, const J: usize, const N: usize> {
     l: L,
     joints: &'a mut [Slit2fnn<L::F, I, J>; N],
