@@ -114,6 +114,11 @@ impl AtomicFile {
         Self::open(path, true)
     }
 
+    // Long on purpose: what an output is (a regular file, a link to one,
+
+    // a FIFO or device, a folder, nothing yet) decides how it is opened, in
+
+    // one match that a reader checks case by case.
     fn open(path: &Path, seekable: bool) -> Result<Self, Error> {
         // What the path is, links followed by the kernel (which also
         // follows /proc's links such as /dev/stdout → pipe:[…]).

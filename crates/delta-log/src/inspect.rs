@@ -58,6 +58,8 @@ pub fn inspect(file: &Path) -> Result<Inspection, Error> {
 }
 
 /// As [`inspect`], for a log in memory named `name` in messages.
+// Long on purpose: the log's checks in the order a reader meets them
+// (magic, footer, summary, CRC, records), each refusing a damaged log.
 pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     let name = name.to_string();
     // What the checks before `mcap` reads anything find.
@@ -312,6 +314,9 @@ impl<'a> Body<'a> {
     }
 }
 
+// Long on purpose: one pass over the records, one arm a record kind,
+
+// each bounded against a hostile log.
 fn records(mut b: &[u8], top: bool) -> Result<(), String> {
     while !b.is_empty() {
         if b.len() < 9 {

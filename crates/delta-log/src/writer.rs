@@ -29,6 +29,8 @@ pub(crate) struct McapWriter {
 impl McapWriter {
     /// The file with its header, schemas, channels and metadata written,
     /// and the encoder of its messages.
+    // Long on purpose: the file's header, schemas, channels and metadata in
+    // the order the MCAP file holds them.
     pub(crate) fn create(
         path: &std::path::Path,
         options: LogOptions,

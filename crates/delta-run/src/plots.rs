@@ -213,6 +213,8 @@ fn membership_plot(p: &Path, title: &str, learned: &Learned) -> Result<(), Error
 /// Writes the figures into `dir` (which must exist), each complete or not
 /// at all, and returns their paths; with `learned`, the membership
 /// functions at the start and the end too.
+// Long on purpose: the figures in the paper's order (Figs. 7–13), one
+// block each.
 pub fn write_plots(
     dir: &Path,
     samples: &[Sample],

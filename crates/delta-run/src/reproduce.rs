@@ -64,6 +64,8 @@ pub fn run_label(sim: Preset, controller: &str) -> String {
 /// `out` when given (created if missing). `None` when cancelled: the runs
 /// finished before are written, the interrupted one's log is valid and
 /// truncated.
+// Long on purpose: the paper's runs and its two tables in the order the
+// paper gives them.
 pub fn reproduce(
     robot: &DeltaParams,
     out: Option<&Path>,

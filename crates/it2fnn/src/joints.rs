@@ -237,6 +237,8 @@ mod tests {
     /// networks and inputs from 1e-6 to overflow, with frozen joints,
     /// saturated actuators and refused inputs now and then; and the
     /// lockstep itself ran, refused, and every guard acted in it.
+    // Long on purpose: one property test walking every guard, the lockstep
+    // and its refusals in turn.
     fn joints_are_their_joints<F: Real, const I: usize, const J: usize, const N: usize>(
         cases: u32,
     ) {

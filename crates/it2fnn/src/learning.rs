@@ -410,6 +410,8 @@ pub(crate) fn learn<F: Real, const I: usize, const J: usize>(
 
 /// [`learn`] for a network of kind `TYPE2` (`true` for [`Kind::Type2`]).
 #[inline(always)]
+// One function on purpose: Eqs. 31–40 in the paper's order, on the hot
+// path (one inlined body, no calls between the laws).
 fn learn_as<F: Real, const I: usize, const J: usize, const TYPE2: bool>(
     params: &mut Params<F, I, J>,
     layers: &Layers<F, I, J>,

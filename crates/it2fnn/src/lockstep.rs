@@ -433,6 +433,9 @@ fn gather<L: Lanes, const N: usize>(x: &[JointInput<L::F>; N], l: L) -> [L::V; 3
 /// The joints' step: `learning_step` of each, a joint a lane.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
+// One function on purpose (195 lines): the joints' whole learning step
+// in lockstep, so that every lane stays in registers from the MFs to the
+// consequents in one inlined body.
 fn step<L: Lanes, const I: usize, const J: usize, const N: usize>(
     l: L,
     js: &mut [Slit2fnn<L::F, I, J>; N],

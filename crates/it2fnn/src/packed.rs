@@ -511,6 +511,8 @@ mod tests {
     /// The packed step against the scalar one, bit for bit, over random
     /// configurations, networks and inputs from 1e-6 to far beyond their
     /// MFs (and to overflow), with every guard and refusal made to act.
+    // Long on purpose: one bit-for-bit comparison over every grid, guard
+    // and refusal.
     fn packed_is_scalar<F: Real, const I: usize, const J: usize>(cases: u32) {
         if !std::is_x86_feature_detected!("avx2") {
             eprintln!("no AVX2 here: the packed step never runs");

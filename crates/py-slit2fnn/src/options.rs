@@ -16,6 +16,8 @@ use pyo3::types::{PyDict, PyList, PyString};
 
 /// A keyword's value as its option takes it (`None`: the value is one of
 /// the caller's Python objects, kept in `user`).
+// Long on purpose: one arm a kind of value, each the Python forms that
+// kind takes; nothing here names an option.
 fn value_of(
     o: &RunOption,
     key: &str,

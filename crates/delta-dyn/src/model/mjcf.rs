@@ -83,6 +83,8 @@ impl Delta {
     /// assert!(xml.contains(r#"<body name="payload""#));
     /// # Ok::<(), delta_dyn::Error>(())
     /// ```
+    // One function on purpose (190 lines): the model's XML in document
+    // order, read top to bottom like the file it writes.
     pub fn to_mjcf(&self, payload_kg: f64) -> Result<String, Error> {
         check_payload("payload_kg", payload_kg)?;
         let p = self.params();

@@ -101,6 +101,8 @@ pub const HOME: [f64; 3] = [0.0, 0.0, -0.6769];
 impl DeltaParams {
     /// Checks every field; the home must also be reachable, which
     /// [`Delta::new`](crate::model::kinematics::Delta::new) checks.
+    // Long on purpose: one check a field, in the fields' order, each naming
+    // the field and its range.
     pub fn validate(&self) -> Result<(), Error> {
         let pos = "(0, inf)";
         let nonneg = "[0, inf)";

@@ -19,6 +19,8 @@ pub const MAX_PLANT_STEPS: f64 = 1e9;
 pub const MAX_SUBSTEPS: u32 = 1000;
 
 /// Every check of a run description, in one place.
+// Long on purpose: one check a field of the description, in its order;
+// the one place they are all made.
 pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
     check("duration_s", s.duration_s, s.duration_s > 0.0, "(0, inf) s")?;
     check(

@@ -149,6 +149,8 @@ fn ramp_v(n: V, c: V, b: V, tol: f64, count: &mut [u64; L]) -> (V, V) {
 // clone with the features and a check that picks it, and its `unsafe` call
 // stays inside that crate (this workspace forbids its own).
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+// One function on purpose: the measured step, whole, as the controller's
+// step is one function.
 fn step_soa(s: &mut Soa, cfg: &Config<f64>, bounds: &[[f64; 2]; 4], e: V, de: V, dt: f64) -> V {
     let tau_pd = ad(ml(sp(cfg.kp), e), ml(sp(cfg.kd), de));
     let b = ml(sp(cfg.beta), dv(tau_pd, ad(ab(tau_pd), sp(cfg.delta))));

@@ -81,6 +81,7 @@ fn report(t0: Instant, n: usize) {
     );
 }
 
+// Long on purpose: one arm a workload the docs measure.
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(work), Some(n)) = (
