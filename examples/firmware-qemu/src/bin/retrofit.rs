@@ -81,7 +81,6 @@ fn main() -> ! {
     exit_with(body())
 }
 
-
 // Long on purpose: the interrupt's body as the firmware runs it, read
 
 // top to bottom (measure, drive, learn, command, record).
