@@ -82,7 +82,6 @@ fn main() -> ! {
 }
 
 // Long on purpose: the interrupt's body as the firmware runs it, read
-
 // top to bottom (measure, drive, learn, command, record).
 fn body() -> Result<(), Error> {
     let mut cp = cortex_m::Peripherals::take().ok_or(Error::Peripherals)?;
