@@ -16,10 +16,8 @@ pub(crate) const PATH_POSES: usize = 500;
 pub(crate) const POSE_JSON_BYTES: usize = 160;
 
 /// Turns samples into the log's messages, on the run's thread, so that
-/// the writer thread only writes. Measured on sim 3 logged at 1 kHz
-/// (`docs/PERFORMANCE.md`): about 105 M instructions on the run's thread
-/// (77.5 M of them the simulation) and 81 M on the writer's, where the
-/// writer alone took 121 M when it also serialized.
+/// the writer thread only writes: the two threads then share the work
+/// (`docs/PERFORMANCE.md` gives each one's share).
 ///
 /// The numeric channels are written in CDR ([`crate::cdr`]) and copied
 /// into the batch; the others are serialized straight from typed structs

@@ -4,21 +4,18 @@
 //! `mcap::Writer` asks its sink for the stream position around every chunk
 //! record and message index (about 200 times in a sim-3 log), and
 //! [`std::io::BufWriter`]'s `Seek` flushes its buffer and makes an `lseek`
-//! system call for each of them, even for `SeekFrom::Current(0)`. Measured
-//! on sim 3 (`strace -c`): 1,285 `write` and 210 `lseek` calls a run with
-//! an 8 KiB `BufWriter`, 154 and 210 with a 1 MiB one, 32 and 23 with a
-//! version of this one that flushed at every seek, 19 and 3 with this
-//! one. [`SeekBuf`] answers position queries from its own count, and a
+//! system call for each of them, even for `SeekFrom::Current(0)`, so that
+//! the file sees hundreds of small writes and seeks a log. [`SeekBuf`]
+//! answers position queries from its own count, and a
 //! seek back into what it still holds (the writer fills in each chunk's
 //! header so, once the chunk is written) in memory: the file sees appends
 //! only.
 //!
 //! So the bytes it hands to the file are final, and it hashes them as
 //! they go: [`crc_of_prefix`](SeekBuf::crc_of_prefix) is the CRC-32 of the
-//! stream's first bytes, from one pass over large buffers. The `mcap`
-//! crate's own CRCs hash each of the seven pieces of every message record:
-//! with them, the writer thread of a logged sim 3 run is 81 M instructions,
-//! with these 57 M (`docs/PERFORMANCE.md`).
+//! stream's first bytes, from one pass over large buffers (the `mcap`
+//! crate's own CRCs hash each of the seven pieces of every message
+//! record).
 
 use std::io::{self, Seek, SeekFrom, Write};
 

@@ -50,16 +50,15 @@ impl McapWriter {
                 LogCompression::Lz4 => Some(mcap::Compression::Lz4),
                 LogCompression::Zstd => Some(mcap::Compression::Zstd),
             })
-            // Level 1 (zstd) on the writer thread: measured on sim 3
-            // against the crate's default (level 3 on a pool of
-            // compression threads), as fast on wall time, a smaller file,
-            // and no extra threads per log for sweeps that log every run.
+            // Level 1 (zstd) on the writer thread, not the crate's default
+            // (level 3 on a pool of compression threads): as fast, a
+            // smaller file, and no extra threads per log for sweeps that
+            // log every run.
             .compression_level(1)
             .compression_threads(0)
             // The CRCs are `SeekBuf`'s: the crate's hash each piece it
-            // writes, seven a message record (a logged sim 3 run's writer
-            // thread: 81 M instructions with them, 57 M with these,
-            // docs/PERFORMANCE.md). The data section's CRC,
+            // writes, seven a message record, where `SeekBuf` hashes large
+            // buffers in one pass. The data section's CRC,
             // filled in by `finish`, covers every chunk's bytes (`inspect`
             // checks it: a flipped byte is found); the chunks' own are 0,
             // the MCAP specification's "not computed". (The crate's data

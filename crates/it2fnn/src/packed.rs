@@ -209,8 +209,8 @@ fn consequents<L: Lanes, const R: usize, const K: usize>(
         for v in &mut f_new {
             let mut a = x.arr(*v);
             for v in a.iter_mut().take(K) {
-                // `clamp_finite_sym` by its parts: called here, it cost the
-                // common path 2 to 4 instructions (f32 2 x 2 445 -> 449).
+                // `clamp_finite_sym` by its parts, so that the common path
+                // (nothing to clamp) stays without its call.
                 if !v.is_finite() {
                     return None;
                 }

@@ -47,9 +47,8 @@ use nalgebra::Vector3;
 const FLOOR: f64 = 1e-9;
 
 /// MuJoCo's timestep in the export, s: the default control period with
-/// RK4, as the simulator here integrates. (Measured on sim 1 with PD: RK4
-/// at 0.25 ms, or MuJoCo's `implicitfast` at 1 ms, change the joint RMSE
-/// by less than 2e-5 of itself.)
+/// RK4, as the simulator here integrates (a finer step, or MuJoCo's
+/// `implicitfast`, leaves the joint errors of interest as they are).
 pub const MJCF_TIMESTEP_S: f64 = 1e-3;
 
 /// An `f64` as MJCF text: the shortest decimal that reads back to the same

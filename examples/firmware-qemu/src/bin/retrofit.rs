@@ -3,8 +3,9 @@
 //! drive's PD, adds SLIT2FNN's torque (learning from the drive's command,
 //! frozen while the drive saturated) and commands the actuators; between
 //! interrupts the main thread moves the emulated plants and prints the
-//! record. Measured: instructions per interrupt (SysTick under `-icount`),
-//! the stack the interrupt uses (painting), overruns.
+//! record. It prints what the host's test checks: the instructions of
+//! each interrupt (SysTick under `-icount`), the stack the interrupt uses
+//! (painting) and the overruns.
 #![no_std]
 #![no_main]
 
