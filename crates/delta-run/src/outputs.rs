@@ -57,6 +57,11 @@ impl std::fmt::Debug for Job {
 }
 
 impl Job {
+    /// The control steps of its run.
+    pub fn steps(&self) -> usize {
+        self.run.steps()
+    }
+
     /// Checks `outputs` and opens them for `run`: the log rate, that no two
     /// outputs share a path, the folders; creates the plot folder and the
     /// temporary files. Nothing is simulated yet.

@@ -2,11 +2,11 @@
 //! the run path's options (`crate::options`), the run made by `delta_run`
 //! (the CLI's path), returned as numpy arrays plus the report.
 
-use crate::arrays::arrays;
+use crate::arrays::Columns;
 use crate::convert::{from_json, value_error};
 use crate::options::{parse, run_error};
 use crate::user::User;
-use delta_dyn::sim::{Cancel, Recorder, RunSpec};
+use delta_dyn::sim::{Cancel, RunSpec};
 use delta_run::options::Command;
 use delta_run::outputs::{Job, Outcome, Outputs};
 use pyo3::prelude::*;
@@ -110,7 +110,7 @@ pub(crate) fn simulate<'py>(
     }
     .map_err(raised)?;
     let job = Job::new(valid, &outputs).map_err(|e| run_error(e, &over))?;
-    let mut rec = Recorder::new();
+    let mut rec = Columns::with_capacity(job.steps());
     // With Python code in the loop, the loop runs here with the GIL held
     // (the code looks for Ctrl-C itself); otherwise on a worker thread with
     // the GIL released.
@@ -145,7 +145,7 @@ pub(crate) fn simulate<'py>(
         d.set_item("network_start", json(&l.start)?)?;
         d.set_item("network_end", json(&l.end)?)?;
     }
-    arrays(py, &d, &rec.samples)?;
+    rec.into_arrays(py, &d)?;
     Ok(d)
 }
 

@@ -30,7 +30,7 @@ pub struct ValidRun {
     trajectory: Arc<dyn Trajectory>,
     /// The joint reference at every control step, from the workspace
     /// check (runs of at most [`MAX_KEPT_REFERENCES`] steps).
-    references: Option<Arc<[JointRef]>>,
+    references: Option<Arc<Vec<JointRef>>>,
 }
 
 impl core::fmt::Debug for ValidRun {
@@ -88,7 +88,7 @@ impl ValidRun {
         let steps = (spec.duration_s / spec.dt_s).round();
         let references = if every == spec.dt_s && steps <= MAX_KEPT_REFERENCES as f64 {
             let r = workspace_references(&robot, trajectory.as_ref(), spec.duration_s, every)?;
-            Some(r.into())
+            Some(Arc::new(r))
         } else {
             check_workspace(&robot, trajectory.as_ref(), spec.duration_s, every)?;
             None

@@ -16,7 +16,7 @@
 use delta_dyn::Vector3;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::model::{Delta, DeltaParams, Integrator, State};
-use delta_dyn::sim::{Cancel, NullSink, Preset, Recorder, RunSpec};
+use delta_dyn::sim::{Cancel, NullSink, Preset, Recorder, RunSpec, Sample, Sink};
 use delta_run::outputs::Outputs;
 use it2fnn::Real;
 use std::hint::black_box;
@@ -118,6 +118,51 @@ fn main() {
                 } else {
                     black_box(Integrator::Rk4.step(&robot, s, tau, 0.0, 1e-3).ok());
                 }
+            }
+            report(t0, n);
+        }
+        // The validation alone of sim 1 or sim 3 (its workspace walk
+        // included), and the run of a validated description alone (no
+        // samples kept): the two halves of a run's cost.
+        "validate-sim1" | "validate-sim3" => {
+            let p = if work == "validate-sim1" {
+                Preset::Sim1
+            } else {
+                Preset::Sim3
+            };
+            let t0 = Instant::now();
+            for _ in 0..n {
+                black_box(RunSpec::preset(p).validate().expect("preset"));
+            }
+            report(t0, n);
+        }
+        // Sim 1 with a sink that reads the learning state and keeps
+        // nothing: what computing the learning telemetry costs a run.
+        "run-sim1-learning" => {
+            struct Reads;
+            impl Sink for Reads {
+                fn record(&mut self, s: &Sample) -> Result<(), delta_dyn::Error> {
+                    black_box(s.learning);
+                    Ok(())
+                }
+            }
+            let run = sim(Preset::Sim1, false);
+            let t0 = Instant::now();
+            for _ in 0..n {
+                black_box(run.run(&mut Reads, &cancel).expect("runs"));
+            }
+            report(t0, n);
+        }
+        "run-sim1" | "run-sim3" => {
+            let p = if work == "run-sim1" {
+                Preset::Sim1
+            } else {
+                Preset::Sim3
+            };
+            let run = sim(p, false);
+            let t0 = Instant::now();
+            for _ in 0..n {
+                black_box(run.run(&mut NullSink, &cancel).expect("runs"));
             }
             report(t0, n);
         }
