@@ -3,7 +3,7 @@
 In rounds, in turns, each side on the same CPU:
 
 - core: the run of a validated description with no sink (``perf_probe
-  run-simN``) and the validation alone (``perf_probe validate-simN``), the
+  sim1`` / ``sim3-run``) and the validation alone (``perf_probe validate-simN``), the
   two halves of what ``delta-cli run`` and ``slit2fnn.simulate`` do;
 - ``delta-cli run --preset simN``: the ``wall_time_s`` it reports (the run
   alone, as it should be: its validation is before the clock starts);
@@ -15,8 +15,9 @@ process that has forked pays copy-on-write faults on its heap afterwards,
 which would burden whichever side ran in the parent).
 
 Prints the medians and, per round, the ratios python / (core run +
-validation) and delta-cli's wall_time_s / core run; the table gives the
-median ratio of the rounds and its range. A benchmark, not a test: run it
+validation) (for a process's first call too, which grows the heap for its
+arrays) and delta-cli's wall_time_s / core run, each as the median ratio
+of the rounds and its range. A benchmark, not a test: run it
 by hand (``docs/PERFORMANCE.md``)::
 
     cargo build --release -p delta-cli -p slit2fnn-tools
@@ -36,6 +37,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[3]
 RELEASE = ROOT / "target" / "release"
+#: perf_probe's workload for the run alone of each preset.
+RUN = {"sim1": "sim1", "sim3": "sim3-run"}
 
 
 def probe(work: str, n: int) -> float:
@@ -47,7 +50,7 @@ def probe(work: str, n: int) -> float:
 def cli_wall(preset: str, n: int, tmp: str) -> float:
     """The median wall_time_s (ms) `delta-cli run` reports over n runs."""
     summary = os.path.join(tmp, "s.json")
-    walls = []
+    walls: list[float] = []
     for _ in range(n):
         if os.path.exists(summary):
             os.remove(summary)
@@ -57,35 +60,42 @@ def cli_wall(preset: str, n: int, tmp: str) -> float:
             capture_output=True,
         )
         with open(summary, encoding="utf-8") as f:
-            walls.append(json.load(f)["wall_time_s"] * 1e3)
+            walls.append(float(json.load(f)["wall_time_s"]) * 1e3)
     return statistics.median(walls)
 
 
-#: The Python side, in a process of its own as the probe's: n calls after
-#: one to load the module's lazy parts, the median printed in ms.
+#: The Python side, in a process of its own as the probe's: the first call
+#: of the process timed alone, then n calls after four more (a process's
+#: first calls grow its heap for the arrays: page faults a later call does
+#: not pay), their median; both in ms.
 PYTHON_SIDE = """
 import statistics, sys, time
 import slit2fnn
 preset, n = sys.argv[1], int(sys.argv[2])
-slit2fnn.simulate(preset=preset, duration=0.1)
+t0 = time.perf_counter()
+slit2fnn.simulate(preset=preset)
+first = (time.perf_counter() - t0) * 1e3
+for _ in range(4):
+    slit2fnn.simulate(preset=preset)
 times = []
 for _ in range(n):
     t0 = time.perf_counter()
     r = slit2fnn.simulate(preset=preset)
     times.append((time.perf_counter() - t0) * 1e3)
     assert r["q"].shape[0] > 0
-print(statistics.median(times))
+print(first, statistics.median(times))
 """
 
 
-def python_call(preset: str, n: int) -> float:
-    """The median wall time (ms) of `slit2fnn.simulate(preset=...)` over n
-    calls, in a fresh process (as each side is: none measures in a process
-    that forked the others)."""
+def python_call(preset: str, n: int) -> tuple[float, float]:
+    """The wall times (ms) of `slit2fnn.simulate(preset=...)`: a process's
+    first call, and the median of n later calls, in a fresh process (as
+    each side is: none measures in a process that forked the others)."""
     out = subprocess.run(
         [sys.executable, "-c", PYTHON_SIDE, preset, str(n)], check=True, capture_output=True, text=True
     )
-    return float(out.stdout.split()[-1])
+    first, later = out.stdout.split()[-2:]
+    return float(first), float(later)
 
 
 def main() -> None:
@@ -97,33 +107,40 @@ def main() -> None:
     os.sched_setaffinity(0, {cpu})  # the processes it starts run there
     with tempfile.TemporaryDirectory() as tmp:
         for preset in ("sim1", "sim3"):
-            rows: dict[str, list[float]] = {"run": [], "validate": [], "cli": [], "python": []}
-            py_ratio, cli_ratio = [], []
+            rows: dict[str, list[float]] = {"run": [], "validate": [], "cli": [], "python": [], "first": []}
+            py_ratio, first_ratio, cli_ratio = [], [], []
             for k in range(a.rounds):
-                sides = [
-                    ("run", lambda preset=preset: probe(f"run-{preset}", a.per_round)),
-                    ("validate", lambda preset=preset: probe(f"validate-{preset}", a.per_round)),
-                    ("cli", lambda preset=preset: cli_wall(preset, a.per_round, tmp)),
-                    ("python", lambda preset=preset: python_call(preset, a.per_round)),
-                ]
+                order = ["run", "validate", "cli", "python"]
                 if k % 2:
-                    sides.reverse()
-                got = {name: f() for name, f in sides}
-                for name, v in got.items():
-                    rows[name].append(v)
-                py_ratio.append(got["python"] / (got["run"] + got["validate"]))
+                    order.reverse()
+                got: dict[str, float] = {}
+                for name in order:
+                    if name == "python":
+                        got["first"], got["python"] = python_call(preset, a.per_round)
+                    elif name == "cli":
+                        got["cli"] = cli_wall(preset, a.per_round, tmp)
+                    else:
+                        got[name] = probe(RUN[preset] if name == "run" else f"validate-{preset}", a.per_round)
+                for name, x in got.items():
+                    rows[name].append(x)
+                core = got["run"] + got["validate"]
+                py_ratio.append(got["python"] / core)
+                first_ratio.append(got["first"] / core)
                 cli_ratio.append(got["cli"] / got["run"])
             med = {k: statistics.median(v) for k, v in rows.items()}
+
+            def band(r: list[float]) -> str:
+                return f"{statistics.median(r):.3f} ({min(r):.3f}-{max(r):.3f})"
+
             print(
                 f"{preset}: core run {med['run']:.2f} ms, validation {med['validate']:.2f} ms, "
                 f"delta-cli wall_time_s {med['cli']:.2f} ms, slit2fnn.simulate {med['python']:.2f} ms "
-                f"(medians of {a.rounds} rounds of {a.per_round}, CPU {cpu})"
+                f"(a process's first call {med['first']:.2f} ms; medians of {a.rounds} rounds of "
+                f"{a.per_round}, CPU {cpu})"
             )
             print(
-                f"  simulate / (run + validation): {statistics.median(py_ratio):.3f} "
-                f"({min(py_ratio):.3f}-{max(py_ratio):.3f}); "
-                f"delta-cli wall_time_s / run: {statistics.median(cli_ratio):.3f} "
-                f"({min(cli_ratio):.3f}-{max(cli_ratio):.3f})"
+                f"  simulate / (run + validation): {band(py_ratio)}; the first call's: {band(first_ratio)}; "
+                f"delta-cli wall_time_s / run: {band(cli_ratio)}"
             )
 
 

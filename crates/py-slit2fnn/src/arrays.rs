@@ -1,15 +1,15 @@
 //! A run's samples as numpy arrays over time, for `simulate`'s result:
-//! the run writes each sample's values straight into the arrays' columns
-//! (reserved for the whole run), which then become numpy arrays without a
-//! copy.
+//! the run writes each sample's values straight into the columns of one
+//! block (reserved for the whole run), which becomes one numpy array
+//! without a copy, each result array a view of it.
 
 use crate::convert::value_error;
 use delta_dyn::Error;
 use delta_dyn::sim::{Sample, Sink};
 use numpy::IntoPyArray;
-use numpy::ndarray::{Array1, Array2};
+use numpy::ndarray::Array1;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PySlice};
 
 /// The arrays of three values a step, in the order `record` fills them:
 /// the sample's vectors.
@@ -28,38 +28,86 @@ const LEARNING: [&str; 5] = [
     "learning_guards",
 ];
 
-/// A sink that keeps the values `simulate` returns, in columns.
+/// Columns a row: `t`, `payload`, then three a step for each vector and
+/// each learning value.
+const WIDTH: usize = 2 + 3 * (VECTORS.len() + LEARNING.len());
+
+/// A sink that keeps the values `simulate` returns, in columns of one
+/// block: `t`, `payload`, then each of `VECTORS` and `LEARNING` (three
+/// values a row), each column `cap` rows long.
+///
+/// One block, not a vector a column: freed, a block of a run's size raises
+/// the allocator's thresholds (glibc's grow with the largest block freed)
+/// so the next run's block comes from memory the process already holds,
+/// where sixteen columns of 64–190 kB each were handed back to the system
+/// and faulted in again on every call (600 page faults a sim-1 run).
 pub(crate) struct Columns {
-    t: Vec<f64>,
-    payload: Vec<f64>,
-    vectors: [Vec<f64>; 9],
-    learning: [Vec<f64>; 5],
+    cap: usize,
+    len: usize,
+    block: Vec<f64>,
 }
 
 impl Columns {
-    /// Columns for a run of `steps` control steps.
+    /// Columns for a run of `steps` control steps, a sample each.
     pub(crate) fn with_capacity(steps: usize) -> Self {
+        let cap = steps.max(1);
         Self {
-            t: Vec::with_capacity(steps),
-            payload: Vec::with_capacity(steps),
-            vectors: std::array::from_fn(|_| Vec::with_capacity(3 * steps)),
-            learning: std::array::from_fn(|_| Vec::with_capacity(3 * steps)),
+            cap,
+            len: 0,
+            block: vec![0.0; WIDTH * cap],
         }
+    }
+
+    /// Where column `k` (0 `t`, 1 `payload`, then three-wide ones) starts.
+    fn start(&self, k: usize) -> usize {
+        if k < 2 {
+            k * self.cap
+        } else {
+            (2 + 3 * (k - 2)) * self.cap
+        }
+    }
+
+    /// Twice the rows, the values kept (a run longer than announced).
+    fn grow(&mut self) {
+        let mut bigger = Self {
+            cap: 2 * self.cap.max(1),
+            len: self.len,
+            block: vec![0.0; WIDTH * 2 * self.cap.max(1)],
+        };
+        for k in 0..2 + VECTORS.len() + LEARNING.len() {
+            let w = if k < 2 { 1 } else { 3 };
+            let (from, to) = (self.start(k), bigger.start(k));
+            bigger.block[to..to + w * self.len]
+                .copy_from_slice(&self.block[from..from + w * self.len]);
+        }
+        *self = bigger;
     }
 
     /// Sets the arrays in `d`: `t` (N,), `q`, `q_ref`, `qd`, `qd_ref`, `x`,
     /// `x_ref`, `tau`, `tau_pd`, `tau_nn` (N, 3), `payload` (N,), and the
-    /// learning state's `learning_*` (N, 3; NaN while no network runs).
+    /// learning state's `learning_*` (N, 3; NaN while no network runs):
+    /// views of one numpy array, which owns the block.
     pub(crate) fn into_arrays<'py>(self, py: Python<'py>, d: &Bound<'py, PyDict>) -> PyResult<()> {
-        let n = self.t.len();
-        d.set_item("t", Array1::from_vec(self.t).into_pyarray(py))?;
-        let named = VECTORS.into_iter().zip(self.vectors);
-        let learned = LEARNING.into_iter().zip(self.learning);
-        for (key, flat) in named.chain(learned) {
-            let a = Array2::from_shape_vec((n, 3), flat).map_err(value_error)?;
-            d.set_item(key, a.into_pyarray(py))?;
+        let n = self.len;
+        let starts: Vec<usize> = (0..2 + VECTORS.len() + LEARNING.len())
+            .map(|k| self.start(k))
+            .collect();
+        let block = Array1::from_vec(self.block).into_pyarray(py).into_any();
+        let view = |k: usize, w: usize| -> PyResult<Bound<'py, PyAny>> {
+            let from = isize::try_from(starts[k]).map_err(value_error)?;
+            let to = isize::try_from(starts[k] + w * n).map_err(value_error)?;
+            let flat = block.get_item(PySlice::new(py, from, to, 1))?;
+            if w == 1 {
+                Ok(flat)
+            } else {
+                flat.call_method1("reshape", ((n, w),))
+            }
+        };
+        d.set_item("t", view(0, 1)?)?;
+        d.set_item("payload", view(1, 1)?)?;
+        for (i, key) in VECTORS.iter().chain(&LEARNING).enumerate() {
+            d.set_item(*key, view(2 + i, 3)?)?;
         }
-        d.set_item("payload", Array1::from_vec(self.payload).into_pyarray(py))?;
         Ok(())
     }
 }
@@ -69,39 +117,85 @@ impl Sink for Columns {
     // it every step, and the tables' functions would be calls through
     // pointers.
     fn record(&mut self, s: &Sample) -> Result<(), Error> {
-        self.t.push(s.t);
-        self.payload.push(s.payload_kg);
-        let [q, q_ref, qd, qd_ref, x, x_ref, tau, tau_pd, tau_nn] = &mut self.vectors;
-        for (col, v) in [
-            (q, &s.q),
-            (q_ref, &s.q_ref),
-            (qd, &s.qd),
-            (qd_ref, &s.qd_ref),
-            (x, &s.x),
-            (x_ref, &s.x_ref),
-            (tau, &s.tau),
-            (tau_pd, &s.tau_pd),
-            (tau_nn, &s.tau_nn),
+        if self.len == self.cap {
+            self.grow();
+        }
+        let (cap, i) = (self.cap, self.len);
+        let b = &mut self.block;
+        b[i] = s.t;
+        b[cap + i] = s.payload_kg;
+        let mut at = 2 * cap + 3 * i;
+        for v in [
+            &s.q, &s.q_ref, &s.qd, &s.qd_ref, &s.x, &s.x_ref, &s.tau, &s.tau_pd, &s.tau_nn,
         ] {
-            col.extend_from_slice(v.as_slice());
+            b[at..at + 3].copy_from_slice(v.as_slice());
+            at += 3 * cap;
         }
-        let [q, c_e, f_min, f_max, guards] = &mut self.learning;
-        match &s.learning {
-            Some(l) => {
-                for j in l {
-                    q.push(j.q);
-                    c_e.push(j.c_e[1]);
-                    f_min.push(j.f[0]);
-                    f_max.push(j.f[1]);
-                    guards.push(j.guards.total() as f64);
-                }
-            }
-            None => {
-                for col in [q, c_e, f_min, f_max, guards] {
-                    col.extend_from_slice(&[f64::NAN; 3]);
-                }
-            }
+        let learned = |f: fn(&delta_dyn::control::JointLearning) -> f64| match &s.learning {
+            Some(l) => l.each_ref().map(f),
+            None => [f64::NAN; 3],
+        };
+        for v in [
+            learned(|j| j.q),
+            learned(|j| j.c_e[1]),
+            learned(|j| j.f[0]),
+            learned(|j| j.f[1]),
+            learned(|j| j.guards.total() as f64),
+        ] {
+            b[at..at + 3].copy_from_slice(&v);
+            at += 3 * cap;
         }
+        self.len += 1;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use delta_dyn::Vector3;
+
+    fn sample(i: usize) -> Sample {
+        let v = |k: usize| Vector3::from_fn(|j, _| (100 * i + 10 * k + j) as f64);
+        Sample {
+            t: i as f64,
+            q: v(0),
+            q_ref: v(1),
+            qd: v(2),
+            qd_ref: v(3),
+            x: v(4),
+            x_ref: v(5),
+            tau: v(6),
+            tau_pd: v(7),
+            tau_nn: v(8),
+            payload_kg: -(i as f64),
+            controller: 0,
+            learning: None,
+        }
+    }
+
+    /// Every value lands in its column's row, also past the announced
+    /// length (the block grows, the rows before kept).
+    #[test]
+    fn each_value_lands_in_its_column_and_row() {
+        let mut c = Columns::with_capacity(2);
+        for i in 0..7 {
+            c.record(&sample(i)).unwrap();
+        }
+        assert_eq!(c.len, 7);
+        for i in 0..7 {
+            assert_eq!(c.block[c.start(0) + i], i as f64);
+            assert_eq!(c.block[c.start(1) + i], -(i as f64));
+            for k in 0..VECTORS.len() {
+                for j in 0..3 {
+                    let want = (100 * i + 10 * k + j) as f64;
+                    assert_eq!(c.block[c.start(2 + k) + 3 * i + j], want, "{}", VECTORS[k]);
+                }
+            }
+            for k in 0..LEARNING.len() {
+                let at = c.start(2 + VECTORS.len() + k) + 3 * i;
+                assert!(c.block[at..at + 3].iter().all(|v| v.is_nan()));
+            }
+        }
     }
 }

@@ -353,6 +353,27 @@ def test_presets_and_learning_state():
     assert np.all(s3["payload"][t[:8000] >= 4.0] == 2.0)
 
 
+def test_result_arrays_are_contiguous_independent_and_consistent():
+    # The arrays are views of one block per run: each must still be a
+    # C-contiguous (N,) or (N, 3) array of its own values, and two runs'
+    # arrays must not share memory.
+    a = slit2fnn.simulate(preset="sim1", controller="pd", duration=0.05)
+    b = slit2fnn.simulate(preset="sim1", controller="pd", duration=0.05)
+    n = len(a["t"])
+    assert n == 50 and np.allclose(np.diff(a["t"]), 1e-3)
+    for key in ("t", "payload", "q", "q_ref", "qd", "x", "tau", "tau_pd", "tau_nn", "learning_q"):
+        arr = a[key]
+        assert arr.flags["C_CONTIGUOUS"] and arr.flags["WRITEABLE"], key
+        assert arr.shape == ((n,) if key in ("t", "payload") else (n, 3)), key
+        assert not np.shares_memory(arr, b[key]), key
+    # tau is the sum of its two parts; the tracking error starts at zero.
+    assert np.allclose(a["tau"], a["tau_pd"] + a["tau_nn"])
+    assert np.allclose(a["q"][0], a["q_ref"][0])
+    before = b["q"].copy()
+    a["q"][:] = 0.0
+    assert np.array_equal(b["q"], before) and np.all(a["tau"] == b["tau"])
+
+
 def test_threads_run_concurrently_with_identical_results():
     args = [dict(trajectory="circle", controller=c, duration=2.0) for c in ["pd", "slit2fnn", "t1fnn", "pid"]]
     seq = [slit2fnn.simulate(**a) for a in args]

@@ -9,8 +9,10 @@
 //! on a recorded closed loop), `joints-f64` / `joints-f64-apart` (three
 //! joints' steps, `it2fnn::Joints` in lockstep or the three `Slit2fnn::step`
 //! in turn, on the same recording at three offsets), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
-//! (one RK4 control step), `sim1` / `sim1-pd` (a whole run, no outputs),
-//! `sim1-pd-rec` (sim 1 with PD keeping every sample, as Python's `sim1`),
+//! (one RK4 control step), `sim1` / `sim1-pd` / `sim3-run` (a validated
+//! run, no outputs), `validate-sim1` / `validate-sim3` (the validation
+//! alone), `run-sim1-learning` (sim 1 reading its learning state every
+//! step), `sim1-pd-rec` (sim 1 with PD keeping every sample),
 //! `sim3` / `sim3-log` / `sim3-log-new` (sim 3 without and with a full-rate
 //! MCAP log, written over the last run's or to a new file).
 use delta_dyn::Vector3;
@@ -123,13 +125,16 @@ fn main() {
         }
         // The validation alone of sim 1 or sim 3 (its workspace walk
         // included), and the run of a validated description alone (no
-        // samples kept): the two halves of a run's cost.
+        // samples kept, `sim1` and `sim3-run` below): the two halves of a
+        // run's cost. One untimed iteration first, as `bench_user_path.py`
+        // warms the other sides.
         "validate-sim1" | "validate-sim3" => {
             let p = if work == "validate-sim1" {
                 Preset::Sim1
             } else {
                 Preset::Sim3
             };
+            black_box(RunSpec::preset(p).validate().expect("preset"));
             let t0 = Instant::now();
             for _ in 0..n {
                 black_box(RunSpec::preset(p).validate().expect("preset"));
@@ -153,21 +158,14 @@ fn main() {
             }
             report(t0, n);
         }
-        "run-sim1" | "run-sim3" => {
-            let p = if work == "run-sim1" {
-                Preset::Sim1
-            } else {
-                Preset::Sim3
+        // A validated description's run alone, no samples kept; one
+        // untimed run first.
+        "sim1" | "sim1-pd" | "sim3-run" => {
+            let run = match work.as_str() {
+                "sim3-run" => sim(Preset::Sim3, false),
+                w => sim(Preset::Sim1, w == "sim1-pd"),
             };
-            let run = sim(p, false);
-            let t0 = Instant::now();
-            for _ in 0..n {
-                black_box(run.run(&mut NullSink, &cancel).expect("runs"));
-            }
-            report(t0, n);
-        }
-        "sim1" | "sim1-pd" => {
-            let run = sim(Preset::Sim1, work == "sim1-pd");
+            black_box(run.run(&mut NullSink, &cancel).expect("runs"));
             let t0 = Instant::now();
             for _ in 0..n {
                 black_box(run.run(&mut NullSink, &cancel).expect("runs"));
