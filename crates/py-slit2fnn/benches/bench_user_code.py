@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 import slit2fnn
-import slit2fnn.gym as sgym
+import slit2fnn.envs as sgym
 
 ZERO = (0.0, 0.0, 0.0)
 

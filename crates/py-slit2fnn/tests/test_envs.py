@@ -176,6 +176,12 @@ def test_a_normalized_action_space_conforms_without_advice():
     raw.reset(seed=3)
     a, b = env.step([0.5, -0.25, 1.0]), raw.step([5.0, -2.5, 10.0])
     assert np.array_equal(a[0], b[0]) and a[1] == b[1]
+    # Beyond the bounds both clip: to ±1 normalized, to ±action_limit raw.
+    a, b = env.step(np.array([[3.0, -7.0, 0.1]])), raw.step((40.0, -1e9, 1.0))
+    assert np.array_equal(a[0], b[0]) and a[1] == b[1]
+    assert env._torques[-1] == [10.0, -10.0, 1.0] == raw._torques[-1]
+    with pytest.raises(ValueError, match="finite"):
+        env.step([0.0, np.nan, 0.0])
     assert env.metadata["render_fps"] == 1000 and env.render() is None
 
 

@@ -206,13 +206,17 @@ class DeltaTrackingEnv(gymnasium.Env["FloatArray", "FloatArray"]):
             raise TypeError(f"`action` must be 3 joint torques in N·m, got {_check.shown(action)}") from None
         if a.size != 3:
             raise ValueError(f"`action` must be 3 joint torques in N·m, got an array of shape {a.shape}")
-        a = a.reshape(3)
-        if self.normalize_action:
-            a = np.clip(a, -1.0, 1.0) * self.action_limit
-        # As the native step clips them (the torques kept for a replay are
-        # the ones applied); a NaN is refused there.
+        # Clipped on Python floats by comparisons: numpy's per-element calls
+        # and even `min`/`max` cost more than the simulation step. A NaN
+        # fails both comparisons and goes through, for the native step to
+        # refuse.
+        values: List[float] = a.ravel().tolist()
         lim = self.action_limit
-        return [float(x) if np.isnan(x) else min(max(float(x), -lim), lim) for x in a]
+        if self.normalize_action:
+            values = [(-1.0 if x < -1.0 else 1.0 if x > 1.0 else x) * lim for x in values]
+        # As the native step clips them (the torques kept for a replay are
+        # the ones applied).
+        return [-lim if x < -lim else lim if x > lim else x for x in values]
 
     def step(self, action: Any) -> StepReturn:
         if self._episode is None:
