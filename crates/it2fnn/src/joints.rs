@@ -11,8 +11,8 @@ use crate::real::Real;
 /// give, bit for bit, what stepping each joint in turn gives, and on an
 /// x86-64 CPU with AVX2 (the `simd` feature, on by default) the joints' learning steps
 /// run in lockstep, a joint a lane of one register, so that their chains
-/// of dependent operations overlap (`docs/PERFORMANCE.md`, "The joints in
-/// lockstep"): for 2 to 4 joints, `f64` or `f32`, any MF grid.
+/// of dependent operations overlap (`docs/PERFORMANCE.md`, "Where a run's
+/// time goes"): for 2 to 4 joints, `f64` or `f32`, any MF grid.
 ///
 /// Each joint keeps its own configuration, kind, state and counters; a
 /// step that one of them would refuse, or where one is frozen or its

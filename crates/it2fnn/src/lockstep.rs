@@ -5,7 +5,7 @@
 //! ramps → strengths → their normalization → the consequents' gain), and
 //! one step is more micro-operations than the CPU's reorder buffer holds,
 //! so the next joint's step cannot start while this one's chain waits
-//! (`docs/PERFORMANCE.md`, "Where the 2 × 2 step's time goes"). Here every
+//! (`docs/PERFORMANCE.md`, "Where a run's time goes"). Here every
 //! operation of the scalar step ([`learning`](crate::learning)) is taken
 //! for all the joints at once, each joint's operands in its own lane:
 //! the joints' chains are in flight together, and no value crosses lanes.

@@ -1,6 +1,6 @@
 //! A measurement, not a feature: the learning step of three networks in
 //! lockstep, against three `Slit2fnn::step` calls (`docs/PERFORMANCE.md`,
-//! "The joints in lockstep").
+//! "Where a run's time goes").
 //!
 //! `step_soa` is the step of `Slit2fnn<f64, 2, 2>` written once for four
 //! lanes (three joints and a spare), each operation across the lanes at
