@@ -2,7 +2,7 @@
 mod common;
 
 use common::{bin, ok, run, tmp};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// A user error: one line on stderr naming the problem, exit code 2, no
@@ -407,6 +407,23 @@ fn mcap_reads_back_with_its_schemas_and_the_summary_metrics() {
     assert_eq!(iv["channels"]["/joint_state"][1], 200);
 }
 
+/// The temporary file in `d` whose name starts with `prefix` (its random
+/// rest unknown to the test, as to anyone else).
+fn partial_file(d: &Path, prefix: &str) -> Option<PathBuf> {
+    std::fs::read_dir(d)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .find(|e| e.file_name().to_string_lossy().starts_with(prefix))
+        .map(|e| e.path())
+}
+
+/// The size of that temporary file, 0 while there is none.
+fn partial_size(d: &Path, prefix: &str) -> u64 {
+    partial_file(d, prefix)
+        .and_then(|p| std::fs::metadata(p).ok())
+        .map_or(0, |m| m.len())
+}
+
 #[cfg(unix)]
 #[test]
 fn an_interrupted_log_is_never_corrupt() {
@@ -426,9 +443,9 @@ fn an_interrupted_log_is_never_corrupt() {
             .unwrap();
         // Wait until the run is writing its (temporary) log.
         let stem = name.trim_end_matches(".mcap");
-        let partial = format!(".{stem}.partial-{}.mcap", child.id());
+        let prefix = format!(".{stem}.partial-");
         let t0 = std::time::Instant::now();
-        while std::fs::metadata(d.join(&partial)).map_or(0, |m| m.len()) < 100_000 {
+        while partial_size(&d, &prefix) < 100_000 {
             assert!(t0.elapsed().as_secs() < 60, "the run never started writing");
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
@@ -453,7 +470,7 @@ fn an_interrupted_log_is_never_corrupt() {
                 "a complete, readable file"
             );
             assert!(
-                !d.join(&partial).exists(),
+                partial_file(&d, &prefix).is_none(),
                 "{signal}: the temporary file is gone"
             );
         }
@@ -482,9 +499,8 @@ fn an_interrupted_sweep_leaves_its_rows_and_no_temporary_file() {
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        let partial = d.join(format!(".mc.partial-{}.csv", child.id()));
         let t0 = std::time::Instant::now();
-        while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 2_000 {
+        while partial_size(&d, ".mc.partial-") < 2_000 {
             assert!(
                 t0.elapsed().as_secs() < 60,
                 "the sweep never started writing"
@@ -502,10 +518,81 @@ fn an_interrupted_sweep_leaves_its_rows_and_no_temporary_file() {
             .collect();
         assert_eq!(
             names.len(),
-            1,
-            "{signal}: only the output remains: {names:?}"
+            2,
+            "{signal}: only the output and its record remain: {names:?}"
         );
+        let record = std::fs::read_to_string(d.join("mc.csv.sweep.json")).unwrap();
+        assert!(record.contains(r#""state":"interrupted""#), "{record}");
     }
+}
+
+/// Class 2 of the hostile-input issue (round three): one writer per rows
+/// file. A second sweep onto a rows file another sweep is writing is
+/// refused before any run (exit 2), naming the first; a link planted at
+/// the record is not followed.
+#[cfg(unix)]
+#[test]
+fn a_second_sweep_onto_the_same_rows_file_is_refused_naming_the_first() {
+    let d = tmp("sweep-lock");
+    let out = d.join("rows.csv");
+    let first = bin()
+        .args(["sweep", "--preset", "sim1", "--monte-carlo", "100000"])
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let record = d.join("rows.csv.sweep.json");
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&record).is_ok_and(|r| r.contains(r#""running""#)) {
+        assert!(t0.elapsed().as_secs() < 60, "the sweep never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.2s",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let pid = first.id();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("another sweep (process {pid}, delta-cli sweep")),
+        "{err}"
+    );
+    assert!(!err.contains("run 0"), "refused before any run: {err}");
+    let o = signal_and_wait(first, "-INT");
+    assert_eq!(o.status.code(), Some(130));
+    // The first one's rows are its own.
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.contains(",slit2fnn,") || l.contains(",pd,"))
+    );
+    // A planted link at a new output's record.
+    let victim = d.join("victim.txt");
+    std::fs::write(&victim, "precious").unwrap();
+    std::os::unix::fs::symlink(&victim, d.join("new.csv.sweep.json")).unwrap();
+    let o = run(&[
+        "sweep",
+        "--preset",
+        "sim1",
+        "--duration",
+        "0.2s",
+        "--out",
+        d.join("new.csv").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("sweep record"), "{err}");
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+    assert!(!d.join("new.csv").exists());
 }
 
 #[test]

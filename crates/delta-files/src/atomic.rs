@@ -17,14 +17,18 @@ pub struct AtomicFile {
     target: Target,
     /// The path the user gave (for messages).
     path: PathBuf,
-    done: bool,
 }
 
 #[derive(Debug)]
 enum Target {
-    /// Written at `tmp`, renamed over `dest` (the path, or a symbolic
-    /// link's final target) on commit.
-    Atomic { tmp: PathBuf, dest: PathBuf },
+    /// Written through `file` at `tmp`, renamed over `dest` (the path, or
+    /// a symbolic link's final target) on commit; `tmp` is removed when
+    /// dropped uncommitted.
+    Atomic {
+        file: std::fs::File,
+        tmp: tempfile::TempPath,
+        dest: PathBuf,
+    },
     /// Written in place: not a regular file (closed on commit, so that a
     /// FIFO's reader sees its end).
     Direct {
@@ -32,12 +36,14 @@ enum Target {
         dest: PathBuf,
     },
     /// For a writer that seeks, on a target that cannot (a FIFO, a
-    /// device): written at `tmp` in the system's temporary folder, copied
-    /// into `out` on commit.
+    /// device): written to a file without a name (nothing can be planted
+    /// at it or open it), copied into `out` on commit.
     Staged {
-        tmp: PathBuf,
+        file: std::fs::File,
         out: Option<std::fs::File>,
     },
+    /// Committed: nothing more to write.
+    Done,
 }
 
 fn io(path: &Path, source: std::io::Error) -> Error {
@@ -66,11 +72,54 @@ fn io_tmp(path: &Path, tmp: &Path, e: std::io::Error) -> Error {
     )
 }
 
-/// Staged files made by this process so far (their names).
-static STAGED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-
 /// Symbolic links followed at most (the kernel's own limit is 40).
 const MAX_LINKS: usize = 40;
+
+/// The longest file name most file systems take (Linux's `NAME_MAX`).
+const NAME_MAX: usize = 255;
+
+/// Random characters in a temporary name: 62¹² names, so that no one can
+/// plant a link at the name before it is made (it is made exclusively
+/// anyway, `O_CREAT | O_EXCL`, which never follows a link).
+const RANDOM_CHARS: usize = 12;
+
+/// A temporary name's parts for `dest`: `.STEM.partial-` and `.EXT`
+/// around the random characters (the extension kept last, so that tools
+/// choosing a format by it still can), the stem shortened so that the
+/// whole name fits in [`NAME_MAX`] bytes whatever the output's own
+/// length.
+fn tmp_name_parts(dest: &Path) -> (String, String) {
+    let stem = dest
+        .file_stem()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let ext = dest
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .filter(|e| e.len() <= 16)
+        .unwrap_or_default();
+    let fixed = ".".len() + ".partial-".len() + RANDOM_CHARS + ext.len();
+    let mut keep = stem.len().min(NAME_MAX - fixed);
+    while !stem.is_char_boundary(keep) {
+        keep -= 1;
+    }
+    (format!(".{}.partial-", &stem[..keep]), ext)
+}
+
+/// Creates `dest`'s temporary file in `dir`: exclusively, under an
+/// unpredictable name, with the mode a new file gets (`0o666` less the
+/// umask).
+fn create_tmp(dir: &Path, dest: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let (prefix, suffix) = tmp_name_parts(dest);
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(&suffix).rand_bytes(RANDOM_CHARS);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(dir)
+}
 
 /// The path a write to `path` lands on: `path` itself, or the end of its
 /// chain of symbolic links (which need not exist yet).
@@ -97,27 +146,26 @@ pub(crate) fn resolve(path: &Path) -> Result<PathBuf, Error> {
 
 impl AtomicFile {
     /// Opens `path` for writing: a regular file (or none yet) is written
-    /// at `.STEM.partial-PID.EXT` beside it (the extension kept last, so
-    /// that tools choosing a format by it still can) and renamed over it on
-    /// [`commit`](Self::commit); a symbolic link's target is written so; a
-    /// FIFO or a device is opened in place (a FIFO waits for its reader, as
-    /// a shell redirection does). The folder must exist; a folder at
-    /// `path` is an error.
+    /// at a temporary file beside it, `.STEM.partial-RANDOM.EXT`, created
+    /// exclusively (a link planted there is never followed), and renamed
+    /// over it on [`commit`](Self::commit); a symbolic link's target is
+    /// written so; a FIFO or a device is opened in place (a FIFO waits for
+    /// its reader, as a shell redirection does). The folder must exist; a
+    /// folder at `path` is an error.
     pub fn create(path: &Path) -> Result<Self, Error> {
         Self::open(path, false)
     }
 
     /// As [`create`](Self::create), for writers that seek (MCAP): a FIFO
-    /// or a device is written at a temporary file first and copied into it
-    /// on [`commit`](Self::commit).
+    /// or a device is written to a file without a name first (in the
+    /// system's temporary folder, where nothing can open or replace it)
+    /// and copied into it on [`commit`](Self::commit).
     pub fn create_seekable(path: &Path) -> Result<Self, Error> {
         Self::open(path, true)
     }
 
     // Long on purpose: what an output is (a regular file, a link to one,
-
     // a FIFO or device, a folder, nothing yet) decides how it is opened, in
-
     // one match that a reader checks case by case.
     fn open(path: &Path, seekable: bool) -> Result<Self, Error> {
         // What the path is, links followed by the kernel (which also
@@ -148,14 +196,15 @@ impl AtomicFile {
                     .open(&dest)
                     .map_err(|e| io(path, e))?;
                 let target = if seekable {
-                    let tmp = std::env::temp_dir().join(format!(
-                        "delta-log-{}-{}.partial",
-                        std::process::id(),
-                        STAGED.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
-                    ));
-                    std::fs::File::create(&tmp).map_err(|e| io_tmp(path, &tmp, e))?;
+                    let staged = tempfile::tempfile().map_err(|e| {
+                        io_msg(
+                            path,
+                            e.kind(),
+                            format!("{e} (staging it in {})", std::env::temp_dir().display()),
+                        )
+                    })?;
                     Target::Staged {
-                        tmp,
+                        file: staged,
                         out: Some(file),
                     }
                 } else {
@@ -167,7 +216,6 @@ impl AtomicFile {
                 return Ok(Self {
                     target,
                     path: path.to_path_buf(),
-                    done: false,
                 });
             }
             _ => {}
@@ -183,73 +231,79 @@ impl AtomicFile {
                 format!("folder {} does not exist", dir.display()),
             ));
         }
-        let stem = dest
-            .file_stem()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
-        let ext = dest
-            .extension()
-            .map(|e| format!(".{}", e.to_string_lossy()))
-            .unwrap_or_default();
-        let tmp = dir.join(format!(".{stem}.partial-{}{ext}", std::process::id()));
-        std::fs::File::create(&tmp).map_err(|e| io_tmp(path, &tmp, e))?;
-        let f = Self {
-            target: Target::Atomic {
-                tmp: tmp.clone(),
-                dest,
-            },
-            path: path.to_path_buf(),
-            done: false,
-        };
+        let (file, tmp) = create_tmp(dir, &dest)
+            .map_err(|e| {
+                io_msg(
+                    path,
+                    e.kind(),
+                    format!("{e} (creating its temporary file in {})", dir.display()),
+                )
+            })?
+            .into_parts();
         if let Some(m) = existing {
             // The replaced file's permissions and owner carry over.
-            std::fs::set_permissions(&tmp, m.permissions()).map_err(|e| io_tmp(path, &tmp, e))?;
+            file.set_permissions(m.permissions())
+                .map_err(|e| io_tmp(path, &tmp, e))?;
             #[cfg(unix)]
             {
                 use std::os::unix::fs::MetadataExt;
                 // Only a privileged process may give a file away; the
                 // others keep their own (as any editor does).
-                let _ = std::os::unix::fs::chown(&tmp, Some(m.uid()), Some(m.gid()));
+                let _ = std::os::unix::fs::fchown(&file, Some(m.uid()), Some(m.gid()));
             }
         }
-        Ok(f)
+        Ok(Self {
+            target: Target::Atomic { file, tmp, dest },
+            path: path.to_path_buf(),
+        })
     }
 
-    /// The path writers open themselves (the temporary file, or the
-    /// target itself when it is written in place).
-    pub fn tmp_path(&self) -> &Path {
+    /// The path of what is written, for writers that open it themselves
+    /// (the temporary file, or the target itself when it is written in
+    /// place); `None` for a staged file, which has no name.
+    pub fn tmp_path(&self) -> Option<&Path> {
         match &self.target {
-            Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } => tmp,
-            Target::Direct { dest, .. } => dest,
+            Target::Atomic { tmp, .. } => Some(tmp),
+            Target::Direct { dest, .. } => Some(dest),
+            Target::Staged { .. } | Target::Done => None,
         }
     }
 
-    /// A write handle on what is written. Its error names the path the
-    /// user gave, as every error of this file does.
+    /// A write handle on what is written (the file's own, shared: writes
+    /// through any handle go to the one file). Its error names the path
+    /// the user gave, as every error of this file does.
     pub fn handle(&self) -> Result<std::fs::File, Error> {
         match &self.target {
-            Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } => std::fs::OpenOptions::new()
-                .write(true)
-                .truncate(true)
-                .open(tmp)
-                .map_err(|e| io_tmp(&self.path, tmp, e)),
+            Target::Atomic { file, tmp, .. } => {
+                file.try_clone().map_err(|e| io_tmp(&self.path, tmp, e))
+            }
+            Target::Staged { file, .. } => file.try_clone().map_err(|e| io(&self.path, e)),
             Target::Direct { file, .. } => match file {
                 Some(f) => f.try_clone().map_err(|e| io(&self.path, e)),
                 None => Err(io(&self.path, committed())),
             },
+            Target::Done => Err(io(&self.path, committed())),
         }
     }
 
     /// Writes `bytes` (replacing what the temporary file held).
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        fn replace(mut f: &std::fs::File, bytes: &[u8]) -> std::io::Result<()> {
+            use std::io::Seek;
+            f.set_len(0)?;
+            f.seek(std::io::SeekFrom::Start(0))?;
+            f.write_all(bytes)
+        }
         match &mut self.target {
-            Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } => {
-                std::fs::write(&*tmp, bytes).map_err(|e| io_tmp(&self.path, tmp, e))
+            Target::Atomic { file, tmp, .. } => {
+                replace(file, bytes).map_err(|e| io_tmp(&self.path, tmp, e))
             }
+            Target::Staged { file, .. } => replace(file, bytes).map_err(|e| io(&self.path, e)),
             Target::Direct { file, .. } => match file {
                 Some(f) => f.write_all(bytes).map_err(|e| io(&self.path, e)),
                 None => Err(io(&self.path, committed())),
             },
+            Target::Done => Err(io(&self.path, committed())),
         }
     }
 
@@ -260,51 +314,50 @@ impl AtomicFile {
         f.commit()
     }
 
-    /// Puts the file in place: the temporary file renamed over the
-    /// target (a file written in place is flushed).
+    /// Puts the file in place: the temporary file flushed to disk and
+    /// renamed over the target (a file written in place is flushed). A
+    /// write that fails here (a full disk) leaves the target as it was.
     pub fn commit(&mut self) -> Result<(), Error> {
-        match &mut self.target {
-            Target::Atomic { tmp, dest } => {
-                std::fs::rename(&*tmp, &*dest).map_err(|e| io(&self.path, e))?
+        match std::mem::replace(&mut self.target, Target::Done) {
+            Target::Atomic {
+                mut file,
+                tmp,
+                dest,
+            } => {
+                // A failure drops `tmp`, which removes the temporary file.
+                file.flush()
+                    .and_then(|_| file.sync_all())
+                    .map_err(|e| io_tmp(&self.path, &tmp, e))?;
+                let shown = tmp.to_path_buf();
+                tmp.persist(&dest)
+                    .map_err(|e| io_tmp(&self.path, &shown, e.error))?;
             }
             Target::Direct { file, .. } => {
-                if let Some(mut f) = file.take() {
+                if let Some(mut f) = file {
                     f.flush().map_err(|e| io(&self.path, e))?;
                 }
             }
-            Target::Staged { tmp, out } => {
-                let copied = match out.take() {
-                    Some(mut out) => std::fs::File::open(&*tmp)
-                        .and_then(|mut f| std::io::copy(&mut f, &mut out))
+            Target::Staged { mut file, out } => {
+                use std::io::Seek;
+                let copied = match out {
+                    Some(mut out) => file
+                        .seek(std::io::SeekFrom::Start(0))
+                        .and_then(|_| std::io::copy(&mut file, &mut out))
                         .and_then(|_| out.flush()),
                     None => Err(committed()),
                 };
-                let _ = std::fs::remove_file(&*tmp);
                 copied.map_err(|e| io(&self.path, e))?;
             }
+            Target::Done => return Err(io(&self.path, committed())),
         }
-        self.done = true;
         Ok(())
     }
 
     /// Removes the temporary file (nothing is removed of a target written
     /// in place).
-    pub fn discard(mut self) {
-        self.remove_tmp();
-        self.done = true;
-    }
-
-    fn remove_tmp(&self) {
-        if let Target::Atomic { tmp, .. } | Target::Staged { tmp, .. } = &self.target {
-            let _ = std::fs::remove_file(tmp);
-        }
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if !self.done {
-            self.remove_tmp();
-        }
+    pub fn discard(self) {
+        // Dropping the temporary path removes it; a staged file has no
+        // name and goes with its last handle.
+        drop(self);
     }
 }

@@ -8,7 +8,9 @@
 pub mod atomic;
 pub mod folder;
 pub mod landing;
+pub mod lock;
 
 pub use atomic::AtomicFile;
 pub use folder::create_output_folder;
 pub use landing::{check_distinct_outputs, landing_path};
+pub use lock::OutputLock;

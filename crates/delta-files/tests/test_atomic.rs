@@ -23,6 +23,19 @@ fn entries(d: &PathBuf) -> Vec<String> {
     v
 }
 
+/// Files in the system's temporary folder named as staged files once
+/// were (`delta-log-PID-N.partial`).
+fn staged_in_tmp() -> usize {
+    std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .filter(|e| {
+            let n = e.as_ref().unwrap().file_name();
+            let n = n.to_string_lossy();
+            n.starts_with(&format!("delta-log-{}-", std::process::id())) && n.ends_with(".partial")
+        })
+        .count()
+}
+
 #[test]
 fn a_symbolic_link_stays_a_link_and_its_target_is_written() {
     let d = dir("link");
@@ -97,9 +110,12 @@ fn a_fifo_is_written_in_place_not_replaced() {
         let p = p.clone();
         std::thread::spawn(move || std::fs::read(p).unwrap())
     };
+    let staged_before = staged_in_tmp();
     let mut f = AtomicFile::create_seekable(&p).unwrap();
     f.write_all(b"staged").unwrap();
-    assert_ne!(f.tmp_path(), p.as_path());
+    // Staged in a file without a name: nothing to plant a link at.
+    assert_eq!(f.tmp_path(), None);
+    assert_eq!(staged_in_tmp(), staged_before);
     f.commit().unwrap();
     assert_eq!(reader.join().unwrap(), b"staged");
     assert!(std::fs::symlink_metadata(&p).unwrap().file_type().is_fifo());
@@ -139,21 +155,82 @@ fn a_temporary_files_error_names_the_output_as_given() {
         let before = std::fs::read(version).unwrap();
         let e = AtomicFile::create(version).unwrap_err().to_string();
         assert!(e.starts_with("/proc/version: "), "{e}");
-        assert!(e.contains("temporary file /proc/.version.partial-"), "{e}");
+        assert!(e.contains("temporary file in /proc"), "{e}");
         assert_eq!(std::fs::read(version).unwrap(), before);
     }
-    // The temporary file's folder gone while the output is written.
+    // The temporary file's folder gone while the output is written: the
+    // commit fails, naming the output and its temporary file.
     let d = dir("gone");
     let out = d.join("x.json");
     let mut f = AtomicFile::create(&out).unwrap();
+    f.write_all(b"lost").unwrap();
     std::fs::remove_dir_all(&d).unwrap();
-    let e = f.write_all(b"lost").unwrap_err().to_string();
+    let e = f.commit().unwrap_err().to_string();
     assert!(e.starts_with(&format!("{}: ", out.display())), "{e}");
     assert!(e.contains("temporary file"), "{e}");
-    // A write handle asked for then (the sweep's and the MCAP log's way).
+    // A write handle asked for after the commit.
     let e = f.handle().unwrap_err().to_string();
     assert!(e.starts_with(&format!("{}: ", out.display())), "{e}");
-    assert!(e.contains("temporary file"), "{e}");
+}
+
+/// Class 1 of the hostile-input issue (round three): a link planted at
+/// the name a temporary file used to get (`.STEM.partial-PID.EXT`) is
+/// neither followed nor replaced, the output becomes a regular file, and
+/// temporary names differ from one write to the next.
+#[test]
+fn a_link_planted_at_a_temporary_name_is_never_followed() {
+    let d = dir("planted");
+    let victim = d.join("victim.txt");
+    std::fs::write(&victim, "precious").unwrap();
+    let pid = std::process::id();
+    for name in [
+        format!(".out.partial-{pid}.json"),
+        format!(".out.partial-{pid}.json.tmp"),
+    ] {
+        std::os::unix::fs::symlink(&victim, d.join(name)).unwrap();
+    }
+    let out = d.join("out.json");
+    AtomicFile::write(&out, b"result").unwrap();
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
+    assert!(
+        std::fs::symlink_metadata(&out)
+            .unwrap()
+            .file_type()
+            .is_file()
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "result");
+    // Two writes in flight at once get two names, both unguessable.
+    let a = AtomicFile::create(&out).unwrap();
+    let b = AtomicFile::create(&out).unwrap();
+    let (na, nb) = (a.tmp_path().unwrap(), b.tmp_path().unwrap());
+    assert_ne!(na, nb);
+    for n in [na, nb] {
+        let name = n.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            name.starts_with(".out.partial-") && name.ends_with(".json"),
+            "{name}"
+        );
+        assert!(!name.contains(&pid.to_string()), "{name}");
+    }
+    drop((a, b));
+    let mut left = entries(&d);
+    left.retain(|n| n.contains("partial"));
+    assert_eq!(left.len(), 2, "only the planted links remain: {left:?}");
+}
+
+/// Class 10: a file name as long as the system allows (here 250 bytes)
+/// is written, its temporary name shortened to fit.
+#[test]
+fn an_output_with_a_name_of_250_bytes_is_written() {
+    let d = dir("long");
+    let out = d.join(format!("{}.csv", "n".repeat(246)));
+    assert_eq!(out.file_name().unwrap().len(), 250);
+    AtomicFile::write(&out, b"a,b\n").unwrap();
+    assert_eq!(std::fs::read(&out).unwrap(), b"a,b\n");
+    // Multi-byte characters are cut on a character's boundary.
+    let out = d.join(format!("{}.csv", "é".repeat(125)));
+    AtomicFile::write(&out, b"x").unwrap();
+    assert_eq!(entries(&d).len(), 2);
 }
 
 #[test]

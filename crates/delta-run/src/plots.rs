@@ -118,7 +118,8 @@ fn atomic_figure(
     draw: impl FnOnce(&Path) -> Result<(), Error>,
 ) -> Result<PathBuf, Error> {
     let mut file = AtomicFile::create(&path)?;
-    draw(file.tmp_path()).map_err(|e| e.at_output(&path))?;
+    // `create` never stages, so the temporary file always has a path.
+    draw(file.tmp_path().unwrap_or(&path)).map_err(|e| e.at_output(&path))?;
     file.commit()?;
     Ok(path)
 }

@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -295,3 +296,110 @@ def test_the_command_line_takes_every_option_a_sweep_takes():
         assert axis["flag"] in r.stdout
     plan = sweep_module._args(["--out", "x.csv", "--payload", "500g", "--duration", "250ms", "--drive-ki", "40"])
     assert (plan[0].payload, plan[0].duration, plan[0].drive_ki) == (0.5, 0.25, 40.0)
+
+
+# Class 2 of the hostile-input issue (round three): a sweep's rows file has
+# one writer, and resuming takes only rows of the same plan and version.
+
+SMALL = dict(preset="sim1", duration=0.2, controllers="pd", payloads=[0, 1, 2, 3], seed=3)
+
+
+def test_a_second_sweep_onto_the_same_rows_file_is_refused_naming_the_first(tmp_path):
+    out = tmp_path / "rows.csv"
+    refusals = []
+
+    def meanwhile(done, total):
+        if done == 1:
+            # Another plan, here (another open file: flock excludes it) ...
+            with pytest.raises(ValueError, match=rf"another sweep \(process {os.getpid()}, 'slit2fnn.sweep'"):
+                slit2fnn.sweep(out=out, **dict(SMALL, seed=4))
+            # ... and the CLI's sweep, refused before any run (exit 2).
+            r = subprocess.run(
+                [cli(), "sweep", "--preset", "sim1", "--duration", "0.2s", "--out", str(out)],
+                capture_output=True,
+                text=True,
+            )
+            refusals.append((r.returncode, r.stderr))
+
+    rows = slit2fnn.sweep(out=out, batch_size=1, threads=1, progress=meanwhile, **SMALL)
+    assert len(rows) == 4
+    code, err = refusals[0]
+    assert code == 2, err
+    assert f"another sweep (process {os.getpid()}, slit2fnn.sweep" in err, err
+    # The rows are this plan's only, each once, and resuming reruns nothing.
+    assert sorted(r["run"] for r in csv.DictReader(open(out, newline=""))) == ["0", "1", "2", "3"]
+    assert slit2fnn.sweep(out=out, **SMALL) == rows
+
+
+def test_a_sweep_refuses_the_cli_sweeps_rows_file_while_it_runs(tmp_path):
+    out = tmp_path / "cli.csv"
+    child = subprocess.Popen(
+        [cli(), "sweep", "--preset", "sim1", "--monte-carlo", "100000", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        record = Path(str(out) + ".sweep.json")
+        for _ in range(600):
+            if record.exists() and '"running"' in record.read_text():
+                break
+            time.sleep(0.05)
+        with pytest.raises(ValueError, match=rf"another sweep \(process {child.pid}, 'delta-cli sweep'"):
+            slit2fnn.sweep(out=out, **SMALL)
+    finally:
+        child.send_signal(signal.SIGINT)
+        child.wait(timeout=60)
+
+
+@pytest.mark.parametrize(
+    "tamper, message",
+    [
+        (
+            lambda lines: lines + [lines[2].replace("1,pd", "99,pd", 1)],
+            r"line 6: run 99 is not a run of this sweep's plan",
+        ),
+        (lambda lines: lines + [lines[2]], r"line 6: run 1 again \(first on line 3\)"),
+        (
+            lambda lines: [lines[0], lines[1].replace(",0.0,", ",7.0,", 1)] + lines[2:],
+            r"line 2: run 0 has payload_kg = 7.0",
+        ),
+        (lambda lines: [lines[0], "x" + lines[1]] + lines[2:], r"line 2: column run: 'x0' is not an int"),
+        (lambda lines: [lines[0].replace("seed", "sead")] + lines[1:], r"line 1: not the header of a sweep's rows"),
+    ],
+)
+def test_resuming_refuses_rows_outside_or_against_the_plan(tmp_path, tamper, message):
+    out = tmp_path / "rows.csv"
+    slit2fnn.sweep(out=out, **SMALL)
+    lines = out.read_text().splitlines()
+    out.write_text("\n".join(tamper(lines)) + "\n")
+    before = out.read_bytes()
+    with pytest.raises(ValueError, match=message) as e:
+        slit2fnn.sweep(out=out, **SMALL)
+    assert str(e.value).startswith(f"{out} line "), e.value
+    assert out.read_bytes() == before, "a refused resume leaves the file as it was"
+
+
+def test_resuming_refuses_rows_of_another_version_and_json_rows_too(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    slit2fnn.sweep(out=out, **SMALL)
+    record = Path(str(out) + ".sweep.json")
+    meta = json.loads(record.read_text())
+    assert meta["version"] == slit2fnn.__version__ and meta["writer"]["program"] == "slit2fnn.sweep"
+    record.write_text(json.dumps(dict(meta, version="0.0.9")))
+    with pytest.raises(ValueError, match=r"written by slit2fnn '0.0.9', this is"):
+        slit2fnn.sweep(out=out, **SMALL)
+    record.write_text(json.dumps(meta))
+    with open(out, "a") as f:
+        f.write('{"run": 12}\n')
+    with pytest.raises(ValueError, match=r"rows.jsonl line 5: run 12 is not a run"):
+        slit2fnn.sweep(out=out, **SMALL)
+
+
+def test_a_link_planted_at_the_record_or_a_new_rows_file_is_not_followed(tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious")
+    out = tmp_path / "rows.csv"
+    os.symlink(victim, str(out) + ".sweep.json")
+    with pytest.raises(OSError, match="cannot open its sweep record"):
+        slit2fnn.sweep(out=out, **SMALL)
+    assert victim.read_text() == "precious" and not out.exists()

@@ -6,7 +6,7 @@ use crate::options::{OptionArgs, SweepScope, controller_kind};
 use clap::Args;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::Cancel;
-use delta_run::sweep::{RowFormat, SweepPlan, run_sweep};
+use delta_run::sweep::{SweepOut, SweepPlan, run_sweep_to};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -86,17 +86,19 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
     let Some(out) = a.out.as_deref() else {
         return Ok(2); // clap requires --out without --emit-specs
     };
-    // Before the runs: a rows file named for no format they can be in is
-    // bad input.
-    RowFormat::for_path(out).map_err(input)?;
+    // Before the runs: a rows file named for no format they can be in, or
+    // one another sweep is writing, is bad input.
+    let mut sweep_out = SweepOut::open(out).map_err(input)?;
     let runs = plan.expand().map_err(input)?;
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(runs.len() as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let s =
-        run_sweep(&runs, out, cancel, &|done| bar.set_position(done as u64)).map_err(Fail::run)?;
+    let s = run_sweep_to(&runs, &mut sweep_out, cancel, &|done| {
+        bar.set_position(done as u64)
+    })
+    .map_err(Fail::run)?;
     bar.finish_and_clear();
     outln!(
         "sweep: {} runs ({} failed) written to {}",

@@ -6,7 +6,8 @@ use crate::sweep::plan::SweepRun;
 use crate::sweep::rows::{Row, RowFormat, RowWriter};
 use delta_dyn::Error;
 use delta_dyn::sim::{Cancel, WorkspaceChecks};
-use delta_files::AtomicFile;
+use delta_files::lock::record_text;
+use delta_files::{AtomicFile, OutputLock};
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::Mutex;
@@ -45,18 +46,63 @@ pub struct SweepSummary {
     pub interrupted: bool,
 }
 
-/// Runs `runs` on all cores, writing each row to `out` as it finishes, in
-/// the format its name asks for ([`RowFormat::for_path`]). The file
-/// appears at `out` when the sweep ends, or is cancelled: then with the
-/// rows done. A write error stops the sweep. `progress(done)` is called
-/// after each row.
+/// A sweep's rows file, taken for writing: its format known from its name
+/// and its record file ([`delta_files::lock::record_path`]) locked, so that
+/// no other sweep (of this program or of the Python package) writes the
+/// same rows file meanwhile. Opened before the runs, so that an output in
+/// use is refused before any run starts.
+#[derive(Debug)]
+pub struct SweepOut {
+    path: std::path::PathBuf,
+    format: RowFormat,
+    lock: OutputLock,
+}
+
+impl SweepOut {
+    /// Checks `out`'s format and takes its lock (an error names `out`, and
+    /// the other sweep when one holds it).
+    pub fn open(out: &Path) -> Result<Self, Error> {
+        let format = RowFormat::for_path(out)?;
+        let lock = OutputLock::take(out)?;
+        Ok(Self {
+            path: out.to_path_buf(),
+            format,
+            lock,
+        })
+    }
+
+    fn record(&mut self, state: serde_json::Value) -> Result<(), Error> {
+        let text = record_text("delta-cli sweep", env!("CARGO_PKG_VERSION"), state);
+        self.lock.write_record(&self.path, &text)
+    }
+}
+
+/// Runs `runs` into `out` ([`run_sweep_to`]), taking it first
+/// ([`SweepOut::open`]).
 pub fn run_sweep(
     runs: &[SweepRun],
     out: &Path,
     cancel: &Cancel,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SweepSummary, Error> {
-    let format = RowFormat::for_path(out)?;
+    run_sweep_to(runs, &mut SweepOut::open(out)?, cancel, progress)
+}
+
+/// Runs `runs` on all cores, writing each row to `out` as it finishes, in
+/// the format its name asks for ([`RowFormat::for_path`]). The file
+/// appears at `out` when the sweep ends, or is cancelled: then with the
+/// rows done. A write error stops the sweep. `progress(done)` is called
+/// after each row. The record beside `out` says which program and version
+/// wrote the rows, how many runs the sweep has and how many it did.
+pub fn run_sweep_to(
+    runs: &[SweepRun],
+    sweep_out: &mut SweepOut,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SweepSummary, Error> {
+    let (out, format) = (sweep_out.path.clone(), sweep_out.format);
+    let out = out.as_path();
+    sweep_out.record(serde_json::json!({ "runs": runs.len(), "state": "running" }))?;
     let mut file = AtomicFile::create(out)?;
     let handle = file.handle()?;
     let state = Mutex::new((
@@ -98,5 +144,11 @@ pub fn run_sweep(
     drop(w);
     summary.interrupted = summary.done < runs.len();
     file.commit()?;
+    sweep_out.record(serde_json::json!({
+        "runs": runs.len(),
+        "state": if summary.interrupted { "interrupted" } else { "complete" },
+        "done": summary.done,
+        "failed": summary.failed,
+    }))?;
     Ok(summary)
 }

@@ -140,6 +140,32 @@ class _Work:
             text = "\n".join(f"{i} {given[i]}" for i in self.ids)
         self.fingerprint = hashlib.sha256(text.encode()).hexdigest()
 
+    def identities(self, ids: List[int]) -> Dict[int, Dict[str, Any]]:
+        """For each of `ids` that is a run of this sweep, the columns its row
+        must have (its controller, seed and swept values)."""
+        known = [i for i in ids if 0 <= i < len(self.ids) and i == self.ids[i]] if self.kind == "plan" else []
+        out: Dict[int, Dict[str, Any]] = {}
+        if isinstance(self.payload, str):
+            for r in sweep_specs(self.payload, known):
+                want = dict(r["point"], controller=r["controller"])
+                want["seed"] = r["spec"].get("seed")
+                out[r["run"]] = want
+            return out
+        for i in ids:
+            text = self.payload.get(i)
+            if text is None:
+                continue
+            spec = json.loads(text)
+            want = {}
+            if isinstance(spec, dict):
+                if isinstance(spec.get("seed"), int):
+                    want["seed"] = spec["seed"]
+                kind = spec.get("controller", {})
+                if isinstance(kind, dict) and isinstance(kind.get("kind"), str):
+                    want["controller"] = kind["kind"]
+            out[i] = want
+        return out
+
     @staticmethod
     def _items(specs: Any) -> Iterator[Tuple[int, str]]:
         if isinstance(specs, (str, os.PathLike)):
@@ -197,40 +223,137 @@ def _parse_csv_row(r: Dict[str, str]) -> Row:
         elif v == "":
             out[k] = None
         elif k in _INT_FIELDS:
-            out[k] = int(v)
+            try:
+                out[k] = int(v)
+            except ValueError:
+                raise ValueError(f"column {k}: {_check.shown(v)} is not an int") from None
         else:
-            out[k] = float(v)
+            try:
+                out[k] = float(v)
+            except ValueError:
+                raise ValueError(f"column {k}: {_check.shown(v)} is not a number") from None
     return out
 
 
-class _RowFile:
-    """The rows file: repaired after a crash (a half-written last line is
-    dropped), read for the runs already done, appended to batch by batch."""
+def _parse_json_row(line: str) -> Row:
+    try:
+        r = json.loads(line)
+    except ValueError as e:
+        raise ValueError(f"not a JSON row ({e})") from None
+    if not isinstance(r, dict) or not isinstance(r.get("run"), int) or isinstance(r.get("run"), bool):
+        raise ValueError("not a row with an int `run`")
+    return r
 
-    def __init__(self, out: Any, fingerprint: str, runs: int) -> None:
+
+#: Open flags that never follow a symbolic link at the last name (and
+#: keep the descriptor from child processes), where the system has them.
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+
+
+def _lock(fd: int) -> bool:
+    """Takes the advisory lock of the sweep record `fd` without waiting
+    (``flock``, the lock ``delta-cli sweep`` takes on the same file);
+    False when another process holds it. Without ``fcntl`` (Windows) there
+    is no lock to take."""
+    try:
+        import fcntl
+    except ImportError:
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+def _writer(meta: Dict[str, Any]) -> str:
+    """ " (process 123, slit2fnn.sweep 0.1.0)" from a record, or nothing."""
+    w = meta.get("writer")
+    if not isinstance(w, dict) or not isinstance(w.get("pid"), int):
+        return ""
+    program = w.get("program")
+    if isinstance(program, str):
+        return f" (process {w['pid']}, {_check.shown(program)} {_check.shown(meta.get('version', '?'))})"
+    return f" (process {w['pid']})"
+
+
+class _RowFile:
+    """The rows file of a sweep and its record (``OUT.sweep.json``: the plan's
+    fingerprint, the slit2fnn version, the writing process). The record is
+    locked while the sweep runs, so that a second sweep onto the same `out`
+    (here or from ``delta-cli sweep``) is refused, naming the first. Resumed,
+    the file is repaired after a crash (a half-written last line is dropped)
+    and read for the runs already done; every row must be a run of this plan
+    that agrees with it (its controller, seed and swept values), and no run
+    may appear twice. Then rows are appended batch by batch."""
+
+    def __init__(self, out: Any, work: "_Work") -> None:
         self.path = _check.path("out", out)
         # CSV or JSON lines by the name, by the CLI's rule (another
         # extension is a ValueError before any run).
         self.json = _native.sweep_row_format(self.path) == "jsonl"
         self.sidecar = self.path + ".sweep.json"
         self.rows: Dict[int, Row] = {}
-        if os.path.exists(self.path):
-            try:
-                with open(self.sidecar, encoding="utf-8") as f:
-                    meta = json.load(f)
-            except (OSError, ValueError):
-                meta = {}
-            if meta.get("fingerprint") != fingerprint:
+        try:
+            self.lock_fd = os.open(self.sidecar, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o666)
+        except OSError as e:
+            raise OSError(e.errno, f"{self.path}: cannot open its sweep record {self.sidecar} ({e.strerror})") from None
+        try:
+            self._open(work)
+        except BaseException:
+            os.close(self.lock_fd)
+            raise
+
+    def _record(self) -> Dict[str, Any]:
+        os.lseek(self.lock_fd, 0, os.SEEK_SET)
+        data = b""
+        while chunk := os.read(self.lock_fd, 1 << 16):
+            data += chunk
+        try:
+            meta = json.loads(data.decode("utf-8"))
+        except ValueError:
+            return {}
+        return meta if isinstance(meta, dict) else {}
+
+    def _write_record(self, meta: Dict[str, Any]) -> None:
+        os.ftruncate(self.lock_fd, 0)
+        os.lseek(self.lock_fd, 0, os.SEEK_SET)
+        os.write(self.lock_fd, json.dumps(meta).encode())
+        os.fsync(self.lock_fd)
+
+    def _open(self, work: "_Work") -> None:
+        if not _lock(self.lock_fd):
+            raise ValueError(
+                f"{self.path} is being written by another sweep{_writer(self._record())}: "
+                "wait for it to end, or give another `out`"
+            )
+        version = _native.__version__
+        me = {"program": "slit2fnn.sweep", "pid": os.getpid()}
+        if os.path.lexists(self.path):
+            if not os.path.isfile(self.path):
+                raise ValueError(f"{self.path} is not a regular file: a sweep's rows file must be one")
+            meta = self._record()
+            if meta.get("fingerprint") != work.fingerprint:
                 raise ValueError(
                     f"{self.path} holds rows of another sweep (or was not written by "
                     "slit2fnn.sweep): give another `out`, or remove the file to start over"
                 )
+            if meta.get("version") != version:
+                raise ValueError(
+                    f"{self.path} was written by slit2fnn {_check.shown(meta.get('version'))}, "
+                    f"this is {version}: rows of two versions may differ; give another `out`, "
+                    "or remove the file to start over"
+                )
             self._repair()
-            self._read()
+            self._read(work)
+            self._write_record(dict(meta, writer=me))
+            self.file = open(self.path, "a", newline="", encoding="utf-8")
         else:
-            with open(self.sidecar, "w", encoding="utf-8") as f:
-                json.dump({"fingerprint": fingerprint, "runs": runs}, f)
-        self.file = open(self.path, "a", newline="", encoding="utf-8")
+            self._write_record(
+                {"fingerprint": work.fingerprint, "runs": len(work.ids), "version": version, "writer": me}
+            )
+            fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | _NOFOLLOW, 0o666)
+            self.file = os.fdopen(fd, "a", newline="", encoding="utf-8")
         self.csv: Optional[csv.DictWriter[str]] = None
         if not self.json:
             self.csv = csv.DictWriter(self.file, fieldnames=ROW_FIELDS, lineterminator="\n")
@@ -244,14 +367,47 @@ class _RowFile:
             if data and not data.endswith(b"\n"):
                 f.truncate(data.rfind(b"\n") + 1)
 
-    def _read(self) -> None:
+    def _read(self, work: "_Work") -> None:
         with open(self.path, newline="", encoding="utf-8") as f:
             if self.json:
-                rows = [json.loads(line) for line in f if line.strip()]
+                numbered = ((n, line) for n, line in enumerate(f, 1) if line.strip())
+                rows = self._rows(numbered, _parse_json_row)
             else:
-                rows = [_parse_csv_row(r) for r in csv.DictReader(f)]
-        for r in rows:
-            self.rows[r["run"]] = r
+                reader = csv.DictReader(f)
+                if reader.fieldnames is not None and tuple(reader.fieldnames) != ROW_FIELDS:
+                    raise ValueError(
+                        f"{self.path} line 1: not the header of a sweep's rows ({_check.shown(reader.fieldnames)})"
+                    )
+                rows = self._rows(((reader.line_num, r) for r in reader), _parse_csv_row)
+        expected = work.identities(sorted(rows))
+        for run, (n, r) in rows.items():
+            want = expected.get(run)
+            if want is None:
+                raise ValueError(
+                    f"{self.path} line {n}: run {run} is not a run of this sweep's plan (0 to {len(work.ids) - 1})"
+                )
+            for k, v in want.items():
+                if r.get(k) != v:
+                    raise ValueError(
+                        f"{self.path} line {n}: run {run} has {k} = {_check.shown(r.get(k))}, "
+                        f"the plan's run {run} has {_check.shown(v)}: the file holds rows of another plan"
+                    )
+            self.rows[run] = r
+
+    def _rows(self, numbered: Iterable[Tuple[int, Any]], parse: Callable[[Any], Row]) -> Dict[int, Tuple[int, Row]]:
+        rows: Dict[int, Tuple[int, Row]] = {}
+        for n, raw in numbered:
+            try:
+                r = parse(raw)
+            except ValueError as e:
+                raise ValueError(f"{self.path} line {n}: {e}") from None
+            run = r.get("run")
+            if not isinstance(run, int):
+                raise ValueError(f"{self.path} line {n}: no run id")
+            if run in rows:
+                raise ValueError(f"{self.path} line {n}: run {run} again (first on line {rows[run][0]})")
+            rows[run] = (n, r)
+        return rows
 
     def _sync(self) -> None:
         self.file.flush()
@@ -270,6 +426,7 @@ class _RowFile:
 
     def close(self) -> None:
         self.file.close()
+        os.close(self.lock_fd)
 
 
 #: A progress report: ``progress(done, total)``.
@@ -334,7 +491,7 @@ def sweep(
     if mcap_dir is not None:
         logs = _check.path("mcap_dir", mcap_dir)
         os.makedirs(logs, exist_ok=True)
-    rows_file = _RowFile(out, work.fingerprint, len(work.ids)) if out is not None else None
+    rows_file = _RowFile(out, work) if out is not None else None
     rows = dict(rows_file.rows) if rows_file else {}
     todo = [i for i in work.ids if i not in rows]
     batches = [todo[k : k + batch_size] for k in range(0, len(todo), batch_size)]
