@@ -7,6 +7,7 @@ fn tables() -> Vec<SimTable> {
     reproduce(
         &delta_dyn::model::DeltaParams::default(),
         None,
+        &[],
         "test",
         &Cancel::new(),
     )

@@ -977,3 +977,99 @@ fn an_interrupted_reproduce_leaves_complete_files_only() {
         }
     }
 }
+
+/// Class 3 of the hostile-input issue (round three): an output on a file
+/// the command reads, or on a figure's name in the plots folder, is
+/// refused before the run (exit 2), naming both; the file is unchanged.
+/// Class 9: a reproduction whose folder holds a file where a later run's
+/// output goes is refused before its first run.
+#[test]
+fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
+    let d = tmp("onto");
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    std::fs::write(d.join("w.csv"), "t,x,y,z\n0,0,0,-0.85\n1,0.01,0,-0.85\n").unwrap();
+    ok(&["defaults", "--spec-file", &p("run.toml")]);
+    ok(&["defaults", "--robot-file", &p("robot.toml")]);
+    ok(&["run", "--duration", "0.2s", "--out", &p("log.mcap")]);
+    let cases: Vec<(Vec<String>, &str, &str)> = vec![
+        (
+            vec!["run".into(), "--spec".into(), p("run.toml"), "--summary".into(), p("./run.toml")],
+            "run.toml",
+            "(--spec, spec=)",
+        ),
+        (
+            vec!["run".into(), "--spec-from".into(), p("log.mcap"), "--out".into(), p("log.mcap")],
+            "log.mcap",
+            "(--spec-from)",
+        ),
+        (
+            vec![
+                "run".into(),
+                "--trajectory".into(),
+                format!("waypoints:{}", p("w.csv")),
+                "--duration".into(),
+                "0.5s".into(),
+                "--summary".into(),
+                p("w.csv"),
+            ],
+            "w.csv",
+            "(--trajectory, trajectory=)",
+        ),
+        (
+            vec!["export".into(), "--robot".into(), p("robot.toml"), "--mjcf".into(), p("robot.toml")],
+            "robot.toml",
+            "(--robot)",
+        ),
+        (
+            vec![
+                "compare".into(),
+                "--spec".into(),
+                p("run.toml"),
+                "--json".into(),
+                p("run.toml"),
+            ],
+            "run.toml",
+            "(--spec, spec=)",
+        ),
+        (
+            vec!["sweep".into(), "--spec".into(), p("run.toml"), "--out".into(), p("run.toml")],
+            "run.toml",
+            "(--spec, spec=)",
+        ),
+    ];
+    for (args, file, by) in cases {
+        let before = std::fs::read(d.join(file)).unwrap();
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(&format!("is read by this run {by}")), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert_eq!(std::fs::read(d.join(file)).unwrap(), before, "{args:?}");
+    }
+    // A summary inside the plots folder under a figure's name.
+    let o = run(&[
+        "run",
+        "--duration",
+        "0.2s",
+        "--plots",
+        &p("figs"),
+        "--summary",
+        &p("figs/tau_pd.png"),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("a figure of the plots folder"), "{err}");
+    // A file where the last run's figures go: nothing is run.
+    let r = d.join("repro");
+    std::fs::create_dir_all(&r).unwrap();
+    std::fs::write(r.join("sim3-slit2fnn"), "mine").unwrap();
+    let t0 = std::time::Instant::now();
+    let o = run(&["reproduce", "--out", r.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("sim3-slit2fnn"), "{err}");
+    assert!(!r.join("sim1-pd.mcap").exists(), "no run started");
+    assert!(t0.elapsed().as_secs() < 20);
+    assert_eq!(std::fs::read_to_string(r.join("sim3-slit2fnn")).unwrap(), "mine");
+}

@@ -50,3 +50,31 @@ pub fn check_distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<(), E
     }
     Ok(())
 }
+
+/// As [`check_distinct_outputs`], and an error if one of the `outputs`
+/// lands on one of the `inputs` (each the option that names it and its
+/// path): a run would overwrite a file it reads, the summary over the run
+/// file it came from or a model over its robot file. Both options named.
+pub fn check_outputs(
+    outputs: &[(&str, Option<&Path>)],
+    inputs: &[(&str, &Path)],
+) -> Result<(), Error> {
+    check_distinct_outputs(outputs)?;
+    let read: Vec<(&str, PathBuf)> = inputs
+        .iter()
+        .map(|(what, p)| (*what, landing_path(p)))
+        .collect();
+    for (what, p) in outputs.iter().filter_map(|(w, p)| p.map(|p| (*w, p))) {
+        let lands = landing_path(p);
+        if let Some((input, _)) = read.iter().find(|(_, l)| *l == lands) {
+            return Err(io_msg(
+                p,
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "is read by this run ({input}) and would be overwritten as an output ({what}): give the output another name"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

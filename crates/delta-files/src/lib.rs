@@ -11,6 +11,6 @@ pub mod landing;
 pub mod lock;
 
 pub use atomic::AtomicFile;
-pub use folder::create_output_folder;
-pub use landing::{check_distinct_outputs, landing_path};
+pub use folder::{check_file_output, check_folder_output, create_output_folder};
+pub use landing::{check_distinct_outputs, check_outputs, landing_path};
 pub use lock::OutputLock;

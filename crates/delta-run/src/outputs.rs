@@ -4,7 +4,7 @@
 //! appears at its path only when complete.
 
 pub use crate::outcome::{Learned, Outcome, Written};
-use crate::plots::write_plots;
+use crate::plots::{FIGURES, write_plots};
 use delta_dyn::Error;
 use delta_dyn::control::Controller;
 use delta_dyn::sim::{Cancel, Recorder, Sink, Tee, ValidRun, WorkspaceChecks};
@@ -33,7 +33,60 @@ pub struct Outputs {
     pub source: String,
     /// More keys for the log's `run` record (the CLI's command line).
     pub metadata: BTreeMap<String, String>,
+    /// The files the run was made from, each with the option that named
+    /// it ([`RunOverrides::input_files`](crate::overrides::RunOverrides::input_files)):
+    /// no output may land on one.
+    pub inputs: Vec<(String, PathBuf)>,
 }
+
+impl Outputs {
+    /// Checks these outputs before a run, writing nothing: no two land on
+    /// one file, none on a file the run reads ([`inputs`](Self::inputs)),
+    /// none inside the plots folder under a figure's name ([`FIGURES`]);
+    /// no file output is a folder, and the plots folder is not a file.
+    /// [`Job::new`] calls it; a front end with several runs calls it for
+    /// each before the first starts.
+    pub fn check(&self) -> Result<(), Error> {
+        let outputs = self;
+        // Every output against every other and every input, each figure
+        // the plots folder may get included (a summary named like one
+        // would be overwritten by it).
+        let figures: Vec<PathBuf> = match &outputs.plots {
+            Some(d) => FIGURES.iter().map(|f| d.join(f)).collect(),
+            None => Vec::new(),
+        };
+        let mut files = vec![
+            ("the log: --out, mcap=", outputs.mcap.as_deref()),
+            (
+                "the summary: --summary, summary=",
+                outputs.summary.as_deref(),
+            ),
+            (
+                "the plots folder: --plots, plots=",
+                outputs.plots.as_deref(),
+            ),
+        ];
+        files.extend(
+            figures
+                .iter()
+                .map(|f| ("a figure of the plots folder: --plots, plots=", Some(f.as_path()))),
+        );
+        let inputs: Vec<(&str, &std::path::Path)> = outputs
+            .inputs
+            .iter()
+            .map(|(what, p)| (what.as_str(), p.as_path()))
+            .collect();
+        delta_files::check_outputs(&files, &inputs)?;
+        for p in [&self.mcap, &self.summary].into_iter().flatten() {
+            delta_files::check_file_output(p)?;
+        }
+        if let Some(d) = &self.plots {
+            delta_files::check_folder_output(d)?;
+        }
+        Ok(())
+    }
+}
+
 
 /// Samples kept for figures: one every 5 ms of simulated time (the figures
 /// are 1000 pixels wide; 8 s give 1600 points).
@@ -78,17 +131,7 @@ impl Job {
                 });
             }
         }
-        delta_files::check_distinct_outputs(&[
-            ("the log: --out, mcap=", outputs.mcap.as_deref()),
-            (
-                "the summary: --summary, summary=",
-                outputs.summary.as_deref(),
-            ),
-            (
-                "the plots folder: --plots, plots=",
-                outputs.plots.as_deref(),
-            ),
-        ])?;
+        outputs.check()?;
         let plots = match &outputs.plots {
             Some(dir) => {
                 delta_files::create_output_folder(dir)?;

@@ -199,6 +199,17 @@ impl RunOverrides {
         g.into_iter().map(|(i, v)| (&OPTIONS[i], v)).collect()
     }
 
+    /// The files the given options read (a run file, a log, a robot or
+    /// controllers' TOML, a waypoint CSV), each with the option that names
+    /// it in both front ends' spellings (`--spec, spec=`): no output of the
+    /// run may land on one ([`delta_files::check_outputs`]).
+    pub fn input_files(&self) -> Vec<(String, PathBuf)> {
+        self.given()
+            .into_iter()
+            .filter_map(|(o, v)| v.read_from(o.kind).map(|p| (o.spellings(), p.to_path_buf())))
+            .collect()
+    }
+
     /// The description, the outputs and the gains the controller lacks:
     /// the base options first, then every other in the order of
     /// [`OPTIONS`], then their checks that need the whole description. A
@@ -223,6 +234,7 @@ impl RunOverrides {
                 after(&a.spec, v)?;
             }
         }
+        a.outputs.inputs = self.input_files();
         Ok(Applied {
             spec: a.spec,
             outputs: a.outputs,

@@ -27,6 +27,19 @@ fn font() {
     });
 }
 
+/// The files a plots folder may get, every one [`write_plots`] can write
+/// (`q.png` and `membership_functions.png` only for a learning
+/// controller): the names no other output of the run may take there.
+pub const FIGURES: [&str; 7] = [
+    "joint_errors.png",
+    "position_errors.png",
+    "tau_pd.png",
+    "tau_nn.png",
+    "q.png",
+    "trajectory_xy.png",
+    "membership_functions.png",
+];
+
 /// A drawing error; [`atomic_figure`] names the figure's file.
 /// A drawing error in words: the I/O or encoding cause, not the backend's
 /// debug text (`ImageError(IoError(Custom { .. }))`).

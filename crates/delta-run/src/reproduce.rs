@@ -11,7 +11,7 @@ use delta_dyn::sim::{
 };
 use delta_files::create_output_folder;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One controller on one sim.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,22 +58,73 @@ pub fn run_label(sim: Preset, controller: &str) -> String {
     format!("{}-{controller}", sim.name())
 }
 
+/// The runs [`reproduce`] makes, in its order: sim 2 once, PD until its
+/// switch and SLIT2FNN after it.
+pub const RUNS: [(Preset, ControllerKind); 5] = [
+    (Preset::Sim1, ControllerKind::Pd),
+    (Preset::Sim1, ControllerKind::Slit2fnn),
+    (Preset::Sim2, ControllerKind::Slit2fnn),
+    (Preset::Sim3, ControllerKind::Pd),
+    (Preset::Sim3, ControllerKind::Slit2fnn),
+];
+
+/// The label of a run of [`RUNS`], which names its log and figures
+/// (`sim2-pd+slit2fnn` for a run that switches from PD).
+pub fn label_of(sim: Preset, kind: ControllerKind) -> String {
+    if RunSpec::preset(sim).switch_at_s.is_some() {
+        run_label(sim, &format!("pd+{}", kind.name()))
+    } else {
+        run_label(sim, kind.name())
+    }
+}
+
+/// The outputs of a run of [`RUNS`] into `out`.
+fn outputs_of(
+    sim: Preset,
+    kind: ControllerKind,
+    out: Option<&Path>,
+    inputs: &[(String, PathBuf)],
+    source: &str,
+) -> Outputs {
+    let label = label_of(sim, kind);
+    Outputs {
+        mcap: out.map(|d| d.join(format!("{label}.mcap"))),
+        plots: out.map(|d| d.join(&label)),
+        source: source.to_string(),
+        inputs: inputs.to_vec(),
+        ..Outputs::default()
+    }
+}
+
+/// Makes the folder `out` and checks every run's outputs in it
+/// ([`Outputs::check`]) before the first run: a file where a later run's
+/// folder goes is bad input, not a failure after four runs. [`reproduce`]
+/// calls it; a front end that tells bad input from a failed run calls it
+/// first.
+pub fn check_outputs(out: &Path, inputs: &[(String, PathBuf)]) -> Result<(), Error> {
+    create_output_folder(out)?;
+    RUNS.iter()
+        .try_for_each(|&(sim, kind)| outputs_of(sim, kind, Some(out), inputs, "").check())
+}
+
 /// Runs sims 1, 2, 3 with PD and SLIT2FNN on `robot` (sim 2 once: PD
 /// alone, then SLIT2FNN joins), through the one run function, each run's
 /// MCAP log (`out/sim1-pd.mcap`, …) and figures (`out/sim1-pd/`) into
 /// `out` when given (created if missing). `None` when cancelled: the runs
 /// finished before are written, the interrupted one's log is valid and
-/// truncated.
+/// truncated. No output may land on one of `inputs` (the robot's file).
 // Long on purpose: the paper's runs and its two tables in the order the
 // paper gives them.
 pub fn reproduce(
     robot: &DeltaParams,
     out: Option<&Path>,
+    inputs: &[(String, PathBuf)],
     source: &str,
     cancel: &Cancel,
 ) -> Result<Option<Vec<SimTable>>, Error> {
+    let outputs_of = |sim, kind| outputs_of(sim, kind, out, inputs, source);
     if let Some(d) = out {
-        create_output_folder(d)?;
+        check_outputs(d, inputs)?;
     }
     // A sim's controllers share its workspace walk.
     let checks = WorkspaceChecks::new();
@@ -83,22 +134,9 @@ pub fn reproduce(
             controller: kind.default_spec(),
             ..RunSpec::preset(sim)
         };
-        let label = run_label(
-            sim,
-            &if spec.switch_at_s.is_some() {
-                format!("pd+{}", kind.name())
-            } else {
-                kind.name().to_string()
-            },
-        );
-        let outputs = Outputs {
-            mcap: out.map(|d| d.join(format!("{label}.mcap"))),
-            plots: out.map(|d| d.join(&label)),
-            source: source.to_string(),
-            ..Outputs::default()
-        };
         let mut rec = Recorder::new();
-        match Job::new(checks.validate(spec)?, &outputs)?.run(cancel, Some(&mut rec))? {
+        let job = Job::new(checks.validate(spec)?, &outputs_of(sim, kind))?;
+        match job.run(cancel, Some(&mut rec))? {
             Outcome::Completed { report, .. } => Ok(Some((*report, rec))),
             Outcome::Interrupted { .. } => Ok(None),
         }

@@ -68,6 +68,12 @@ fn a_completed_run_writes_every_output() {
     assert_eq!(written.plots.len(), 7, "{:?}", written.plots);
     assert!(written.plots.iter().all(|p| p.exists()));
     assert!(d.join("figs").join("membership_functions.png").exists());
+    // Every figure is one the outputs check knows (a summary may not take
+    // its name).
+    for p in &written.plots {
+        let name = p.file_name().unwrap().to_str().unwrap();
+        assert!(delta_run::plots::FIGURES.contains(&name), "{name}");
+    }
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
     assert_eq!(summary, serde_json::to_value(&*report).unwrap());
@@ -195,4 +201,36 @@ fn a_log_replays_its_run_bit_for_bit() {
         assert!(ma.len() > 3 * 2000);
         assert!(ma == mb, "{p:?}: every logged message equal");
     }
+}
+
+/// Class 3 of the hostile-input issue (round three): an output on a file
+/// the run reads, or inside the plots folder under a figure's name, is
+/// refused before the run, naming both options; nothing is written.
+#[test]
+fn an_output_on_an_input_or_on_a_figure_is_refused_before_the_run() {
+    use delta_run::options::Value;
+    use delta_run::overrides::RunOverrides;
+    let d = tmp("onto");
+    let spec_file = d.join("run.toml");
+    std::fs::write(&spec_file, short(Preset::Sim1).to_toml().unwrap()).unwrap();
+    let before = std::fs::read(&spec_file).unwrap();
+    let over = RunOverrides::default()
+        .with("spec", Value::Path(spec_file.clone()))
+        .and_then(|o| o.with("summary", Value::Path(d.join("./run.toml"))))
+        .unwrap();
+    let applied = over.apply().unwrap();
+    let run = applied.spec.validate().unwrap();
+    let e = Job::new(run.clone(), &applied.outputs).unwrap_err().to_string();
+    assert!(e.contains("is read by this run (--spec, spec=)"), "{e}");
+    assert!(e.contains("the summary: --summary, summary="), "{e}");
+    assert_eq!(std::fs::read(&spec_file).unwrap(), before);
+    // A summary named like a figure in the plots folder.
+    let outputs = Outputs {
+        summary: Some(d.join("figs").join("tau_pd.png")),
+        plots: Some(d.join("figs")),
+        ..Outputs::default()
+    };
+    let e = Job::new(run, &outputs).unwrap_err().to_string();
+    assert!(e.contains("a figure of the plots folder"), "{e}");
+    assert_eq!(files(&d), ["run.toml"]);
 }

@@ -8,6 +8,7 @@ the same examples every run (the fuzz targets explore)."""
 
 import math
 import os
+import re
 import sys
 
 import numpy as np
@@ -411,3 +412,26 @@ def test_a_log_write_failing_mid_run_is_one_error_with_the_systems_reason_and_le
     assert out.startswith(f"ValueError {log}: writing the MCAP log: File too large"), (out, p.stderr)
     assert "panicked" not in p.stderr, p.stderr
     assert os.listdir(tmp_path) == []
+
+
+# Round three, class 3: an output on a file the run reads, or inside the
+# plots folder under a figure's name, is refused before the run.
+def test_an_output_that_lands_on_an_input_is_refused_before_the_run(tmp_path):
+    slit2fnn.simulate(preset="sim1", duration=0.2, summary=tmp_path / "s.json", mcap=tmp_path / "log.mcap")
+    points = tmp_path / "w.csv"
+    points.write_text("t,x,y,z\n0,0,0,-0.85\n1,0.01,0,-0.85\n")
+    cases = [
+        (dict(spec=tmp_path / "log.mcap", mcap=tmp_path / "log.mcap"), tmp_path / "log.mcap", "(--spec, spec=)"),
+        (
+            dict(trajectory=f"waypoints:{points}", duration=0.5, summary=tmp_path / "." / "w.csv"),
+            points,
+            "(--trajectory, trajectory=)",
+        ),
+    ]
+    for kw, file, by in cases:
+        before = file.read_bytes()
+        with pytest.raises(ValueError, match=re.escape(f"is read by this run {by}")):
+            slit2fnn.simulate(**kw)
+        assert file.read_bytes() == before
+    with pytest.raises(ValueError, match="a figure of the plots folder"):
+        slit2fnn.simulate(preset="sim1", duration=0.2, plots=tmp_path / "figs", summary=tmp_path / "figs" / "q.png")

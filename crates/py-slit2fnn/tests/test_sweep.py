@@ -403,3 +403,16 @@ def test_a_link_planted_at_the_record_or_a_new_rows_file_is_not_followed(tmp_pat
     with pytest.raises(OSError, match="cannot open its sweep record"):
         slit2fnn.sweep(out=out, **SMALL)
     assert victim.read_text() == "precious" and not out.exists()
+
+
+def test_a_sweeps_rows_may_not_land_on_its_specs_file(tmp_path):
+    specs = tmp_path / "runs.jsonl"
+    subprocess.run(
+        [cli(), "sweep", "--preset", "sim1", "--duration", "0.2s", "--emit-specs", str(specs)],
+        check=True,
+        capture_output=True,
+    )
+    before = specs.read_bytes()
+    with pytest.raises(ValueError, match=r"is read by this sweep \(`specs`\)"):
+        slit2fnn.sweep(str(specs), out=tmp_path / "." / "runs.jsonl")
+    assert specs.read_bytes() == before

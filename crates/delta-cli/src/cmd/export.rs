@@ -27,6 +27,8 @@ pub fn export(a: ExportArgs) -> Result<i32, Fail> {
         own: &[("payload_kg", "--payload")],
     };
     let input = |e: Error| Fail::input(e, &given);
+    let robot: Vec<_> = a.robot.iter().map(|p| ("--robot", p.as_path())).collect();
+    delta_files::check_outputs(&[("--mjcf", Some(&a.mjcf))], &robot).map_err(input)?;
     let params = a
         .robot
         .as_ref()

@@ -27,12 +27,15 @@ pub fn reproduce(a: ReproduceArgs, cancel: &Cancel) -> Result<i32, Fail> {
         None => DeltaParams::default(),
     };
     let out = a.out.as_deref();
-    // A folder that cannot be made is bad input, found before any run.
+    let inputs: Vec<_> = a.robot.iter().map(|p| ("--robot".to_string(), p.clone())).collect();
+    // A folder that cannot be made, or an output that cannot be written,
+    // is bad input, found before any run.
     if let Some(d) = out {
-        delta_files::create_output_folder(d).map_err(Fail::bad)?;
+        delta_run::reproduce::check_outputs(d, &inputs).map_err(Fail::bad)?;
     }
-    let Some(tables) = delta_run::reproduce::reproduce(&params, out, &super::source(), cancel)
-        .map_err(Fail::run)?
+    let Some(tables) =
+        delta_run::reproduce::reproduce(&params, out, &inputs, &super::source(), cancel)
+            .map_err(Fail::run)?
     else {
         errln!("interrupted: the runs done so far are in the output folder");
         return Ok(INTERRUPTED);

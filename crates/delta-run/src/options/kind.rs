@@ -130,7 +130,12 @@ impl Kind {
             }),
             Kind::Text => Value::Text(text.to_string()),
             Kind::Preset => Value::Preset(text.parse().map_err(named)?),
-            Kind::Trajectory => Value::Trajectory(parse_trajectory(text).map_err(named)?),
+            Kind::Trajectory => match text.strip_prefix("waypoints:") {
+                Some(file) => {
+                    Value::TrajectoryFile(file.into(), parse_trajectory(text).map_err(named)?)
+                }
+                None => Value::Trajectory(parse_trajectory(text).map_err(named)?),
+            },
             Kind::Controller | Kind::DriveController => {
                 Value::ControllerKind(text.parse().map_err(named)?)
             }

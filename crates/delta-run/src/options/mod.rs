@@ -172,6 +172,17 @@ impl RunOption {
         }
     }
 
+    /// Its spellings in both front ends, for messages that either may
+    /// show: `--spec, spec=`, or the one it has.
+    pub fn spellings(&self) -> String {
+        match (self.flag, self.keyword) {
+            (Some(f), Some(k)) => format!("{f}, {k}="),
+            (Some(f), None) => f.to_string(),
+            (None, Some(k)) => format!("{k}="),
+            (None, None) => self.name.to_string(),
+        }
+    }
+
     /// How the command line shows its value (`<PAYLOAD_AT>`, `<FILE>`).
     pub fn value_name(&self) -> String {
         self.value_name

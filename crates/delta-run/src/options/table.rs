@@ -121,7 +121,7 @@ pub static OPTIONS: [RunOption; 37] = [
         default: || Some(RunSpec::default().trajectory.name().into()),
         sets: &["pick-place cycle_s"],
         apply: |a, v| match v {
-            Value::Trajectory(t) => {
+            Value::Trajectory(t) | Value::TrajectoryFile(_, t) => {
                 a.spec.trajectory = t.clone();
                 Ok(())
             }

@@ -29,6 +29,9 @@ pub enum Value {
     Preset(Preset),
     /// A reference.
     Trajectory(TrajectorySpec),
+    /// A reference read from a file (`waypoints:FILE.csv`): the file, kept
+    /// so that no output of the run may land on it, and its reference.
+    TrajectoryFile(PathBuf, TrajectorySpec),
     /// A controller by name (its settings from the base or the defaults).
     ControllerKind(ControllerKind),
     /// A controller with its settings.
@@ -55,6 +58,21 @@ pub(crate) fn wrong(option: &str, want: &str, got: &Value) -> Error {
 }
 
 impl Value {
+    /// The file this value was read from, for an option of kind `kind`
+    /// that reads one (a run file, a log, a robot or controllers' TOML, a
+    /// waypoint CSV); None for any other (outputs included).
+    pub fn read_from(&self, kind: crate::options::Kind) -> Option<&std::path::Path> {
+        use crate::options::Kind;
+        match (self, kind) {
+            (Value::TrajectoryFile(p, _), _) => Some(p),
+            (
+                Value::Path(p),
+                Kind::Robot | Kind::ControllerConfig | Kind::RunFile | Kind::LogFile,
+            ) => Some(p),
+            _ => None,
+        }
+    }
+
     /// The number of a number option.
     pub fn number(&self, option: &str) -> Result<f64, Error> {
         match self {

@@ -203,6 +203,14 @@ def _spec_lines(path: Path) -> List[Any]:
     return runs
 
 
+def _same_file(a: Any, b: Any) -> bool:
+    """Whether paths `a` and `b` are one file (links followed)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
 def _count_arg(text: str) -> int:
     """argparse's type for a count option: an int of at least 1."""
     try:
@@ -487,6 +495,11 @@ def sweep(
     batch_size = _check.count("batch_size", batch_size)
     threads = None if threads is None else _check.count("threads", threads)
     work = _Work(specs, dict(options))
+    if out is not None and isinstance(specs, (str, os.PathLike)) and _same_file(out, specs):
+        raise ValueError(
+            f"{os.fspath(out)}: is read by this sweep (`specs`) and would be written as its rows (`out`): "
+            "give the output another name"
+        )
     logs = None
     if mcap_dir is not None:
         logs = _check.path("mcap_dir", mcap_dir)
