@@ -7,35 +7,72 @@
 /// A line of messages or tables (standard output, or standard error when
 /// standard output is one of the command's files).
 macro_rules! outln {
-    ($($t:tt)*) => {{
-        use std::io::Write as _;
-        if crate::print::stdout_is_output() {
-            let _ = writeln!(std::io::stderr(), $($t)*);
-        } else {
-            let _ = writeln!(std::io::stdout(), $($t)*);
-        }
-    }};
+    ($($t:tt)*) => {
+        crate::print::emit(crate::print::To::Out, format_args!($($t)*), true)
+    };
 }
 
 /// As [`outln!`], without the line's end.
 macro_rules! out {
-    ($($t:tt)*) => {{
-        use std::io::Write as _;
-        if crate::print::stdout_is_output() {
-            let _ = write!(std::io::stderr(), $($t)*);
-        } else {
-            let _ = write!(std::io::stdout(), $($t)*);
-            let _ = std::io::stdout().flush();
-        }
-    }};
+    ($($t:tt)*) => {
+        crate::print::emit(crate::print::To::Out, format_args!($($t)*), false)
+    };
 }
 
 /// A line on standard error.
 macro_rules! errln {
-    ($($t:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($t)*);
-    }};
+    ($($t:tt)*) => {
+        crate::print::emit(crate::print::To::Err, format_args!($($t)*), true)
+    };
+}
+
+/// Where a line goes.
+#[derive(Debug, Clone, Copy)]
+pub enum To {
+    /// Messages and tables: standard output, or standard error when
+    /// standard output carries one of the command's files.
+    Out,
+    /// Standard error.
+    Err,
+}
+
+/// Writes `text` (and a line's end when `line`), every control character
+/// but the line's end and tab escaped (`\u{1b}`): text from a file (a
+/// run's name from a log, a crafted MCAP's topic) reaches the terminal as
+/// text, never as a title change or a screen clear. Write errors are
+/// dropped (a closed pipe loses the text, not the run's files).
+pub fn emit(to: To, text: std::fmt::Arguments<'_>, line: bool) {
+    use std::io::Write as _;
+    let mut s = terminal_safe(&text.to_string());
+    if line {
+        s.push('\n');
+    }
+    match to {
+        To::Out if !stdout_is_output() => {
+            let mut o = std::io::stdout().lock();
+            let _ = o.write_all(s.as_bytes());
+            let _ = o.flush();
+        }
+        _ => {
+            let _ = std::io::stderr().write_all(s.as_bytes());
+        }
+    }
+}
+
+/// `text` with its control characters other than `\n` and `\t` escaped.
+pub fn terminal_safe(text: &str) -> String {
+    if !text.chars().any(|c| c.is_control() && c != '\n' && c != '\t') {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if c.is_control() && c != '\n' && c != '\t' {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1073,3 +1073,60 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
     assert!(t0.elapsed().as_secs() < 20);
     assert_eq!(std::fs::read_to_string(r.join("sim3-slit2fnn")).unwrap(), "mine");
 }
+
+/// Class 8 of the hostile-input issue (round three): text from a file (a
+/// run's name, a crafted log's topic and schema names) reaches the
+/// terminal with its control characters escaped.
+#[test]
+fn text_from_files_reaches_the_terminal_escaped() {
+    let d = tmp("escape");
+    let evil = "evil\u{1b}]0;pwned\u{7}\u{1b}[2J";
+    let spec = d.join("run.toml");
+    ok(&["defaults", "--spec-file", spec.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&spec).unwrap();
+    let name = format!("name = {}\n", toml_string(evil));
+    std::fs::write(&spec, format!("{name}{text}")).unwrap();
+    let out = ok(&["run", "--spec", spec.to_str().unwrap()]);
+    assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "{out:?}");
+    assert!(out.contains(r"evil\u{1b}]0;pwned\u{7}"), "{out}");
+    // A log whose topic and schema names carry escape sequences.
+    let log = d.join("crafted.mcap");
+    {
+        let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(&log).unwrap()))
+            .unwrap();
+        let schema = w.add_schema(evil, "jsonschema", b"{}").unwrap();
+        let ch = w
+            .add_channel(schema, &format!("/{evil}"), "json", &Default::default())
+            .unwrap();
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: 0,
+                log_time: 0,
+                publish_time: 0,
+            },
+            b"{}",
+        )
+        .unwrap();
+        w.finish().unwrap();
+    }
+    let o = run(&["inspect", log.to_str().unwrap()]);
+    for s in [&o.stdout, &o.stderr] {
+        let s = String::from_utf8_lossy(s);
+        assert!(!s.contains('\u{1b}') && !s.contains('\u{7}'), "{s:?}");
+    }
+}
+
+/// A TOML basic string of `s`, control characters as `\uXXXX`.
+fn toml_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        if c.is_control() {
+            out.push_str(&format!("\\u{:04X}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out.push('"');
+    out
+}

@@ -107,10 +107,23 @@ fn waypoint_csv_errors_name_the_line() {
         ("0,0,0,-0.6769\n1,0,0,-0.6\n1,0,0,-0.6\n", 3),
         ("0,0,0,-0.6769\n", 0),
         ("-1,0,0,-0.6769\n1,0,0,-0.6\n", 1),
+        // A typo in a header-less file's first point is an error, not a
+        // header that drops the point (class 5 of the hostile-input
+        // issue, round three).
+        ("0,0,0,-0.6769x\n1,0.05,0,-0.68\n2,0,0,-0.68\n", 1),
+        ("O,0,0,-0.6769\n1,0.05,0,-0.68\n2,0,0,-0.68\n", 1),
     ];
+    // A header is a row with no number in it, whatever its names.
+    let named = Waypoints::from_csv_str("time_s,x_m,y_m,z_m\n0,0,0,-0.6769\n1,0.05,0,-0.68\n");
+    assert_eq!(named.unwrap().end_time(), 1.0);
     for (text, want) in cases {
         match Waypoints::from_csv_str(text) {
-            Err(Error::Csv { line, .. }) => assert_eq!(line, want, "{text:?}"),
+            Err(Error::Csv { line, message, .. }) => {
+                assert_eq!(line, want, "{text:?}");
+                if text.starts_with('O') {
+                    assert!(message.contains("only a first row with no number"), "{message}");
+                }
+            }
             other => panic!("{text:?}: expected a CSV error, got {other:?}"),
         }
     }

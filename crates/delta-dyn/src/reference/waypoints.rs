@@ -105,8 +105,10 @@ impl Waypoints {
         Self { t, y, m }
     }
 
-    /// Reads `t,x,y,z` rows (s, m) from a CSV file; a first row that is not
-    /// numeric is taken as a header. Errors name the file and line.
+    /// Reads `t,x,y,z` rows (s, m) from a CSV file; a first row none of
+    /// whose fields is a number is a header (one with any number is a
+    /// point, so that a typo cannot make a point vanish). Errors name the
+    /// file and line.
     pub fn from_csv(path: impl AsRef<std::path::Path>) -> Result<Self, Error> {
         Ok(Self::through(&Self::read_csv_points(path)?))
     }
@@ -155,7 +157,9 @@ impl Waypoints {
                     points.push([v[0], v[1], v[2], v[3]]);
                     lines.push(line);
                 }
-                Err(_) if k == 0 => continue, // a header
+                // A header: no field a number (a typo in a point's row
+                // leaves its other fields numbers, and is an error).
+                Err(_) if k == 0 && rec.iter().all(|f| f.parse::<f64>().is_err()) => continue,
                 Ok(v) => {
                     return Err(bad(
                         line,
@@ -165,7 +169,10 @@ impl Waypoints {
                 Err(e) => {
                     return Err(bad(
                         line,
-                        format!("not a number ({e}): {:?}", rec.iter().collect::<Vec<_>>()),
+                        format!(
+                            "not a number ({e}): {:?} (only a first row with no number in it is a header)",
+                            rec.iter().collect::<Vec<_>>()
+                        ),
                     ));
                 }
             }
