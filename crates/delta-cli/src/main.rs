@@ -21,11 +21,13 @@ fn main() {
     print::detect_stdout_output(std::env::args_os().skip(1));
     let cli = cli::Cli::parse();
     // Ctrl-C (and SIGTERM, SIGHUP) stop the run at its next control step,
-    // which then finishes what it writes; a second one exits at once.
+    // which then finishes what it writes; a second one exits at once,
+    // removing the temporary files of what it was writing.
     let cancel = Cancel::new();
     let handler = cancel.clone();
     let _ = ctrlc::set_handler(move || {
         if handler.is_cancelled() {
+            delta_files::remove_partial_files();
             std::process::exit(fail::INTERRUPTED);
         }
         handler.cancel();

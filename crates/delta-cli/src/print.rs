@@ -61,7 +61,10 @@ pub fn emit(to: To, text: std::fmt::Arguments<'_>, line: bool) {
 
 /// `text` with its control characters other than `\n` and `\t` escaped.
 pub fn terminal_safe(text: &str) -> String {
-    if !text.chars().any(|c| c.is_control() && c != '\n' && c != '\t') {
+    if !text
+        .chars()
+        .any(|c| c.is_control() && c != '\n' && c != '\t')
+    {
         return text.to_string();
     }
     let mut out = String::with_capacity(text.len() + 8);

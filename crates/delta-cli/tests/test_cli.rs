@@ -993,12 +993,24 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
     ok(&["run", "--duration", "0.2s", "--out", &p("log.mcap")]);
     let cases: Vec<(Vec<String>, &str, &str)> = vec![
         (
-            vec!["run".into(), "--spec".into(), p("run.toml"), "--summary".into(), p("./run.toml")],
+            vec![
+                "run".into(),
+                "--spec".into(),
+                p("run.toml"),
+                "--summary".into(),
+                p("./run.toml"),
+            ],
             "run.toml",
             "(--spec, spec=)",
         ),
         (
-            vec!["run".into(), "--spec-from".into(), p("log.mcap"), "--out".into(), p("log.mcap")],
+            vec![
+                "run".into(),
+                "--spec-from".into(),
+                p("log.mcap"),
+                "--out".into(),
+                p("log.mcap"),
+            ],
             "log.mcap",
             "(--spec-from)",
         ),
@@ -1016,7 +1028,13 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
             "(--trajectory, trajectory=)",
         ),
         (
-            vec!["export".into(), "--robot".into(), p("robot.toml"), "--mjcf".into(), p("robot.toml")],
+            vec![
+                "export".into(),
+                "--robot".into(),
+                p("robot.toml"),
+                "--mjcf".into(),
+                p("robot.toml"),
+            ],
             "robot.toml",
             "(--robot)",
         ),
@@ -1032,7 +1050,13 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
             "(--spec, spec=)",
         ),
         (
-            vec!["sweep".into(), "--spec".into(), p("run.toml"), "--out".into(), p("run.toml")],
+            vec![
+                "sweep".into(),
+                "--spec".into(),
+                p("run.toml"),
+                "--out".into(),
+                p("run.toml"),
+            ],
             "run.toml",
             "(--spec, spec=)",
         ),
@@ -1043,7 +1067,10 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
         let o = run(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(&format!("is read by this run {by}")), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("is read by this run {by}")),
+            "{args:?}: {err}"
+        );
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert_eq!(std::fs::read(d.join(file)).unwrap(), before, "{args:?}");
     }
@@ -1071,7 +1098,10 @@ fn an_output_that_lands_on_an_input_is_refused_before_the_run() {
     assert!(err.contains("sim3-slit2fnn"), "{err}");
     assert!(!r.join("sim1-pd.mcap").exists(), "no run started");
     assert!(t0.elapsed().as_secs() < 20);
-    assert_eq!(std::fs::read_to_string(r.join("sim3-slit2fnn")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(r.join("sim3-slit2fnn")).unwrap(),
+        "mine"
+    );
 }
 
 /// Class 8 of the hostile-input issue (round three): text from a file (a
@@ -1092,8 +1122,10 @@ fn text_from_files_reaches_the_terminal_escaped() {
     // A log whose topic and schema names carry escape sequences.
     let log = d.join("crafted.mcap");
     {
-        let mut w = mcap::Writer::new(std::io::BufWriter::new(std::fs::File::create(&log).unwrap()))
-            .unwrap();
+        let mut w = mcap::Writer::new(std::io::BufWriter::new(
+            std::fs::File::create(&log).unwrap(),
+        ))
+        .unwrap();
         let schema = w.add_schema(evil, "jsonschema", b"{}").unwrap();
         let ch = w
             .add_channel(schema, &format!("/{evil}"), "json", &Default::default())
@@ -1129,4 +1161,110 @@ fn toml_string(s: &str) -> String {
     }
     out.push('"');
     out
+}
+
+/// Class 6 of the hostile-input issue (round three): a Monte Carlo of ten
+/// million runs is made as the sweep goes, not held (it runs under a
+/// 1.5 GB address-space limit, where expanding it first aborted), and
+/// `--emit-specs` refuses what its folder cannot hold, before writing.
+/// Class 7: the first Ctrl-C stops `--emit-specs` and leaves nothing.
+#[cfg(unix)]
+#[test]
+fn sizes_one_flag_can_blow_up_are_streamed_or_refused_up_front() {
+    let d = tmp("sizes");
+    let out = d.join("mc.csv");
+    let child = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 1500000 && exec {} sweep --preset sim1 --monte-carlo 10000000 --out {}",
+            env!("CARGO_BIN_EXE_delta-cli"),
+            out.display()
+        ))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while partial_size(&d, ".mc.partial-") < 2_000 {
+        assert!(
+            t0.elapsed().as_secs() < 60,
+            "the sweep never started writing"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = signal_and_wait(child, "-INT");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("of 10000000 runs done"), "{err}");
+    // More than a RAM-backed folder can hold: refused with the estimate.
+    let shm = Path::new("/dev/shm");
+    if shm.is_dir() {
+        let big = shm.join(format!("delta-cli-test-{}-big.jsonl", std::process::id()));
+        let t0 = std::time::Instant::now();
+        let o = run(&[
+            "sweep",
+            "--preset",
+            "sim1",
+            "--monte-carlo",
+            "100000000",
+            "--emit-specs",
+            big.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains("would take about") && err.contains("free"),
+            "{err}"
+        );
+        assert!(t0.elapsed().as_secs() < 10 && !big.exists());
+    }
+    // Ctrl-C while the run descriptions are written.
+    let specs = d.join("specs.jsonl");
+    let child = bin()
+        .args([
+            "sweep",
+            "--preset",
+            "sim1",
+            "--monte-carlo",
+            "1000000",
+            "--emit-specs",
+        ])
+        .arg(&specs)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while partial_size(&d, ".specs.partial-") < 100_000 {
+        assert!(
+            t0.elapsed().as_secs() < 60,
+            "the emit never started writing"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let o = signal_and_wait(child, "-INT");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("nothing written to"), "{err}");
+    assert!(!specs.exists() && partial_file(&d, ".specs.partial-").is_none());
+}
+
+/// Class 13 of the hostile-input issue (round three): a write that fails
+/// on a full device is a system failure (exit 1), not bad input.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_device_is_a_system_failure() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    for args in [
+        &["export", "--mjcf", "/dev/full"][..],
+        &["sweep", "--preset", "sim1", "--emit-specs", "/dev/full"],
+        &["defaults", "--spec-file", "/dev/full"],
+    ] {
+        let o = run(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("/dev/full"), "{args:?}: {err}");
+    }
 }

@@ -121,7 +121,10 @@ fn waypoint_csv_errors_name_the_line() {
             Err(Error::Csv { line, message, .. }) => {
                 assert_eq!(line, want, "{text:?}");
                 if text.starts_with('O') {
-                    assert!(message.contains("only a first row with no number"), "{message}");
+                    assert!(
+                        message.contains("only a first row with no number"),
+                        "{message}"
+                    );
                 }
             }
             other => panic!("{text:?}: expected a CSV error, got {other:?}"),

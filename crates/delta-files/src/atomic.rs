@@ -72,6 +72,24 @@ fn io_tmp(path: &Path, tmp: &Path, e: std::io::Error) -> Error {
     )
 }
 
+/// The temporary files of this process not yet renamed or removed, for
+/// [`remove_partial_files`].
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Removes every temporary file of this process's outputs still being
+/// written: for a process about to exit without unwinding (a second
+/// Ctrl-C), which would otherwise leave them behind. The outputs' own
+/// paths are untouched.
+pub fn remove_partial_files() {
+    for p in live().drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
 /// Symbolic links followed at most (the kernel's own limit is 40).
 const MAX_LINKS: usize = 40;
 
@@ -252,6 +270,7 @@ impl AtomicFile {
                 let _ = std::os::unix::fs::fchown(&file, Some(m.uid()), Some(m.gid()));
             }
         }
+        live().push(tmp.to_path_buf());
         Ok(Self {
             target: Target::Atomic { file, tmp, dest },
             path: path.to_path_buf(),
@@ -325,6 +344,7 @@ impl AtomicFile {
                 dest,
             } => {
                 // A failure drops `tmp`, which removes the temporary file.
+                forget_live(&tmp);
                 file.flush()
                     .and_then(|_| file.sync_all())
                     .map_err(|e| io_tmp(&self.path, &tmp, e))?;
@@ -359,5 +379,19 @@ impl AtomicFile {
         // Dropping the temporary path removes it; a staged file has no
         // name and goes with its last handle.
         drop(self);
+    }
+}
+
+/// `tmp` is no longer this process's to remove.
+fn forget_live(tmp: &Path) {
+    live().retain(|p| p != tmp);
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Target::Atomic { tmp, .. } = &self.target {
+            // Its `TempPath` removes the file itself.
+            forget_live(tmp);
+        }
     }
 }

@@ -66,11 +66,12 @@ impl Outputs {
                 outputs.plots.as_deref(),
             ),
         ];
-        files.extend(
-            figures
-                .iter()
-                .map(|f| ("a figure of the plots folder: --plots, plots=", Some(f.as_path()))),
-        );
+        files.extend(figures.iter().map(|f| {
+            (
+                "a figure of the plots folder: --plots, plots=",
+                Some(f.as_path()),
+            )
+        }));
         let inputs: Vec<(&str, &std::path::Path)> = outputs
             .inputs
             .iter()
@@ -86,7 +87,6 @@ impl Outputs {
         Ok(())
     }
 }
-
 
 /// Samples kept for figures: one every 5 ms of simulated time (the figures
 /// are 1000 pixels wide; 8 s give 1600 points).

@@ -206,7 +206,10 @@ impl RunOverrides {
     pub fn input_files(&self) -> Vec<(String, PathBuf)> {
         self.given()
             .into_iter()
-            .filter_map(|(o, v)| v.read_from(o.kind).map(|p| (o.spellings(), p.to_path_buf())))
+            .filter_map(|(o, v)| {
+                v.read_from(o.kind)
+                    .map(|p| (o.spellings(), p.to_path_buf()))
+            })
             .collect()
     }
 

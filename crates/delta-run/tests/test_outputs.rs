@@ -220,7 +220,9 @@ fn an_output_on_an_input_or_on_a_figure_is_refused_before_the_run() {
         .unwrap();
     let applied = over.apply().unwrap();
     let run = applied.spec.validate().unwrap();
-    let e = Job::new(run.clone(), &applied.outputs).unwrap_err().to_string();
+    let e = Job::new(run.clone(), &applied.outputs)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("is read by this run (--spec, spec=)"), "{e}");
     assert!(e.contains("the summary: --summary, summary="), "{e}");
     assert_eq!(std::fs::read(&spec_file).unwrap(), before);

@@ -121,7 +121,7 @@ fn written_runs_are_the_plans_runs_line_by_line() {
         ..SweepPlan::default()
     };
     let out = d.join("runs.jsonl");
-    assert_eq!(plan.write_runs(&out).unwrap(), 6);
+    assert_eq!(plan.write_runs(&out, &Cancel::new()).unwrap(), Some(6));
     let written: Vec<EmittedRun> = std::fs::read_to_string(&out)
         .unwrap()
         .lines()
@@ -140,7 +140,7 @@ fn written_runs_are_the_plans_runs_line_by_line() {
         ..plan
     };
     let none = d.join("none.jsonl");
-    assert!(bad.write_runs(&none).is_err());
+    assert!(bad.write_runs(&none, &Cancel::new()).is_err());
     assert!(!none.exists());
     std::fs::remove_dir_all(&d).unwrap();
 }

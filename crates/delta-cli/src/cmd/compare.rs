@@ -37,7 +37,10 @@ pub fn compare(a: CompareArgs, cancel: &Cancel) -> Result<i32, Fail> {
     c.validate().map_err(input)?;
     // The outputs are checked and opened before any run.
     let inputs = a.options.over.input_files();
-    let inputs: Vec<_> = inputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let inputs: Vec<_> = inputs
+        .iter()
+        .map(|(w, p)| (w.as_str(), p.as_path()))
+        .collect();
     delta_files::check_outputs(
         &[("--json", a.json.as_deref()), ("--csv", a.csv.as_deref())],
         &inputs,

@@ -77,9 +77,11 @@ pub fn defaults(a: DefaultsArgs) -> Result<i32, Fail> {
             None => {}
         }
     }
+    // Opened, they are the user's to write: a failure now (a full disk)
+    // is the system's, exit 1.
     for (mut f, text) in open {
-        f.write_all(text.as_bytes()).map_err(input)?;
-        f.commit().map_err(input)?;
+        f.write_all(text.as_bytes()).map_err(Fail::run)?;
+        f.commit().map_err(Fail::run)?;
     }
     Ok(0)
 }

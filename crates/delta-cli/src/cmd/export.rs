@@ -40,7 +40,8 @@ pub fn export(a: ExportArgs) -> Result<i32, Fail> {
         .and_then(|d| d.to_mjcf(a.payload))
         .map_err(input)?;
     let mut f = AtomicFile::create(&a.mjcf).map_err(input)?;
-    f.write_all(xml.as_bytes()).map_err(input)?;
-    f.commit().map_err(input)?;
+    // A failure to write what opened (a full disk) is the system's: exit 1.
+    f.write_all(xml.as_bytes()).map_err(Fail::run)?;
+    f.commit().map_err(Fail::run)?;
     Ok(0)
 }

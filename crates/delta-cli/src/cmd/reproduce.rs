@@ -27,7 +27,11 @@ pub fn reproduce(a: ReproduceArgs, cancel: &Cancel) -> Result<i32, Fail> {
         None => DeltaParams::default(),
     };
     let out = a.out.as_deref();
-    let inputs: Vec<_> = a.robot.iter().map(|p| ("--robot".to_string(), p.clone())).collect();
+    let inputs: Vec<_> = a
+        .robot
+        .iter()
+        .map(|p| ("--robot".to_string(), p.clone()))
+        .collect();
     // A folder that cannot be made, or an output that cannot be written,
     // is bad input, found before any run.
     if let Some(d) = out {

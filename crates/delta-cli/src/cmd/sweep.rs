@@ -6,7 +6,7 @@ use crate::options::{OptionArgs, SweepScope, controller_kind};
 use clap::Args;
 use delta_dyn::control::ControllerKind;
 use delta_dyn::sim::Cancel;
-use delta_run::sweep::{SweepOut, SweepPlan, run_sweep_to};
+use delta_run::sweep::{SweepOut, SweepPlan, run_plan_to};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -79,14 +79,24 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
         monte_carlo: a.monte_carlo,
     };
     let inputs = a.options.over.input_files();
-    let inputs: Vec<_> = inputs.iter().map(|(w, p)| (w.as_str(), p.as_path())).collect();
+    let inputs: Vec<_> = inputs
+        .iter()
+        .map(|(w, p)| (w.as_str(), p.as_path()))
+        .collect();
     delta_files::check_outputs(
-        &[("--out", a.out.as_deref()), ("--emit-specs", a.emit_specs.as_deref())],
+        &[
+            ("--out", a.out.as_deref()),
+            ("--emit-specs", a.emit_specs.as_deref()),
+        ],
         &inputs,
     )
     .map_err(input)?;
     if let Some(p) = &a.emit_specs {
-        let n = plan.write_runs(p).map_err(input)?;
+        plan.check_emit(p).map_err(input)?;
+        let Some(n) = plan.write_runs(p, cancel).map_err(Fail::run)? else {
+            errln!("interrupted: nothing written to {}", p.display());
+            return Ok(INTERRUPTED);
+        };
         outln!("sweep: {n} run descriptions written to {}", p.display());
         return Ok(0);
     }
@@ -96,13 +106,16 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
     // Before the runs: a rows file named for no format they can be in, or
     // one another sweep is writing, is bad input.
     let mut sweep_out = SweepOut::open(out).map_err(input)?;
-    let runs = plan.expand().map_err(input)?;
+    // The plan's size and axes are checked here; its runs are made as
+    // the sweep goes (a Monte Carlo of millions is not held).
+    let n = plan.len().map_err(input)?;
+    plan.check_axes().map_err(input)?;
     let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(runs.len() as u64)
+        indicatif::ProgressBar::new(n as u64)
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let s = run_sweep_to(&runs, &mut sweep_out, cancel, &|done| {
+    let s = run_plan_to(&plan, &mut sweep_out, cancel, &|done| {
         bar.set_position(done as u64)
     })
     .map_err(Fail::run)?;
@@ -117,7 +130,7 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
         errln!(
             "interrupted: {} of {} runs done; their rows are in {}",
             s.done,
-            runs.len(),
+            n,
             out.display()
         );
         return Ok(INTERRUPTED);

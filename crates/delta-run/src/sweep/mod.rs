@@ -11,4 +11,4 @@ pub use plan::{
     Axis, EmittedRun, MAX_SWEEP_RUNS, SweepAxes, SweepPlan, SweepPoint, SweepRun, SweepValues,
 };
 pub use rows::{Row, RowFormat, row_fields, write_rows, write_rows_to};
-pub use run::{SweepOut, SweepSummary, run_sweep, run_sweep_to, sweep_row};
+pub use run::{CHUNK, SweepOut, SweepSummary, run_plan_to, run_sweep, run_sweep_to, sweep_row};

@@ -5,7 +5,7 @@
 use crate::options::{self, Applying, RunOption, Value};
 use delta_dyn::Error;
 use delta_dyn::control::{ControllerConfig, ControllerKind};
-use delta_dyn::sim::{Gaussian, RunSpec};
+use delta_dyn::sim::{Cancel, Gaussian, RunSpec};
 use delta_files::AtomicFile;
 use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
@@ -403,10 +403,32 @@ impl SweepPlan {
         (0..n).map(|i| self.run_at(i)).collect()
     }
 
+    /// Checks what [`write_runs`](Self::write_runs) would write to `out`
+    /// before it starts: the plan's size and axes, and the bytes it would
+    /// take (its first and last lines' sizes times the runs) against the
+    /// free space of `out`'s folder; returns the number of runs.
+    pub fn check_emit(&self, out: &Path) -> Result<usize, Error> {
+        let n = self.len()?;
+        self.check_axes()?;
+        if n == 0 {
+            return Ok(0);
+        }
+        let line =
+            |i| -> Result<u64, Error> { Ok(emitted_line(&self.run_at(i)?, out)?.len() as u64 + 1) };
+        let per_run = line(0)?.max(line(n - 1)?);
+        // Lines differ a little with their numbers' digits: a margin.
+        let bytes = per_run.saturating_mul(n as u64).saturating_mul(21) / 20;
+        delta_files::check_space(out, bytes, &format!("{n} run descriptions"))?;
+        Ok(n)
+    }
+
     /// Writes every run to `out` as an [`EmittedRun`] JSON line (what
     /// `delta-cli sweep --emit-specs` writes), complete or not at all;
-    /// returns how many. The runs are made one at a time, not held.
-    pub fn write_runs(&self, out: &Path) -> Result<usize, Error> {
+    /// returns how many, or None when `cancel` stopped it (nothing is then
+    /// left at `out`). The runs are made one at a time, not held. Call
+    /// [`check_emit`](Self::check_emit) first: what fails here is the
+    /// writing.
+    pub fn write_runs(&self, out: &Path, cancel: &Cancel) -> Result<Option<usize>, Error> {
         let n = self.len()?;
         self.check_axes()?;
         let io = |source| Error::Io {
@@ -416,15 +438,24 @@ impl SweepPlan {
         let mut file = AtomicFile::create(out)?;
         let mut w = std::io::BufWriter::new(file.handle()?);
         for i in 0..n {
-            let line = serde_json::to_string(&EmittedRun::from(&self.run_at(i)?))
-                .map_err(|e| Error::Sink(e.to_string()).at_output(out))?;
-            writeln!(w, "{line}").map_err(io)?;
+            if cancel.is_cancelled() {
+                drop(w);
+                file.discard();
+                return Ok(None);
+            }
+            writeln!(w, "{}", emitted_line(&self.run_at(i)?, out)?).map_err(io)?;
         }
         w.flush().map_err(io)?;
         drop(w);
         file.commit()?;
-        Ok(n)
+        Ok(Some(n))
     }
+}
+
+/// The JSON line of run `r` in an `--emit-specs` file.
+fn emitted_line(r: &SweepRun, out: &Path) -> Result<String, Error> {
+    serde_json::to_string(&EmittedRun::from(r))
+        .map_err(|e| Error::Sink(e.to_string()).at_output(out))
 }
 
 /// A sweep run as a line of `delta-cli sweep --emit-specs`: its index,

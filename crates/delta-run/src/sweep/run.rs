@@ -2,7 +2,7 @@
 //! row written as soon as its run finishes.
 
 use crate::outputs::{Outcome, Outputs, run_checked};
-use crate::sweep::plan::SweepRun;
+use crate::sweep::plan::{SweepPlan, SweepRun};
 use crate::sweep::rows::{Row, RowFormat, RowWriter};
 use delta_dyn::Error;
 use delta_dyn::sim::{Cancel, WorkspaceChecks};
@@ -88,21 +88,61 @@ pub fn run_sweep(
     run_sweep_to(runs, &mut SweepOut::open(out)?, cancel, progress)
 }
 
-/// Runs `runs` on all cores, writing each row to `out` as it finishes, in
-/// the format its name asks for ([`RowFormat::for_path`]). The file
-/// appears at `out` when the sweep ends, or is cancelled: then with the
-/// rows done. A write error stops the sweep. `progress(done)` is called
-/// after each row. The record beside `out` says which program and version
-/// wrote the rows, how many runs the sweep has and how many it did.
+/// Runs `runs` on all cores into `sweep_out` ([`run_runs`]), for runs
+/// already made.
 pub fn run_sweep_to(
     runs: &[SweepRun],
     sweep_out: &mut SweepOut,
     cancel: &Cancel,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<SweepSummary, Error> {
+    let chunk = |r: std::ops::Range<usize>| Ok(runs[r].to_vec());
+    run_runs(runs.len(), &chunk, sweep_out, cancel, progress)
+}
+
+/// Runs `plan`'s runs on all cores into `sweep_out` ([`run_runs`]), made
+/// [`CHUNK`] at a time as the sweep goes: a Monte Carlo of millions of
+/// runs holds a few thousand descriptions, not all of them, and Ctrl-C
+/// stops it at once, whatever its size.
+pub fn run_plan_to(
+    plan: &SweepPlan,
+    sweep_out: &mut SweepOut,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SweepSummary, Error> {
+    let n = plan.len()?;
+    plan.check_axes()?;
+    let chunk = |r: std::ops::Range<usize>| r.map(|i| plan.run_at(i)).collect();
+    run_runs(n, &chunk, sweep_out, cancel, progress)
+}
+
+/// Runs made at a time by [`run_plan_to`]: enough to keep every core busy
+/// between chunks (a few seconds of runs), few enough to hold (about
+/// 0.8 kB each).
+pub const CHUNK: usize = 4096;
+
+/// The runs of a sweep.
+type Chunk<'a> = dyn Fn(std::ops::Range<usize>) -> Result<Vec<SweepRun>, Error> + Sync + 'a;
+
+/// Runs the `n` runs that `chunk` makes ([`CHUNK`] at a time) on all
+/// cores, writing each row to `sweep_out` as it finishes, in the format its
+/// name asks for ([`RowFormat::for_path`]). The file appears at its path
+/// when the sweep ends, or is cancelled: then with the rows done. A write
+/// error stops the sweep. `progress(done)` is called after each row. The
+/// record beside the file says which program and version wrote the rows,
+/// how many runs the sweep has and how many it did.
+// Long on purpose: the rows' writer shared by the runs, and the record
+// before and after, in one place.
+fn run_runs(
+    n: usize,
+    chunk: &Chunk<'_>,
+    sweep_out: &mut SweepOut,
+    cancel: &Cancel,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<SweepSummary, Error> {
     let (out, format) = (sweep_out.path.clone(), sweep_out.format);
     let out = out.as_path();
-    sweep_out.record(serde_json::json!({ "runs": runs.len(), "state": "running" }))?;
+    sweep_out.record(serde_json::json!({ "runs": n, "state": "running" }))?;
     let mut file = AtomicFile::create(out)?;
     let handle = file.handle()?;
     let state = Mutex::new((
@@ -113,39 +153,45 @@ pub fn run_sweep_to(
     // A write error stops the runs not started yet.
     let stop = Cancel::new();
     let checks = WorkspaceChecks::new();
-    runs.par_iter().for_each(|r| {
-        if cancel.is_cancelled() || stop.is_cancelled() {
-            return;
-        }
-        let Some(row) = sweep_row(r, None, cancel, &checks) else {
-            return;
-        };
-        let mut st = state.lock().unwrap_or_else(|p| p.into_inner());
-        let (w, summary, err) = &mut *st;
-        if err.is_some() {
-            return;
-        }
-        match w.write(&row) {
-            Ok(()) => {
-                summary.done += 1;
-                summary.failed += usize::from(row.error.is_some());
-                progress(summary.done);
+    let mut start = 0;
+    while start < n && !cancel.is_cancelled() && !stop.is_cancelled() {
+        let end = (start + CHUNK).min(n);
+        let runs = chunk(start..end)?;
+        start = end;
+        runs.par_iter().for_each(|r| {
+            if cancel.is_cancelled() || stop.is_cancelled() {
+                return;
             }
-            Err(message) => {
-                *err = Some(Error::Sink(message).at_output(out));
-                stop.cancel();
+            let Some(row) = sweep_row(r, None, cancel, &checks) else {
+                return;
+            };
+            let mut st = state.lock().unwrap_or_else(|p| p.into_inner());
+            let (w, summary, err) = &mut *st;
+            if err.is_some() {
+                return;
             }
-        }
-    });
+            match w.write(&row) {
+                Ok(()) => {
+                    summary.done += 1;
+                    summary.failed += usize::from(row.error.is_some());
+                    progress(summary.done);
+                }
+                Err(message) => {
+                    *err = Some(Error::Sink(message).at_output(out));
+                    stop.cancel();
+                }
+            }
+        });
+    }
     let (w, mut summary, err) = state.into_inner().unwrap_or_else(|p| p.into_inner());
     if let Some(e) = err {
         return Err(e);
     }
     drop(w);
-    summary.interrupted = summary.done < runs.len();
+    summary.interrupted = summary.done < n;
     file.commit()?;
     sweep_out.record(serde_json::json!({
-        "runs": runs.len(),
+        "runs": n,
         "state": if summary.interrupted { "interrupted" } else { "complete" },
         "done": summary.done,
         "failed": summary.failed,

@@ -1,0 +1,57 @@
+//! What an output may take: the free space of the folder it goes into,
+//! checked against an estimate before a long write starts (a full disk
+//! found at the end would lose the work).
+
+use delta_dyn::Error;
+use std::path::Path;
+
+/// Bytes free to this user in the file system holding `dir`, where the
+/// system says (None elsewhere, or when it cannot be asked).
+pub fn free_space(dir: &Path) -> Option<u64> {
+    #[cfg(unix)]
+    {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        let s = rustix::fs::statvfs(dir).ok()?;
+        Some(s.f_bavail.saturating_mul(s.f_frsize))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        None
+    }
+}
+
+/// An error naming `out` if `bytes` (an estimate of what will be written
+/// to it, `what` says of what) exceed the free space of its folder.
+pub fn check_space(out: &Path, bytes: u64, what: &str) -> Result<(), Error> {
+    let dir = out.parent().unwrap_or(Path::new("."));
+    match free_space(dir) {
+        Some(free) if bytes > free => Err(Error::Io {
+            path: out.display().to_string(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::StorageFull,
+                format!(
+                    "{what} would take about {}, and its folder has {} free",
+                    human(bytes),
+                    human(free)
+                ),
+            ),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// A size for people: `1.2 GB`, `800 kB`, `12 B`.
+pub fn human(bytes: u64) -> String {
+    let b = bytes as f64;
+    for (unit, scale) in [("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)] {
+        if b >= scale {
+            return format!("{:.1} {unit}", b / scale);
+        }
+    }
+    format!("{bytes} B")
+}
