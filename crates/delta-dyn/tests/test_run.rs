@@ -312,3 +312,38 @@ fn a_cancelled_run_stops_at_the_next_step() {
     }
     assert_eq!(sink.1, 1001);
 }
+
+/// A bounded recorder (the plots') keeps at most its bound however long
+/// the run, evenly spaced from the first sample on.
+#[test]
+fn a_bounded_recorder_thins_evenly_and_stays_bounded() {
+    let mut rec = Recorder::every(3).at_most(10);
+    for k in 0..10_000 {
+        let z = delta_dyn::Vector3::zeros();
+        let s = Sample {
+            t: k as f64,
+            q: z,
+            q_ref: z,
+            qd: z,
+            qd_ref: z,
+            x: z,
+            x_ref: z,
+            tau: z,
+            tau_pd: z,
+            tau_nn: z,
+            payload_kg: 0.0,
+            controller: 0,
+            learning: None,
+        };
+        rec.record(&s).unwrap();
+    }
+    let t: Vec<f64> = rec.samples.iter().map(|s| s.t).collect();
+    assert!(t.len() <= 10 && t.len() >= 5, "{t:?}");
+    assert_eq!(t[0], 0.0);
+    let step = t[1] - t[0];
+    assert!(t.windows(2).all(|w| w[1] - w[0] == step), "{t:?}");
+    assert!(
+        step % 3.0 == 0.0 && *t.last().unwrap() + 2.0 * step > 9_999.0 - step,
+        "{t:?}"
+    );
+}

@@ -15,4 +15,4 @@ pub use atomic::{AtomicFile, remove_partial_files};
 pub use folder::{check_file_output, check_folder_output, create_output_folder};
 pub use landing::{check_distinct_outputs, check_outputs, landing_path};
 pub use lock::OutputLock;
-pub use space::check_space;
+pub use space::{available_memory, check_space};

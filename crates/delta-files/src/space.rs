@@ -1,6 +1,8 @@
-//! What an output may take: the free space of the folder it goes into,
-//! checked against an estimate before a long write starts (a full disk
-//! found at the end would lose the work).
+//! The room a command's results may take: the free space of the folder an
+//! output goes into, and the memory the system has available for what is
+//! kept in memory (a run's arrays, a log read back), each checked against
+//! an estimate before the work starts (a full disk found at the end would
+//! lose the work; an allocation that fails aborts the process).
 
 use delta_dyn::Error;
 use std::path::Path;
@@ -23,6 +25,15 @@ pub fn free_space(dir: &Path) -> Option<u64> {
         let _ = dir;
         None
     }
+}
+
+/// The memory the system has available for new allocations, bytes
+/// (Linux's `MemAvailable`); None where it does not say.
+pub fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb.saturating_mul(1024))
 }
 
 /// An error naming `out` if `bytes` (an estimate of what will be written

@@ -53,8 +53,65 @@ pub fn spec_from_log(file: &Path) -> Result<delta_dyn::sim::RunSpec, Error> {
 /// Reads an MCAP log back: channels, counts, time range, metadata and the
 /// metrics recomputed from the logged messages.
 pub fn inspect(file: &Path) -> Result<Inspection, Error> {
+    check_before_reading(file)?;
     let bytes = delta_dyn::input::read_bounded(file, MAX_LOG_BYTES)?;
     inspect_bytes(&file.display().to_string(), &bytes)
+}
+
+/// What can be known of `file` without reading it whole: that it starts
+/// and ends with MCAP's magic (16 bytes read: a file of gigabytes that is
+/// not a log is refused at once, not read), and that holding it takes no
+/// more memory than the system has available (refused with the estimate).
+fn check_before_reading(file: &Path) -> Result<(), Error> {
+    use std::io::{Seek, SeekFrom};
+    let name = file.display().to_string();
+    let io = |source| Error::Io {
+        path: name.clone(),
+        source,
+    };
+    let mut f = std::fs::File::open(file).map_err(io)?;
+    let m = f.metadata().map_err(io)?;
+    if !m.is_file() {
+        // A FIFO or a device: read as it comes (bounded by the reader).
+        return Ok(());
+    }
+    let not = |message: &str| Error::Parse {
+        path: name.clone(),
+        message: format!("not an MCAP file ({message})"),
+    };
+    let len = m.len();
+    if len < 2 * MAGIC.len() as u64 {
+        return Err(not("too short"));
+    }
+    let mut head = [0u8; 8];
+    f.read_exact(&mut head).map_err(io)?;
+    f.seek(SeekFrom::End(-(MAGIC.len() as i64))).map_err(io)?;
+    let mut tail = [0u8; 8];
+    f.read_exact(&mut tail).map_err(io)?;
+    if head[..] != MAGIC[..] {
+        return Err(not("no MCAP magic at its start"));
+    }
+    if tail[..] != MAGIC[..] {
+        return Err(not(
+            "no MCAP magic at its end: cut short, or still being written",
+        ));
+    }
+    if let Some(free) = delta_files::available_memory()
+        && len > free
+    {
+        return Err(Error::Io {
+            path: name.clone(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::OutOfMemory,
+                format!(
+                    "reading this log takes about {} of memory, and {} is available",
+                    delta_files::space::human(len),
+                    delta_files::space::human(free)
+                ),
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// As [`inspect`], for a log in memory named `name` in messages.

@@ -88,6 +88,11 @@ impl Outputs {
     }
 }
 
+/// Samples kept for figures at most, however long the run: 20 points a
+/// pixel of a figure 1000 pixels wide (an 8-s run keeps 1600; a run of
+/// days is thinned evenly instead of filling memory).
+const PLOT_SAMPLES: usize = 20_000;
+
 /// Samples kept for figures: one every 5 ms of simulated time (the figures
 /// are 1000 pixels wide; 8 s give 1600 points).
 const PLOT_PERIOD_S: f64 = 0.005;
@@ -136,7 +141,7 @@ impl Job {
             Some(dir) => {
                 delta_files::create_output_folder(dir)?;
                 let every = ((PLOT_PERIOD_S / run.spec().dt_s).round() as usize).max(1);
-                Some((Recorder::every(every), dir.clone()))
+                Some((Recorder::every(every).at_most(PLOT_SAMPLES), dir.clone()))
             }
             None => None,
         };

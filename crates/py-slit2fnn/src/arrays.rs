@@ -48,14 +48,33 @@ pub(crate) struct Columns {
 }
 
 impl Columns {
-    /// Columns for a run of `steps` control steps, a sample each.
-    pub(crate) fn with_capacity(steps: usize) -> Self {
+    /// Columns for a run of `steps` control steps, or the error saying
+    /// what they would take when that is more memory than the system has
+    /// available (or than it can allocate): an estimate before the run,
+    /// never an abort in its middle.
+    pub(crate) fn for_run(steps: usize) -> Result<Self, String> {
         let cap = steps.max(1);
-        Self {
-            cap,
-            len: 0,
-            block: vec![0.0; WIDTH * cap],
+        let bytes = (WIDTH * 8) as u128 * cap as u128;
+        let too_much = |have: String| {
+            format!(
+                "keeping the arrays of {steps} control steps would take about {:.1} GB{have}: shorten `duration`, lengthen `dt`, or write an MCAP log (`mcap=`) of a shorter run",
+                bytes as f64 / 1e9
+            )
+        };
+        if let Some(free) = delta_files::available_memory()
+            && bytes > free as u128
+        {
+            return Err(too_much(format!(
+                ", and {:.1} GB of memory is available",
+                free as f64 / 1e9
+            )));
         }
+        let mut block = Vec::new();
+        block
+            .try_reserve_exact(WIDTH * cap)
+            .map_err(|_| too_much(", more than can be allocated".into()))?;
+        block.resize(WIDTH * cap, 0.0);
+        Ok(Self { cap, len: 0, block })
     }
 
     /// Where column `k` (0 `t`, 1 `payload`, then three-wide ones) starts.
@@ -178,7 +197,7 @@ mod tests {
     /// length (the block grows, the rows before kept).
     #[test]
     fn each_value_lands_in_its_column_and_row() {
-        let mut c = Columns::with_capacity(2);
+        let mut c = Columns::for_run(2).unwrap();
         for i in 0..7 {
             c.record(&sample(i)).unwrap();
         }

@@ -110,7 +110,8 @@ pub(crate) fn simulate<'py>(
     }
     .map_err(raised)?;
     let job = Job::new(valid, &outputs).map_err(|e| run_error(e, &over))?;
-    let mut rec = Columns::with_capacity(job.steps());
+    let mut rec =
+        Columns::for_run(job.steps()).map_err(pyo3::exceptions::PyMemoryError::new_err)?;
     // With Python code in the loop, the loop runs here with the GIL held
     // (the code looks for Ctrl-C itself); otherwise on a worker thread with
     // the GIL released.

@@ -48,17 +48,37 @@ impl Arrays {
         }))
     }
 
-    fn fill(&self, py: Python<'_>, values: [&Vector3<f64>; 5]) {
-        for (a, v) in self.0.iter().zip(values) {
-            let a = a.bind(py);
-            // The arrays are ours and contiguous; a user who resized one
-            // gets a fresh one on the next step.
-            if let Ok(mut w) = a.try_readwrite()
-                && let Ok(s) = w.as_slice_mut()
-            {
-                s.copy_from_slice(v.as_slice());
+    /// Writes `values` into the arrays. An array the controller changed in
+    /// what it is (made read-only, resized, reshaped, given another dtype)
+    /// is replaced by a fresh one, so that every step sees that step's
+    /// values (a read-only array kept would show the first step's for the
+    /// rest of the run; a resized one cannot take three values).
+    fn fill(&mut self, py: Python<'_>, values: [&Vector3<f64>; 5]) {
+        for (a, v) in self.0.iter_mut().zip(values) {
+            if !write(a.bind(py), v) {
+                *a = PyArray1::zeros(py, 3, false).unbind();
+                write(a.bind(py), v);
             }
         }
+    }
+}
+
+/// Writes `v` into `a` if `a` is still what [`Arrays`] made (three
+/// float64 values, one-dimensional, contiguous, writeable); whether it did.
+fn write(a: &Bound<'_, PyArray1<f64>>, v: &Vector3<f64>) -> bool {
+    use numpy::PyArrayDescrMethods;
+    if a.ndim() != 1 || a.shape() != [3] || !a.dtype().is_equiv_to(&numpy::dtype::<f64>(a.py())) {
+        return false;
+    }
+    match a.try_readwrite() {
+        Ok(mut w) => match w.as_slice_mut() {
+            Ok(s) => {
+                s.copy_from_slice(v.as_slice());
+                true
+            }
+            Err(_) => false,
+        },
+        Err(_) => false,
     }
 }
 

@@ -9,6 +9,7 @@ the same examples every run (the fuzz targets explore)."""
 import math
 import os
 import re
+import subprocess
 import sys
 
 import numpy as np
@@ -435,3 +436,61 @@ def test_an_output_that_lands_on_an_input_is_refused_before_the_run(tmp_path):
         assert file.read_bytes() == before
     with pytest.raises(ValueError, match="a figure of the plots folder"):
         slit2fnn.simulate(preset="sim1", duration=0.2, plots=tmp_path / "figs", summary=tmp_path / "figs" / "q.png")
+
+
+# Round three, class 4: a controller that changes the arrays it is handed
+# sees each step's values all the same, and never a Rust panic.
+def _pd_on(q, qd, q_ref, qd_ref):
+    return [100.0 * (q_ref[j] - q[j]) + 10.0 * (qd_ref[j] - qd[j]) for j in range(3)]
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda q: q.setflags(write=False),
+        lambda q: q.resize(7, refcheck=False),
+        lambda q: setattr(q, "shape", (3, 1)),
+        lambda q: setattr(q, "dtype", np.int64),
+    ],
+    ids=["read-only", "resized", "reshaped", "retyped"],
+)
+def test_a_controller_that_changes_its_arrays_sees_every_steps_values(change):
+    def plain(t, q, qd, q_ref, qd_ref, qdd_ref):
+        return _pd_on(q, qd, q_ref, qd_ref)
+
+    seen = []
+
+    def changing(t, q, qd, q_ref, qd_ref, qdd_ref):
+        values = (q.copy(), qd.copy(), q_ref.copy(), qd_ref.copy())
+        seen.append(values[0][0])
+        change(q)
+        return _pd_on(*values)
+
+    want = slit2fnn.simulate(preset="sim1", duration=0.3, controller=plain)
+    got = slit2fnn.simulate(preset="sim1", duration=0.3, controller=changing)
+    assert got["rmse_joint_rad"] == want["rmse_joint_rad"]
+    assert np.array_equal(got["q"], want["q"])
+    assert len(set(seen)) > 100, "the values change from step to step"
+
+
+# Round three, class 6: a run whose arrays memory cannot hold is refused
+# before it starts, with the estimate (not an abort of the interpreter).
+def test_a_run_too_long_for_memory_is_refused_with_the_estimate():
+    # Under a 3 GB address-space limit, a run whose arrays take 7 GB (2e7
+    # steps of 352 bytes): refused before it starts, the interpreter alive.
+    code = """
+import resource, time, slit2fnn
+resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))
+t0 = time.monotonic()
+try:
+    slit2fnn.simulate(preset="sim1", duration=2e4, dt=1e-3)
+except MemoryError as e:
+    print("refused:", e)
+print("alive after", round(time.monotonic() - t0), "s")
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"refused: keeping the arrays of 20000000 control steps would take about 7\.0 GB", r.stdout), (
+        r.stdout
+    )
+    assert "alive after" in r.stdout

@@ -73,13 +73,16 @@ impl Sink for NullSink {
     }
 }
 
-/// A sink that keeps every `every`-th sample in memory.
+/// A sink that keeps every `every`-th sample in memory, at most
+/// [`at_most`](Self::at_most) of them.
 #[derive(Debug, Clone, Default)]
 pub struct Recorder {
     /// The samples kept.
     pub samples: Vec<Sample>,
     every: usize,
     seen: usize,
+    /// At most this many kept (0: no bound).
+    max: usize,
 }
 
 impl Recorder {
@@ -94,14 +97,35 @@ impl Recorder {
             samples: Vec::new(),
             every: n.max(1),
             seen: 0,
+            max: 0,
         }
+    }
+
+    /// Keeps at most `max` samples (≥ 2) however long the run: when full,
+    /// every other sample kept is dropped and one in twice as many is kept
+    /// from then on, so that the samples stay evenly spaced over the whole
+    /// run (for figures, whose width bounds what they can show).
+    pub fn at_most(mut self, max: usize) -> Self {
+        self.max = max.max(2);
+        self
     }
 }
 
 impl Sink for Recorder {
     fn record(&mut self, s: &Sample) -> Result<(), Error> {
         if self.seen % self.every == 0 {
-            self.samples.push(*s);
+            if self.max > 0 && self.samples.len() >= self.max {
+                // Keep the samples at multiples of the doubled period.
+                let mut k = 0;
+                self.samples.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.every *= 2;
+            }
+            if self.seen % self.every == 0 {
+                self.samples.push(*s);
+            }
         }
         self.seen += 1;
         Ok(())
