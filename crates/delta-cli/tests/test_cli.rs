@@ -1268,3 +1268,44 @@ fn a_full_device_is_a_system_failure() {
         assert!(err.contains("/dev/full"), "{args:?}: {err}");
     }
 }
+
+/// Class 9 of the hostile-input issue (round three): what a run would
+/// refuse once started is refused before it, naming the option: a control
+/// period longer than the controllers take, a description whose
+/// trajectory is a Python function (from a Python run's log) in a sweep.
+#[test]
+fn late_checks_come_before_the_run_and_name_the_option() {
+    let o = run(&["run", "--dt", "2s", "--duration", "10s"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("the controllers' longest step (set by --dt)"),
+        "{err}"
+    );
+    let d = tmp("late");
+    let spec = d.join("python.toml");
+    let text = String::from_utf8(run(&["run", "--print-spec"]).stdout).unwrap();
+    let text = text.replacen(
+        "[trajectory]\nkind = \"helix\"",
+        "[trajectory]\nkind = \"external\"",
+        1,
+    );
+    assert!(text.contains("kind = \"external\""));
+    std::fs::write(&spec, text).unwrap();
+    for extra in [&[][..], &["--controllers", "pd"]] {
+        let out = d.join("rows.csv");
+        let mut args = vec![
+            "sweep",
+            "--spec",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("the caller's own trajectory"), "{err}");
+        assert!(!out.exists(), "no run started");
+    }
+}

@@ -412,3 +412,36 @@ fn names_are_one_table() {
     assert_eq!(PidGains::default().pd(), PdGains::default());
     assert_eq!(PdGravityConfig::default().pd(), PdGains::default());
 }
+
+/// Class 11 of the hostile-input issue (round three): what the program
+/// writes it reads back. A description with the most waypoints a
+/// trajectory may have, every number as long as a float's text gets, is a
+/// run file under the input limit that reads back equal; one more point
+/// is refused where the points are read.
+#[test]
+fn the_largest_description_written_reads_back() {
+    use delta_dyn::reference::{MAX_WAYPOINTS, TrajectorySpec, check_points};
+    let v = -1.234_567_890_123_456_7e-100;
+    let points: Vec<[f64; 4]> = (0..MAX_WAYPOINTS)
+        .map(|k| [k as f64 + 0.123_456_789_012_345_6, v, v, v])
+        .collect();
+    check_points(&points).unwrap();
+    let spec = delta_dyn::sim::RunSpec {
+        trajectory: TrajectorySpec::Waypoints { points },
+        ..delta_dyn::sim::RunSpec::default()
+    };
+    let text = spec.to_toml().unwrap();
+    assert!(
+        (text.len() as u64) < delta_dyn::input::MAX_INPUT_BYTES,
+        "{} bytes",
+        text.len()
+    );
+    let back = delta_dyn::sim::RunSpec::from_toml_str(&text).unwrap();
+    assert_eq!(back, spec);
+    let TrajectorySpec::Waypoints { mut points } = spec.trajectory else {
+        unreachable!()
+    };
+    points.push([1e7, 0.0, 0.0, -0.8]);
+    let e = check_points(&points).unwrap_err().to_string();
+    assert!(e.contains("more than the 150000"), "{e}");
+}

@@ -279,11 +279,28 @@ impl Applied {
     /// (`external`, from a Python run's log) is an error here, before any
     /// run.
     pub fn built_in(self) -> Result<Self, Error> {
-        if self.spec.controller.kind() == ControllerKind::External {
+        let this = self.runnable_trajectory()?;
+        if this.spec.controller.kind() == ControllerKind::External {
             return Err(Error::External {
                 what: "controller",
                 message: "the description was run with the caller's own controller (kind = \"external\"); \
                           give one with --controller, or replay it from Python with that controller"
+                    .into(),
+            });
+        }
+        Ok(this)
+    }
+
+    /// These, or an error if the description's trajectory is the caller's
+    /// own (a Python function, `kind = "external"`), which no front end
+    /// but the one that has it can run: said before any run (a sweep would
+    /// otherwise fail each of its runs).
+    pub fn runnable_trajectory(self) -> Result<Self, Error> {
+        if matches!(self.spec.trajectory, TrajectorySpec::External {}) {
+            return Err(Error::External {
+                what: "trajectory",
+                message: "the description was run with the caller's own trajectory (a Python function, kind = \"external\"); \
+                          give one with --trajectory, or replay it from Python with that function"
                     .into(),
             });
         }

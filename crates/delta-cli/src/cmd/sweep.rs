@@ -55,6 +55,7 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
         .over
         .apply()
         .and_then(|x| x.one_controller())
+        .and_then(|x| x.runnable_trajectory())
         .map_err(input)?;
     let controllers = if a.controllers.is_empty() {
         // The description's own controller: it must be one the CLI can

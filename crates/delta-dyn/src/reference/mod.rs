@@ -14,4 +14,4 @@ pub use spec::TrajectorySpec;
 pub use trajectory::{
     JointRef, Pose, Trajectory, check_workspace, joint_reference, workspace_references,
 };
-pub use waypoints::{Waypoints, check_points};
+pub use waypoints::{MAX_WAYPOINTS, Waypoints, check_points};

@@ -53,9 +53,17 @@ fn clamped_second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     m
 }
 
-/// Checks waypoints `(t, x, y, z)`: at least two, finite, with strictly
-/// increasing non-negative times. Errors give the 1-based point number as
-/// the line.
+/// Most waypoints a trajectory may have: two and a half minutes at 1 kHz
+/// (a spline needs far fewer). What the program writes it must read back,
+/// and a description carries its points: a run file takes at most 406
+/// bytes a point (four floats of 24 characters, a line each), so this many
+/// stay under the 64 MiB a run file may be
+/// ([`MAX_INPUT_BYTES`](crate::input::MAX_INPUT_BYTES)).
+pub const MAX_WAYPOINTS: usize = 150_000;
+
+/// Checks waypoints `(t, x, y, z)`: at least two and at most
+/// [`MAX_WAYPOINTS`], finite, with strictly increasing non-negative times.
+/// Errors give the 1-based point number as the line.
 pub fn check_points(points: &[[f64; 4]]) -> Result<(), Error> {
     let bad = |line: usize, message: String| Error::Csv {
         path: "<points>".into(),
@@ -66,6 +74,15 @@ pub fn check_points(points: &[[f64; 4]]) -> Result<(), Error> {
         return Err(bad(
             0,
             format!("need at least 2 waypoints, got {}", points.len()),
+        ));
+    }
+    if points.len() > MAX_WAYPOINTS {
+        return Err(bad(
+            MAX_WAYPOINTS + 1,
+            format!(
+                "{} waypoints, more than the {MAX_WAYPOINTS} a trajectory may have (its run file would be too large to read back)",
+                points.len()
+            ),
         ));
     }
     for (k, p) in points.iter().enumerate() {

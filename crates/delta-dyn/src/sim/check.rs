@@ -29,6 +29,15 @@ pub(crate) fn check_spec(s: &RunSpec) -> Result<(), Error> {
         s.dt_s > 0.0 && s.dt_s <= s.duration_s,
         "(0, duration_s] s",
     )?;
+    // The controllers' own bound on a step, checked here with the others
+    // (their own check would refuse it at the first control step, after
+    // the run had started, naming no option).
+    check(
+        "dt_s",
+        s.dt_s,
+        s.dt_s <= it2fnn::MAX_DT_S,
+        "(0, 1] s: the controllers' longest step",
+    )?;
     check(
         "substeps",
         f64::from(s.substeps),
