@@ -63,7 +63,14 @@ impl Fail {
             Error::InvalidParam { field, .. } => given
                 .flags_for(field)
                 .map(|f| format!(" (set by {f})"))
-                .or_else(|| options::hint(field).map(|h| format!(" ({})", h.render(flag)))),
+                .or_else(|| options::hint(field).map(|h| format!(" ({})", h.render(flag))))
+                .or_else(|| {
+                    let file = given.options?.base_file()?;
+                    Some(format!(
+                        " (in the description read from {})",
+                        file.display()
+                    ))
+                }),
             Error::InAxis { axis, .. } => axis_flag(axis).map(|f| format!(" (set by {f})")),
             Error::RangeWithoutDraws { axis, .. } => axis_flag(axis)
                 .map(|f| format!(" (set by {f}; add --monte-carlo N or give a comma list)")),

@@ -1309,3 +1309,64 @@ fn late_checks_come_before_the_run_and_name_the_option() {
         assert!(!out.exists(), "no run started");
     }
 }
+
+/// Class 12 of the hostile-input issue (round three): errors name the
+/// input. A value out of range in a run file names the file; a log with
+/// two `run` records is refused, not read for the last; a run file with a
+/// byte-order mark is read.
+#[test]
+fn errors_name_the_file_a_bad_value_came_from() {
+    let d = tmp("named");
+    let spec = d.join("run.toml");
+    let text = String::from_utf8(run(&["run", "--print-spec"]).stdout).unwrap();
+    let bad = text.replacen("dt_s = 0.001", "dt_s = 3.0", 1);
+    assert_ne!(bad, text);
+    std::fs::write(&spec, bad).unwrap();
+    let o = run(&["run", "--spec", spec.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "(in the description read from {})",
+            spec.display()
+        )),
+        "{err}"
+    );
+    // A JSON run file saved with a byte-order mark.
+    let json = d.join("run.json");
+    let text = String::from_utf8(run(&["run", "--print-spec"]).stdout).unwrap();
+    std::fs::write(&spec, &text).unwrap();
+    ok(&["defaults", "--spec-file", spec.to_str().unwrap()]);
+    let log = d.join("one.mcap");
+    ok(&["run", "--duration", "0.2s", "--out", log.to_str().unwrap()]);
+    let spec_json = {
+        let o = run(&["inspect", "--json", log.to_str().unwrap()]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["metadata"]["run.spec"].as_str().unwrap().to_string()
+    };
+    std::fs::write(&json, format!("\u{feff}{spec_json}")).unwrap();
+    ok(&["run", "--spec", json.to_str().unwrap()]);
+    // A log with two `run` records.
+    let two = d.join("two.mcap");
+    {
+        let mut w = mcap::Writer::new(std::io::BufWriter::new(
+            std::fs::File::create(&two).unwrap(),
+        ))
+        .unwrap();
+        for s in [spec_json.clone(), spec_json.replace("0.001", "0.002")] {
+            w.write_metadata(&mcap::records::Metadata {
+                name: "run".into(),
+                metadata: [("spec".to_string(), s)].into(),
+            })
+            .unwrap();
+        }
+        w.finish().unwrap();
+    }
+    let o = run(&["run", "--spec-from", two.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("two metadata records are named \"run\""),
+        "{err}"
+    );
+}

@@ -123,6 +123,12 @@ pub const MAX_INPUT_BYTES: u64 = 64 << 20;
 /// naming the file).
 pub fn read_input(path: &std::path::Path) -> Result<String, Error> {
     read_bounded(path, MAX_INPUT_BYTES).and_then(|b| {
+        // A byte-order mark (which some editors write at the start of
+        // UTF-8 text) is not part of the text.
+        let b = match b.strip_prefix("\u{feff}".as_bytes()) {
+            Some(rest) => rest.to_vec(),
+            None => b,
+        };
         String::from_utf8(b).map_err(|_| Error::Parse {
             path: path.display().to_string(),
             message: "not UTF-8 text".into(),

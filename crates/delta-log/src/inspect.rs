@@ -196,9 +196,18 @@ pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
     }
     let mut metadata = BTreeMap::new();
     if let Some(sm) = &summary {
+        let mut names = std::collections::BTreeSet::new();
         for idx in &sm.metadata_indexes {
             check_metadata_index(bytes, idx).map_err(damaged)?;
             let m = mcap::read::metadata(bytes, idx).map_err(bad)?;
+            // Two records of one name: which one holds the run would be a
+            // guess (this tool writes each once).
+            if !names.insert(m.name.clone()) {
+                return Err(damaged(format!(
+                    "two metadata records are named {:?}: which one describes the log is ambiguous",
+                    m.name
+                )));
+            }
             for (k, v) in m.metadata {
                 metadata.insert(format!("{}.{k}", m.name), v);
             }

@@ -199,6 +199,18 @@ impl RunOverrides {
         g.into_iter().map(|(i, v)| (&OPTIONS[i], v)).collect()
     }
 
+    /// The file the description starts from (`--spec FILE`,
+    /// `--spec-from LOG`), if one was given: an error in a value no option
+    /// set is the file's, and names it.
+    pub fn base_file(&self) -> Option<&Path> {
+        self.given()
+            .into_iter()
+            .find_map(|(o, v)| match (o.group, v) {
+                (Group::Base, Value::Path(p)) => Some(p.as_path()),
+                _ => None,
+            })
+    }
+
     /// The files the given options read (a run file, a log, a robot or
     /// controllers' TOML, a waypoint CSV), each with the option that names
     /// it in both front ends' spellings (`--spec, spec=`): no output of the

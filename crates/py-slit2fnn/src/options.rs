@@ -197,7 +197,15 @@ pub(crate) fn run_error(e: delta_dyn::Error, over: &RunOverrides) -> PyErr {
                 .map(keyword)
                 .collect();
             if keys.is_empty() {
-                options::hint(field).map(|h| format!(" ({})", h.render(keyword)))
+                options::hint(field)
+                    .map(|h| format!(" ({})", h.render(keyword)))
+                    .or_else(|| {
+                        let file = over.base_file()?;
+                        Some(format!(
+                            " (in the description read from {})",
+                            file.display()
+                        ))
+                    })
             } else {
                 Some(format!(" (set by {})", keys.join(" and ")))
             }

@@ -6,6 +6,7 @@ finite values or raises ValueError / TypeError (never another exception,
 never a crash). The property tests are derandomized: the test command sees
 the same examples every run (the fuzz targets explore)."""
 
+import json
 import math
 import os
 import re
@@ -494,3 +495,17 @@ print("alive after", round(time.monotonic() - t0), "s")
         r.stdout
     )
     assert "alive after" in r.stdout
+
+
+# Round three, class 12: a huge number is shown short in a message, and a
+# run file named by `spec=` whose value is out of range is named.
+def test_errors_show_numbers_short_and_name_the_file(tmp_path):
+    c = slit2fnn.Slit2fnn()
+    with pytest.raises(ValueError) as e:
+        c.step(0.1, 0.0, 10**300)
+    assert "`dt` = 1e300 is outside" in str(e.value) and len(str(e.value)) < 120, e.value
+    spec = tmp_path / "run.json"
+    good = slit2fnn.run_spec(preset="sim1")
+    spec.write_text(json.dumps(dict(good, dt_s=5.0)))
+    with pytest.raises(ValueError, match=re.escape(f"(in the description read from {spec})")):
+        slit2fnn.simulate(spec=spec)

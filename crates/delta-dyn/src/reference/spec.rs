@@ -73,8 +73,8 @@ impl TrajectorySpec {
             Self::External {} => {
                 return Err(Error::External {
                     what: "trajectory",
-                    message: "the description names the caller's own trajectory; give it to \
-                              ValidRun::with_trajectory (from Python: simulate(trajectory=f))"
+                    message: "the description names the caller's own trajectory (a function); \
+                              give the function too (from Python: simulate(trajectory=f))"
                         .into(),
                 });
             }

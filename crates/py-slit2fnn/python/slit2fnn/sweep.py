@@ -193,7 +193,8 @@ class _Work:
 def _spec_lines(path: Path) -> List[Any]:
     """The runs of a `delta-cli sweep --emit-specs` file, a JSON value a line."""
     runs = []
-    with open(path, encoding="utf-8") as f:
+    # utf-8-sig: a byte-order mark some editors write is not a line's JSON.
+    with open(path, encoding="utf-8-sig") as f:
         for n, line in enumerate(f, 1):
             if line.strip():
                 try:
