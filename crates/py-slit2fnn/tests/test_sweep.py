@@ -416,3 +416,105 @@ def test_a_sweeps_rows_may_not_land_on_its_specs_file(tmp_path):
     with pytest.raises(ValueError, match=r"is read by this sweep \(`specs`\)"):
         slit2fnn.sweep(str(specs), out=tmp_path / "." / "runs.jsonl")
     assert specs.read_bytes() == before
+
+
+# Class 7 of the hostile-input issue (round three): Ctrl-C on a local
+# cluster, and a scheduler that dies mid-sweep, end in one line that says
+# how to resume, without tracebacks.
+
+
+def _wait_rows(out, n, proc, limit=90):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < limit:
+        if out.exists() and len(out.read_text().splitlines()) > n:
+            return
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.2)
+    pytest.fail("the sweep never wrote its rows")
+
+
+def _messages(err):
+    return [line for line in err.splitlines() if line.strip() and not line.startswith("sweep:")]
+
+
+def test_ctrl_c_on_a_local_cluster_is_one_line_that_says_how_to_resume(tmp_path):
+    out = tmp_path / "rows.csv"
+    p = subprocess.Popen(
+        [sys.executable, "-m", "slit2fnn.sweep", "--local", "2", "--preset", "sim1", "--monte-carlo", "20000"]
+        + ["--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    _wait_rows(out, 64, p)
+    # The terminal's Ctrl-C goes to every process of the command.
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and "Warning" not in err, err
+    assert _messages(err) == [f"interrupted: the rows done are in {out}; run the same command again to resume"], err
+
+
+def test_a_scheduler_that_dies_mid_sweep_is_one_line_that_says_how_to_resume(tmp_path):
+    pytest.importorskip("distributed")
+    sf = tmp_path / "scheduler.json"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sched = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--scheduler-file", str(sf), "--port", "0"]
+        + ["--no-dashboard"],
+        **quiet,
+    )
+    worker = None
+    try:
+        t0 = time.monotonic()
+        while not (sf.exists() and sf.read_text().strip()):
+            assert time.monotonic() - t0 < 60, "the scheduler never started"
+            time.sleep(0.1)
+        time.sleep(0.3)
+        address = json.loads(sf.read_text())["address"]
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1", "--no-dashboard"],
+            **quiet,
+        )
+        out = tmp_path / "rows.csv"
+        p = subprocess.Popen(
+            [sys.executable, "-m", "slit2fnn.sweep", "--scheduler", address, "--preset", "sim1"]
+            + ["--monte-carlo", "20000", "--out", str(out)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        _wait_rows(out, 64, p)
+        sched.kill()
+        _, err = p.communicate(timeout=120)
+    finally:
+        sched.kill()
+        if worker is not None:
+            worker.kill()
+    assert p.returncode == 1, err
+    assert "Traceback" not in err, err
+    last = _messages(err)[-1]
+    assert last.endswith(f"the rows done are in {out}; run the same command again to resume"), err
+    assert "the Dask cluster failed" in err, err
+    # The rows done are kept and resumable.
+    assert len(out.read_text().splitlines()) > 64
+
+
+def test_a_sweep_of_a_hundred_million_runs_starts_in_little_memory(tmp_path):
+    # Class 6: the runs are made as batches are submitted, a few per
+    # worker at a time, and the done runs are a byte each: 1e8 runs start
+    # under a 3 GB address-space limit (a list of their ids alone took 4 GB).
+    out = tmp_path / "rows.csv"
+    code = (
+        "import resource, sys; resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30)); "
+        "import runpy; sys.argv = ['slit2fnn.sweep', '--threads', '2', '--preset', 'sim1', "
+        f"'--monte-carlo', '100000000', '--out', {str(out)!r}]; "
+        "runpy.run_module('slit2fnn.sweep', run_name='__main__')"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_rows(out, 64, p, limit=120)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "MemoryError" not in err, err

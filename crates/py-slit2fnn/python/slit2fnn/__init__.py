@@ -32,17 +32,42 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Dict, Optional
 
-from . import options, sweep
+from . import options
 from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, membership_curves, run_spec, simulate
 from .compare import compare
-from .sweep import ROW_FIELDS as SWEEP_FIELDS
-from .sweep import Uniform, sweep_plan, sweep_specs, uniform
-from .sweep import sweep as run_sweep
 
 if TYPE_CHECKING:
     from typing_extensions import Unpack
 
+    from . import sweep
     from .options import Controller, PresetOptions
+    from .sweep import ROW_FIELDS as SWEEP_FIELDS
+    from .sweep import Uniform, sweep_plan, sweep_specs, uniform
+    from .sweep import sweep as run_sweep
+
+#: The names that come from :mod:`slit2fnn.sweep`, imported when first
+#: used: ``python -m slit2fnn.sweep`` then runs the module once, as the
+#: program, rather than also importing it with the package (which Python
+#: warns about, in every worker process too).
+_FROM_SWEEP = {
+    "sweep": None,
+    "SWEEP_FIELDS": "ROW_FIELDS",
+    "Uniform": "Uniform",
+    "sweep_plan": "sweep_plan",
+    "sweep_specs": "sweep_specs",
+    "uniform": "uniform",
+    "run_sweep": "sweep",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _FROM_SWEEP:
+        import importlib
+
+        module = importlib.import_module(".sweep", __name__)
+        attr = _FROM_SWEEP[name]
+        return module if attr is None else getattr(module, attr)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def sim1(controller: Optional[Controller] = None, **options: Unpack[PresetOptions]) -> Dict[str, Any]:

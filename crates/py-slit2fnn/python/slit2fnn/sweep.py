@@ -30,17 +30,19 @@ See ``docs/CLUSTER.md``.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import csv
 import hashlib
 import importlib
+import itertools
 import json
 import os
 import sys
 import time
 import types
-from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ThreadPoolExecutor
-from concurrent.futures import as_completed as _threads_completed
+import warnings
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Dict, List, Optional, Tuple, Union
 
@@ -126,7 +128,7 @@ class _Work:
             self.kind = "plan"
             plan = sweep_plan(**options)
             self.payload = plan
-            self.ids = list(range(_native.sweep_len(plan)))
+            self.ids: Sequence[int] = range(_native.sweep_len(plan))
             text = plan
         else:
             if options:
@@ -204,7 +206,7 @@ def _spec_lines(path: Path) -> List[Any]:
     return runs
 
 
-def _same_file(a: Any, b: Any) -> bool:
+def _same_file(a: "str | os.PathLike[str]", b: "str | os.PathLike[str]") -> bool:
     """Whether paths `a` and `b` are one file (links followed)."""
     try:
         return os.path.samefile(a, b)
@@ -254,6 +256,28 @@ def _parse_json_row(line: str) -> Row:
     return r
 
 
+class _Done:
+    """Which runs of `n` are done: a byte a run (a plan's ids are 0 to
+    n - 1), or a set for other ids."""
+
+    def __init__(self, n: int) -> None:
+        self.flags = bytearray(n)
+        self.other: set[int] = set()
+        self.count = 0
+
+    def __contains__(self, run: int) -> bool:
+        return bool(self.flags[run]) if 0 <= run < len(self.flags) else run in self.other
+
+    def add(self, run: int) -> None:
+        if run in self:
+            return
+        if 0 <= run < len(self.flags):
+            self.flags[run] = 1
+        else:
+            self.other.add(run)
+        self.count += 1
+
+
 #: Open flags that never follow a symbolic link at the last name (and
 #: keep the descriptor from child processes), where the system has them.
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
@@ -296,8 +320,14 @@ class _RowFile:
     that agrees with it (its controller, seed and swept values), and no run
     may appear twice. Then rows are appended batch by batch."""
 
-    def __init__(self, out: Any, work: "_Work") -> None:
+    def __init__(self, out: Any, work: "_Work", keep: bool = True) -> None:
         self.path = _check.path("out", out)
+        # With `keep`, the rows themselves (what `sweep` returns); without,
+        # which runs are done and how many failed (what the command line
+        # reports), so that a sweep of millions of runs holds a byte a run.
+        self.keep = keep
+        self.done = _Done(len(work.ids))
+        self.failed = 0
         # CSV or JSON lines by the name, by the CLI's rule (another
         # extension is a ValueError before any run).
         self.json = _native.sweep_row_format(self.path) == "jsonl"
@@ -379,59 +409,84 @@ class _RowFile:
     def _read(self, work: "_Work") -> None:
         with open(self.path, newline="", encoding="utf-8") as f:
             if self.json:
-                numbered = ((n, line) for n, line in enumerate(f, 1) if line.strip())
-                rows = self._rows(numbered, _parse_json_row)
+                numbered: Iterator[Tuple[int, Any]] = ((n, line) for n, line in enumerate(f, 1) if line.strip())
+                self._take_rows(numbered, _parse_json_row, work)
             else:
                 reader = csv.DictReader(f)
                 if reader.fieldnames is not None and tuple(reader.fieldnames) != ROW_FIELDS:
                     raise ValueError(
                         f"{self.path} line 1: not the header of a sweep's rows ({_check.shown(reader.fieldnames)})"
                     )
-                rows = self._rows(((reader.line_num, r) for r in reader), _parse_csv_row)
-        expected = work.identities(sorted(rows))
-        for run, (n, r) in rows.items():
-            want = expected.get(run)
-            if want is None:
-                raise ValueError(
-                    f"{self.path} line {n}: run {run} is not a run of this sweep's plan (0 to {len(work.ids) - 1})"
-                )
-            for k, v in want.items():
-                if r.get(k) != v:
-                    raise ValueError(
-                        f"{self.path} line {n}: run {run} has {k} = {_check.shown(r.get(k))}, "
-                        f"the plan's run {run} has {_check.shown(v)}: the file holds rows of another plan"
-                    )
-            self.rows[run] = r
+                self._take_rows(((reader.line_num, r) for r in reader), _parse_csv_row, work)
 
-    def _rows(self, numbered: Iterable[Tuple[int, Any]], parse: Callable[[Any], Row]) -> Dict[int, Tuple[int, Row]]:
-        rows: Dict[int, Tuple[int, Row]] = {}
-        for n, raw in numbered:
-            try:
-                r = parse(raw)
-            except ValueError as e:
-                raise ValueError(f"{self.path} line {n}: {e}") from None
-            run = r.get("run")
-            if not isinstance(run, int):
-                raise ValueError(f"{self.path} line {n}: no run id")
-            if run in rows:
-                raise ValueError(f"{self.path} line {n}: run {run} again (first on line {rows[run][0]})")
-            rows[run] = (n, r)
-        return rows
+    def _take_rows(self, numbered: Iterator[Tuple[int, Any]], parse: Callable[[Any], Row], work: "_Work") -> None:
+        """Reads the rows, checked against the plan a chunk at a time (a
+        resumed sweep of millions of runs never holds their descriptions)."""
+        first_line: Dict[int, int] = {}
+        while True:
+            chunk: List[Tuple[int, Row]] = []
+            for n, raw in numbered:
+                try:
+                    r = parse(raw)
+                except ValueError as e:
+                    raise ValueError(f"{self.path} line {n}: {e}") from None
+                run = r.get("run")
+                if not isinstance(run, int) or isinstance(run, bool):
+                    raise ValueError(f"{self.path} line {n}: no run id")
+                if run in self.done:
+                    again = f" (first on line {first_line[run]})" if run in first_line else ""
+                    raise ValueError(f"{self.path} line {n}: run {run} again{again}")
+                if not 0 <= run < len(work.ids) and work.kind == "plan":
+                    raise ValueError(
+                        f"{self.path} line {n}: run {run} is not a run of this sweep's plan (0 to {len(work.ids) - 1})"
+                    )
+                self.done.add(run)
+                if len(first_line) < 1 << 16:
+                    first_line[run] = n
+                chunk.append((n, r))
+                if len(chunk) == 4096:
+                    break
+            if not chunk:
+                return
+            expected = work.identities([r["run"] for _, r in chunk])
+            for n, r in chunk:
+                run = r["run"]
+                want = expected.get(run)
+                if want is None:
+                    raise ValueError(f"{self.path} line {n}: run {run} is not a run of this sweep's plan")
+                for k, v in want.items():
+                    if r.get(k) != v:
+                        raise ValueError(
+                            f"{self.path} line {n}: run {run} has {k} = {_check.shown(r.get(k))}, "
+                            f"the plan's run {run} has {_check.shown(v)}: the file holds rows of another plan"
+                        )
+                self._count(r)
+
+    def _count(self, r: Row) -> None:
+        self.failed += r.get("error") is not None
+        if self.keep:
+            self.rows[r["run"]] = r
 
     def _sync(self) -> None:
         self.file.flush()
         os.fsync(self.file.fileno())
 
-    def write(self, rows: List[Row]) -> None:
+    def write(self, rows: List[Row]) -> List[Row]:
+        """Appends the rows of runs not done yet; returns them (a batch Dask
+        ran twice counts once)."""
+        fresh = []
         for r in rows:
-            if r["run"] in self.rows:
-                continue  # a batch Dask ran twice: its rows count once
+            if r["run"] in self.done:
+                continue
             if self.csv is None:
                 self.file.write(json.dumps(r) + "\n")
             else:
                 self.csv.writerow(r)
-            self.rows[r["run"]] = r
+            self.done.add(r["run"])
+            self._count(r)
+            fresh.append(r)
         self._sync()
+        return fresh
 
     def close(self) -> None:
         self.file.close()
@@ -493,9 +548,44 @@ def sweep(
     standard error (the default on a terminal), or a callable
     ``progress(done, total)``.
     """
+    rows, _, _ = _sweep(specs, client, out, mcap_dir, batch_size, threads, progress, True, dict(options))
+    return rows
+
+
+def _batches(work: _Work, done: "_Done", size: int) -> Iterator[List[int]]:
+    """The runs not done yet, `size` at a time, made as they are taken."""
+    batch: List[int] = []
+    for i in work.ids:
+        if i not in done:
+            batch.append(i)
+            if len(batch) == size:
+                yield batch
+                batch = []
+    if batch:
+        yield batch
+
+
+# Long on purpose: the checks, then the two ways of running the batches
+# (a Dask client, this machine's threads), each with a bounded number of
+# batches in flight.
+def _sweep(
+    specs: Any,
+    client: Any,
+    out: Optional[Path],
+    mcap_dir: Optional[Path],
+    batch_size: int,
+    threads: Optional[int],
+    progress: Union[bool, ProgressFn, None],
+    keep: bool,
+    options: Dict[str, Any],
+) -> Tuple[List[Row], int, int]:
+    """:func:`sweep`, returning the rows (with `keep`; none without) and how
+    many runs are done and failed. Batches are made as they are submitted,
+    a few per worker at a time: a sweep of millions of runs holds a byte a
+    run, not a task a batch."""
     batch_size = _check.count("batch_size", batch_size)
     threads = None if threads is None else _check.count("threads", threads)
-    work = _Work(specs, dict(options))
+    work = _Work(specs, options)
     if out is not None and isinstance(specs, (str, os.PathLike)) and _same_file(out, specs):
         raise ValueError(
             f"{os.fspath(out)}: is read by this sweep (`specs`) and would be written as its rows (`out`): "
@@ -505,47 +595,77 @@ def sweep(
     if mcap_dir is not None:
         logs = _check.path("mcap_dir", mcap_dir)
         os.makedirs(logs, exist_ok=True)
-    rows_file = _RowFile(out, work) if out is not None else None
-    rows = dict(rows_file.rows) if rows_file else {}
-    todo = [i for i in work.ids if i not in rows]
-    batches = [todo[k : k + batch_size] for k in range(0, len(todo), batch_size)]
-    bar = _Progress(progress, len(work.ids), len(rows))
+    rows_file = _RowFile(out, work, keep) if out is not None else None
+    # Without a rows file the rows are kept here (they are the result).
+    mem = _MemRows(len(work.ids))
+    sink: Union[_RowFile, _MemRows] = rows_file if rows_file is not None else mem
+    bar = _Progress(progress, len(work.ids), sink.done.count)
+    batches = _batches(work, sink.done, batch_size)
 
     def take(batch_rows: List[Row]) -> None:
-        fresh = [r for r in batch_rows if r["run"] not in rows]
-        if rows_file:
-            rows_file.write(fresh)
-        for r in fresh:
-            rows[r["run"]] = r
-        bar.add(len(fresh))
+        bar.add(len(sink.write(batch_rows)))
 
     try:
         if client is not None:
             # Dask has no type information: its module as Any.
             distributed: Any = importlib.import_module("distributed")
-            as_completed = distributed.as_completed
             # A key of its own: a finished sweep with the same plan must not
             # release this one's copy.
             payload = client.scatter(work.payload, broadcast=True, hash=False)
-            futures = [client.submit(_run_batch, work.kind, payload, b, logs, pure=False) for b in batches]
+            cores = sum(client.nthreads().values()) or 1
+
+            def submit(batch: List[int]) -> Any:
+                return client.submit(_run_batch, work.kind, payload, batch, logs, pure=False)
+
+            pending = [submit(b) for b in itertools.islice(batches, 4 * cores)]
+            flow = distributed.as_completed(pending)
             try:
-                for f in as_completed(futures):
+                for f in flow:
                     take(f.result())
+                    for b in itertools.islice(batches, 1):
+                        flow.add(submit(b))
             except BaseException:
-                client.cancel(futures)
+                client.cancel(list(flow.futures))
                 raise
         else:
-            pool = ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1)
-            try:
-                tasks = [pool.submit(_run_batch, work.kind, work.payload, b, logs) for b in batches]
-                for t in _threads_completed(tasks):
-                    take(t.result())
-            finally:
-                pool.shutdown(wait=True, cancel_futures=True)
+            workers = threads or os.cpu_count() or 1
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                try:
+                    running = {
+                        pool.submit(_run_batch, work.kind, work.payload, b, logs)
+                        for b in itertools.islice(batches, 2 * workers)
+                    }
+                    while running:
+                        finished, running = wait(running, return_when=FIRST_COMPLETED)
+                        for t in finished:
+                            take(t.result())
+                        for b in itertools.islice(batches, len(finished)):
+                            running.add(pool.submit(_run_batch, work.kind, work.payload, b, logs))
+                finally:
+                    for t in running:
+                        t.cancel()
     finally:
         if rows_file:
             rows_file.close()
-    return [rows[i] for i in sorted(rows)]
+    held = rows_file.rows if rows_file is not None else mem.rows
+    return [held[i] for i in sorted(held)], sink.done.count, sink.failed
+
+
+class _MemRows:
+    """The rows of a sweep without a rows file: kept, each run once."""
+
+    def __init__(self, n: int) -> None:
+        self.rows: Dict[int, Row] = {}
+        self.done = _Done(n)
+        self.failed = 0
+
+    def write(self, rows: List[Row]) -> List[Row]:
+        fresh = [r for r in rows if r["run"] not in self.done]
+        for r in fresh:
+            self.done.add(r["run"])
+            self.rows[r["run"]] = r
+            self.failed += r.get("error") is not None
+        return fresh
 
 
 def _from_text(name: str) -> Callable[[str], Any]:
@@ -602,44 +722,96 @@ def _args(argv: Optional[List[str]]) -> Tuple[argparse.Namespace, List[str]]:
     return p.parse_args(argv), keys
 
 
+def _quiet_dask() -> None:
+    """Silences Dask's own logging: once a sweep is interrupted or its
+    cluster is gone, the cluster's shutdown reports (lost workers, closed
+    connections) are noise around the one line that says what to do."""
+    import logging
+
+    # Dask sets levels on its loggers one by one: off for all of them (the
+    # program is about to end).
+    logging.disable(logging.CRITICAL)
+
+
+def _start_local_cluster(n: int) -> Tuple[Any, Any]:
+    """A local cluster of `n` worker processes and its client. The workers
+    start with Ctrl-C ignored: the terminal sends it to every process of
+    the command, and this process, not each worker, ends the sweep (a
+    worker interrupted prints its own traceback)."""
+    import signal
+
+    distributed: Any = importlib.import_module("distributed")
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # The workers' own logging (read from the environment they start with)
+    # says only errors: a batch cancelled at Ctrl-C is not one.
+    env = os.environ.get("DASK_LOGGING")
+    os.environ["DASK_LOGGING"] = repr(
+        {"distributed": "info", "distributed.worker": "error", "distributed.nanny": "error", "tornado": "critical"}
+    )
+    try:
+        # Its scheduler's HTTP server takes another port when another
+        # cluster holds the usual one, and warns: nothing for the user to do.
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        cluster = distributed.LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, worker_dashboard_address=None
+        )
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if env is None:
+            del os.environ["DASK_LOGGING"]
+        else:
+            os.environ["DASK_LOGGING"] = env
+    return cluster, distributed.Client(cluster)
+
+
 def main(argv: Optional[List[str]] = None) -> int:
+    """``python -m slit2fnn.sweep``: exit 0, 1 when every run failed or the
+    cluster failed, 2 for bad input, 130 when interrupted (the rows done
+    are kept; the same command resumes)."""
     a, keys = _args(argv)
     options = {k: getattr(a, k) for k in keys if getattr(a, k) is not None}
     cluster = client = None
+    resume = f"the rows done are in {a.out}; run the same command again to resume"
     try:
-        if a.scheduler or a.local:
+        if a.local:
+            cluster, client = _start_local_cluster(a.local)
+        elif a.scheduler:
             distributed: Any = importlib.import_module("distributed")
-            Client, LocalCluster = distributed.Client, distributed.LocalCluster
-            if a.local:
-                cluster = LocalCluster(n_workers=a.local, threads_per_worker=1, processes=True, dashboard_address=None)
-                client = Client(cluster)
-            else:
-                client = Client(a.scheduler)
-                print(f"dashboard: {client.dashboard_link}", file=sys.stderr)
-        rows = sweep(
-            a.specs,
-            client=client,
-            out=a.out,
-            mcap_dir=a.mcap_dir,
-            batch_size=a.batch_size,
-            threads=a.threads,
-            progress=True,
-            **options,
-        )
+            client = distributed.Client(a.scheduler)
+            print(f"dashboard: {client.dashboard_link}", file=sys.stderr)
+        _, done, failed = _sweep(a.specs, client, a.out, a.mcap_dir, a.batch_size, a.threads, True, False, options)
     except KeyboardInterrupt:
-        print(f"\ninterrupted: the rows done are in {a.out}; run the same command again to resume", file=sys.stderr)
+        _quiet_dask()
+        print(f"\ninterrupted: {resume}", file=sys.stderr)
         return 130
     except (ValueError, TypeError, OSError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+        if client is None or not _from_dask(e):
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        _quiet_dask()
+        print(f"\nerror: the Dask cluster failed ({type(e).__name__}: {e}); {resume}", file=sys.stderr)
+        return 1
+    except (Exception, asyncio.CancelledError) as e:
+        if client is None:
+            raise
+        # A scheduler or worker gone mid-sweep (a cancelled future, a
+        # closed connection): the rows done are on disk.
+        _quiet_dask()
+        print(f"\nerror: the Dask cluster failed ({type(e).__name__}: {e}); {resume}", file=sys.stderr)
+        return 1
     finally:
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
-    failed = sum(1 for r in rows if r["error"])
-    print(f"sweep: {len(rows)} runs ({failed} failed) in {a.out}")
-    return 1 if rows and failed == len(rows) else 0
+    print(f"sweep: {done} runs ({failed} failed) in {a.out}")
+    return 1 if done and failed == done else 0
+
+
+def _from_dask(e: BaseException) -> bool:
+    """Whether `e` comes from Dask's machinery (a closed connection is an
+    OSError there), not from the sweep's own checks."""
+    return type(e).__module__.split(".")[0] in ("distributed", "tornado", "asyncio")
 
 
 class _CallableModule(types.ModuleType):
