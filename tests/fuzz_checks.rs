@@ -177,3 +177,13 @@ pub fn inspect(data: &[u8]) {
         }
     }
 }
+
+/// The sweep record beside a rows file (`OUT.sweep.json`), whatever a
+/// crashed writer or a hostile user left in it: what the lock's refusal
+/// says of its writer is one short line of printable text, never a panic.
+pub fn sweep_record(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let s = delta_files::lock::writer_of(&text);
+    assert!(!s.chars().any(char::is_control), "{s:?}");
+    assert!(s.chars().count() <= 140, "{s:?}");
+}

@@ -43,3 +43,8 @@ fn units_corpus() {
 fn inspect_corpus() {
     replay("inspect", fuzz_checks::inspect);
 }
+
+#[test]
+fn sweep_record_corpus() {
+    replay("sweep_record", fuzz_checks::sweep_record);
+}

@@ -97,20 +97,25 @@ impl OutputLock {
 }
 
 /// " (process 123, delta-cli sweep 0.1.0)" from a record's JSON text, or
-/// nothing when it names no writer (the other has not written it yet).
-fn writer_of(text: &str) -> String {
+/// nothing when it names no writer (the other has not written it yet). The
+/// record is whatever is in the file: its names are shown escaped and cut
+/// to 40 characters, so that the message stays one short line.
+pub fn writer_of(text: &str) -> String {
     let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
         return String::new();
+    };
+    let shown = |s: &str| -> String {
+        let e: String = s.escape_debug().collect();
+        match e.char_indices().nth(40) {
+            Some((i, _)) => format!("{}...", &e[..i]),
+            None => e,
+        }
     };
     let w = &v["writer"];
     match (w["pid"].as_u64(), w["program"].as_str()) {
         (Some(pid), Some(program)) => {
             let version = v["version"].as_str().unwrap_or("?");
-            format!(
-                " (process {pid}, {} {})",
-                program.escape_debug(),
-                version.escape_debug()
-            )
+            format!(" (process {pid}, {} {})", shown(program), shown(version))
         }
         (Some(pid), None) => format!(" (process {pid})"),
         _ => String::new(),

@@ -13,6 +13,8 @@ import re
 import subprocess
 import sys
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import slit2fnn
@@ -509,3 +511,49 @@ def test_errors_show_numbers_short_and_name_the_file(tmp_path):
     spec.write_text(json.dumps(dict(good, dt_s=5.0)))
     with pytest.raises(ValueError, match=re.escape(f"(in the description read from {spec})")):
         slit2fnn.simulate(spec=spec)
+
+
+# Round three, class 2: whatever a rows file or its record holds (a crashed
+# writer's, another program's, a hostile user's), resuming a sweep over it
+# returns the plan's rows or refuses with a ValueError naming the file, and
+# a refused file is left as it was. Derandomized, as the others.
+_SWEEP = dict(preset="sim1", duration=0.05, controllers="pd", payloads=[0, 1], seed=3)
+_ROWS = {}
+
+
+def _good_rows(tmp: str) -> bytes:
+    if "csv" not in _ROWS:
+        out = os.path.join(tmp, "good.csv")
+        slit2fnn.sweep(out=out, **_SWEEP)
+        with open(out, "rb") as f:
+            _ROWS["csv"] = f.read()
+        with open(out + ".sweep.json", "rb") as f:
+            _ROWS["record"] = f.read()
+    return _ROWS["csv"]
+
+
+@settings(
+    max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    cut=st.integers(min_value=0, max_value=400),
+    junk=st.binary(max_size=60),
+    line=st.text(max_size=80),
+    record=st.one_of(st.none(), st.binary(max_size=80)),
+)
+def test_any_rows_file_resumes_to_the_plan_or_is_refused_naming_it(tmp_path, cut, junk, line, record):
+    good = _good_rows(str(tmp_path))
+    out = tmp_path / f"rows-{abs(hash((cut, junk, line, record)))}.csv"
+    data = good[:cut] + junk + line.encode("utf-8", "surrogatepass") + good[cut:]
+    out.write_bytes(data)
+    Path(str(out) + ".sweep.json").write_bytes(_ROWS["record"] if record is None else record)
+    want = slit2fnn.sweep(**_SWEEP)
+    try:
+        rows = slit2fnn.sweep(out=out, **_SWEEP)
+    except ValueError as e:
+        assert str(e).startswith(str(out)), e
+        assert out.read_bytes() == data, "a refused file is left as it was"
+    except UnicodeDecodeError:
+        pytest.fail("a rows file that is not UTF-8 must be a ValueError naming it")
+    else:
+        assert rows == want

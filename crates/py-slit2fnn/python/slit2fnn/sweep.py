@@ -383,8 +383,9 @@ class _RowFile:
                     f"this is {version}: rows of two versions may differ; give another `out`, "
                     "or remove the file to start over"
                 )
-            self._repair()
+            # Checked first, repaired after: a refused file is left as it was.
             self._read(work)
+            self._repair()
             self._write_record(dict(meta, writer=me))
             self.file = open(self.path, "a", newline="", encoding="utf-8")
         else:
@@ -407,12 +408,21 @@ class _RowFile:
                 f.truncate(data.rfind(b"\n") + 1)
 
     def _read(self, work: "_Work") -> None:
+        try:
+            self._read_text(work)
+        except UnicodeDecodeError as e:
+            raise ValueError(f"{self.path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+
+    def _read_text(self, work: "_Work") -> None:
         with open(self.path, newline="", encoding="utf-8") as f:
+            # Whole lines only: a last line without its end is what a crash
+            # cut short, dropped by the repair once the rest is accepted.
+            whole = (line for line in f if line.endswith("\n"))
             if self.json:
-                numbered: Iterator[Tuple[int, Any]] = ((n, line) for n, line in enumerate(f, 1) if line.strip())
+                numbered: Iterator[Tuple[int, Any]] = ((n, line) for n, line in enumerate(whole, 1) if line.strip())
                 self._take_rows(numbered, _parse_json_row, work)
             else:
-                reader = csv.DictReader(f)
+                reader = csv.DictReader(whole)
                 if reader.fieldnames is not None and tuple(reader.fieldnames) != ROW_FIELDS:
                     raise ValueError(
                         f"{self.path} line 1: not the header of a sweep's rows ({_check.shown(reader.fieldnames)})"
