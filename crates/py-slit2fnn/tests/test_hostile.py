@@ -12,7 +12,6 @@ import os
 import re
 import subprocess
 import sys
-
 from pathlib import Path
 
 import numpy as np
