@@ -88,8 +88,8 @@ pub fn run_sweep(
     run_sweep_to(runs, &mut SweepOut::open(out)?, cancel, progress)
 }
 
-/// Runs `runs` on all cores into `sweep_out` ([`run_runs`]), for runs
-/// already made.
+/// Runs `runs` on all cores into `sweep_out`, as [`run_plan_to`] does, for
+/// runs already made.
 pub fn run_sweep_to(
     runs: &[SweepRun],
     sweep_out: &mut SweepOut,
@@ -100,10 +100,15 @@ pub fn run_sweep_to(
     run_runs(runs.len(), &chunk, sweep_out, cancel, progress)
 }
 
-/// Runs `plan`'s runs on all cores into `sweep_out` ([`run_runs`]), made
-/// [`CHUNK`] at a time as the sweep goes: a Monte Carlo of millions of
-/// runs holds a few thousand descriptions, not all of them, and Ctrl-C
-/// stops it at once, whatever its size.
+/// Runs `plan`'s runs on all cores, writing each row to `sweep_out` as it
+/// finishes, in the format its name asks for ([`RowFormat::for_path`]);
+/// the runs are made [`CHUNK`] at a time as the sweep goes: a Monte Carlo
+/// of millions of runs holds a few thousand descriptions, not all of them,
+/// and Ctrl-C stops it at once, whatever its size. The file appears at its
+/// path when the sweep ends, or is cancelled: then with the rows done. A
+/// write error stops the sweep. `progress(done)` is called after each row.
+/// The record beside the file says which program and version wrote the
+/// rows, how many runs the sweep has and how many it did.
 pub fn run_plan_to(
     plan: &SweepPlan,
     sweep_out: &mut SweepOut,
