@@ -55,14 +55,14 @@ pub fn check_distinct_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<(), E
 /// lands on one of the `inputs` (each the option that names it and its
 /// path): a run would overwrite a file it reads, the summary over the run
 /// file it came from or a model over its robot file. Both options named.
-pub fn check_outputs(
+pub fn check_outputs<S: AsRef<str>, P: AsRef<Path>>(
     outputs: &[(&str, Option<&Path>)],
-    inputs: &[(&str, &Path)],
+    inputs: &[(S, P)],
 ) -> Result<(), Error> {
     check_distinct_outputs(outputs)?;
     let read: Vec<(&str, PathBuf)> = inputs
         .iter()
-        .map(|(what, p)| (*what, landing_path(p)))
+        .map(|(what, p)| (what.as_ref(), landing_path(p.as_ref())))
         .collect();
     for (what, p) in outputs.iter().filter_map(|(w, p)| p.map(|p| (*w, p))) {
         let lands = landing_path(p);

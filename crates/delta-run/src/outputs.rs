@@ -72,12 +72,7 @@ impl Outputs {
                 Some(f.as_path()),
             )
         }));
-        let inputs: Vec<(&str, &std::path::Path)> = outputs
-            .inputs
-            .iter()
-            .map(|(what, p)| (what.as_str(), p.as_path()))
-            .collect();
-        delta_files::check_outputs(&files, &inputs)?;
+        delta_files::check_outputs(&files, &outputs.inputs)?;
         for p in [&self.mcap, &self.summary].into_iter().flatten() {
             delta_files::check_file_output(p)?;
         }

@@ -36,14 +36,9 @@ pub fn compare(a: CompareArgs, cancel: &Cancel) -> Result<i32, Fail> {
     let c = Comparison::new(&a.options.over, &a.controllers).map_err(input)?;
     c.validate().map_err(input)?;
     // The outputs are checked and opened before any run.
-    let inputs = a.options.over.input_files();
-    let inputs: Vec<_> = inputs
-        .iter()
-        .map(|(w, p)| (w.as_str(), p.as_path()))
-        .collect();
     delta_files::check_outputs(
         &[("--json", a.json.as_deref()), ("--csv", a.csv.as_deref())],
-        &inputs,
+        &a.options.over.input_files(),
     )
     .map_err(input)?;
     let open = |p: &Option<PathBuf>| p.as_deref().map(AtomicFile::create).transpose();

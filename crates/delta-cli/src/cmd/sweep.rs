@@ -79,17 +79,12 @@ pub fn sweep(a: SweepArgs, cancel: &Cancel) -> Result<i32, Fail> {
         axes: a.options.axes,
         monte_carlo: a.monte_carlo,
     };
-    let inputs = a.options.over.input_files();
-    let inputs: Vec<_> = inputs
-        .iter()
-        .map(|(w, p)| (w.as_str(), p.as_path()))
-        .collect();
     delta_files::check_outputs(
         &[
             ("--out", a.out.as_deref()),
             ("--emit-specs", a.emit_specs.as_deref()),
         ],
-        &inputs,
+        &a.options.over.input_files(),
     )
     .map_err(input)?;
     if let Some(p) = &a.emit_specs {
