@@ -417,11 +417,18 @@ fn partial_file(d: &Path, prefix: &str) -> Option<PathBuf> {
         .map(|e| e.path())
 }
 
-/// The size of that temporary file, 0 while there is none.
-fn partial_size(d: &Path, prefix: &str) -> u64 {
-    partial_file(d, prefix)
+/// Waits (at most a minute) until that temporary file holds `bytes`:
+/// `what` (the run, the sweep) is writing.
+fn wait_for_partial(d: &Path, prefix: &str, bytes: u64, what: &str) {
+    let t0 = std::time::Instant::now();
+    while partial_file(d, prefix)
         .and_then(|p| std::fs::metadata(p).ok())
         .map_or(0, |m| m.len())
+        < bytes
+    {
+        assert!(t0.elapsed().as_secs() < 60, "{what} never started writing");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
 }
 
 #[cfg(unix)]
@@ -444,11 +451,7 @@ fn an_interrupted_log_is_never_corrupt() {
         // Wait until the run is writing its (temporary) log.
         let stem = name.trim_end_matches(".mcap");
         let prefix = format!(".{stem}.partial-");
-        let t0 = std::time::Instant::now();
-        while partial_size(&d, &prefix) < 100_000 {
-            assert!(t0.elapsed().as_secs() < 60, "the run never started writing");
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
+        wait_for_partial(&d, &prefix, 100_000, "the run");
         let out = signal_and_wait(child, signal);
         let err = String::from_utf8_lossy(&out.stderr);
         if signal == "-KILL" {
@@ -499,14 +502,7 @@ fn an_interrupted_sweep_leaves_its_rows_and_no_temporary_file() {
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        let t0 = std::time::Instant::now();
-        while partial_size(&d, ".mc.partial-") < 2_000 {
-            assert!(
-                t0.elapsed().as_secs() < 60,
-                "the sweep never started writing"
-            );
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
+        wait_for_partial(&d, ".mc.partial-", 2_000, "the sweep");
         let o = signal_and_wait(child, signal);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(130), "{signal}: {err}");
@@ -1184,14 +1180,7 @@ fn sizes_one_flag_can_blow_up_are_streamed_or_refused_up_front() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let t0 = std::time::Instant::now();
-    while partial_size(&d, ".mc.partial-") < 2_000 {
-        assert!(
-            t0.elapsed().as_secs() < 60,
-            "the sweep never started writing"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    wait_for_partial(&d, ".mc.partial-", 2_000, "the sweep");
     let o = signal_and_wait(child, "-INT");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
@@ -1234,14 +1223,7 @@ fn sizes_one_flag_can_blow_up_are_streamed_or_refused_up_front() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let t0 = std::time::Instant::now();
-    while partial_size(&d, ".specs.partial-") < 100_000 {
-        assert!(
-            t0.elapsed().as_secs() < 60,
-            "the emit never started writing"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    wait_for_partial(&d, ".specs.partial-", 100_000, "the emit");
     let o = signal_and_wait(child, "-INT");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
