@@ -145,7 +145,7 @@ class _Work:
     def identities(self, ids: List[int]) -> Dict[int, Dict[str, Any]]:
         """For each of `ids` that is a run of this sweep, the columns its row
         must have (its controller, seed and swept values)."""
-        known = [i for i in ids if 0 <= i < len(self.ids) and i == self.ids[i]] if self.kind == "plan" else []
+        known = [i for i in ids if 0 <= i < len(self.ids)] if self.kind == "plan" else []
         out: Dict[int, Dict[str, Any]] = {}
         if isinstance(self.payload, str):
             for r in sweep_specs(self.payload, known):
@@ -322,17 +322,11 @@ class _RowFile:
 
     def __init__(self, out: Any, work: "_Work", keep: bool = True) -> None:
         self.path = _check.path("out", out)
-        # With `keep`, the rows themselves (what `sweep` returns); without,
-        # which runs are done and how many failed (what the command line
-        # reports), so that a sweep of millions of runs holds a byte a run.
-        self.keep = keep
-        self.done = _Done(len(work.ids))
-        self.failed = 0
+        self.kept = _Kept(len(work.ids), keep)
         # CSV or JSON lines by the name, by the CLI's rule (another
         # extension is a ValueError before any run).
         self.json = _native.sweep_row_format(self.path) == "jsonl"
         self.sidecar = self.path + ".sweep.json"
-        self.rows: Dict[int, Row] = {}
         try:
             self.lock_fd = os.open(self.sidecar, os.O_RDWR | os.O_CREAT | _NOFOLLOW, 0o666)
         except OSError as e:
@@ -443,14 +437,10 @@ class _RowFile:
                 run = r.get("run")
                 if not isinstance(run, int) or isinstance(run, bool):
                     raise ValueError(f"{self.path} line {n}: no run id")
-                if run in self.done:
+                if run in self.kept.done:
                     again = f" (first on line {first_line[run]})" if run in first_line else ""
                     raise ValueError(f"{self.path} line {n}: run {run} again{again}")
-                if not 0 <= run < len(work.ids) and work.kind == "plan":
-                    raise ValueError(
-                        f"{self.path} line {n}: run {run} is not a run of this sweep's plan (0 to {len(work.ids) - 1})"
-                    )
-                self.done.add(run)
+                self.kept.add(r)
                 if len(first_line) < 1 << 16:
                     first_line[run] = n
                 chunk.append((n, r))
@@ -459,42 +449,32 @@ class _RowFile:
             if not chunk:
                 return
             expected = work.identities([r["run"] for _, r in chunk])
+            runs = f" (0 to {len(work.ids) - 1})" if work.kind == "plan" else ""
             for n, r in chunk:
                 run = r["run"]
                 want = expected.get(run)
                 if want is None:
-                    raise ValueError(f"{self.path} line {n}: run {run} is not a run of this sweep's plan")
+                    raise ValueError(f"{self.path} line {n}: run {run} is not a run of this sweep's plan{runs}")
                 for k, v in want.items():
                     if r.get(k) != v:
                         raise ValueError(
                             f"{self.path} line {n}: run {run} has {k} = {_check.shown(r.get(k))}, "
                             f"the plan's run {run} has {_check.shown(v)}: the file holds rows of another plan"
                         )
-                self._count(r)
-
-    def _count(self, r: Row) -> None:
-        self.failed += r.get("error") is not None
-        if self.keep:
-            self.rows[r["run"]] = r
 
     def _sync(self) -> None:
         self.file.flush()
         os.fsync(self.file.fileno())
 
     def write(self, rows: List[Row]) -> List[Row]:
-        """Appends the rows of runs not done yet; returns them (a batch Dask
-        ran twice counts once)."""
-        fresh = []
-        for r in rows:
-            if r["run"] in self.done:
-                continue
+        """Appends the rows of runs not done yet and keeps them
+        (:class:`_Kept`); returns them (a batch Dask ran twice counts once)."""
+        fresh = self.kept.take(rows)
+        for r in fresh:
             if self.csv is None:
                 self.file.write(json.dumps(r) + "\n")
             else:
                 self.csv.writerow(r)
-            self.done.add(r["run"])
-            self._count(r)
-            fresh.append(r)
         self._sync()
         return fresh
 
@@ -607,13 +587,13 @@ def _sweep(
         os.makedirs(logs, exist_ok=True)
     rows_file = _RowFile(out, work, keep) if out is not None else None
     # Without a rows file the rows are kept here (they are the result).
-    mem = _MemRows(len(work.ids))
-    sink: Union[_RowFile, _MemRows] = rows_file if rows_file is not None else mem
-    bar = _Progress(progress, len(work.ids), sink.done.count)
-    batches = _batches(work, sink.done, batch_size)
+    kept = rows_file.kept if rows_file is not None else _Kept(len(work.ids), True)
+    bar = _Progress(progress, len(work.ids), kept.done.count)
+    batches = _batches(work, kept.done, batch_size)
 
     def take(batch_rows: List[Row]) -> None:
-        bar.add(len(sink.write(batch_rows)))
+        fresh = rows_file.write(batch_rows) if rows_file is not None else kept.take(batch_rows)
+        bar.add(len(fresh))
 
     try:
         if client is not None:
@@ -657,24 +637,33 @@ def _sweep(
     finally:
         if rows_file:
             rows_file.close()
-    held = rows_file.rows if rows_file is not None else mem.rows
-    return [held[i] for i in sorted(held)], sink.done.count, sink.failed
+    return [kept.rows[i] for i in sorted(kept.rows)], kept.done.count, kept.failed
 
 
-class _MemRows:
-    """The rows of a sweep without a rows file: kept, each run once."""
+class _Kept:
+    """What a sweep holds of its rows: which runs are done (:class:`_Done`, a
+    byte a run), how many failed, and with `keep` the rows themselves (what
+    :func:`sweep` returns; the command line needs only the counts, so that a
+    sweep of millions of runs holds a byte a run)."""
 
-    def __init__(self, n: int) -> None:
-        self.rows: Dict[int, Row] = {}
+    def __init__(self, n: int, keep: bool) -> None:
         self.done = _Done(n)
         self.failed = 0
+        self.keep = keep
+        self.rows: Dict[int, Row] = {}
 
-    def write(self, rows: List[Row]) -> List[Row]:
+    def add(self, r: Row) -> None:
+        """Keeps row `r`, whose run is not done yet."""
+        self.done.add(r["run"])
+        self.failed += r.get("error") is not None
+        if self.keep:
+            self.rows[r["run"]] = r
+
+    def take(self, rows: List[Row]) -> List[Row]:
+        """Keeps the rows of runs not done yet; returns them."""
         fresh = [r for r in rows if r["run"] not in self.done]
         for r in fresh:
-            self.done.add(r["run"])
-            self.rows[r["run"]] = r
-            self.failed += r.get("error") is not None
+            self.add(r)
         return fresh
 
 
