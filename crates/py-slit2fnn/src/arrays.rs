@@ -28,6 +28,10 @@ const LEARNING: [&str; 5] = [
     "learning_guards",
 ];
 
+/// Arrays above this size are checked against the memory the system has
+/// available before they are made: 256 MiB (about 760,000 steps).
+const ASK_ABOVE_BYTES: u128 = 256 << 20;
+
 /// Columns a row: `t`, `payload`, then three a step for each vector and
 /// each learning value.
 const WIDTH: usize = 2 + 3 * (VECTORS.len() + LEARNING.len());
@@ -61,7 +65,12 @@ impl Columns {
                 bytes as f64 / 1e9
             )
         };
-        if let Some(free) = delta_files::available_memory()
+        // The system is asked (a read of /proc/meminfo) only for arrays
+        // large enough to matter: a paper-length run's 2.8 MB is not worth
+        // a file read on every call, and the allocation below still
+        // refuses what cannot be had.
+        if bytes > ASK_ABOVE_BYTES
+            && let Some(free) = delta_files::available_memory()
             && bytes > free as u128
         {
             return Err(too_much(format!(
