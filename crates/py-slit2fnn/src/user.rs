@@ -54,20 +54,26 @@ impl Arrays {
     /// values (a read-only array kept would show the first step's for the
     /// rest of the run; a resized one cannot take three values).
     fn fill(&mut self, py: Python<'_>, values: [&Vector3<f64>; 5]) {
+        // The float64 descriptor once a step, not once an array.
+        let f64_type = numpy::dtype::<f64>(py);
         for (a, v) in self.0.iter_mut().zip(values) {
-            if !write(a.bind(py), v) {
+            if !write(a.bind(py), v, &f64_type) {
                 *a = PyArray1::zeros(py, 3, false).unbind();
-                write(a.bind(py), v);
+                write(a.bind(py), v, &f64_type);
             }
         }
     }
 }
 
-/// Writes `v` into `a` if `a` is still what [`Arrays`] made (three
-/// float64 values, one-dimensional, contiguous, writeable); whether it did.
-fn write(a: &Bound<'_, PyArray1<f64>>, v: &Vector3<f64>) -> bool {
+/// Writes `v` into `a` if `a` is still what [`Arrays`] made (three values
+/// of `f64_type`, one-dimensional, contiguous, writeable); whether it did.
+fn write(
+    a: &Bound<'_, PyArray1<f64>>,
+    v: &Vector3<f64>,
+    f64_type: &Bound<'_, numpy::PyArrayDescr>,
+) -> bool {
     use numpy::PyArrayDescrMethods;
-    if a.ndim() != 1 || a.shape() != [3] || !a.dtype().is_equiv_to(&numpy::dtype::<f64>(a.py())) {
+    if a.ndim() != 1 || a.shape() != [3] || !a.dtype().is_equiv_to(f64_type) {
         return false;
     }
     match a.try_readwrite() {
