@@ -119,6 +119,25 @@ pub enum Error {
     /// A controller rejected its input.
     #[error("controller: {0}")]
     Controller(#[from] it2fnn::Error),
+    /// One joint's controller refused a step (a bank of any number of
+    /// joints, [`JointBank`](crate::control::JointBank)).
+    #[error("joint {joint}: {source}")]
+    InJoint {
+        /// The joint (0-based, as the caller's arrays index it).
+        joint: usize,
+        /// What its controller said.
+        source: it2fnn::Error,
+    },
+    /// An array given for every joint has the wrong length.
+    #[error("`{input}` has {len} values, one per joint expected ({joints})")]
+    PerJoint {
+        /// The input's name.
+        input: &'static str,
+        /// Its length.
+        len: usize,
+        /// The number of joints.
+        joints: usize,
+    },
     /// The simulation produced a non-finite state (it diverged).
     #[error("simulation diverged at t = {} s: {what} is not finite", Short(*time))]
     Diverged {

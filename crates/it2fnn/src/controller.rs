@@ -131,7 +131,8 @@ fn check_applied<F: Real>(tau_fb: F, tau_nn: F) -> Result<(), Error> {
     )
 }
 
-pub(crate) fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
+/// Checks a step's `dt` (s): in `(0, MAX_DT_S]`, as every step does.
+pub fn check_dt<F: Real>(dt: F) -> Result<(), Error> {
     let max = F::from(MAX_DT_S).unwrap_or_else(F::one);
     input("dt", dt, dt > F::zero() && dt <= max, "(0, 1] s")
 }

@@ -1,22 +1,58 @@
 //! `Joints`: a robot's joint controllers stepped together.
 
+use core::ops::Range;
+
 use crate::controller::{Feedback, Output, Slit2fnn, check_dt};
 use crate::error::Error;
 use crate::learning::GuardStats;
 use crate::network::Params;
 use crate::real::Real;
 
-/// `N` joints' controllers (three for a Delta robot, Fig. 6) stepped
-/// together: [`step`](Self::step) and [`step_feedback`](Self::step_feedback)
-/// give, bit for bit, what stepping each joint in turn gives, and on an
-/// x86-64 CPU with AVX2 (the `simd` feature, on by default) the joints' learning steps
-/// run in lockstep, a joint a lane of one register, so that their chains
-/// of dependent operations overlap (`docs/PERFORMANCE.md`, "Where a run's
-/// time goes"): for 2 to 4 joints, `f64` or `f32`, any MF grid.
+/// The joints one lockstep takes at most: the lanes of one AVX2 register
+/// of `f64` (an `f32` register's other four lanes stay unused, so that
+/// both floats take the same chunks).
+pub const LANES: usize = 4;
+
+/// The chunks in which [`Joints`] steps `n` joints in lockstep, in order:
+/// [`LANES`] joints each, except that a last chunk of one joint (which
+/// has nothing to overlap with) is avoided by making the last two 3 and
+/// 2; a single joint is a chunk of one, stepped by itself.
 ///
-/// Each joint keeps its own configuration, kind, state and counters; a
-/// step that one of them would refuse, or where one is frozen or its
-/// actuator saturated, is taken joint by joint.
+/// ```
+/// use it2fnn::lane_chunks;
+///
+/// assert_eq!(lane_chunks(3).collect::<Vec<_>>(), [0..3]);
+/// assert_eq!(lane_chunks(7).collect::<Vec<_>>(), [0..4, 4..7]);
+/// assert_eq!(lane_chunks(9).collect::<Vec<_>>(), [0..4, 4..7, 7..9]);
+/// ```
+pub fn lane_chunks(n: usize) -> impl Iterator<Item = Range<usize>> + Clone {
+    let count = n.div_ceil(LANES);
+    let split = n > LANES && n % LANES == 1;
+    (0..count).map(move |c| {
+        let start = c * LANES - usize::from(split && c + 1 == count);
+        let end = if split && c + 2 == count {
+            start + LANES - 1
+        } else {
+            (start + LANES).min(n)
+        };
+        start..end
+    })
+}
+
+/// `N` joints' controllers (three for a Delta robot, Fig. 6; any number
+/// from 1) stepped together: [`step`](Self::step) and
+/// [`step_feedback`](Self::step_feedback) give, bit for bit, what
+/// stepping each joint in turn gives, and on an x86-64 CPU with AVX2 (the
+/// `simd` feature, on by default) the joints' learning steps run in
+/// lockstep, a chunk of up to [`LANES`] joints at a time ([`lane_chunks`]),
+/// a joint a lane of one register, so that their chains of dependent
+/// operations overlap (`docs/PERFORMANCE.md`, "Where a run's time goes"):
+/// `f64` or `f32`, any MF grid.
+///
+/// Each joint keeps its own configuration, kind, state and counters; in a
+/// chunk where one of them would refuse a step, or is frozen, or its
+/// actuator saturated, that chunk's joints are stepped one by one (the
+/// other chunks stay in lockstep).
 ///
 /// ```
 /// use it2fnn::{Config, Joints, Slit2fnn};
@@ -35,17 +71,30 @@ use crate::real::Real;
 /// assert_eq!(joints.params(1).as_ref(), Some(alone[1].params()));
 /// # Ok::<(), it2fnn::Error>(())
 /// ```
+///
+/// A 7-joint arm is two chunks, of 4 and 3 joints:
+///
+/// ```
+/// use it2fnn::{Config, Joints, Slit2fnn};
+///
+/// let one = Slit2fnn::<f64>::new(Config::default())?;
+/// let mut arm = Joints::new(core::array::from_fn::<_, 7, _>(|_| one.clone()));
+/// let out = arm.step([0.01; 7], [0.0; 7], 1e-3, [false; 7])?;
+/// assert!(out.iter().all(|o| o.tau.is_finite()));
+/// # Ok::<(), it2fnn::Error>(())
+/// ```
 #[derive(Clone)]
 pub struct Joints<F, const I: usize = 2, const J: usize = 2, const N: usize = 3> {
-    /// The joints. While `lanes` holds their parameters, theirs are those
-    /// of the last step not taken in lockstep.
+    /// The joints. While a chunk's `lanes` hold its joints' parameters,
+    /// theirs are those of the last step not taken in lockstep.
     joints: [Slit2fnn<F, I, J>; N],
-    /// The joints' parameters and configurations as lanes, while the
-    /// joints step in lockstep: built at the first such step, written back
-    /// into `joints` (and dropped) when those are handed out mutably or a
-    /// step is taken joint by joint.
+    /// Chunk `c`'s joints' parameters and configurations as lanes, while
+    /// they step in lockstep (slot `c` of `lane_chunks(N)`; the slots past
+    /// the chunks stay `None`): built at the chunk's first such step,
+    /// written back into `joints` (and dropped) when those are handed out
+    /// mutably or a step of the chunk is taken joint by joint.
     #[cfg(all(feature = "simd", target_arch = "x86_64"))]
-    lanes: Option<crate::lockstep::LaneState<F, I, J>>,
+    lanes: [Option<crate::lockstep::LaneState<F, I, J>>; N],
 }
 
 impl<F: Real, const I: usize, const J: usize, const N: usize> PartialEq for Joints<F, I, J, N> {
@@ -66,33 +115,39 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> core::fmt::Debug
 }
 
 impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N> {
-    /// The joints `joints`, joint `k` taking the inputs at index `k`.
+    /// The joints `joints`, joint `k` taking the inputs at index `k` (at
+    /// least one joint: `N = 0` does not compile).
     pub fn new(joints: [Slit2fnn<F, I, J>; N]) -> Self {
+        const { assert!(N >= 1, "Joints needs at least one joint") };
         Self {
             joints,
             #[cfg(all(feature = "simd", target_arch = "x86_64"))]
-            lanes: None,
+            lanes: [const { None }; N],
         }
     }
 
     /// The joint controllers as they are now (copies: while the joints
     /// step in lockstep, what they learned is kept in the lanes).
     pub fn joints(&self) -> [Slit2fnn<F, I, J>; N] {
+        #[allow(unused_mut)]
+        let mut out = self.joints.clone();
         #[cfg(all(feature = "simd", target_arch = "x86_64"))]
-        if let Some(lanes) = &self.lanes {
-            let mut out = self.joints.clone();
-            lanes.write_into(&mut out);
-            return out;
+        for (r, lanes) in lane_chunks(N).zip(&self.lanes) {
+            if let Some(lanes) = lanes {
+                lanes.write_into(&mut out[r]);
+            }
         }
-        self.joints.clone()
+        out
     }
 
     /// Joint `k`'s learned parameters (`None` for `k ≥ N`).
     pub fn params(&self, k: usize) -> Option<Params<F, I, J>> {
         let j = self.joints.get(k)?;
         #[cfg(all(feature = "simd", target_arch = "x86_64"))]
-        if let Some(lanes) = &self.lanes {
-            return Some(lanes.params(k));
+        for (r, lanes) in lane_chunks(N).zip(&self.lanes) {
+            if let (true, Some(lanes)) = (r.contains(&k), lanes) {
+                return Some(lanes.params(k - r.start));
+            }
         }
         Some(j.params)
     }
@@ -104,23 +159,28 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
 
     /// The joint controllers, to freeze, restore, reset or replace one.
     pub fn joints_mut(&mut self) -> &mut [Slit2fnn<F, I, J>; N] {
-        self.leave_lanes();
+        for (c, r) in lane_chunks(N).enumerate() {
+            self.leave_lanes(c, r);
+        }
         &mut self.joints
     }
 
     /// The joint controllers, taken back.
     pub fn into_joints(mut self) -> [Slit2fnn<F, I, J>; N] {
-        self.leave_lanes();
+        self.joints_mut();
         self.joints
     }
 
-    /// What the lanes learned written back into the joints, and the lanes
-    /// dropped (rebuilt at the next step in lockstep).
-    fn leave_lanes(&mut self) {
+    /// What chunk `c`'s lanes learned written back into its joints `r`,
+    /// and the lanes dropped (rebuilt at the chunk's next step in
+    /// lockstep).
+    fn leave_lanes(&mut self, c: usize, r: Range<usize>) {
         #[cfg(all(feature = "simd", target_arch = "x86_64"))]
-        if let Some(lanes) = self.lanes.take() {
-            lanes.write_into(&mut self.joints);
+        if let Some(lanes) = self.lanes[c].take() {
+            lanes.write_into(&mut self.joints[r]);
         }
+        #[cfg(not(all(feature = "simd", target_arch = "x86_64")))]
+        let _ = (c, r);
     }
 
     /// [`Slit2fnn::step_with_saturation`] of each joint `k` at `e[k]`
@@ -134,28 +194,45 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
         dt: F,
         saturated: [bool; N],
     ) -> Result<[Output<F>; N], Error> {
+        self.step_indexed(e, de, dt, saturated).map_err(|(_, e)| e)
+    }
+
+    /// [`step`](Self::step), its error with the index of the joint that
+    /// refused.
+    pub fn step_indexed(
+        &mut self,
+        e: [F; N],
+        de: [F; N],
+        dt: F,
+        saturated: [bool; N],
+    ) -> Result<[Output<F>; N], (usize, Error)> {
         let tau_pd: [F; N] = core::array::from_fn(|k| {
             let c = &self.joints[k].config;
             c.kp * e[k] + c.kd * de[k]
         });
-        // What `step_with_saturation` checks: e, ė (through τ_PD) and dt.
-        let ready = check_dt(dt).is_ok()
-            && tau_pd.iter().all(|t| t.is_finite())
-            && !saturated.iter().any(|&s| s);
-        if ready {
-            let x = core::array::from_fn(|k| [e[k], de[k], tau_pd[k]]);
-            if let Some(tau_nn) = self.lockstep(&x, dt) {
-                return Ok(core::array::from_fn(|k| Output {
-                    tau: tau_pd[k] - tau_nn[k],
-                    tau_pd: tau_pd[k],
-                    tau_nn: tau_nn[k],
-                }));
-            }
-        }
-        self.leave_lanes();
+        let x: [[F; 3]; N] = core::array::from_fn(|k| [e[k], de[k], tau_pd[k]]);
+        let dt_ok = check_dt(dt).is_ok();
         let mut out = [Output::default(); N];
-        for (k, (c, o)) in self.joints.iter_mut().zip(&mut out).enumerate() {
-            *o = c.step_with_saturation(e[k], de[k], dt, saturated[k])?;
+        for (c, r) in lane_chunks(N).enumerate() {
+            // What `step_with_saturation` checks: e, ė (through τ_PD) and dt.
+            let ready = dt_ok && r.clone().all(|k| tau_pd[k].is_finite() && !saturated[k]);
+            let mut tau_nn = [F::zero(); LANES];
+            if ready && self.lockstep(c, r.clone(), &x, dt, &mut tau_nn) {
+                for (k, t) in r.zip(tau_nn) {
+                    out[k] = Output {
+                        tau: tau_pd[k] - t,
+                        tau_pd: tau_pd[k],
+                        tau_nn: t,
+                    };
+                }
+                continue;
+            }
+            self.leave_lanes(c, r.clone());
+            for k in r {
+                out[k] = self.joints[k]
+                    .step_with_saturation(e[k], de[k], dt, saturated[k])
+                    .map_err(|err| (k, err))?;
+            }
         }
         Ok(out)
     }
@@ -164,41 +241,71 @@ impl<F: Real, const I: usize, const J: usize, const N: usize> Joints<F, I, J, N>
     /// (s), in turn: each joint's `τ_NN` (N·m), or the first joint's error,
     /// the joints before it stepped, it and those after it unchanged.
     pub fn step_feedback(&mut self, fb: [Feedback<F>; N], dt: F) -> Result<[F; N], Error> {
-        let ready = check_dt(dt).is_ok()
-            && fb.iter().all(|f| {
-                f.e.is_finite() && f.de.is_finite() && f.tau_fb.is_finite() && !f.saturated
-            });
-        if ready {
-            let x = core::array::from_fn(|k| [fb[k].e, fb[k].de, fb[k].tau_fb]);
-            if let Some(tau_nn) = self.lockstep(&x, dt) {
-                return Ok(tau_nn);
-            }
-        }
-        self.leave_lanes();
+        self.step_feedback_indexed(fb, dt).map_err(|(_, e)| e)
+    }
+
+    /// [`step_feedback`](Self::step_feedback), its error with the index of
+    /// the joint that refused.
+    pub fn step_feedback_indexed(
+        &mut self,
+        fb: [Feedback<F>; N],
+        dt: F,
+    ) -> Result<[F; N], (usize, Error)> {
+        let x: [[F; 3]; N] = core::array::from_fn(|k| [fb[k].e, fb[k].de, fb[k].tau_fb]);
+        let dt_ok = check_dt(dt).is_ok();
         let mut out = [F::zero(); N];
-        for ((c, o), fb) in self.joints.iter_mut().zip(&mut out).zip(fb) {
-            *o = c.step_feedback(fb, dt)?;
+        for (c, r) in lane_chunks(N).enumerate() {
+            let ready = dt_ok
+                && r.clone().all(|k| {
+                    let f = &fb[k];
+                    f.e.is_finite() && f.de.is_finite() && f.tau_fb.is_finite() && !f.saturated
+                });
+            let mut tau_nn = [F::zero(); LANES];
+            if ready && self.lockstep(c, r.clone(), &x, dt, &mut tau_nn) {
+                out[r.clone()].copy_from_slice(&tau_nn[..r.len()]);
+                continue;
+            }
+            self.leave_lanes(c, r.clone());
+            for k in r {
+                out[k] = self.joints[k]
+                    .step_feedback(fb[k], dt)
+                    .map_err(|err| (k, err))?;
+            }
         }
         Ok(out)
     }
 
-    /// Every joint's learning step at `[e, ė, τ_fb]` in lockstep (inputs
-    /// checked), or `None`, nothing touched, where it does not run: a
-    /// joint frozen, no AVX2, a size it does not take, or a step a joint
-    /// would refuse.
+    /// Chunk `c`'s (joints `r`) learning step at `x[r]` (`[e, ė, τ_fb]`
+    /// each, checked) in lockstep, each joint's `τ_NN` written into
+    /// `tau_nn[..r.len()]`; or `false`, nothing touched, where it does not
+    /// run: a joint frozen, no AVX2, a chunk of one joint, or a step a
+    /// joint would refuse.
     #[inline]
-    fn lockstep(&mut self, x: &[[F; 3]; N], dt: F) -> Option<[F; N]> {
-        if self.joints.iter().any(|c| c.frozen) {
-            return None;
+    fn lockstep(
+        &mut self,
+        c: usize,
+        r: Range<usize>,
+        x: &[[F; 3]; N],
+        dt: F,
+        tau_nn: &mut [F; LANES],
+    ) -> bool {
+        if self.joints[r.clone()].iter().any(|j| j.frozen) {
+            return false;
         }
         #[cfg(all(feature = "simd", target_arch = "x86_64"))]
         {
-            crate::lockstep::try_step(&mut self.joints, &mut self.lanes, x, dt)
+            crate::lockstep::try_step(
+                &mut self.joints[r.clone()],
+                &mut self.lanes[c],
+                &x[r],
+                dt,
+                tau_nn,
+            )
         }
         #[cfg(not(all(feature = "simd", target_arch = "x86_64")))]
         {
-            let _ = (x, dt);
-            None
+            let _ = (c, r, x, dt, tau_nn);
+            false
         }
     }
 }
@@ -242,10 +349,11 @@ mod tests {
     fn joints_are_their_joints<F: Real, const I: usize, const J: usize, const N: usize>(
         cases: u32,
     ) {
-        // Where the lockstep runs: 2 to 4 joints on a CPU with AVX2, with
-        // the `simd` feature (without it the joints step in turn).
+        // Where the lockstep runs: chunks of 2 to 4 joints on a CPU with
+        // AVX2, with the `simd` feature (without it the joints step in turn).
         let avx2 = cfg!(feature = "simd") && std::is_x86_feature_detected!("avx2");
-        let lanes = avx2 && (2..=4).contains(&N);
+        let lanes = avx2 && N >= 2;
+        let chunks = super::lane_chunks(N).filter(|r| r.len() > 1).count() as u32;
         let l = F::lit;
         let mut r = Rng(7 + 100 * N as u64 + 10 * I as u64 + J as u64);
         let (mut locked, mut declined, mut steps) = (0u32, 0u32, 0u32);
@@ -300,9 +408,9 @@ mod tests {
                         c.unfreeze();
                     }
                 }
-                // Whether the lockstep takes this step: on a copy.
+                // Whether the lockstep takes each chunk's step: on a copy.
                 let fb = r.one_in(2);
-                if avx2 && !sat.iter().any(|&s| s) {
+                if avx2 {
                     let mut probe = together.clone();
                     let x = core::array::from_fn(|k| {
                         let c = &probe.joints[k].config;
@@ -313,13 +421,18 @@ mod tests {
                         };
                         [e_in[k], de[k], t]
                     });
-                    let ok = x.iter().flatten().all(|v| v.is_finite())
-                        && dt > F::zero()
-                        && dt <= F::one();
-                    if ok {
-                        match probe.lockstep(&x, dt) {
-                            Some(_) => locked += 1,
-                            None => declined += 1,
+                    for (c, rk) in super::lane_chunks(N).enumerate() {
+                        let ok = x[rk.clone()].iter().flatten().all(|v| v.is_finite())
+                            && !sat[rk.clone()].iter().any(|&s| s)
+                            && dt > F::zero()
+                            && dt <= F::one();
+                        if ok && rk.len() > 1 {
+                            let mut t = [F::zero(); super::LANES];
+                            if probe.lockstep(c, rk, &x, dt, &mut t) {
+                                locked += 1;
+                            } else {
+                                declined += 1;
+                            }
                         }
                     }
                 }
@@ -388,8 +501,8 @@ mod tests {
         assert!(steps >= cases * 20);
         if lanes {
             assert!(
-                locked > steps / 4,
-                "the lockstep took {locked} of {steps} steps"
+                locked > steps * chunks / 4,
+                "the lockstep took {locked} of {steps} steps of {chunks} chunks"
             );
             assert!(declined > 0, "the lockstep never declined a step");
             every_guard_acted(&total);
@@ -417,7 +530,35 @@ mod tests {
         joints_are_their_joints::<f64, 3, 3, 4>(500);
         joints_are_their_joints::<f32, 3, 2, 3>(500);
         joints_are_their_joints::<f64, 4, 4, 3>(300);
-        joints_are_their_joints::<f64, 2, 2, 5>(100);
-        joints_are_their_joints::<f64, 2, 2, 1>(100);
+    }
+
+    /// Joint counts past one chunk (5: chunks of 3 and 2; 7: 4 and 3;
+    /// 8: 4 and 4; 9: 4, 3 and 2) and a single joint (scalar only).
+    #[test]
+    fn any_joint_count_steps_as_each_joint_alone() {
+        joints_are_their_joints::<f64, 2, 2, 1>(200);
+        joints_are_their_joints::<f64, 2, 2, 5>(300);
+        joints_are_their_joints::<f64, 2, 2, 7>(300);
+        joints_are_their_joints::<f32, 2, 2, 7>(200);
+        joints_are_their_joints::<f64, 2, 2, 8>(200);
+        joints_are_their_joints::<f64, 3, 2, 9>(150);
+    }
+
+    /// The chunks cover `0..n` in order, without a gap or overlap, each of
+    /// 1 to `LANES` joints, and only a single joint is a chunk of one.
+    #[test]
+    fn lane_chunks_cover_every_joint_once() {
+        for n in 0..=40 {
+            let chunks: Vec<_> = super::lane_chunks(n).collect();
+            let mut next = 0;
+            for r in &chunks {
+                assert_eq!(r.start, next, "n = {n}: {chunks:?}");
+                assert!((1..=super::LANES).contains(&r.len()), "n = {n}: {chunks:?}");
+                assert!(r.len() > 1 || n == 1, "n = {n}: {chunks:?}");
+                next = r.end;
+            }
+            assert_eq!(next, n, "n = {n}: {chunks:?}");
+            assert!(chunks.len() <= n.max(1), "n = {n}: more chunks than slots");
+        }
     }
 }

@@ -33,11 +33,11 @@ mod serde_arrays;
 mod test_cases;
 
 pub use config::{Config, F_MAX_DEFAULT, Guards};
-pub use controller::{Feedback, MAX_DT_S, Output, Slit2fnn, Snapshot};
+pub use controller::{Feedback, MAX_DT_S, Output, Slit2fnn, Snapshot, check_dt};
 pub use error::Error;
 pub use firing::Layers;
 pub use grid::{MF_COUNTS, MfGrid, check_mf_grid, with_mf_grid};
-pub use joints::Joints;
+pub use joints::{Joints, LANES, lane_chunks};
 pub use kind::Kind;
 pub use learning::{GuardStats, c_rate, smooth_sign};
 pub use membership::TrapezoidIt2;

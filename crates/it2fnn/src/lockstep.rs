@@ -1,5 +1,6 @@
-//! The learning steps of 2 to 4 joints' controllers in lockstep, a joint
-//! a lane, where the CPU has AVX2: what [`Joints`](crate::joints::Joints) runs.
+//! The learning steps of a chunk of 2 to 4 joints' controllers in
+//! lockstep, a joint a lane, where the CPU has AVX2: what
+//! [`Joints`](crate::joints::Joints) runs on each chunk of its joints.
 //!
 //! One network's step is a long chain of dependent operations (`e` →
 //! ramps → strengths → their normalization → the consequents' gain), and
@@ -58,15 +59,15 @@ pub(crate) struct LaneConfig<F, const I: usize, const J: usize> {
     bounds_de: [[[F; 4]; 2]; J],
 }
 
-/// `f` of each of `joints` in its lane, the spare lanes repeating the
-/// last joint (`N ≥ 1`).
-fn lanes_of<T, F, const N: usize>(joints: &[T; N], f: impl Fn(&T) -> F) -> [F; 4] {
-    core::array::from_fn(|k| f(&joints[k.min(N.saturating_sub(1))]))
+/// `f` of each of `joints` (1 to 4) in its lane, the spare lanes
+/// repeating the last joint.
+fn lanes_of<T, F>(joints: &[T], f: impl Fn(&T) -> F) -> [F; 4] {
+    core::array::from_fn(|k| f(&joints[k.min(joints.len() - 1)]))
 }
 
 impl<F: Real, const I: usize, const J: usize> LaneConfig<F, I, J> {
-    /// The lanes of `joints` (at least one).
-    pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
+    /// The lanes of `joints` (1 to 4).
+    pub(crate) fn of(joints: &[Slit2fnn<F, I, J>]) -> Self {
         let lane = |f: &dyn Fn(&Slit2fnn<F, I, J>) -> F| lanes_of(joints, f);
         let g = |f: fn(&crate::config::Guards<F>) -> F| lane(&|c| f(&c.config.guards));
         Self {
@@ -125,7 +126,7 @@ pub(crate) struct LaneState<F, const I: usize, const J: usize> {
 
 impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
     /// The lanes of `joints` (2 to 4 of them).
-    pub(crate) fn of<const N: usize>(joints: &[Slit2fnn<F, I, J>; N]) -> Self {
+    pub(crate) fn of(joints: &[Slit2fnn<F, I, J>]) -> Self {
         let p =
             |f: &dyn Fn(&crate::network::Params<F, I, J>) -> F| lanes_of(joints, |j| f(&j.params));
         let mf = |m: &dyn Fn(&crate::network::Params<F, I, J>) -> TrapezoidIt2<F>| MfLanes {
@@ -159,7 +160,7 @@ impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
 
     /// What the lanes hold of each joint (its parameters and last `ė`)
     /// written into `joints`.
-    pub(crate) fn write_into<const N: usize>(&self, joints: &mut [Slit2fnn<F, I, J>; N]) {
+    pub(crate) fn write_into(&self, joints: &mut [Slit2fnn<F, I, J>]) {
         for (k, j) in joints.iter_mut().enumerate() {
             j.params = self.params(k);
             j.prev_de = self.prev_de(k);
@@ -183,33 +184,67 @@ impl<F: Real, const I: usize, const J: usize> LaneState<F, I, J> {
     }
 }
 
-/// The joints' learning steps in lockstep at inputs `x` after `dt`,
-/// `lanes` being their [`LaneState`] (built here if `None`), returning each joint's `τ_NN`, or
-/// `None`, having touched nothing, where this CPU or these sizes have no
-/// lockstep (fewer than 2 or more than 4 joints, no AVX2) or a joint's
-/// scalar step would refuse its update.
+/// A chunk of joints' learning steps in lockstep at inputs `x` after
+/// `dt`, `lanes` being their [`LaneState`] (built here if `None`), each
+/// joint's `τ_NN` written into `tau_nn[..joints.len()]`; or `false`,
+/// having touched nothing, where this CPU or these sizes have no lockstep
+/// (fewer than 2 or more than 4 joints, no AVX2) or a joint's scalar step
+/// would refuse its update.
 ///
 /// The caller has checked what each joint's `step_feedback` checks (the
 /// inputs finite, `dt` in range) and that no joint is frozen or
 /// saturated.
 #[inline(always)]
-pub(crate) fn try_step<F: Real, const I: usize, const J: usize, const N: usize>(
-    joints: &mut [Slit2fnn<F, I, J>; N],
+pub(crate) fn try_step<F: Real, const I: usize, const J: usize>(
+    joints: &mut [Slit2fnn<F, I, J>],
     lanes: &mut Option<LaneState<F, I, J>>,
-    x: &[JointInput<F>; N],
+    x: &[JointInput<F>],
     dt: F,
-) -> Option<[F; N]> {
-    // At most 16 MFs, for the counts' digits (`Tally`).
-    if !(2..=4).contains(&N) || I + J > 16 {
-        return None;
+    tau_nn: &mut [F; 4],
+) -> bool {
+    match joints.len() {
+        2 => sized::<F, I, J, 2>(joints, lanes, x, dt, tau_nn),
+        3 => sized::<F, I, J, 3>(joints, lanes, x, dt, tau_nn),
+        4 => sized::<F, I, J, 4>(joints, lanes, x, dt, tau_nn),
+        _ => false,
     }
-    let v3 = avx2()?;
+}
+
+/// [`try_step`] on a chunk of `N` joints.
+#[inline(always)]
+fn sized<F: Real, const I: usize, const J: usize, const N: usize>(
+    joints: &mut [Slit2fnn<F, I, J>],
+    lanes: &mut Option<LaneState<F, I, J>>,
+    x: &[JointInput<F>],
+    dt: F,
+    tau_nn: &mut [F; 4],
+) -> bool {
+    // At most 16 MFs, for the counts' digits (`Tally`).
+    if I + J > 16 {
+        return false;
+    }
+    let (Ok(joints), Ok(x)) = (
+        <&mut [Slit2fnn<F, I, J>; N]>::try_from(joints),
+        <&[JointInput<F>; N]>::try_from(x),
+    ) else {
+        return false;
+    };
+    let Some(v3) = avx2() else {
+        return false;
+    };
     let lanes = lanes.get_or_insert_with(|| LaneState::of(joints));
     // The float type, compared at compile time.
-    if TypeId::of::<F>() == TypeId::of::<f64>() {
+    let out = if TypeId::of::<F>() == TypeId::of::<f64>() {
         packed(F64x4(v3), joints, lanes, x, dt)
     } else {
         packed(F32x4(v3), joints, lanes, x, dt)
+    };
+    match out {
+        Some(t) => {
+            tau_nn[..N].copy_from_slice(&t);
+            true
+        }
+        None => false,
     }
 }
 

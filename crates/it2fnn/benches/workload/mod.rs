@@ -127,28 +127,28 @@ impl<F: Real, const I: usize, const J: usize> OneNetwork<F, I, J> {
     }
 }
 
-/// Three joints replaying the recording at three offsets (a third of it
+/// `N` joints replaying the recording at `N` offsets (an `N`th of it
 /// apart): [`step`](Self::step) is their steps in lockstep
 /// (`it2fnn::Joints`) or, `apart`, each joint's own `Slit2fnn::step` in
 /// turn, the same-run baseline.
-pub(crate) struct ThreeJoints<F: Real, const I: usize, const J: usize> {
+pub(crate) struct ManyJoints<F: Real, const I: usize, const J: usize, const N: usize> {
     replay: Replay<F>,
-    joints: Joints<F, I, J, 3>,
+    joints: Joints<F, I, J, N>,
     apart: bool,
 }
 
-impl<F: Real, const I: usize, const J: usize> ThreeJoints<F, I, J> {
-    /// Three default networks at the recording's start.
+impl<F: Real, const I: usize, const J: usize, const N: usize> ManyJoints<F, I, J, N> {
+    /// `N` default networks at the recording's start.
     pub(crate) fn new(apart: bool) -> Self {
         let one = Slit2fnn::<F, I, J>::new(Config::default()).expect("valid default");
         Self {
             replay: Replay::new::<I, J>(),
-            joints: Joints::new([one.clone(), one.clone(), one]),
+            joints: Joints::new(core::array::from_fn(|_| one.clone())),
             apart,
         }
     }
 
-    /// The three joints' steps on their next inputs.
+    /// The joints' steps on their next inputs.
     #[inline(always)]
     pub(crate) fn step(&mut self) {
         if self.replay.advance() {
@@ -157,7 +157,7 @@ impl<F: Real, const I: usize, const J: usize> ThreeJoints<F, I, J> {
                 .iter_mut()
                 .for_each(Slit2fnn::reset);
         }
-        let x: [(F, F); 3] = core::array::from_fn(|k| self.replay.ahead(k, 3));
+        let x: [(F, F); N] = core::array::from_fn(|k| self.replay.ahead(k, N));
         let dt = F::lit(DT);
         if self.apart {
             for (c, (e, de)) in self.joints.joints_mut().iter_mut().zip(x) {
@@ -167,7 +167,7 @@ impl<F: Real, const I: usize, const J: usize> ThreeJoints<F, I, J> {
             let (e, de) = (x.map(|x| x.0), x.map(|x| x.1));
             black_box(
                 self.joints
-                    .step(black_box(e), black_box(de), dt, [false; 3])
+                    .step(black_box(e), black_box(de), dt, [false; N])
                     .ok(),
             );
         }

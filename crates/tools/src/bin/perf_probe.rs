@@ -8,7 +8,8 @@
 //! Workloads: `step-f64` / `step-f32` / `step-f64-3x3` / `step-f32-3x3` (one `Slit2fnn::step`
 //! on a recorded closed loop), `joints-f64` / `joints-f64-apart` (three
 //! joints' steps, `it2fnn::Joints` in lockstep or the three `Slit2fnn::step`
-//! in turn, on the same recording at three offsets), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
+//! in turn, on the same recording at three offsets), `joints7-f64` /
+//! `joints7-f64-apart` (the same for seven joints, chunks of 4 and 3), `forward-f64` (its forward pass alone), `fd` (forward dynamics along sim 1), `rk4`
 //! (one RK4 control step), `sim1` / `sim1-pd` / `sim3-run` (a validated
 //! run, no outputs), `validate-sim1` / `validate-sim3` (the validation
 //! alone), `run-sim1-learning` (sim 1 reading its learning state every
@@ -27,7 +28,7 @@ use std::time::Instant;
 // The learning step's workloads, as the criterion bench runs them.
 #[path = "../../../it2fnn/benches/workload/mod.rs"]
 mod workload;
-use workload::{OneNetwork, ThreeJoints};
+use workload::{ManyJoints, OneNetwork};
 
 /// `n` learning steps of one network on the recorded inputs or, with
 /// `forward_only`, `n` forward passes of the initial network (what a step
@@ -45,10 +46,10 @@ fn steps<F: Real, const I: usize, const J: usize>(n: usize, forward_only: bool) 
     report(t0, n);
 }
 
-/// `n` steps of three joints on the recorded inputs, in lockstep
+/// `n` steps of `N` joints on the recorded inputs, in lockstep
 /// (`Joints::step`) or, `apart`, each joint's own `step` in turn.
-fn joint_steps(n: usize, apart: bool) {
-    let mut w = ThreeJoints::<f64, 2, 2>::new(apart);
+fn joint_steps<const N: usize>(n: usize, apart: bool) {
+    let mut w = ManyJoints::<f64, 2, 2, N>::new(apart);
     let t0 = Instant::now();
     for _ in 0..n {
         w.step();
@@ -108,8 +109,10 @@ fn main() {
         "step-f64-3x3" => steps::<f64, 3, 3>(n, false),
         "step-f32-3x3" => steps::<f32, 3, 3>(n, false),
         "forward-f64" => steps::<f64, 2, 2>(n, true),
-        "joints-f64" => joint_steps(n, false),
-        "joints-f64-apart" => joint_steps(n, true),
+        "joints-f64" => joint_steps::<3>(n, false),
+        "joints-f64-apart" => joint_steps::<3>(n, true),
+        "joints7-f64" => joint_steps::<7>(n, false),
+        "joints7-f64-apart" => joint_steps::<7>(n, true),
         "fd" | "rk4" => {
             let st = states(&robot);
             let t0 = Instant::now();
