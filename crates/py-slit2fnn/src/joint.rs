@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// What Python needs of a `Slit2fnn<f64, I, J>` whatever `I` and `J`.
-trait Joint: Send + Sync {
+pub(crate) trait Joint: Send + Sync {
     fn step(
         &mut self,
         e: f64,
@@ -226,7 +226,12 @@ impl<const I: usize, const J: usize> Joint for Slit2fnn<f64, I, J> {
 }
 
 /// Builds a joint of `mfs_e × mfs_de` rules.
-fn build(type1: bool, mfs_e: usize, mfs_de: usize, cfg: Config<f64>) -> PyResult<Box<dyn Joint>> {
+pub(crate) fn build(
+    type1: bool,
+    mfs_e: usize,
+    mfs_de: usize,
+    cfg: Config<f64>,
+) -> PyResult<Box<dyn Joint>> {
     struct Make(bool, Config<f64>);
     impl MfGrid for Make {
         type Output = Result<Box<dyn Joint>, it2fnn::Error>;
@@ -245,10 +250,15 @@ fn build(type1: bool, mfs_e: usize, mfs_de: usize, cfg: Config<f64>) -> PyResult
 
 /// Keyword arguments → (mfs_e, mfs_de, it2fnn config).
 fn config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(usize, usize, Config<f64>)> {
-    let mut v = match kwargs {
+    config_json(match kwargs {
         Some(d) => dict_to_json(d)?,
         None => serde_json::Value::Object(Default::default()),
-    };
+    })
+}
+
+/// Settings as JSON (the keyword arguments of `Slit2fnn`) → (mfs_e,
+/// mfs_de, it2fnn config), validated.
+pub(crate) fn config_json(mut v: serde_json::Value) -> PyResult<(usize, usize, Config<f64>)> {
     let obj = v
         .as_object_mut()
         .ok_or_else(|| PyTypeError::new_err("keyword arguments expected"))?;

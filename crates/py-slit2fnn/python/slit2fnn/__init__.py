@@ -7,7 +7,8 @@ code as the CLI.
 
 - :class:`DeltaRobot`: kinematics and dynamics, numpy in and out, one point
   ``(3,)`` or a batch ``(N, 3)``.
-- :class:`Slit2fnn`, :class:`T1fnn`: one joint's controller.
+- :class:`Slit2fnn`, :class:`T1fnn`: one joint's controller; :class:`Joints`:
+  any number of joints' controllers stepped in one call, numpy in and out.
 - :func:`simulate`: a closed-loop run from a run description and/or
   keywords (every run option, ``docs/OPTIONS.md``; their types in
   :mod:`slit2fnn.options`); :func:`run_spec`: the description those
@@ -33,7 +34,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, Dict, Optional
 
 from . import options
-from ._native import DeltaRobot, Slit2fnn, T1fnn, __version__, membership_curves, run_spec, simulate
+from ._native import DeltaRobot, Joints, Slit2fnn, T1fnn, __version__, membership_curves, run_spec, simulate
 from .compare import compare
 
 if TYPE_CHECKING:
@@ -87,6 +88,7 @@ def sim3(controller: Optional[Controller] = None, **options: Unpack[PresetOption
 
 __all__ = [
     "DeltaRobot",
+    "Joints",
     "SWEEP_FIELDS",
     "Slit2fnn",
     "T1fnn",

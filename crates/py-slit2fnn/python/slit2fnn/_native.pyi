@@ -15,6 +15,7 @@ from .options import ArrayLike, ControllerName, FloatArray, Path, PresetName, Ru
 __all__ = [
     "DeltaRobot",
     "Slit2fnn",
+    "Joints",
     "T1fnn",
     "Episode",
     "simulate",
@@ -108,6 +109,43 @@ class T1fnn:
     def reset_guard_counts(self) -> None: ...
     @property
     def mfs(self) -> Tuple[int, int]: ...
+
+@final
+class Joints:
+    """n joints' SLIT2FNN (or T1FNN) controllers stepped in one call; kwargs as `Slit2fnn`'s,
+    each number also a sequence of one value per joint."""
+    def __new__(cls, n: int, controller: Literal["slit2fnn", "t1fnn"] = "slit2fnn", **settings: Any) -> Self: ...
+    def __len__(self) -> int: ...
+    @property
+    def controller(self) -> str: ...
+    @property
+    def mfs(self) -> Tuple[int, int]: ...
+    def step(
+        self, e: ArrayLike, de: ArrayLike, dt: float, saturated: Optional[ArrayLike] = None
+    ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """(tau, tau_pd, tau_nn), arrays of n in N·m, for errors e (rad) and rates de (rad/s)."""
+    def step_states(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        q_ref: ArrayLike,
+        qd_ref: ArrayLike,
+        dt: float,
+        saturated: Optional[ArrayLike] = None,
+    ) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """`step` at e = q_ref − q, de = qd_ref − qd."""
+    def step_feedback(
+        self, e: ArrayLike, de: ArrayLike, tau_fb: ArrayLike, dt: float, saturated: Optional[ArrayLike] = None
+    ) -> FloatArray:
+        """tau_nn (n, N·m) beside an existing controller commanding ``tau_fb`` (apply tau_fb − tau_nn)."""
+    @property
+    def state(self) -> List[Dict[str, Any]]: ...
+    def load_state(self, state: List[Dict[str, Any]]) -> None: ...
+    def freeze(self) -> None: ...
+    def unfreeze(self) -> None: ...
+    def reset(self) -> None: ...
+    @property
+    def guard_counts(self) -> List[Dict[str, int]]: ...
 
 def simulate(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Unpack[RunOptions]) -> Dict[str, Any]:
     """A closed-loop run (units s, rad, m, kg, N·m): the report's fields, `spec`, and arrays over time.

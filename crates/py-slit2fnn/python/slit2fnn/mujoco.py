@@ -1,0 +1,681 @@
+"""Your own robot: SLIT2FNN and its baselines on any MuJoCo model
+(``pip install "slit2fnn[mujoco]"``).
+
+:func:`track` runs the closed loop on a model's actuated hinge and slide
+joints driven by ``motor`` actuators (torque = ctrl × gear): the controller
+sees the joints' angles and rates, its torques go out through the gears
+into ``ctrl``, clipped to ``ctrlrange`` (the clipping is reported to the
+learning laws as saturation). Joints no chosen actuator drives move with the
+physics. :func:`compare` runs several controllers on one reference and gives
+the table. ``docs/YOUR_ROBOT.md`` shows both on models no one on the project
+wrote.
+
+Default gains and network settings come from the model and the reference
+(:func:`default_settings`, ``docs/MODEL.md`` "Scaling to another robot"):
+``kp = M ω²``, ``kd = 2 M ω`` with ``M`` each joint's inertia at the start
+and ``ω`` the bandwidth; the MFs of ``e`` sized to the error that PD leaves
+for the reference's inverse-dynamics torque, and ``β`` to that torque per
+second.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from ._native import Joints
+
+FloatArray = npt.NDArray[np.float64]
+Model = Union[str, "os.PathLike[str]", "mujoco.MjModel"]
+Reference = Union[Callable[[float], Tuple[Any, Any, Any]], npt.ArrayLike]
+
+#: The built-in controllers of :func:`track`.
+CONTROLLERS = ("pd", "pid", "slit2fnn", "t1fnn", "computed_torque")
+
+#: Default closed-loop bandwidth, rad/s: at most this, and at most a tenth
+#: of the control rate (a sampled PD stays well inside its stability bound).
+BANDWIDTH = 20.0
+
+#: The time over which the network may learn the reference's torque, s:
+#: ``β`` is that torque divided by it.
+LEARN_TIME_S = 1.0
+
+_MOTOR = (int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtDyn.mjDYN_NONE))
+_JOINT_KINDS = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
+_JOINT_NAMES = {
+    int(mujoco.mjtJoint.mjJNT_FREE): "free",
+    int(mujoco.mjtJoint.mjJNT_BALL): "ball",
+    **_JOINT_KINDS,
+}
+
+
+class Plant:
+    """A MuJoCo model's controlled joints: which actuators, their joints,
+    gears and control ranges, read once (see :func:`plant`)."""
+
+    def __init__(self, model: "mujoco.MjModel", actuators: Optional[Sequence[Union[int, str]]] = None) -> None:
+        self.model = model
+        m = model
+        if m.nu == 0:
+            raise ValueError("the model has no actuators: track drives motor actuators on hinge or slide joints")
+        chosen = list(range(m.nu)) if actuators is None else [self._actuator(a) for a in actuators]
+        if not chosen:
+            raise ValueError("actuators=[]: name at least one actuator")
+        if len(set(chosen)) != len(chosen):
+            raise ValueError(f"actuators={list(actuators or [])!r} names an actuator twice")
+        self.actuators = np.array(chosen, dtype=np.intp)
+        names, joints = [], []
+        for a in chosen:
+            name = self._name(mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+            if int(m.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_JOINT):
+                raise ValueError(
+                    f"actuator {name!r} does not drive a joint (transmission {int(m.actuator_trntype[a])})"
+                )
+            kind = (int(m.actuator_gaintype[a]), int(m.actuator_biastype[a]), int(m.actuator_dyntype[a]))
+            if kind != _MOTOR or m.actuator_gainprm[a, 0] != 1.0:
+                raise ValueError(
+                    f"actuator {name!r} is not a motor (a position, velocity or filtered actuator): "
+                    "track commands torques through motor actuators"
+                )
+            j = int(m.actuator_trnid[a, 0])
+            jt = int(m.jnt_type[j])
+            if jt not in _JOINT_KINDS:
+                jname = self._name(mujoco.mjtObj.mjOBJ_JOINT, j)
+                raise ValueError(
+                    f"actuator {name!r} drives joint {jname!r}, a {_JOINT_NAMES.get(jt, str(jt))} joint: "
+                    "hinge and slide joints are allowed"
+                )
+            if j in joints:
+                raise ValueError(f"actuator {name!r} drives a joint another chosen actuator drives")
+            names.append(name)
+            joints.append(j)
+        self.names = names
+        self.joint_names = [self._name(mujoco.mjtObj.mjOBJ_JOINT, j) for j in joints]
+        self.joints = np.array(joints, dtype=np.intp)
+        self.qpos = np.array([m.jnt_qposadr[j] for j in joints], dtype=np.intp)
+        self.dof = np.array([m.jnt_dofadr[j] for j in joints], dtype=np.intp)
+        self.gear = np.array([m.actuator_gear[a, 0] for a in chosen], dtype=np.float64)
+        if np.any(self.gear == 0) or not np.all(np.isfinite(self.gear)):
+            bad = names[int(np.flatnonzero((self.gear == 0) | ~np.isfinite(self.gear))[0])]
+            raise ValueError(f"actuator {bad!r} has gear 0: no torque reaches its joint")
+        limited = np.array([bool(m.actuator_ctrllimited[a]) for a in chosen])
+        lo = np.where(limited, m.actuator_ctrlrange[chosen, 0], -np.inf)
+        hi = np.where(limited, m.actuator_ctrlrange[chosen, 1], np.inf)
+        self.ctrl_lo, self.ctrl_hi = lo.astype(np.float64), hi.astype(np.float64)
+        jl = np.array([bool(m.jnt_limited[j]) for j in joints])
+        self.range_lo = np.where(jl, m.jnt_range[joints, 0], -np.inf)
+        self.range_hi = np.where(jl, m.jnt_range[joints, 1], np.inf)
+
+    def __len__(self) -> int:
+        return len(self.actuators)
+
+    def _name(self, obj: Any, i: int) -> str:
+        return mujoco.mj_id2name(self.model, obj, i) or f"#{i}"
+
+    def _actuator(self, a: Union[int, str]) -> int:
+        m = self.model
+        if isinstance(a, (int, np.integer)) and not isinstance(a, bool):
+            if not 0 <= int(a) < m.nu:
+                raise ValueError(f"actuator index {a} is outside 0..{m.nu - 1}")
+            return int(a)
+        if isinstance(a, str):
+            i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+            if i < 0:
+                known = [self._name(mujoco.mjtObj.mjOBJ_ACTUATOR, k) for k in range(m.nu)]
+                raise ValueError(f"no actuator named {a!r}: the model has {known}")
+            return int(i)
+        raise TypeError(f"actuators: {a!r} is neither a name nor an index")
+
+    def torque_limits(self) -> FloatArray:
+        """The largest torque each joint's actuator gives, N·m (inf where unlimited)."""
+        return np.asarray(np.maximum(np.abs(self.ctrl_lo), np.abs(self.ctrl_hi)) * np.abs(self.gear))
+
+
+def load_model(model: Model) -> "mujoco.MjModel":
+    """An ``MjModel`` from a path, an MJCF string or an ``MjModel`` (a copy, so that a
+    changed timestep or mass never reaches the caller's model)."""
+    if isinstance(model, mujoco.MjModel):
+        return copy.copy(model)
+    if isinstance(model, str) and model.lstrip().startswith("<"):
+        try:
+            return mujoco.MjModel.from_xml_string(model)
+        except ValueError as e:
+            raise ValueError(f"the MJCF text does not load: {e}") from None
+    if isinstance(model, (str, os.PathLike)):
+        path = os.fspath(model)
+        if not os.path.isfile(path):
+            raise ValueError(f"model {path!r} is not a file")
+        try:
+            return mujoco.MjModel.from_xml_path(path)
+        except ValueError as e:
+            raise ValueError(f"model {path!r} does not load: {e}") from None
+    raise TypeError(f"model must be a path, an MJCF string or a mujoco.MjModel, not {type(model).__name__}")
+
+
+def _reference(
+    reference: Reference, n: int, dt: float, duration: Optional[float]
+) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(t, q, qd, qdd) at each control period, (N,) and (N, n) each."""
+    if callable(reference):
+        if duration is None:
+            raise ValueError("a reference function needs duration= (s)")
+        steps = _steps(duration, dt)
+        t = _times(steps, dt)
+        q: FloatArray = np.empty((steps, n))
+        qd: FloatArray = np.empty((steps, n))
+        qdd: FloatArray = np.empty((steps, n))
+        for k, tk in enumerate(t):
+            out = reference(float(tk))
+            if not (isinstance(out, (tuple, list)) and len(out) == 3):
+                raise ValueError(f"the reference at t = {tk:g} s returned {out!r}: (q, qd, qdd) expected")
+            for dst, v, name in zip((q, qd, qdd), out, ("q", "qd", "qdd")):
+                row = np.asarray(v, dtype=np.float64).reshape(-1)
+                if row.shape != (n,):
+                    raise ValueError(
+                        f"the reference's {name} at t = {tk:g} s has {row.size} values, one per joint expected ({n})"
+                    )
+                dst[k] = row
+        return t, q, qd, qdd
+    a: FloatArray = np.asarray(reference, dtype=np.float64)
+    if a.ndim == 1 and n == 1:
+        a = a[:, None]
+    if a.ndim != 2 or a.shape[1] not in (n, n + 1) or a.shape[0] < 2:
+        raise ValueError(
+            f"the reference array has shape {a.shape}: (N, {n}) angles at the control period "
+            f"or (N, {n + 1}) rows of time and angles expected, N ≥ 2"
+        )
+    if a.shape[1] == n + 1:
+        times, angles = a[:, 0], a[:, 1:]
+        if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+            raise ValueError("the reference's times (its first column) must be finite and increasing")
+        end = float(times[-1] - times[0]) if duration is None else duration
+        steps = _steps(end, dt)
+        t = _times(steps, dt)
+        if t[-1] > times[-1] - times[0] + 1e-9:
+            raise ValueError(
+                f"duration {end:g} s runs past the reference's last time ({times[-1] - times[0]:g} s after its first)"
+            )
+        q = np.column_stack([np.interp(t + times[0], times, angles[:, k]) for k in range(n)])
+    else:
+        steps = a.shape[0] if duration is None else _steps(duration, dt)
+        if steps > a.shape[0]:
+            raise ValueError(
+                f"duration {duration:g} s needs {steps} reference rows at dt = {dt:g} s; the array has {a.shape[0]}"
+            )
+        t = _times(steps, dt)
+        q = a[:steps]
+    if not np.all(np.isfinite(q)):
+        k, j = np.argwhere(~np.isfinite(q))[0]
+        raise ValueError(f"the reference is not finite at t = {t[k]:g} s, joint {j}")
+    qd = np.asarray(np.gradient(q, dt, axis=0), dtype=np.float64)
+    qdd = np.asarray(np.gradient(qd, dt, axis=0), dtype=np.float64)
+    return t, q, qd, qdd
+
+
+def _times(steps: int, dt: float) -> FloatArray:
+    """The control periods' times, s."""
+    t: FloatArray = np.arange(steps, dtype=np.float64)
+    t *= dt
+    return t
+
+
+def _steps(duration: float, dt: float) -> int:
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration = {duration!r} s is outside (0, inf)")
+    steps = int(round(duration / dt))
+    if steps < 2:
+        raise ValueError(f"duration = {duration:g} s is under two control periods of {dt:g} s")
+    if steps > 50_000_000:
+        raise ValueError(f"duration = {duration:g} s is {steps} control periods, above 50,000,000")
+    return steps
+
+
+def _check_reference(plant: Plant, t: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> None:
+    for name, a in (("q", q), ("qd", qd), ("qdd", qdd)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            k, j = np.argwhere(bad)[0]
+            raise ValueError(f"the reference's {name} is not finite at t = {t[k]:g} s, joint {plant.joint_names[j]!r}")
+    out = (q < plant.range_lo) | (q > plant.range_hi)
+    if out.any():
+        k, j = np.argwhere(out)[0]
+        raise ValueError(
+            f"the reference leaves joint {plant.joint_names[j]!r}'s range "
+            f"[{plant.range_lo[j]:g}, {plant.range_hi[j]:g}] at t = {t[k]:g} s (q = {q[k, j]:g})"
+        )
+
+
+def _inverse(
+    m: "mujoco.MjModel", d: "mujoco.MjData", plant: Plant, q: FloatArray, qd: FloatArray, qdd: FloatArray
+) -> FloatArray:
+    """MuJoCo's inverse dynamics at the controlled joints' (q, qd, qdd), the
+    other joints at rest where ``d`` holds them: the torques, N·m."""
+    d.qpos[plant.qpos] = q
+    d.qvel[:] = 0.0
+    d.qvel[plant.dof] = qd
+    d.qacc[:] = 0.0
+    d.qacc[plant.dof] = qdd
+    mujoco.mj_inverse(m, d)
+    out: FloatArray = np.array(d.qfrc_inverse[plant.dof], dtype=np.float64)
+    return out
+
+
+def default_settings(
+    model: Model,
+    reference: Reference,
+    *,
+    actuators: Optional[Sequence[Union[int, str]]] = None,
+    control_dt: Optional[float] = None,
+    duration: Optional[float] = None,
+    bandwidth: Optional[float] = None,
+) -> Dict[str, List[float]]:
+    """Per-joint gains and network settings for a robot and a reference
+    (``docs/MODEL.md``, "Scaling to another robot"): ``kp = M ω²``,
+    ``kd = 2 M ω`` (critically damped, ``M`` the joint's inertia at the
+    reference's start, armature included), ``c0_e`` the error PD leaves for
+    the largest inverse-dynamics torque ``τ*`` along the reference
+    (``τ*/kp``), ``c0_de = ω c0_e``, ``β = τ* / LEARN_TIME_S``, and
+    ``f_max`` twice the actuator's torque limit (or ``4 τ*`` unlimited)."""
+    m = load_model(model)
+    dt = _control_dt(m, control_dt)
+    plant = Plant(m, actuators)
+    t, q, qd, qdd = _reference(reference, len(plant), dt, duration)
+    return _defaults(m, plant, q, qd, qdd, dt, bandwidth)
+
+
+def _mass_matrix(m: "mujoco.MjModel", d: "mujoco.MjData") -> FloatArray:
+    """The dense joint-space inertia matrix at ``d``'s state (``mj_forward`` run)."""
+    full = np.zeros((m.nv, m.nv))
+    if hasattr(d, "qM"):
+        mujoco.mj_fullM(m, full, d.qM)  # MuJoCo 3
+    else:
+        mujoco.mj_fullM(m, d, full)  # MuJoCo 4
+    return full
+
+
+def _control_dt(m: "mujoco.MjModel", control_dt: Optional[float]) -> float:
+    if control_dt is None:
+        return float(m.opt.timestep)
+    if not (isinstance(control_dt, (int, float)) and math.isfinite(control_dt) and control_dt > 0):
+        raise ValueError(f"control_dt = {control_dt!r} s is outside (0, inf)")
+    sub = control_dt / m.opt.timestep
+    if abs(sub - round(sub)) > 1e-6 * sub or round(sub) < 1:
+        raise ValueError(
+            f"control_dt = {control_dt:g} s is not a whole number of the model's timesteps ({m.opt.timestep:g} s)"
+        )
+    return float(control_dt)
+
+
+def _defaults(
+    m: "mujoco.MjModel",
+    plant: Plant,
+    q: FloatArray,
+    qd: FloatArray,
+    qdd: FloatArray,
+    dt: float,
+    bandwidth: Optional[float],
+) -> Dict[str, List[float]]:
+    w = min(BANDWIDTH, 0.1 / dt) if bandwidth is None else float(bandwidth)
+    if not (math.isfinite(w) and w > 0):
+        raise ValueError(f"bandwidth = {bandwidth!r} rad/s is outside (0, inf)")
+    d = mujoco.MjData(m)
+    d.qpos[plant.qpos] = q[0]
+    mujoco.mj_forward(m, d)
+    full = _mass_matrix(m, d)
+    inertia = np.maximum(np.diag(full)[plant.dof], 1e-9)
+    kp, kd = inertia * w * w, 2.0 * inertia * w
+    # The largest inverse-dynamics torque along the reference (every tenth
+    # sample: the peak, not an integral, is what is needed).
+    stride = max(1, len(q) // 2000)
+    tau = np.array([_inverse(m, d, plant, q[k], qd[k], qdd[k]) for k in range(0, len(q), stride)])
+    peak = np.maximum(np.abs(tau).max(axis=0), 1e-3 * kp * 1e-3 + 1e-9)
+    c0_e = np.maximum(peak / kp, 1e-4)
+    limit = plant.torque_limits()
+    f_max = np.where(np.isfinite(limit), 2.0 * limit, 4.0 * peak)
+    return {
+        "kp": kp.tolist(),
+        "kd": kd.tolist(),
+        "c0_e": c0_e.tolist(),
+        "c0_de": (w * c0_e).tolist(),
+        "beta": (peak / LEARN_TIME_S).tolist(),
+        "f_max": f_max.tolist(),
+    }
+
+
+def _per_joint(name: str, v: Any, n: int) -> FloatArray:
+    a = np.asarray(v, dtype=np.float64)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ValueError(f"`{name}` has {a.size} values, one per joint expected ({n})")
+    if not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError(f"`{name}` = {a.tolist()} is outside [0, inf)")
+    return a
+
+
+#: The settings of the PD, PID and computed-torque controllers.
+_FEEDBACK_KEYS = ("kp", "kd", "ki", "integral_limit_nm")
+
+#: What a step function returns: (tau, tau_pd, tau_nn), N·m, one per joint.
+Torques = Tuple[FloatArray, FloatArray, FloatArray]
+Step = Callable[[int, float, FloatArray, FloatArray, FloatArray], Torques]
+
+
+class _Loop:
+    """A controller's step at control period ``k``: the reference's arrays,
+    the plant and the controller's state, built once by :func:`track`."""
+
+    def __init__(
+        self,
+        m: "mujoco.MjModel",
+        plant: Plant,
+        controller: Any,
+        defaults: Mapping[str, Any],
+        settings: Mapping[str, Any],
+        model_scale: float,
+        ref: Tuple[FloatArray, FloatArray, FloatArray],
+        dt: float,
+    ) -> None:
+        self.plant, self.dt = plant, dt
+        self.q_ref, self.qd_ref, self.qdd_ref = ref
+        self.joints: Optional[Joints] = None
+        n = len(plant)
+        if isinstance(controller, str) and controller not in CONTROLLERS:
+            raise ValueError(f"controller {controller!r}: allowed are {', '.join(CONTROLLERS)}, or your own object")
+        if controller in ("slit2fnn", "t1fnn"):
+            s = {k: v for k, v in defaults.items() if k != "f_max"}
+            s.update({k: v for k, v in settings.items() if k != "guards"})
+            guards = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
+            self.joints = Joints(n, controller, **s, guards=guards)
+            self.name = str(controller)
+            self.step: Step = self._learning
+            return
+        if isinstance(controller, str):
+            unknown = sorted(set(settings) - set(_FEEDBACK_KEYS))
+            if unknown:
+                raise ValueError(f"controller {controller!r} takes {list(_FEEDBACK_KEYS)}, not {unknown}")
+        self.kp = _per_joint("kp", settings.get("kp", defaults["kp"]), n)
+        self.kd = _per_joint("kd", settings.get("kd", defaults["kd"]), n)
+        self.zero = np.zeros(n)
+        if controller == "pd":
+            self.name, self.step = "pd", self._pd
+        elif controller == "pid":
+            # K_I: the integral's corner a fifth of the bandwidth below K_P/K_D's.
+            self.ki = _per_joint("ki", settings.get("ki", self.kp * (self.kp / np.maximum(self.kd, 1e-12)) / 10.0), n)
+            limit = plant.torque_limits()
+            self.limit = _per_joint(
+                "integral_limit_nm", settings.get("integral_limit_nm", np.where(np.isfinite(limit), limit, 1e6)), n
+            )
+            self.integral = np.zeros(n)
+            self.name, self.step = "pid", self._pid
+        elif controller == "computed_torque":
+            self.model = load_model(m)
+            if model_scale != 1.0:
+                self.model.body_mass[:] = self.model.body_mass * model_scale
+                self.model.body_inertia[:] = self.model.body_inertia * model_scale
+            self.data = mujoco.MjData(self.model)
+            self.name, self.step = "computed_torque", self._computed_torque
+        else:
+            self.user = controller.step if hasattr(controller, "step") else controller
+            if not callable(self.user):
+                raise TypeError(f"controller {controller!r} is neither a name, an object with step(), nor a function")
+            self.name = getattr(controller, "__name__", type(controller).__name__)
+            self.step = self._user
+
+    def _errors(self, k: int, q: FloatArray, qd: FloatArray) -> Tuple[FloatArray, FloatArray]:
+        return self.q_ref[k] - q, self.qd_ref[k] - qd
+
+    def _learning(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
+        assert self.joints is not None
+        return self.joints.step_states(q, qd, self.q_ref[k], self.qd_ref[k], self.dt, sat)
+
+    def _pd(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
+        e, de = self._errors(k, q, qd)
+        tau = self.kp * e + self.kd * de
+        return tau, tau, self.zero
+
+    def _pid(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
+        e, de = self._errors(k, q, qd)
+        # The integral held on a saturated joint (anti-windup) and clamped.
+        grow = np.where(sat, 0.0, self.ki * self.dt * e)
+        self.integral = np.clip(self.integral + grow, -self.limit, self.limit)
+        tau = self.kp * e + self.integral + self.kd * de
+        return tau, tau, self.zero
+
+    def _computed_torque(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
+        e, de = self._errors(k, q, qd)
+        fb = self.kp * e + self.kd * de
+        model = _inverse(self.model, self.data, self.plant, q, qd, self.qdd_ref[k] + fb)
+        # τ = τ_PD − τ_NN with the model's part as −τ_NN (the CLI's convention).
+        return model, fb, fb - model
+
+    def _user(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
+        out = np.asarray(self.user(t, q.copy(), qd.copy(), self.q_ref[k], self.qd_ref[k], self.qdd_ref[k]), dtype=float)
+        tau = np.broadcast_to(out, q.shape).astype(np.float64) if out.size in (1, q.size) else out
+        if tau.shape != q.shape:
+            raise ValueError(
+                f"controller {self.name!r} returned {out.size} torques at t = {t:g} s, one per joint expected ({q.size})"
+            )
+        if not np.all(np.isfinite(tau)):
+            j = int(np.flatnonzero(~np.isfinite(tau))[0])
+            raise ValueError(
+                f"controller {self.name!r} returned a non-finite torque at t = {t:g} s, joint {self.plant.joint_names[j]!r}"
+            )
+        return tau, tau, self.zero
+
+
+_BAD_STATE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
+
+
+def _warned(d: "mujoco.MjData") -> bool:
+    return any(d.warning[int(w)].number > 0 for w in _BAD_STATE)
+
+
+def _unstable(m: "mujoco.MjModel", d: "mujoco.MjData", plant: Plant, t: float, tau: FloatArray) -> str:
+    """The line for a state MuJoCo found non-finite during the step at ``t``."""
+    joint = None
+    for w in _BAD_STATE:
+        stat = d.warning[int(w)]
+        if stat.number > 0:
+            index = int(stat.lastinfo)
+            # BADQPOS reports a qpos index, the others a dof index.
+            if w == mujoco.mjtWarning.mjWARN_BADQPOS:
+                jid = int(np.searchsorted(m.jnt_qposadr, index, side="right") - 1) if m.njnt else -1
+            else:
+                jid = int(m.dof_jntid[index]) if 0 <= index < m.nv else -1
+            if jid >= 0:
+                joint = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, jid) or f"#{jid}"
+                break
+    if joint is None:
+        joint = plant.joint_names[int(np.argmax(np.abs(tau)))]
+    return (
+        f"the state became non-finite at t = {t:g} s, joint {joint!r}: the closed loop is unstable here "
+        "(lower gains, a smaller bandwidth or a shorter control_dt keep it stable)"
+    )
+
+
+def _takeover(t: FloatArray, tau_pd: FloatArray, tau_nn: FloatArray, filter_s: float = 0.05) -> List[Optional[float]]:
+    """Per joint, the first time after which the low-passed |τ_NN| stays
+    above the low-passed |τ_PD| to the end (the Delta runs' definition)."""
+    n = tau_pd.shape[1]
+    lp_nn, lp_pd = np.zeros(n), np.zeros(n)
+    since: List[Optional[float]] = [None] * n
+    last = None
+    for k in range(len(t)):
+        dt = 0.0 if last is None else t[k] - last
+        last = t[k]
+        a = dt / (filter_s + dt) if filter_s > 0 else 1.0
+        lp_nn += a * (np.abs(tau_nn[k]) - lp_nn)
+        lp_pd += a * (np.abs(tau_pd[k]) - lp_pd)
+        for j in range(n):
+            if lp_nn[j] > lp_pd[j]:
+                if since[j] is None:
+                    since[j] = float(t[k])
+            else:
+                since[j] = None
+    return since
+
+
+def _result(loop: _Loop, t: FloatArray, arrays: Dict[str, FloatArray]) -> Dict[str, Any]:
+    e = arrays["q_ref"] - arrays["q"]
+    rmse = np.sqrt((e**2).mean(axis=0))
+    learns = loop.joints is not None
+    takeover = _takeover(t, arrays["tau_pd"], arrays["tau_nn"]) if learns else [None] * e.shape[1]
+    done = [x for x in takeover if x is not None]
+    overall = max(done) if learns and len(done) == len(takeover) else None
+    # After the takeover: from the last joint's takeover, or the second half
+    # of the run where there is none (a baseline, or a network that never took over).
+    start = overall if overall is not None and overall < t[-1] else t[-1] / 2
+    after = t >= start
+    rmse_after = np.sqrt((e[after] ** 2).mean(axis=0))
+    out: Dict[str, Any] = {
+        "controller": loop.name,
+        "joints": list(loop.plant.joint_names),
+        "actuators": list(loop.plant.names),
+        "dt": loop.dt,
+        "rmse_rad": rmse,
+        "rmse_mean_rad": float(rmse.mean()),
+        "rmse_after_takeover_rad": rmse_after,
+        "rmse_after_takeover_mean_rad": float(rmse_after.mean()),
+        "after_s": float(start),
+        "max_abs_error_rad": np.abs(e).max(axis=0),
+        "takeover_s": takeover,
+        "takeover_overall_s": overall,
+        "saturated_fraction": arrays["saturated"].mean(axis=0),
+        "guard_counts": loop.joints.guard_counts if loop.joints is not None else None,
+        "network_end": loop.joints.state if loop.joints is not None else None,
+        "t": t,
+    }
+    out.update(arrays)
+    return out
+
+
+def track(
+    model: Model,
+    reference: Reference,
+    controller: Any = "slit2fnn",
+    *,
+    duration: Optional[float] = None,
+    actuators: Optional[Sequence[Union[int, str]]] = None,
+    control_dt: Optional[float] = None,
+    bandwidth: Optional[float] = None,
+    model_scale: float = 1.0,
+    start_on_reference: bool = True,
+    initial: Optional[Callable[["mujoco.MjModel", "mujoco.MjData"], None]] = None,
+    **settings: Any,
+) -> Dict[str, Any]:
+    """The closed loop of ``controller`` on ``model``'s chosen actuators'
+    joints along ``reference``; returns metrics and arrays.
+
+    - ``model``: a path, an MJCF string or a ``mujoco.MjModel``.
+    - ``reference``: a function ``t -> (q, qd, qdd)`` (needs ``duration``),
+      an ``(N, n)`` array of angles at the control period, or ``(N, 1 + n)``
+      rows of time and angles (interpolated); rates of arrays by central
+      differences.
+    - ``controller``: ``"pd"``, ``"pid"``, ``"slit2fnn"``, ``"t1fnn"``,
+      ``"computed_torque"`` (MuJoCo's ``mj_inverse`` on the model with its
+      masses and inertias times ``model_scale``, plus PD), or your own
+      object with ``step(t, q, qd, q_ref, qd_ref, qdd_ref) -> tau`` (or
+      such a function), torques in N·m.
+    - ``actuators``: which actuators (names or indices) the controller
+      drives; the others get zero control. Default: all.
+    - ``control_dt``: the control period, a whole number of the model's
+      timesteps (default: one timestep).
+    - ``start_on_reference``: the controlled joints start at the
+      reference's first angles and rates (else at the model's ``qpos0``);
+      ``initial(model, data)``, when given, then sets the rest of the state
+      (a closed chain's other joints, objects).
+    - ``settings``: per-joint gains and network settings (a number, or one
+      per joint): ``kp``, ``kd``, ``ki`` and ``integral_limit_nm`` (pid),
+      and every ``Slit2fnn`` keyword; those left out from
+      :func:`default_settings`.
+
+    The result: ``rmse_rad`` and ``rmse_after_takeover_rad`` per joint (and
+    their means), ``takeover_s``, ``saturated_fraction``, ``guard_counts``,
+    and the arrays ``t``, ``q``, ``qd``, ``q_ref``, ``qd_ref``, ``tau``,
+    ``tau_pd``, ``tau_nn``, ``ctrl``, ``saturated``. Ctrl-C raises
+    ``KeyboardInterrupt`` after the current step.
+    """
+    m = load_model(model)
+    dt = _control_dt(m, control_dt)
+    substeps = int(round(dt / m.opt.timestep))
+    plant = Plant(m, actuators)
+    n = len(plant)
+    t, q_ref, qd_ref, qdd_ref = _reference(reference, n, dt, duration)
+    _check_reference(plant, t, q_ref, qd_ref, qdd_ref)
+    if not (isinstance(model_scale, (int, float)) and math.isfinite(model_scale) and model_scale > 0):
+        raise ValueError(f"model_scale = {model_scale!r} is outside (0, inf)")
+    defaults = _defaults(m, plant, q_ref, qd_ref, qdd_ref, dt, bandwidth)
+    loop = _Loop(m, plant, controller, defaults, settings, float(model_scale), (q_ref, qd_ref, qdd_ref), dt)
+
+    d = mujoco.MjData(m)
+    if start_on_reference:
+        d.qpos[plant.qpos] = q_ref[0]
+        d.qvel[plant.dof] = qd_ref[0]
+    if initial is not None:
+        initial(m, d)
+    mujoco.mj_forward(m, d)
+    steps = len(t)
+    arrays = {name: np.empty((steps, n)) for name in ("q", "qd", "tau", "tau_pd", "tau_nn", "ctrl")}
+    arrays["saturated"] = np.zeros((steps, n), dtype=bool)
+    q, qd, tau, tau_pd, tau_nn, ctrl_log, saturated = (
+        arrays[k] for k in ("q", "qd", "tau", "tau_pd", "tau_nn", "ctrl", "saturated")
+    )
+    sat = np.zeros(n, dtype=bool)
+    qpos, dof, acts, gear = plant.qpos, plant.dof, plant.actuators, plant.gear
+    lo, hi = plant.ctrl_lo, plant.ctrl_hi
+    d.ctrl[:] = 0.0
+    step = loop.step
+    t0 = float(d.time)
+    for k in range(steps):
+        qk = d.qpos[qpos]
+        qdk = d.qvel[dof]
+        q[k], qd[k] = qk, qdk
+        tau[k], tau_pd[k], tau_nn[k] = step(k, float(t[k]), qk, qdk, sat)
+        u = tau[k] / gear
+        c = np.clip(u, lo, hi)
+        # What the actuator could not give: reported to the learning laws at
+        # the next step (a drive knows it from its current limit).
+        sat = c != u
+        saturated[k] = sat
+        ctrl_log[k] = c
+        d.ctrl[acts] = c
+        mujoco.mj_step(m, d, nstep=substeps)
+        # MuJoCo resets the state (its time back to 0, then the step) where
+        # it became non-finite or huge: one comparison a step finds it, and
+        # its warning counters on the first step (which ends at dt either way).
+        if d.time < t0 + (k + 0.5) * dt or (k == 0 and _warned(d)):
+            raise FloatingPointError(_unstable(m, d, plant, float(t[k]), tau[k]))
+    arrays["q_ref"], arrays["qd_ref"] = q_ref, qd_ref
+    return _result(loop, t, arrays)
+
+
+def compare(
+    model: Model,
+    controllers: Sequence[Any],
+    reference: Reference,
+    **options: Any,
+) -> List[Dict[str, Any]]:
+    """:func:`track` of each controller with the same ``options``: a row
+    each (controller, mean RMSE, mean RMSE after the takeover, takeover,
+    saturated fraction), the arrays left out."""
+    rows = []
+    for c in controllers:
+        r = track(model, reference, c, **options)
+        rows.append(
+            {
+                "controller": r["controller"],
+                "rmse_mean_mrad": 1e3 * r["rmse_mean_rad"],
+                "rmse_after_takeover_mean_mrad": 1e3 * r["rmse_after_takeover_mean_rad"],
+                "max_abs_error_mrad": 1e3 * float(np.max(r["max_abs_error_rad"])),
+                "takeover_s": r["takeover_overall_s"],
+                "saturated_fraction": float(np.mean(r["saturated_fraction"])),
+            }
+        )
+    return rows
