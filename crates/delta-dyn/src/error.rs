@@ -128,6 +128,17 @@ pub enum Error {
         /// What its controller said.
         source: it2fnn::Error,
     },
+    /// A joint's command is not a number a simulator takes (non-finite, or
+    /// beyond 1e10: MuJoCo's bound on a valid value).
+    #[error("the command of joint {joint} is {} at t = {} s: the closed loop is unstable here (lower gains or a shorter control period keep it stable)", Short(*value), Short(*time))]
+    BadCommand {
+        /// The joint (0-based).
+        joint: usize,
+        /// The command.
+        value: f64,
+        /// When, s.
+        time: f64,
+    },
     /// An array given for every joint has the wrong length.
     #[error("`{input}` has {len} values, one per joint expected ({joints})")]
     PerJoint {

@@ -19,7 +19,7 @@ type Torques<'py> = (
 );
 
 /// What Python needs of a `JointBank<I, J>` whatever `I` and `J`.
-trait Bank: Send + Sync {
+pub(crate) trait Bank: Send + Sync {
     fn len(&self) -> usize;
     fn step(
         &mut self,
@@ -90,7 +90,7 @@ impl<const I: usize, const J: usize> Bank for JointBank<I, J> {
 }
 
 /// The bank of `configs` (one per joint), `mfs_e × mfs_de` rules each.
-fn build(
+pub(crate) fn build(
     type1: bool,
     mfs_e: usize,
     mfs_de: usize,
@@ -122,7 +122,7 @@ fn build(
 /// Each joint's settings from the keyword arguments: a number for every
 /// joint, or a sequence of one per joint (`guards` and the MF counts are
 /// shared).
-fn configs(
+pub(crate) fn configs(
     n: usize,
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<(usize, usize, Vec<Config<f64>>)> {

@@ -7,6 +7,7 @@ mod convert;
 mod curves;
 mod episode;
 mod joint;
+mod joint_loop;
 mod joints;
 mod options;
 mod robot;
@@ -30,6 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<joint::PySlit2fnn>()?;
     m.add_class::<joint::PyT1fnn>()?;
     m.add_class::<joints::PyJoints>()?;
+    m.add_class::<joint_loop::PyJointLoop>()?;
     m.add_class::<episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_spec, m)?)?;

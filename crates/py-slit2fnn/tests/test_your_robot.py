@@ -5,6 +5,10 @@ the project's own exported Delta (a closed chain)."""
 
 import math
 import os
+import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,21 +106,14 @@ def test_joints_bad_input_is_one_clear_line():
 
 
 def circle(n, amp, period, path=None, actuators=None):
-    """Each joint a sine about the middle of its range (0 where it has
-    none), of ``amp`` or 0.4 of its half-range, joint k a phase k/n of a
-    turn behind."""
-    mid, a = np.zeros(n), np.full(n, float(amp))
+    """A sine per joint (``slit2fnn.mujoco.Sines``), about 0 without a model."""
     if path is not None:
-        plant = track_mod.Plant(mujoco.MjModel.from_xml_path(path), actuators)
-        lo, hi = plant.range_lo, plant.range_hi
-        limited = np.isfinite(lo) & np.isfinite(hi)
-        mid = np.where(limited, (lo + hi) / 2, 0.0)
-        a = np.where(limited, np.minimum(a, 0.4 * (hi - lo) / 2), a)
+        return track_mod.Sines(path, amp, period, actuators)
 
     def ref(t):
         ph = 2 * np.pi * (t / period - np.arange(n) / n)
         w = 2 * np.pi / period
-        return mid + a * np.sin(ph), a * w * np.cos(ph), -a * w * w * np.sin(ph)
+        return amp * np.sin(ph), amp * w * np.cos(ph), -amp * w * w * np.sin(ph)
 
     return ref
 
@@ -223,6 +220,35 @@ def test_the_delta_through_track_matches_the_native_run():
     assert rel.max() < 0.01, rel
 
 
+# --- docs/YOUR_ROBOT.md ------------------------------------------------------
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def test_the_docs_code_runs_as_written(tmp_path, monkeypatch):
+    doc = (ROOT / "docs" / "YOUR_ROBOT.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", doc, re.S)
+    assert len(blocks) == 2
+    monkeypatch.chdir(tmp_path)
+    scope = {}
+    for k, code in enumerate(blocks):
+        exec(compile(code, f"docs/YOUR_ROBOT.md block {k}", "exec"), scope)
+    assert scope["r"]["q"].shape == (600, 7)
+    assert scope["best"]["value"] < scope["best"]["default"]
+    assert (tmp_path / "pusher.journal").is_file()
+
+
+def test_the_docs_results_table_is_what_its_command_prints():
+    doc = (ROOT / "docs" / "YOUR_ROBOT.md").read_text()
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "your-robot-table")], capture_output=True, text=True, check=True
+    ).stdout
+    table = [line for line in out.splitlines() if line.startswith("|")]
+    assert len(table) == 2 + 3 * 6
+    for line in table:
+        assert line in doc, f"docs/YOUR_ROBOT.md lacks (or has another) row: {line}"
+
+
 # --- bad input -------------------------------------------------------------
 
 NO_MOTOR = """<mujoco><worldbody><body><joint name="h" type="hinge"/><geom size=".1" mass="1"/></body></worldbody>
@@ -251,6 +277,12 @@ BALL = """<mujoco><worldbody><body><joint name="b" type="ball"/><geom size=".1" 
         (REACHER, np.zeros((10, 2)), {"wobble": 1.0}, "wobble"),
         (REACHER, np.zeros((10, 2)), {"kp": [1.0]}, r"`kp` has 1 values, one per joint expected \(2\)"),
         ("/nonexistent/robot.xml", np.zeros((10, 2)), {}, "is not a file"),
+        (
+            slit2fnn.DeltaRobot().to_mjcf(),
+            np.zeros((10, 3)),
+            {"controller": "computed_torque"},
+            "equality constraints",
+        ),
     ],
 )
 def test_bad_input_is_one_clear_line_before_the_run(model, reference, kwargs, message):

@@ -118,10 +118,46 @@ pub fn metrics_of(samples: &[Sample], from: f64, to: f64) -> Metrics {
 #[derive(Debug, Clone)]
 pub struct Takeover {
     filter_s: f64,
-    lp_nn: [f64; 3],
-    lp_pd: [f64; 3],
-    since: [Option<f64>; 3],
+    joints: [JointTakeover; 3],
     last_t: Option<f64>,
+}
+
+/// One joint's takeover detector ([`Takeover`]'s rule, for any number of
+/// joints: a robot of `n` joints keeps `n` of these).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct JointTakeover {
+    lp_nn: f64,
+    lp_pd: f64,
+    since: Option<f64>,
+}
+
+impl JointTakeover {
+    /// The low-pass gain of a step of `dt` (s) for time constant
+    /// `filter_s` (s): `dt / (filter_s + dt)`, 1 without a filter.
+    pub fn gain(filter_s: f64, dt: f64) -> f64 {
+        if filter_s > 0.0 {
+            dt / (filter_s + dt)
+        } else {
+            1.0
+        }
+    }
+
+    /// Adds the joint's torques at time `t` (s), `a` being the step's
+    /// low-pass gain ([`gain`](Self::gain)).
+    pub fn add(&mut self, a: f64, t: f64, tau_pd: f64, tau_nn: f64) {
+        self.lp_nn += a * (tau_nn.abs() - self.lp_nn);
+        self.lp_pd += a * (tau_pd.abs() - self.lp_pd);
+        if self.lp_nn > self.lp_pd {
+            self.since.get_or_insert(t);
+        } else {
+            self.since = None;
+        }
+    }
+
+    /// The takeover time, s (None if the network has not taken over for good).
+    pub fn since(&self) -> Option<f64> {
+        self.since
+    }
 }
 
 impl Default for Takeover {
@@ -135,9 +171,7 @@ impl Takeover {
     pub fn new(filter_s: f64) -> Self {
         Self {
             filter_s,
-            lp_nn: [0.0; 3],
-            lp_pd: [0.0; 3],
-            since: [None; 3],
+            joints: [JointTakeover::default(); 3],
             last_t: None,
         }
     }
@@ -145,39 +179,27 @@ impl Takeover {
     /// Adds one sample.
     pub fn add(&mut self, s: &Sample) {
         if s.learning.is_none() {
-            self.since = [None; 3];
-            self.lp_nn = [0.0; 3];
-            self.lp_pd = [0.0; 3];
+            self.joints = [JointTakeover::default(); 3];
             self.last_t = None;
             return;
         }
         let dt = self.last_t.map_or(0.0, |t| s.t - t);
         self.last_t = Some(s.t);
-        let a = if self.filter_s > 0.0 {
-            dt / (self.filter_s + dt)
-        } else {
-            1.0
-        };
-        for i in 0..3 {
-            self.lp_nn[i] += a * (s.tau_nn[i].abs() - self.lp_nn[i]);
-            self.lp_pd[i] += a * (s.tau_pd[i].abs() - self.lp_pd[i]);
-            if self.lp_nn[i] > self.lp_pd[i] {
-                self.since[i].get_or_insert(s.t);
-            } else {
-                self.since[i] = None;
-            }
+        let a = JointTakeover::gain(self.filter_s, dt);
+        for (i, j) in self.joints.iter_mut().enumerate() {
+            j.add(a, s.t, s.tau_pd[i], s.tau_nn[i]);
         }
     }
 
     /// The takeover time of each joint, s (None if the network never took
     /// over for good).
     pub fn per_joint(&self) -> [Option<f64>; 3] {
-        self.since
+        self.joints.map(|j| j.since)
     }
 
     /// The time by which every joint had taken over, s.
     pub fn overall(&self) -> Option<f64> {
-        let [a, b, c] = self.since;
+        let [a, b, c] = self.per_joint();
         Some(a?.max(b?).max(c?))
     }
 }

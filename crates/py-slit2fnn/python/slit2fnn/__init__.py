@@ -20,6 +20,10 @@ code as the CLI.
   :mod:`slit2fnn.sweep` (also ``python -m slit2fnn.sweep``, and callable as
   ``slit2fnn.sweep(...)``).
 - :mod:`slit2fnn.envs`: a Gymnasium environment of the same robot.
+- :mod:`slit2fnn.mujoco`: the controllers on your own robot, any MuJoCo
+  model (``track``, ``compare``); :mod:`slit2fnn.tune` (also
+  ``slit2fnn.tune(...)`` and ``python -m slit2fnn.tune``): their settings
+  searched with Optuna for a robot.
 
 Your own controller (an object with ``step(t, q, qd, q_ref, qd_ref,
 qdd_ref) -> tau`` or such a function) and reference (a function ``t -> (x,
@@ -40,7 +44,7 @@ from .compare import compare
 if TYPE_CHECKING:
     from typing_extensions import Unpack
 
-    from . import sweep
+    from . import sweep, tune
     from .options import Controller, PresetOptions
     from .sweep import ROW_FIELDS as SWEEP_FIELDS
     from .sweep import Uniform, sweep_plan, sweep_specs, uniform
@@ -62,6 +66,10 @@ _FROM_SWEEP = {
 
 
 def __getattr__(name: str) -> Any:
+    if name == "tune":
+        import importlib
+
+        return importlib.import_module(".tune", __name__)
     if name in _FROM_SWEEP:
         import importlib
 
@@ -106,5 +114,6 @@ __all__ = [
     "sweep",
     "sweep_plan",
     "sweep_specs",
+    "tune",
     "uniform",
 ]

@@ -16,6 +16,7 @@ __all__ = [
     "DeltaRobot",
     "Slit2fnn",
     "Joints",
+    "JointLoop",
     "T1fnn",
     "Episode",
     "simulate",
@@ -146,6 +147,32 @@ class Joints:
     def reset(self) -> None: ...
     @property
     def guard_counts(self) -> List[Dict[str, int]]: ...
+
+@final
+class JointLoop:
+    """The control periods of `slit2fnn.mujoco.track` on MuJoCo's own arrays (internal)."""
+    def __new__(
+        cls,
+        controller: Any,
+        settings: Dict[str, Any],
+        gear: List[float],
+        lo: List[float],
+        hi: List[float],
+        dt: float,
+        q_ref: FloatArray,
+        qd_ref: FloatArray,
+        qpos: FloatArray,
+        qvel: FloatArray,
+        ctrl: FloatArray,
+        qpos_index: List[int],
+        dof_index: List[int],
+        act_index: List[int],
+        names: List[str],
+    ) -> Self: ...
+    def step(self) -> bool: ...
+    @property
+    def taken(self) -> int: ...
+    def finish(self) -> Dict[str, Any]: ...
 
 def simulate(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Unpack[RunOptions]) -> Dict[str, Any]:
     """A closed-loop run (units s, rad, m, kg, N·m): the report's fields, `spec`, and arrays over time.

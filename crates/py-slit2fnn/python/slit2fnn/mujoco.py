@@ -23,12 +23,14 @@ from __future__ import annotations
 import copy
 import math
 import os
+import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from . import _native
 from ._native import Joints
 
 FloatArray = npt.NDArray[np.float64]
@@ -137,6 +139,46 @@ class Plant:
         return np.asarray(np.maximum(np.abs(self.ctrl_lo), np.abs(self.ctrl_hi)) * np.abs(self.gear))
 
 
+class Sines:
+    """A reference for a first run on any model: each controlled joint a
+    sine of ``period`` (s) about the middle of its range (about 0 where it
+    has none), of ``amplitude`` (rad or m) or 0.4 of its half-range,
+    whichever is smaller, joint k a phase k/n of a turn behind the first.
+    A function of time, and ``sample(t)`` for every time at once (what
+    :func:`track` uses when a reference has it). Picklable (it runs on a
+    Dask cluster)."""
+
+    def __init__(
+        self,
+        model: Model,
+        amplitude: float = 0.2,
+        period: float = 2.0,
+        actuators: Optional[Sequence[Union[int, str]]] = None,
+    ) -> None:
+        for name, v in (("amplitude", amplitude), ("period", period)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} = {v!r} is outside (0, inf)")
+        plant = Plant(load_model(model), actuators)
+        lo, hi = plant.range_lo, plant.range_hi
+        limited = np.isfinite(lo) & np.isfinite(hi)
+        self.mid = np.zeros(len(plant))
+        self.mid[limited] = (lo[limited] + hi[limited]) / 2
+        self.amp = np.full(len(plant), float(amplitude))
+        self.amp[limited] = np.minimum(amplitude, 0.4 * (hi[limited] - lo[limited]) / 2)
+        self.w = 2 * np.pi / period
+        self.phase = 2 * np.pi * np.arange(len(plant)) / len(plant)
+
+    def __call__(self, t: float) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        q, qd, qdd = self.sample(np.array([t], dtype=np.float64))
+        return q[0], qd[0], qdd[0]
+
+    def sample(self, t: FloatArray) -> Tuple[FloatArray, FloatArray, FloatArray]:
+        """(q, qd, qdd) at every time of ``t`` ((N,), s): (N, n) each."""
+        ph = self.w * np.asarray(t, dtype=np.float64)[:, None] - self.phase
+        s, c = np.sin(ph), np.cos(ph)
+        return self.mid + self.amp * s, self.amp * self.w * c, -self.amp * self.w * self.w * s
+
+
 def load_model(model: Model) -> "mujoco.MjModel":
     """An ``MjModel`` from a path, an MJCF string or an ``MjModel`` (a copy, so that a
     changed timestep or mass never reaches the caller's model)."""
@@ -167,6 +209,16 @@ def _reference(
             raise ValueError("a reference function needs duration= (s)")
         steps = _steps(duration, dt)
         t = _times(steps, dt)
+        sample = getattr(reference, "sample", None)
+        if callable(sample):
+            # A reference that samples itself at every time in one call.
+            q0, qd0, qdd0 = (np.asarray(a, dtype=np.float64) for a in sample(t))
+            for name, a in (("q", q0), ("qd", qd0), ("qdd", qdd0)):
+                if a.shape != (steps, n):
+                    raise ValueError(
+                        f"the reference's sample() gave {name} of shape {a.shape}, ({steps}, {n}) expected"
+                    )
+            return t, q0, qd0, qdd0
         q: FloatArray = np.empty((steps, n))
         qd: FloatArray = np.empty((steps, n))
         qdd: FloatArray = np.empty((steps, n))
@@ -330,9 +382,9 @@ def _defaults(
     full = _mass_matrix(m, d)
     inertia = np.maximum(np.diag(full)[plant.dof], 1e-9)
     kp, kd = inertia * w * w, 2.0 * inertia * w
-    # The largest inverse-dynamics torque along the reference (every tenth
-    # sample: the peak, not an integral, is what is needed).
-    stride = max(1, len(q) // 2000)
+    # The largest inverse-dynamics torque along the reference (about 200
+    # samples of it: a default needs its size, not its exact peak).
+    stride = max(1, len(q) // 200)
     tau = np.array([_inverse(m, d, plant, q[k], qd[k], qdd[k]) for k in range(0, len(q), stride)])
     peak = np.maximum(np.abs(tau).max(axis=0), 1e-3 * kp * 1e-3 + 1e-9)
     c0_e = np.maximum(peak / kp, 1e-4)
@@ -362,39 +414,45 @@ def _per_joint(name: str, v: Any, n: int) -> FloatArray:
 #: The settings of the PD, PID and computed-torque controllers.
 _FEEDBACK_KEYS = ("kp", "kd", "ki", "integral_limit_nm")
 
-#: What a step function returns: (tau, tau_pd, tau_nn), N·m, one per joint.
+#: What a Python step returns: (tau, tau_pd, tau_nn), N·m, one per joint.
 Torques = Tuple[FloatArray, FloatArray, FloatArray]
-Step = Callable[[int, float, FloatArray, FloatArray, FloatArray], Torques]
 
 
 class _Loop:
-    """A controller's step at control period ``k``: the reference's arrays,
-    the plant and the controller's state, built once by :func:`track`."""
+    """What :func:`track` hands the native loop: the controller's name and
+    per-joint settings (pd, pid, slit2fnn, t1fnn, stepped in Rust), or a
+    Python function ``(e, de, saturated) -> torques`` (computed torque, a
+    user's controller) that reads the rest of the state from ``data``."""
 
     def __init__(
         self,
         m: "mujoco.MjModel",
+        d: "mujoco.MjData",
         plant: Plant,
         controller: Any,
         defaults: Mapping[str, Any],
         settings: Mapping[str, Any],
         model_scale: float,
-        ref: Tuple[FloatArray, FloatArray, FloatArray],
+        ref: Tuple[FloatArray, FloatArray, FloatArray, FloatArray],
         dt: float,
     ) -> None:
-        self.plant, self.dt = plant, dt
-        self.q_ref, self.qd_ref, self.qdd_ref = ref
-        self.joints: Optional[Joints] = None
+        self.plant, self.dt, self.data = plant, dt, d
+        self.t, self.q_ref, self.qd_ref, self.qdd_ref = ref
+        self.k = 0
+        self.learns = controller in ("slit2fnn", "t1fnn")
+        self.settings: Dict[str, Any] = {}
+        self.native: Any = None
         n = len(plant)
         if isinstance(controller, str) and controller not in CONTROLLERS:
             raise ValueError(f"controller {controller!r}: allowed are {', '.join(CONTROLLERS)}, or your own object")
-        if controller in ("slit2fnn", "t1fnn"):
+        if self.learns:
             s = {k: v for k, v in defaults.items() if k != "f_max"}
             s.update({k: v for k, v in settings.items() if k != "guards"})
-            guards = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
-            self.joints = Joints(n, controller, **s, guards=guards)
-            self.name = str(controller)
-            self.step: Step = self._learning
+            s["guards"] = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
+            # Checked here, with Joints' messages, before the native loop
+            # takes the same settings.
+            Joints(n, str(controller), **s)
+            self.name, self.native, self.settings = str(controller), str(controller), s
             return
         if isinstance(controller, str):
             unknown = sorted(set(settings) - set(_FEEDBACK_KEYS))
@@ -402,79 +460,82 @@ class _Loop:
                 raise ValueError(f"controller {controller!r} takes {list(_FEEDBACK_KEYS)}, not {unknown}")
         self.kp = _per_joint("kp", settings.get("kp", defaults["kp"]), n)
         self.kd = _per_joint("kd", settings.get("kd", defaults["kd"]), n)
-        self.zero = np.zeros(n)
-        if controller == "pd":
-            self.name, self.step = "pd", self._pd
-        elif controller == "pid":
-            # K_I: the integral's corner a fifth of the bandwidth below K_P/K_D's.
-            self.ki = _per_joint("ki", settings.get("ki", self.kp * (self.kp / np.maximum(self.kd, 1e-12)) / 10.0), n)
-            limit = plant.torque_limits()
-            self.limit = _per_joint(
-                "integral_limit_nm", settings.get("integral_limit_nm", np.where(np.isfinite(limit), limit, 1e6)), n
-            )
-            self.integral = np.zeros(n)
-            self.name, self.step = "pid", self._pid
+        if controller in ("pd", "pid"):
+            ki: Any = 0.0
+            limit: Any = 0.0
+            if controller == "pid":
+                # K_I: the integral's corner a tenth of K_P/K_D's.
+                ki = settings.get("ki", self.kp * (self.kp / np.maximum(self.kd, 1e-12)) / 10.0)
+                lim = plant.torque_limits()
+                limit = settings.get("integral_limit_nm", np.where(np.isfinite(lim), lim, 1e6))
+            self.settings = {
+                "kp": self.kp.tolist(),
+                "kd": self.kd.tolist(),
+                "ki": _per_joint("ki", ki, n).tolist(),
+                "integral_limit_nm": _per_joint("integral_limit_nm", limit, n).tolist(),
+            }
+            self.name, self.native = str(controller), str(controller)
         elif controller == "computed_torque":
+            if m.neq > 0:
+                raise ValueError(
+                    f"computed_torque uses mj_inverse, whose torques on a model with equality constraints "
+                    f"(this one has {m.neq}: a closed chain, a weld) include the constraints' own forces; "
+                    "it takes models without them"
+                )
             self.model = load_model(m)
             if model_scale != 1.0:
                 self.model.body_mass[:] = self.model.body_mass * model_scale
                 self.model.body_inertia[:] = self.model.body_inertia * model_scale
-            self.data = mujoco.MjData(self.model)
-            self.name, self.step = "computed_torque", self._computed_torque
+            self.scratch = mujoco.MjData(self.model)
+            self.name, self.native = "computed_torque", self._computed_torque
         else:
-            self.user = controller.step if hasattr(controller, "step") else controller
-            if not callable(self.user):
+            user = controller.step if hasattr(controller, "step") else controller
+            if not callable(user):
                 raise TypeError(f"controller {controller!r} is neither a name, an object with step(), nor a function")
+            self.user = user
             self.name = getattr(controller, "__name__", type(controller).__name__)
-            self.step = self._user
+            self.native = self._user
 
-    def _errors(self, k: int, q: FloatArray, qd: FloatArray) -> Tuple[FloatArray, FloatArray]:
-        return self.q_ref[k] - q, self.qd_ref[k] - qd
+    def _state(self) -> Tuple[int, FloatArray, FloatArray]:
+        k = self.k
+        self.k += 1
+        d, p = self.data, self.plant
+        return k, np.array(d.qpos[p.qpos]), np.array(d.qvel[p.dof])
 
-    def _learning(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
-        assert self.joints is not None
-        return self.joints.step_states(q, qd, self.q_ref[k], self.qd_ref[k], self.dt, sat)
-
-    def _pd(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
-        e, de = self._errors(k, q, qd)
-        tau = self.kp * e + self.kd * de
-        return tau, tau, self.zero
-
-    def _pid(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
-        e, de = self._errors(k, q, qd)
-        # The integral held on a saturated joint (anti-windup) and clamped.
-        grow = np.where(sat, 0.0, self.ki * self.dt * e)
-        self.integral = np.clip(self.integral + grow, -self.limit, self.limit)
-        tau = self.kp * e + self.integral + self.kd * de
-        return tau, tau, self.zero
-
-    def _computed_torque(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
-        e, de = self._errors(k, q, qd)
-        fb = self.kp * e + self.kd * de
-        model = _inverse(self.model, self.data, self.plant, q, qd, self.qdd_ref[k] + fb)
+    def _computed_torque(self, e: List[float], de: List[float], sat: List[bool]) -> Torques:
+        k, q, qd = self._state()
+        fb = self.kp * np.asarray(e) + self.kd * np.asarray(de)
+        # The whole measured state, and the other joints' accelerations as
+        # the last step left them (objects, a closed chain's passive joints).
+        live, scratch = self.data, self.scratch
+        scratch.qpos[:] = live.qpos
+        scratch.qvel[:] = live.qvel
+        scratch.qacc[:] = live.qacc
+        scratch.qacc[self.plant.dof] = self.qdd_ref[k] + fb
+        mujoco.mj_inverse(self.model, scratch)
+        model = np.array(scratch.qfrc_inverse[self.plant.dof], dtype=np.float64)
         # τ = τ_PD − τ_NN with the model's part as −τ_NN (the CLI's convention).
         return model, fb, fb - model
 
-    def _user(self, k: int, t: float, q: FloatArray, qd: FloatArray, sat: FloatArray) -> Torques:
-        out = np.asarray(self.user(t, q.copy(), qd.copy(), self.q_ref[k], self.qd_ref[k], self.qdd_ref[k]), dtype=float)
-        tau = np.broadcast_to(out, q.shape).astype(np.float64) if out.size in (1, q.size) else out
-        if tau.shape != q.shape:
+    def _user(self, e: List[float], de: List[float], sat: List[bool]) -> Torques:
+        k, q, qd = self._state()
+        t = float(self.t[k])
+        out = np.asarray(self.user(t, q, qd, self.q_ref[k], self.qd_ref[k], self.qdd_ref[k]), dtype=np.float64)
+        if out.size not in (1, q.size):
             raise ValueError(
                 f"controller {self.name!r} returned {out.size} torques at t = {t:g} s, one per joint expected ({q.size})"
             )
+        tau = np.broadcast_to(out.reshape(-1), q.shape).astype(np.float64)
         if not np.all(np.isfinite(tau)):
             j = int(np.flatnonzero(~np.isfinite(tau))[0])
             raise ValueError(
-                f"controller {self.name!r} returned a non-finite torque at t = {t:g} s, joint {self.plant.joint_names[j]!r}"
+                f"controller {self.name!r} returned a non-finite torque at t = {t:g} s, "
+                f"joint {self.plant.joint_names[j]!r}"
             )
-        return tau, tau, self.zero
+        return tau, tau, np.zeros_like(tau)
 
 
 _BAD_STATE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
-
-
-def _warned(d: "mujoco.MjData") -> bool:
-    return any(d.warning[int(w)].number > 0 for w in _BAD_STATE)
 
 
 def _unstable(m: "mujoco.MjModel", d: "mujoco.MjData", plant: Plant, t: float, tau: FloatArray) -> str:
@@ -500,33 +561,12 @@ def _unstable(m: "mujoco.MjModel", d: "mujoco.MjData", plant: Plant, t: float, t
     )
 
 
-def _takeover(t: FloatArray, tau_pd: FloatArray, tau_nn: FloatArray, filter_s: float = 0.05) -> List[Optional[float]]:
-    """Per joint, the first time after which the low-passed |τ_NN| stays
-    above the low-passed |τ_PD| to the end (the Delta runs' definition)."""
-    n = tau_pd.shape[1]
-    lp_nn, lp_pd = np.zeros(n), np.zeros(n)
-    since: List[Optional[float]] = [None] * n
-    last = None
-    for k in range(len(t)):
-        dt = 0.0 if last is None else t[k] - last
-        last = t[k]
-        a = dt / (filter_s + dt) if filter_s > 0 else 1.0
-        lp_nn += a * (np.abs(tau_nn[k]) - lp_nn)
-        lp_pd += a * (np.abs(tau_pd[k]) - lp_pd)
-        for j in range(n):
-            if lp_nn[j] > lp_pd[j]:
-                if since[j] is None:
-                    since[j] = float(t[k])
-            else:
-                since[j] = None
-    return since
-
-
-def _result(loop: _Loop, t: FloatArray, arrays: Dict[str, FloatArray]) -> Dict[str, Any]:
+def _result(loop: _Loop, t: FloatArray, arrays: Dict[str, Any]) -> Dict[str, Any]:
     e = arrays["q_ref"] - arrays["q"]
     rmse = np.sqrt((e**2).mean(axis=0))
-    learns = loop.joints is not None
-    takeover = _takeover(t, arrays["tau_pd"], arrays["tau_nn"]) if learns else [None] * e.shape[1]
+    learns = loop.learns
+    found = arrays.pop("takeover_s")
+    takeover = found if learns else [None] * e.shape[1]
     done = [x for x in takeover if x is not None]
     overall = max(done) if learns and len(done) == len(takeover) else None
     # After the takeover: from the last joint's takeover, or the second half
@@ -548,8 +588,8 @@ def _result(loop: _Loop, t: FloatArray, arrays: Dict[str, FloatArray]) -> Dict[s
         "takeover_s": takeover,
         "takeover_overall_s": overall,
         "saturated_fraction": arrays["saturated"].mean(axis=0),
-        "guard_counts": loop.joints.guard_counts if loop.joints is not None else None,
-        "network_end": loop.joints.state if loop.joints is not None else None,
+        "guard_counts": arrays.pop("guard_counts", None),
+        "network_end": arrays.pop("network_end", None),
         "t": t,
     }
     out.update(arrays)
@@ -574,7 +614,9 @@ def track(
     joints along ``reference``; returns metrics and arrays.
 
     - ``model``: a path, an MJCF string or a ``mujoco.MjModel``.
-    - ``reference``: a function ``t -> (q, qd, qdd)`` (needs ``duration``),
+    - ``reference``: a function ``t -> (q, qd, qdd)`` (needs ``duration``;
+      an object whose ``sample(t)`` takes every time at once is sampled in
+      one call),
       an ``(N, n)`` array of angles at the control period, or ``(N, 1 + n)``
       rows of time and angles (interpolated); rates of arrays by central
       differences.
@@ -599,9 +641,13 @@ def track(
     The result: ``rmse_rad`` and ``rmse_after_takeover_rad`` per joint (and
     their means), ``takeover_s``, ``saturated_fraction``, ``guard_counts``,
     and the arrays ``t``, ``q``, ``qd``, ``q_ref``, ``qd_ref``, ``tau``,
-    ``tau_pd``, ``tau_nn``, ``ctrl``, ``saturated``. Ctrl-C raises
+    ``tau_pd``, ``tau_nn``, ``ctrl``, ``saturated``, and MuJoCo's own
+    warnings of the run (``mujoco_warnings``), and the call's and its
+    control loop's wall times (``wall_time_s``, ``loop_wall_time_s``).
+    Ctrl-C raises
     ``KeyboardInterrupt`` after the current step.
     """
+    call_start = time.perf_counter()
     m = load_model(model)
     dt = _control_dt(m, control_dt)
     substeps = int(round(dt / m.opt.timestep))
@@ -612,47 +658,67 @@ def track(
     if not (isinstance(model_scale, (int, float)) and math.isfinite(model_scale) and model_scale > 0):
         raise ValueError(f"model_scale = {model_scale!r} is outside (0, inf)")
     defaults = _defaults(m, plant, q_ref, qd_ref, qdd_ref, dt, bandwidth)
-    loop = _Loop(m, plant, controller, defaults, settings, float(model_scale), (q_ref, qd_ref, qdd_ref), dt)
-
     d = mujoco.MjData(m)
+    loop = _Loop(m, d, plant, controller, defaults, settings, float(model_scale), (t, q_ref, qd_ref, qdd_ref), dt)
     if start_on_reference:
         d.qpos[plant.qpos] = q_ref[0]
         d.qvel[plant.dof] = qd_ref[0]
     if initial is not None:
         initial(m, d)
     mujoco.mj_forward(m, d)
-    steps = len(t)
-    arrays = {name: np.empty((steps, n)) for name in ("q", "qd", "tau", "tau_pd", "tau_nn", "ctrl")}
-    arrays["saturated"] = np.zeros((steps, n), dtype=bool)
-    q, qd, tau, tau_pd, tau_nn, ctrl_log, saturated = (
-        arrays[k] for k in ("q", "qd", "tau", "tau_pd", "tau_nn", "ctrl", "saturated")
-    )
-    sat = np.zeros(n, dtype=bool)
-    qpos, dof, acts, gear = plant.qpos, plant.dof, plant.actuators, plant.gear
-    lo, hi = plant.ctrl_lo, plant.ctrl_hi
     d.ctrl[:] = 0.0
-    step = loop.step
-    t0 = float(d.time)
-    for k in range(steps):
-        qk = d.qpos[qpos]
-        qdk = d.qvel[dof]
-        q[k], qd[k] = qk, qdk
-        tau[k], tau_pd[k], tau_nn[k] = step(k, float(t[k]), qk, qdk, sat)
-        u = tau[k] / gear
-        c = np.clip(u, lo, hi)
-        # What the actuator could not give: reported to the learning laws at
-        # the next step (a drive knows it from its current limit).
-        sat = c != u
-        saturated[k] = sat
-        ctrl_log[k] = c
-        d.ctrl[acts] = c
-        mujoco.mj_step(m, d, nstep=substeps)
-        # MuJoCo resets the state (its time back to 0, then the step) where
-        # it became non-finite or huge: one comparison a step finds it, and
-        # its warning counters on the first step (which ends at dt either way).
-        if d.time < t0 + (k + 0.5) * dt or (k == 0 and _warned(d)):
-            raise FloatingPointError(_unstable(m, d, plant, float(t[k]), tau[k]))
+    native = _native.JointLoop(
+        loop.native,
+        loop.settings,
+        plant.gear.tolist(),
+        plant.ctrl_lo.tolist(),
+        plant.ctrl_hi.tolist(),
+        dt,
+        q_ref,
+        qd_ref,
+        d.qpos,
+        d.qvel,
+        d.ctrl,
+        plant.qpos.tolist(),
+        plant.dof.tolist(),
+        plant.actuators.tolist(),
+        plant.joint_names,
+    )
+    k = 0
+    step, mj_step = native.step, mujoco.mj_step
+    loop_start = time.perf_counter()
+    # MuJoCo's own warnings (printed, and appended to MUJOCO_LOG.TXT in the
+    # working folder) are kept for the one line below instead.
+    warnings: List[str] = []
+    kept: List[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warnings.append)
+    try:
+        # One native call and one mj_step a period: the controller, the
+        # gears and the clipping (reported as saturation at the next
+        # period) run in Rust on MuJoCo's own arrays
+        # (delta_dyn::sim::JointLoop).
+        while step():
+            mj_step(m, d, substeps)
+            k += 1
+            # MuJoCo warns, then resets the state, where it became
+            # non-finite or huge ("... The simulation is unstable."): a
+            # warning seen is one test of a list a period. Others (a full
+            # contact buffer) are kept for the result.
+            if warnings:
+                if any("unstable" in w for w in warnings):
+                    rec = native.finish()
+                    raise FloatingPointError(_unstable(m, d, plant, float(t[k - 1]), rec["tau"][-1]))
+                kept.extend(warnings)
+                warnings.clear()
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    loop_s = time.perf_counter() - loop_start
+    arrays = native.finish()
     arrays["q_ref"], arrays["qd_ref"] = q_ref, qd_ref
+    arrays["loop_wall_time_s"] = loop_s
+    arrays["wall_time_s"] = time.perf_counter() - call_start
+    arrays["mujoco_warnings"] = kept
     return _result(loop, t, arrays)
 
 
