@@ -122,11 +122,12 @@ fn a_command_no_simulator_takes_ends_the_run_with_the_joint_and_time() {
     let q = [1.0, 1.0];
     l.step(&q, &[0.0; 2], &mut ctrl).unwrap();
     let err = l.step(&[1.0, 0.5], &[0.0; 2], &mut ctrl).unwrap_err();
+    // Joint 1's 1e12 × 0.5 is past the bound; joint 0's 0 is not.
     assert!(
-        matches!(err, Error::BadCommand { joint: 1, time, .. } if time == dt),
+        matches!(err, Error::BadCommand { joint: 1, value, time }
+            if value == 5e11 && value > MAX_COMMAND && time == dt),
         "{err}"
     );
-    assert!(5e11 > MAX_COMMAND);
     let (r, _) = l.finish();
     assert_eq!(r.q.len(), n, "the record keeps the whole periods before");
     assert_eq!(r.ctrl.len(), n);

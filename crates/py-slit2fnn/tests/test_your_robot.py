@@ -301,3 +301,36 @@ def test_a_state_that_becomes_non_finite_stops_with_the_time_and_joint():
     # the warning counters): the time is that step's.
     with pytest.raises(FloatingPointError, match=r"non-finite at t = 0\.\d+ s, joint 'h'"):
         track_mod.track(unstable, np.full((400, 1), 0.5), "pd", kp=5e3, kd=0.0, start_on_reference=False)
+
+
+# --- the Gymnasium environment on a MuJoCo model ---------------------------
+
+
+def test_the_mujoco_environment_passes_gymnasiums_checker_and_tracks_as_track():
+    import slit2fnn.envs as senvs
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make(senvs.MUJOCO_ENV_ID, model=REACHER, normalize_action=True, residual="slit2fnn", duration=1.0)
+    check_env(env.unwrapped)
+    # A zero residual action: the episode is track's run of the same
+    # controller, step for step.
+    env = senvs.MujocoTrackingEnv(PUSHER, duration=2.0, residual="slit2fnn")
+    obs, info = env.reset(seed=3)
+    n = 7
+    q = [obs[:n]]
+    done = False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(np.zeros(n))
+        assert reward <= 0 and not terminated
+        done = truncated
+        if not done:
+            q.append(obs[:n])
+    r = track_mod.track(PUSHER, track_mod.Sines(PUSHER, 0.2, 2.0), "slit2fnn", duration=2.0)
+    np.testing.assert_array_equal(np.array(q), r["q"])
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(np.zeros(n))
+    with pytest.raises(ValueError, match="7 finite joint torques"):
+        env.reset()
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match="residual"):
+        senvs.MujocoTrackingEnv(PUSHER, residual="mpc")

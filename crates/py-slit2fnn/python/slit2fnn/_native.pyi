@@ -115,7 +115,8 @@ class T1fnn:
 class Joints:
     """n joints' SLIT2FNN (or T1FNN) controllers stepped in one call; kwargs as `Slit2fnn`'s,
     each number also a sequence of one value per joint."""
-    def __new__(cls, n: int, controller: Literal["slit2fnn", "t1fnn"] = "slit2fnn", **settings: Any) -> Self: ...
+    def __new__(cls, n: int, controller: str = "slit2fnn", **settings: Any) -> Self:
+        """`controller`: "slit2fnn" or "t1fnn"."""
     def __len__(self) -> int: ...
     @property
     def controller(self) -> str: ...

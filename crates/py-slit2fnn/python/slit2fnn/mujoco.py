@@ -212,11 +212,11 @@ def _reference(
         sample = getattr(reference, "sample", None)
         if callable(sample):
             # A reference that samples itself at every time in one call.
-            q0, qd0, qdd0 = (np.asarray(a, dtype=np.float64) for a in sample(t))
-            for name, a in (("q", q0), ("qd", qd0), ("qdd", qdd0)):
-                if a.shape != (steps, n):
+            q0, qd0, qdd0 = (np.asarray(x, dtype=np.float64) for x in sample(t))
+            for name, got in (("q", q0), ("qd", qd0), ("qdd", qdd0)):
+                if got.shape != (steps, n):
                     raise ValueError(
-                        f"the reference's sample() gave {name} of shape {a.shape}, ({steps}, {n}) expected"
+                        f"the reference's sample() gave {name} of shape {got.shape}, ({steps}, {n}) expected"
                     )
             return t, q0, qd0, qdd0
         q: FloatArray = np.empty((steps, n))
@@ -446,7 +446,7 @@ class _Loop:
         if isinstance(controller, str) and controller not in CONTROLLERS:
             raise ValueError(f"controller {controller!r}: allowed are {', '.join(CONTROLLERS)}, or your own object")
         if self.learns:
-            s = {k: v for k, v in defaults.items() if k != "f_max"}
+            s: Dict[str, Any] = {k: v for k, v in defaults.items() if k != "f_max"}
             s.update({k: v for k, v in settings.items() if k != "guards"})
             s["guards"] = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
             # Checked here, with Joints' messages, before the native loop

@@ -67,16 +67,23 @@ def _score(objective: str, t: np.ndarray, e: np.ndarray, takeover: Optional[floa
     return float(np.abs(e).max())
 
 
+def _run_spec(**options: Any) -> Dict[str, Any]:
+    """``slit2fnn.run_spec`` with names checked at run time (a target takes
+    any preset or controller name the user gives, and says so if unknown)."""
+    import slit2fnn
+
+    spec: Callable[..., Dict[str, Any]] = slit2fnn.run_spec
+    return spec(**options)
+
+
 class Delta:
     """The project's Delta robot on a preset's scenario (``simulate``
     options in ``options``; draws override them, e.g. ``{"payload": 2.0}``)."""
 
     def __init__(self, preset: str = "sim3", controller: str = "slit2fnn", **options: Any) -> None:
-        import slit2fnn
-
         self.preset, self.controller, self.options = preset, controller, dict(options)
         # Checked now: a bad preset or option fails before any trial.
-        self.spec = slit2fnn.run_spec(preset=preset, controller=controller, **options)
+        self.spec = _run_spec(preset=preset, controller=controller, **options)
 
     def describe(self) -> Dict[str, Any]:
         return {"target": "delta", "preset": self.preset, "controller": self.controller, "options": self.options}
@@ -84,7 +91,7 @@ class Delta:
     def run(self, params: Mapping[str, float], draw: Mapping[str, Any], objective: str) -> float:
         import slit2fnn
 
-        spec = slit2fnn.run_spec(preset=self.preset, controller=self.controller, **{**self.options, **draw})
+        spec = _run_spec(preset=self.preset, controller=self.controller, **{**self.options, **draw})
         ctl = spec["controller"]
         cfg = ctl.get("it2fnn", ctl)
         for key, value in params.items():

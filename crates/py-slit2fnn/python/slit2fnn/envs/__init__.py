@@ -5,7 +5,9 @@
     import gymnasium, slit2fnn.envs
     env = gymnasium.make("slit2fnn/DeltaTracking-v0", preset="sim3", residual="pd")
 
-See :class:`DeltaTrackingEnv`.
+See :class:`DeltaTrackingEnv`; ``slit2fnn/MujocoTracking-v0``
+(:class:`MujocoTrackingEnv`, ``model=`` any MuJoCo model) is the same task
+on your own robot.
 """
 
 from __future__ import annotations
@@ -17,5 +19,15 @@ from .delta_tracking import (
     OBSERVATION_NAMES,
     DeltaTrackingEnv,
 )
+from .mujoco_tracking import ENV_ID as MUJOCO_ENV_ID
+from .mujoco_tracking import MujocoTrackingEnv
 
-__all__ = ["DEFAULT_ACTION_LIMIT", "DEFAULT_TORQUE_WEIGHT", "ENV_ID", "OBSERVATION_NAMES", "DeltaTrackingEnv"]
+__all__ = [
+    "DEFAULT_ACTION_LIMIT",
+    "DEFAULT_TORQUE_WEIGHT",
+    "ENV_ID",
+    "MUJOCO_ENV_ID",
+    "OBSERVATION_NAMES",
+    "DeltaTrackingEnv",
+    "MujocoTrackingEnv",
+]
