@@ -4,6 +4,7 @@ resumable from its storage, refusing a storage of another study."""
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -128,3 +129,20 @@ def test_the_command_line_tunes_and_says_bad_input_in_one_line(tmp_path):
     assert bad.returncode == 2 and bad.stdout.strip().count("\n") == 0, bad.stdout
     assert "empty range" in bad.stdout
     assert "Traceback" not in bad.stderr
+
+
+def test_the_tuned_baselines_table_runs_and_no_search_ends_worse_than_its_defaults():
+    root = Path(__file__).resolve().parents[3]
+    out = subprocess.run(
+        [sys.executable, str(root / "scripts" / "tuned-baselines")], capture_output=True, text=True, check=True
+    ).stdout
+    rows = [
+        line.split("|")[1:-1] for line in out.splitlines() if line.startswith("| ideal") or line.startswith("| real")
+    ]
+    assert len(rows) == 8
+    doc = (root / "docs" / "REPRODUCTION.md").read_text()
+    for cells in rows:
+        default, tuned = float(cells[2]), float(cells[3])
+        assert tuned <= default, cells
+        # The doc's table is this table (its figures, row by row).
+        assert "|" + "|".join(cells) + "|" in doc, cells
