@@ -334,3 +334,27 @@ def test_the_mujoco_environment_passes_gymnasiums_checker_and_tracks_as_track():
         env.step(np.zeros(3))
     with pytest.raises(ValueError, match="residual"):
         senvs.MujocoTrackingEnv(PUSHER, residual="mpc")
+
+
+def test_ctrl_c_stops_a_long_run_promptly_and_restores_mujocos_warning_handler():
+    import signal
+    import time
+
+    code = f"""
+import sys, mujoco, slit2fnn.mujoco as smj
+print("ready", flush=True)
+try:
+    smj.track({PUSHER!r}, smj.Sines({PUSHER!r}), "slit2fnn", duration=3000.0)
+except KeyboardInterrupt:
+    print("interrupted", mujoco.get_mju_user_warning() is None, flush=True)
+    sys.exit(3)
+"""
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(2.0)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 3, (out, err)
+    assert out.strip() == "interrupted True"
+    assert time.monotonic() - t0 < 5
