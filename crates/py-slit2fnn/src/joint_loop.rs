@@ -36,7 +36,7 @@ impl JointControl for Ctl {
         out: &mut [Output<f64>],
     ) -> Result<(), delta_dyn::Error> {
         match self {
-            Ctl::Bank(b) => b.step(e, de, dt, saturated, out),
+            Ctl::Bank(b) => b.control(e, de, dt, saturated, out),
             Ctl::Feedback(f) => f.control(e, de, dt, saturated, out),
             Ctl::Python(f, raised) => Python::attach(|py| {
                 let mut external = |e: PyErr| {

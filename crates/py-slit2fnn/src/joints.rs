@@ -5,6 +5,7 @@
 use crate::convert::{dict_to_json, from_json, value_error};
 use crate::joint::{Joint, config_json};
 use delta_dyn::control::JointBank;
+use delta_dyn::sim::JointControl;
 use it2fnn::{Config, Feedback, MfGrid, Output, Slit2fnn, with_mf_grid};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pyo3::exceptions::PyTypeError;
@@ -18,17 +19,10 @@ type Torques<'py> = (
     Bound<'py, PyArray1<f64>>,
 );
 
-/// What Python needs of a `JointBank<I, J>` whatever `I` and `J`.
-pub(crate) trait Bank: Send + Sync {
+/// What Python needs of a `JointBank<I, J>` whatever `I` and `J`; its
+/// step is `JointControl::control`.
+pub(crate) trait Bank: JointControl + Send + Sync {
     fn len(&self) -> usize;
-    fn step(
-        &mut self,
-        e: &[f64],
-        de: &[f64],
-        dt: f64,
-        saturated: &[bool],
-        out: &mut [Output<f64>],
-    ) -> Result<(), delta_dyn::Error>;
     fn step_feedback(
         &mut self,
         fb: &[Feedback<f64>],
@@ -49,16 +43,6 @@ pub(crate) trait Bank: Send + Sync {
 impl<const I: usize, const J: usize> Bank for JointBank<I, J> {
     fn len(&self) -> usize {
         JointBank::len(self)
-    }
-    fn step(
-        &mut self,
-        e: &[f64],
-        de: &[f64],
-        dt: f64,
-        saturated: &[bool],
-        out: &mut [Output<f64>],
-    ) -> Result<(), delta_dyn::Error> {
-        JointBank::step(self, e, de, dt, saturated, out)
     }
     fn step_feedback(
         &mut self,
@@ -270,7 +254,8 @@ impl PyJoints {
         let out = py
             .detach(|| {
                 let mut out = vec![Output::default(); e.len()];
-                bank.step(&e, &de, dt, &saturated, &mut out).map(|()| out)
+                bank.control(&e, &de, dt, &saturated, &mut out)
+                    .map(|()| out)
             })
             .map_err(value_error)?;
         Ok(Self::outputs(py, &out))

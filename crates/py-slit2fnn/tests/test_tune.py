@@ -146,3 +146,24 @@ def test_the_tuned_baselines_table_runs_and_no_search_ends_worse_than_its_defaul
         assert tuned <= default, cells
         # The doc's table is this table (its figures, row by row).
         assert "|" + "|".join(cells) + "|" in doc, cells
+
+
+def test_a_study_stopped_in_its_first_trial_runs_the_defaults_again_on_resume(tmp_path):
+    store = tmp_path / "first.journal"
+
+    class Stopped(tune_mod.Mujoco):
+        def run(self, params, draw, objective):
+            raise KeyboardInterrupt
+
+    stopped = Stopped(PUSHER, smj.Sines(PUSHER, 0.2, 2.0), duration=4.0)
+    with pytest.raises(KeyboardInterrupt):
+        slit2fnn.tune(stopped, PARAMS, trials=3, storage=store)
+    held = optuna.load_study(
+        study_name="slit2fnn",
+        storage=optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(store))),
+    )
+    assert [t.state for t in held.trials] == [optuna.trial.TrialState.FAIL]
+    r = slit2fnn.tune(pusher(), PARAMS, trials=3, storage=store)
+    plain = smj.track(PUSHER, smj.Sines(PUSHER, 0.2, 2.0), duration=4.0)
+    assert r["default"] == pytest.approx(plain["rmse_after_takeover_mean_rad"], rel=1e-12)
+    assert r["trials"] == 3

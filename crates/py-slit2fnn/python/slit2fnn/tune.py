@@ -24,6 +24,7 @@ refused, never mixed. With a Dask ``client``, each trial is a task.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -223,7 +224,8 @@ def tune(
     holds ``trials`` finished ones (a resumed study counts its own).
 
     Returns the best ``params`` and ``value``, the ``default`` value (every
-    scale 1: the defaults, the study's first trial), the number of
+    scale 1: the defaults, the study's first trial; None if a stopped study
+    holds enough trials without it), the number of
     ``trials`` done, and the ``study`` (an ``optuna.Study``).
     """
     import optuna
@@ -261,56 +263,61 @@ def tune(
         if study.trials:
             raise ValueError(f"the storage's study {study_name!r} was not made by slit2fnn.tune: refused, not mixed")
         study.set_user_attr("slit2fnn", identity)
-        # The defaults first: the figure every tuned value is compared with.
-        default = {k: (1.0 if k.endswith("_scale") else _middle(v)) for k, v in ranges.items()}
-        study.enqueue_trial(default)
     elif held != identity:
         raise ValueError(
             f"the storage's study {study_name!r} is of another target, parameters, objective or draws: "
             "refused, not mixed (give another study_name or storage)"
         )
+    complete = optuna.trial.TrialState.COMPLETE
+    # The defaults first: the figure every tuned value is compared with
+    # (again on a resumed study whose first trial was stopped).
+    default = {k: (1.0 if k.endswith("_scale") else _middle(v)) for k, v in ranges.items()}
+    waiting = optuna.trial.TrialState.WAITING
+    if not any(t.params == default and t.state in (complete, waiting) for t in study.trials):
+        study.enqueue_trial(default)
 
     def suggest(trial: Any) -> Dict[str, float]:
         return {k: trial.suggest_float(k, lo, hi, log=log) for k, (lo, hi, log) in ranges.items()}
 
     def done() -> int:
-        return sum(1 for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE)
+        return sum(1 for t in study.trials if t.state == complete)
+
+    def tell(trial: Any, p: Dict[str, float], run: Callable[[], float]) -> None:
+        try:
+            value = run()
+        except (ValueError, FloatingPointError) as e:
+            # A setting that makes the loop unstable is a bad trial, not the end.
+            trial.set_user_attr("error", str(e))
+            value = float("inf")
+        except BaseException:
+            # Stopped (Ctrl-C): the trial is marked failed, not left running,
+            # and a resumed study runs its settings again if they were the
+            # defaults.
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            raise
+        study.tell(trial, value)
+        if progress is not None:
+            progress(done(), value, p)
 
     while done() < trials:
         if client is None:
             trial = study.ask()
             p = suggest(trial)
-            try:
-                value = _trial_value(target, p, draw_list, objective, aggregate)
-            except (ValueError, FloatingPointError) as e:
-                # A setting that makes the loop unstable is a bad trial, not the end.
-                trial.set_user_attr("error", str(e))
-                value = float("inf")
-            study.tell(trial, value)
-            if progress is not None:
-                progress(done(), value, p)
+            tell(trial, p, functools.partial(_trial_value, target, p, draw_list, objective, aggregate))
         else:
             batch = min(trials - done(), max(1, len(client.scheduler_info().get("workers", {})) or 1))
             asked = [study.ask() for _ in range(batch)]
             ps = [suggest(t) for t in asked]
             futures = [client.submit(_trial_value, target, p, draw_list, objective, aggregate, pure=False) for p in ps]
             for trial, p, f in zip(asked, ps, futures):
-                try:
-                    value = f.result()
-                except (ValueError, FloatingPointError) as e:
-                    trial.set_user_attr("error", str(e))
-                    value = float("inf")
-                study.tell(trial, value)
-                if progress is not None:
-                    progress(done(), value, p)
-    complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
-    first = complete[0]
+                tell(trial, p, f.result)
+    first = next((t for t in study.trials if t.state == complete and t.params == default), None)
     return {
         "params": dict(study.best_params),
         "value": float(study.best_value),
-        "default": float(first.value) if first.value is not None else None,
-        "default_params": dict(first.params),
-        "trials": len(complete),
+        "default": None if first is None or first.value is None else float(first.value),
+        "default_params": dict(default),
+        "trials": done(),
         "study": study,
     }
 
