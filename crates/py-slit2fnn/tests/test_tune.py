@@ -167,3 +167,17 @@ def test_a_study_stopped_in_its_first_trial_runs_the_defaults_again_on_resume(tm
     plain = smj.track(PUSHER, smj.Sines(PUSHER, 0.2, 2.0), duration=4.0)
     assert r["default"] == pytest.approx(plain["rmse_after_takeover_mean_rad"], rel=1e-12)
     assert r["trials"] == 3
+
+
+def test_trials_run_as_tasks_on_a_dask_cluster_give_the_local_values():
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c,
+        distributed.Client(c) as client,
+    ):
+        remote = slit2fnn.tune(pusher(), PARAMS, trials=4, seed=2, client=client)
+    assert remote["trials"] == 4
+    # Each trial's value is what the same settings give here.
+    for t in remote["study"].trials:
+        local = tune_mod._trial_value(pusher(), t.params, [{}], "rmse_after_takeover", "mean")
+        assert t.value == local
