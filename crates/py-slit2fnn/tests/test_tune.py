@@ -181,3 +181,14 @@ def test_trials_run_as_tasks_on_a_dask_cluster_give_the_local_values():
     for t in remote["study"].trials:
         local = tune_mod._trial_value(pusher(), t.params, [{}], "rmse_after_takeover", "mean")
         assert t.value == local
+
+
+def test_a_study_of_another_reference_or_duration_is_refused(tmp_path):
+    store = tmp_path / "ref.journal"
+    slit2fnn.tune(pusher(), PARAMS, trials=1, storage=store)
+    other = tune_mod.Mujoco(PUSHER, smj.Sines(PUSHER, 0.1, 2.0), duration=4.0)
+    with pytest.raises(ValueError, match="refused, not mixed"):
+        slit2fnn.tune(other, PARAMS, trials=2, storage=store)
+    longer = tune_mod.Mujoco(PUSHER, smj.Sines(PUSHER, 0.2, 2.0), duration=5.0)
+    with pytest.raises(ValueError, match="refused, not mixed"):
+        slit2fnn.tune(longer, PARAMS, trials=2, storage=store)

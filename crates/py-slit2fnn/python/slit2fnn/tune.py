@@ -25,6 +25,7 @@ refused, never mixed. With a Dask ``client``, each trial is a task.
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import math
 import os
@@ -120,8 +121,23 @@ class Mujoco:
         )
 
     def describe(self) -> Dict[str, Any]:
-        name = self.model if isinstance(self.model, (str, os.PathLike)) and len(str(self.model)) < 300 else "<model>"
-        return {"target": "mujoco", "model": os.fspath(name), "controller": self.controller}
+        """What a study of this target is: the model (its path, or a digest
+        of its MJCF text), the reference, the controller and the options."""
+        if isinstance(self.model, os.PathLike) or (
+            isinstance(self.model, str) and not self.model.lstrip().startswith("<")
+        ):
+            model = os.fspath(self.model)
+        elif isinstance(self.model, str):
+            model = "mjcf sha256 " + hashlib.sha256(self.model.encode()).hexdigest()
+        else:
+            model = "<MjModel>"
+        return {
+            "target": "mujoco",
+            "model": model,
+            "reference": _fingerprint(self.reference),
+            "controller": self.controller,
+            "options": {k: v for k, v in self.options.items() if k != "initial"},
+        }
 
     def run(self, params: Mapping[str, float], draw: Mapping[str, Any], objective: str) -> float:
         from . import mujoco as smj
@@ -144,6 +160,19 @@ class Mujoco:
             settings["ki"] = (kp * (kp / np.maximum(kd, 1e-12)) / 10.0 * scale["ki_scale"]).tolist()
         r = smj.track(self.model, self.reference, self.controller, **{**self.options, **draw}, **settings)
         return _score(objective, r["t"], r["q_ref"] - r["q"], r["takeover_overall_s"])
+
+
+def _fingerprint(reference: Any) -> str:
+    """A reference, as a study's identity keeps it: an array's digest, a
+    ``Sines``' sines, a function's name."""
+    if callable(reference) and hasattr(reference, "sample") and hasattr(reference, "amp"):
+        return (
+            f"Sines mid {np.asarray(reference.mid).tolist()} amp {np.asarray(reference.amp).tolist()} w {reference.w}"
+        )
+    if callable(reference):
+        return f"function {getattr(reference, '__module__', '?')}.{getattr(reference, '__qualname__', type(reference).__name__)}"
+    a = np.ascontiguousarray(np.asarray(reference, dtype=np.float64))
+    return f"array {a.shape} sha256 {hashlib.sha256(a.tobytes()).hexdigest()}"
 
 
 def _apply(cfg: Dict[str, Any], key: str, value: float) -> None:
