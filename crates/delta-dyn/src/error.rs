@@ -271,3 +271,14 @@ impl std::fmt::Display for Short {
         }
     }
 }
+
+impl Error {
+    /// Each `(input, len)` one value per joint of `joints`, or the first
+    /// that is not as [`Error::PerJoint`].
+    pub fn check_per_joint(joints: usize, inputs: &[(&'static str, usize)]) -> Result<(), Error> {
+        match inputs.iter().find(|(_, len)| *len != joints) {
+            Some(&(input, len)) => Err(Error::PerJoint { input, len, joints }),
+            None => Ok(()),
+        }
+    }
+}

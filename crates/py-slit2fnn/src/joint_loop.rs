@@ -4,7 +4,7 @@
 //! Python's loop is one call here and one `mj_step` a period.
 
 use crate::convert::value_error;
-use crate::joints::{Bank, build, configs};
+use crate::joints::{Bank, build, configs, guard_counts, states};
 use delta_dyn::control::{FeedbackBank, PidGains};
 use delta_dyn::sim::{Gears, JointControl, JointLoop};
 use it2fnn::Output;
@@ -12,7 +12,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFloatingPointError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 /// The controller a loop steps.
 enum Ctl {
@@ -55,15 +55,14 @@ impl JointControl for Ctl {
                     Ok(t) => t,
                     Err(e) => return Err(external(e)),
                 };
-                for (name, v) in [("tau", &tau), ("tau_pd", &tau_pd), ("tau_nn", &tau_nn)] {
-                    if v.len() != e.len() {
-                        return Err(delta_dyn::Error::PerJoint {
-                            input: name,
-                            len: v.len(),
-                            joints: e.len(),
-                        });
-                    }
-                }
+                delta_dyn::Error::check_per_joint(
+                    e.len(),
+                    &[
+                        ("tau", tau.len()),
+                        ("tau_pd", tau_pd.len()),
+                        ("tau_nn", tau_nn.len()),
+                    ],
+                )?;
                 for (k, o) in out.iter_mut().enumerate() {
                     *o = Output {
                         tau: tau[k],
@@ -306,18 +305,8 @@ impl PyJointLoop {
         d.set_item("saturated", s.into_pyarray(py))?;
         d.set_item("takeover_s", r.takeover_s)?;
         if let Ctl::Bank(b) = &ctl {
-            let (counts, state) = (PyList::empty(py), PyList::empty(py));
-            for k in 0..b.len() {
-                b.with_joint(k, &mut |j| {
-                    counts.append(crate::convert::from_json(
-                        py,
-                        &serde_json::to_value(j.stats()).map_err(value_error)?,
-                    )?)?;
-                    state.append(j.state(py)?)
-                })?;
-            }
-            d.set_item("guard_counts", counts)?;
-            d.set_item("network_end", state)?;
+            d.set_item("guard_counts", guard_counts(py, b.as_ref())?)?;
+            d.set_item("network_end", states(py, b.as_ref())?)?;
         }
         Ok(d)
     }

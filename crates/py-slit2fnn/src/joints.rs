@@ -175,21 +175,39 @@ fn pick(
         .collect()
 }
 
-/// A 1-D float64 array of `n` values from `x`, or a ValueError naming it.
-fn values(
+/// A 1-D array of `n` values from `x`, or a ValueError naming it.
+fn values<T: numpy::Element + Copy>(
     name: &'static str,
-    x: &PyArrayLike1<'_, f64, AllowTypeChange>,
+    x: &PyArrayLike1<'_, T, AllowTypeChange>,
     n: usize,
-) -> PyResult<Vec<f64>> {
+) -> PyResult<Vec<T>> {
     let v = x.as_array();
-    if v.len() != n {
-        return Err(value_error(delta_dyn::Error::PerJoint {
-            input: name,
-            len: v.len(),
-            joints: n,
-        }));
-    }
+    delta_dyn::Error::check_per_joint(n, &[(name, v.len())]).map_err(value_error)?;
     Ok(v.to_vec())
+}
+
+/// Every joint's learned parameters, a list of one dict a joint (as
+/// `Slit2fnn.state`).
+pub(crate) fn states<'py>(py: Python<'py>, bank: &dyn Bank) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for k in 0..bank.len() {
+        bank.with_joint(k, &mut |j| list.append(j.state(py)?))?;
+    }
+    Ok(list)
+}
+
+/// Every joint's guard counters, a list of one dict a joint.
+pub(crate) fn guard_counts<'py>(py: Python<'py>, bank: &dyn Bank) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for k in 0..bank.len() {
+        bank.with_joint(k, &mut |j| {
+            list.append(from_json(
+                py,
+                &serde_json::to_value(j.stats()).map_err(value_error)?,
+            )?)
+        })?;
+    }
+    Ok(list)
 }
 
 /// Any number of joints' SLIT2FNN controllers (or T1FNN, with
@@ -228,17 +246,7 @@ impl PyJoints {
         let n = self.bank.len();
         match saturated {
             None => Ok(vec![false; n]),
-            Some(s) => {
-                let v = s.as_array();
-                if v.len() != n {
-                    return Err(value_error(delta_dyn::Error::PerJoint {
-                        input: "saturated",
-                        len: v.len(),
-                        joints: n,
-                    }));
-                }
-                Ok(v.to_vec())
-            }
+            Some(s) => values("saturated", &s, n),
         }
     }
 
@@ -391,25 +399,14 @@ impl PyJoints {
     /// `Slit2fnn.state`).
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let list = PyList::empty(py);
-        for k in 0..self.bank.len() {
-            self.bank
-                .with_joint(k, &mut |j| list.append(j.state(py)?))?;
-        }
-        Ok(list)
+        states(py, self.bank.as_ref())
     }
 
     /// Restores every joint from a list like `state`: all validated
     /// first, nothing changes on an error.
     fn load_state(&mut self, state: &Bound<'_, PyList>) -> PyResult<()> {
-        let n = self.bank.len();
-        if state.len() != n {
-            return Err(value_error(delta_dyn::Error::PerJoint {
-                input: "state",
-                len: state.len(),
-                joints: n,
-            }));
-        }
+        delta_dyn::Error::check_per_joint(self.bank.len(), &[("state", state.len())])
+            .map_err(value_error)?;
         let mut next = self.bank.boxed_clone();
         for (k, item) in state.iter().enumerate() {
             let d = item
@@ -443,16 +440,7 @@ impl PyJoints {
     /// How often each guard acted, a list of one dict per joint.
     #[getter]
     fn guard_counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let list = PyList::empty(py);
-        for k in 0..self.bank.len() {
-            self.bank.with_joint(k, &mut |j| {
-                list.append(from_json(
-                    py,
-                    &serde_json::to_value(j.stats()).map_err(value_error)?,
-                )?)
-            })?;
-        }
-        Ok(list)
+        guard_counts(py, self.bank.as_ref())
     }
 
     fn __repr__(&self) -> String {

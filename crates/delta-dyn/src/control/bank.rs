@@ -112,11 +112,13 @@ impl<const I: usize, const J: usize> JointBank<I, J> {
         false
     }
 
-    /// Each chunk with the first joint it holds.
-    fn chunks_at(&self) -> impl Iterator<Item = (usize, &Chunk<I, J>)> {
+    /// The chunk holding joint `k` and `k`'s place in it (`None` for
+    /// `k ≥ len`).
+    fn locate(&self, k: usize) -> Option<(usize, usize)> {
         it2fnn::lane_chunks(self.n)
-            .map(|r| r.start)
-            .zip(&self.chunks)
+            .enumerate()
+            .find(|(_, r)| r.contains(&k))
+            .map(|(c, r)| (c, k - r.start))
     }
 
     /// [`Slit2fnn::step_with_saturation`] of each joint `k` at `e[k]`
@@ -132,10 +134,15 @@ impl<const I: usize, const J: usize> JointBank<I, J> {
         saturated: &[bool],
         out: &mut [Output<f64>],
     ) -> Result<(), Error> {
-        self.check_len("e", e.len())?;
-        self.check_len("de", de.len())?;
-        self.check_len("saturated", saturated.len())?;
-        self.check_len("out", out.len())?;
+        Error::check_per_joint(
+            self.n,
+            &[
+                ("e", e.len()),
+                ("de", de.len()),
+                ("saturated", saturated.len()),
+                ("out", out.len()),
+            ],
+        )?;
         for (r, chunk) in it2fnn::lane_chunks(self.n).zip(&mut self.chunks) {
             let first = r.start;
             let joint_error = |(k, source): (usize, it2fnn::Error)| Error::InJoint {
@@ -165,8 +172,7 @@ impl<const I: usize, const J: usize> JointBank<I, J> {
         dt: f64,
         tau_nn: &mut [f64],
     ) -> Result<(), Error> {
-        self.check_len("feedback", fb.len())?;
-        self.check_len("tau_nn", tau_nn.len())?;
+        Error::check_per_joint(self.n, &[("feedback", fb.len()), ("tau_nn", tau_nn.len())])?;
         for (r, chunk) in it2fnn::lane_chunks(self.n).zip(&mut self.chunks) {
             let first = r.start;
             each_size!(chunk, j, N => {
@@ -183,44 +189,20 @@ impl<const I: usize, const J: usize> JointBank<I, J> {
 
     /// Joint `k`'s controller as it is now (a copy), `None` for `k ≥ len`.
     pub fn joint(&self, k: usize) -> Option<Slit2fnn<f64, I, J>> {
-        let (start, chunk) = self.chunks_at().take_while(|(s, _)| *s <= k).last()?;
-        if k >= self.n {
-            return None;
-        }
-        Some(each_size!(chunk, j, N => j.joints()[k - start].clone()))
+        let (c, i) = self.locate(k)?;
+        Some(each_size!(&self.chunks[c], j, N => j.joints()[i].clone()))
     }
 
     /// Joint `k`'s controller, to freeze, restore or reset it.
     pub fn joint_mut(&mut self, k: usize) -> Option<&mut Slit2fnn<f64, I, J>> {
-        if k >= self.n {
-            return None;
-        }
-        let (c, r) = it2fnn::lane_chunks(self.n)
-            .enumerate()
-            .find(|(_, r)| r.contains(&k))?;
-        let chunk = &mut self.chunks[c];
-        Some(each_size!(chunk, j, N => &mut j.joints_mut()[k - r.start]))
+        let (c, i) = self.locate(k)?;
+        Some(each_size!(&mut self.chunks[c], j, N => &mut j.joints_mut()[i]))
     }
 
     /// Joint `k`'s guard counters.
     pub fn stats(&self, k: usize) -> Option<GuardStats> {
-        let (start, chunk) = self.chunks_at().take_while(|(s, _)| *s <= k).last()?;
-        if k >= self.n {
-            return None;
-        }
-        each_size!(chunk, j, N => j.stats(k - start).copied())
-    }
-
-    fn check_len(&self, input: &'static str, len: usize) -> Result<(), Error> {
-        if len == self.n {
-            Ok(())
-        } else {
-            Err(Error::PerJoint {
-                input,
-                len,
-                joints: self.n,
-            })
-        }
+        let (c, i) = self.locate(k)?;
+        each_size!(&self.chunks[c], j, N => j.stats(i).copied())
     }
 }
 
@@ -298,21 +280,30 @@ impl FeedbackBank {
         saturated: Option<&[bool]>,
         tau: &mut [f64],
     ) -> Result<(), Error> {
+        Error::check_per_joint(self.gains.len(), &[("tau", tau.len())])?;
+        self.torques(e, de, dt, saturated, |k, t| tau[k] = t)
+    }
+
+    /// Each joint's torque, N·m, handed to `put(k, τ)` (what
+    /// [`step_with_saturation`](Self::step_with_saturation) writes, without
+    /// an array of its own for a caller that stores it elsewhere).
+    pub(crate) fn torques(
+        &mut self,
+        e: &[f64],
+        de: &[f64],
+        dt: f64,
+        saturated: Option<&[bool]>,
+        mut put: impl FnMut(usize, f64),
+    ) -> Result<(), Error> {
         let n = self.gains.len();
-        for (input, len) in [
-            ("e", e.len()),
-            ("de", de.len()),
-            ("tau", tau.len()),
-            ("saturated", saturated.map_or(n, <[bool]>::len)),
-        ] {
-            if len != n {
-                return Err(Error::PerJoint {
-                    input,
-                    len,
-                    joints: n,
-                });
-            }
-        }
+        Error::check_per_joint(
+            n,
+            &[
+                ("e", e.len()),
+                ("de", de.len()),
+                ("saturated", saturated.map_or(n, <[bool]>::len)),
+            ],
+        )?;
         it2fnn::check_dt(dt)?;
         if let Some(k) = (0..n).find(|&k| !(e[k].is_finite() && de[k].is_finite())) {
             let (input, value) = if e[k].is_finite() {
@@ -335,7 +326,7 @@ impl FeedbackBank {
             if !saturated.is_some_and(|s| s[k]) {
                 self.integral[k] = (self.integral[k] + g.ki * dt * e[k]).clamp(-lim, lim);
             }
-            tau[k] = g.kp * e[k] + self.integral[k] + g.kd * de[k];
+            put(k, g.kp * e[k] + self.integral[k] + g.kd * de[k]);
         }
         Ok(())
     }

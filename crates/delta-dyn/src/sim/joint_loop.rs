@@ -6,7 +6,7 @@
 
 use crate::control::{FeedbackBank, JointBank};
 use crate::error::Error;
-use crate::sim::metrics::JointTakeover;
+use crate::sim::metrics::{JointTakeover, TAKEOVER_FILTER_S};
 use it2fnn::Output;
 
 /// The largest command a [`JointLoop`] sends: MuJoCo's bound on a valid
@@ -50,16 +50,14 @@ impl JointControl for FeedbackBank {
         saturated: &[bool],
         out: &mut [Output<f64>],
     ) -> Result<(), Error> {
-        let mut tau = vec![0.0; e.len()];
-        self.step_with_saturation(e, de, dt, Some(saturated), &mut tau)?;
-        for (o, t) in out.iter_mut().zip(tau) {
-            *o = Output {
+        Error::check_per_joint(self.gains().len(), &[("out", out.len())])?;
+        self.torques(e, de, dt, Some(saturated), |k, t| {
+            out[k] = Output {
                 tau: t,
                 tau_pd: t,
                 tau_nn: 0.0,
-            };
-        }
-        Ok(())
+            }
+        })
     }
 }
 
@@ -145,15 +143,7 @@ impl<C: JointControl> JointLoop<C> {
         qd_ref: Vec<f64>,
     ) -> Result<Self, Error> {
         let n = gears.gear.len();
-        for (input, len) in [("lo", gears.lo.len()), ("hi", gears.hi.len())] {
-            if len != n {
-                return Err(Error::PerJoint {
-                    input,
-                    len,
-                    joints: n,
-                });
-            }
-        }
+        Error::check_per_joint(n, &[("lo", gears.lo.len()), ("hi", gears.hi.len())])?;
         if n == 0 || q_ref.len() % n != 0 || q_ref.len() != qd_ref.len() {
             return Err(Error::PerJoint {
                 input: "reference",
@@ -229,15 +219,7 @@ impl<C: JointControl> JointLoop<C> {
     /// when the reference has no period left.
     pub fn step(&mut self, q: &[f64], qd: &[f64], ctrl: &mut [f64]) -> Result<Option<()>, Error> {
         let n = self.n;
-        for (input, len) in [("q", q.len()), ("qd", qd.len()), ("ctrl", ctrl.len())] {
-            if len != n {
-                return Err(Error::PerJoint {
-                    input,
-                    len,
-                    joints: n,
-                });
-            }
-        }
+        Error::check_per_joint(n, &[("q", q.len()), ("qd", qd.len()), ("ctrl", ctrl.len())])?;
         if self.k >= self.steps() {
             return Ok(None);
         }
@@ -249,7 +231,7 @@ impl<C: JointControl> JointLoop<C> {
         self.control
             .control(&self.e, &self.de, self.dt, &self.saturated, &mut self.out)?;
         // The first sample has no step before it (gain 0), as in `Takeover`.
-        let a = JointTakeover::gain(0.05, if self.k == 0 { 0.0 } else { self.dt });
+        let a = JointTakeover::gain(TAKEOVER_FILTER_S, if self.k == 0 { 0.0 } else { self.dt });
         let t = self.k as f64 * self.dt;
         let r = &mut self.record;
         r.q.extend_from_slice(q);

@@ -160,9 +160,13 @@ impl JointTakeover {
     }
 }
 
+/// The takeover detector's low-pass time constant, s (our choice: the zero
+/// crossings of a small `τ_PD` would otherwise count as takeovers).
+pub const TAKEOVER_FILTER_S: f64 = 0.05;
+
 impl Default for Takeover {
     fn default() -> Self {
-        Self::new(0.05)
+        Self::new(TAKEOVER_FILTER_S)
     }
 }
 

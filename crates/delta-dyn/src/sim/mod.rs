@@ -25,7 +25,9 @@ pub use cancel::Cancel;
 pub use check::{MAX_PLANT_STEPS, MAX_STEPS, MAX_SUBSTEPS};
 pub use drive::Drive;
 pub use joint_loop::{Gears, JointControl, JointLoop, JointRecord, MAX_COMMAND};
-pub use metrics::{JointTakeover, Metrics, MetricsAccumulator, Rmse, Takeover, metrics_of};
+pub use metrics::{
+    JointTakeover, Metrics, MetricsAccumulator, Rmse, TAKEOVER_FILTER_S, Takeover, metrics_of,
+};
 pub use noise::Gaussian;
 pub use report::Report;
 pub use sink::{NullSink, Recorder, Sample, Sink, Tee};
