@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _native
+from ._metrics import after_takeover
 from ._native import Joints
 
 FloatArray = npt.NDArray[np.float64]
@@ -400,6 +401,24 @@ def _defaults(
     }
 
 
+def learning_settings(defaults: Mapping[str, Any], settings: Mapping[str, Any]) -> Dict[str, Any]:
+    """A learning controller's keyword arguments: ``defaults`` (as
+    :func:`default_settings` gives them) under the user's ``settings``,
+    ``f_max`` going into ``guards``."""
+    s: Dict[str, Any] = {k: v for k, v in defaults.items() if k != "f_max"}
+    s.update({k: v for k, v in settings.items() if k != "guards"})
+    s["guards"] = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
+    return s
+
+
+def default_ki(kp: Any, kd: Any) -> FloatArray:
+    """PID's default ``K_I`` per joint, N·m/(rad·s): the integral's corner a
+    tenth of ``K_P/K_D``'s, ``K_I = K_P² / (10 K_D)``."""
+    kp, kd = np.asarray(kp, dtype=np.float64), np.asarray(kd, dtype=np.float64)
+    out: FloatArray = kp * (kp / np.maximum(kd, 1e-12)) / 10.0
+    return out
+
+
 def _per_joint(name: str, v: Any, n: int) -> FloatArray:
     a = np.asarray(v, dtype=np.float64)
     if a.ndim == 0:
@@ -430,7 +449,7 @@ class _Loop:
         d: "mujoco.MjData",
         plant: Plant,
         controller: Any,
-        defaults: Mapping[str, Any],
+        defaults: Callable[[], Mapping[str, Any]],
         settings: Mapping[str, Any],
         model_scale: float,
         ref: Tuple[FloatArray, FloatArray, FloatArray, FloatArray],
@@ -446,9 +465,7 @@ class _Loop:
         if isinstance(controller, str) and controller not in CONTROLLERS:
             raise ValueError(f"controller {controller!r}: allowed are {', '.join(CONTROLLERS)}, or your own object")
         if self.learns:
-            s: Dict[str, Any] = {k: v for k, v in defaults.items() if k != "f_max"}
-            s.update({k: v for k, v in settings.items() if k != "guards"})
-            s["guards"] = {"f_max": defaults["f_max"], **dict(settings.get("guards", {}))}
+            s = learning_settings(defaults(), settings)
             # Checked here, with Joints' messages, before the native loop
             # takes the same settings.
             Joints(n, str(controller), **s)
@@ -458,14 +475,21 @@ class _Loop:
             unknown = sorted(set(settings) - set(_FEEDBACK_KEYS))
             if unknown:
                 raise ValueError(f"controller {controller!r} takes {list(_FEEDBACK_KEYS)}, not {unknown}")
-        self.kp = _per_joint("kp", settings.get("kp", defaults["kp"]), n)
-        self.kd = _per_joint("kd", settings.get("kd", defaults["kd"]), n)
+
+        # The defaults (an inverse-dynamics pass along the reference) only
+        # where a built-in controller needs them; a gain given is checked
+        # whatever the controller.
+        def gain(name: str) -> FloatArray:
+            if name in settings or not isinstance(controller, str):
+                return _per_joint(name, settings.get(name, 0.0), n)
+            return _per_joint(name, defaults()[name], n)
+
+        self.kp, self.kd = gain("kp"), gain("kd")
         if controller in ("pd", "pid"):
             ki: Any = 0.0
             limit: Any = 0.0
             if controller == "pid":
-                # K_I: the integral's corner a tenth of K_P/K_D's.
-                ki = settings.get("ki", self.kp * (self.kp / np.maximum(self.kd, 1e-12)) / 10.0)
+                ki = settings.get("ki", default_ki(self.kp, self.kd))
                 lim = plant.torque_limits()
                 limit = settings.get("integral_limit_nm", np.where(np.isfinite(lim), lim, 1e6))
             self.settings = {
@@ -569,11 +593,8 @@ def _result(loop: _Loop, t: FloatArray, arrays: Dict[str, Any]) -> Dict[str, Any
     takeover = found if learns else [None] * e.shape[1]
     done = [x for x in takeover if x is not None]
     overall = max(done) if learns and len(done) == len(takeover) else None
-    # After the takeover: from the last joint's takeover, or the second half
-    # of the run where there is none (a baseline, or a network that never took over).
-    start = overall if overall is not None and overall < t[-1] else t[-1] / 2
-    after = t >= start
-    rmse_after = np.sqrt((e[after] ** 2).mean(axis=0))
+    # After the takeover: from the last joint's.
+    rmse_after, start = after_takeover(t, e, overall)
     out: Dict[str, Any] = {
         "controller": loop.name,
         "joints": list(loop.plant.joint_names),
@@ -657,7 +678,13 @@ def track(
     _check_reference(plant, t, q_ref, qd_ref, qdd_ref)
     if not (isinstance(model_scale, (int, float)) and math.isfinite(model_scale) and model_scale > 0):
         raise ValueError(f"model_scale = {model_scale!r} is outside (0, inf)")
-    defaults = _defaults(m, plant, q_ref, qd_ref, qdd_ref, dt, bandwidth)
+    found: Dict[str, Any] = {}
+
+    def defaults() -> Dict[str, Any]:
+        if not found:
+            found.update(_defaults(m, plant, q_ref, qd_ref, qdd_ref, dt, bandwidth))
+        return found
+
     d = mujoco.MjData(m)
     loop = _Loop(m, d, plant, controller, defaults, settings, float(model_scale), (t, q_ref, qd_ref, qdd_ref), dt)
     if start_on_reference:

@@ -35,6 +35,8 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._metrics import after_takeover
+
 #: The settings a search may take, each a multiple of the target's default
 #: (``*_scale``) or a value: what it sets.
 PARAMS: Dict[str, str] = {
@@ -53,17 +55,9 @@ OBJECTIVES = ("rmse_after_takeover", "rmse", "max_error")
 Range = Union[Tuple[float, float], Tuple[float, float, str]]
 
 
-def _after_takeover(t: np.ndarray, e: np.ndarray, takeover: Optional[float]) -> float:
-    """Mean over joints of the RMSE from the takeover on (the second half
-    where there is none), as ``slit2fnn.mujoco.track`` reports it."""
-    start = takeover if takeover is not None and takeover < t[-1] else t[-1] / 2
-    after = t >= start
-    return float(np.sqrt((e[after] ** 2).mean(axis=0)).mean())
-
-
 def _score(objective: str, t: np.ndarray, e: np.ndarray, takeover: Optional[float]) -> float:
     if objective == "rmse_after_takeover":
-        return _after_takeover(t, e, takeover)
+        return float(after_takeover(t, e, takeover)[0].mean())
     if objective == "rmse":
         return float(np.sqrt((e**2).mean(axis=0)).mean())
     return float(np.abs(e).max())
@@ -157,7 +151,7 @@ class Mujoco:
                     settings[key] = params[key]
         elif self.controller == "pid" and "ki_scale" in params:
             kp, kd = np.asarray(settings["kp"]), np.asarray(settings["kd"])
-            settings["ki"] = (kp * (kp / np.maximum(kd, 1e-12)) / 10.0 * scale["ki_scale"]).tolist()
+            settings["ki"] = (smj.default_ki(kp, kd) * scale["ki_scale"]).tolist()
         r = smj.track(self.model, self.reference, self.controller, **{**self.options, **draw}, **settings)
         return _score(objective, r["t"], r["q_ref"] - r["q"], r["takeover_overall_s"])
 

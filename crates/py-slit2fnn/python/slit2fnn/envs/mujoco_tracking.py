@@ -113,9 +113,7 @@ class MujocoTrackingEnv(gymnasium.Env[Any, Any]):
             self.kp = smj._per_joint("kp", given.get("kp", defaults["kp"]), n)
             self.kd = smj._per_joint("kd", given.get("kd", defaults["kd"]), n)
         elif residual is not None:
-            s: Dict[str, Any] = {k: v for k, v in defaults.items() if k != "f_max"}
-            s.update({k: v for k, v in given.items() if k != "guards"})
-            s["guards"] = {"f_max": defaults["f_max"], **dict(given.get("guards", {}))}
+            s = smj.learning_settings(defaults, given)
             self._learning = s
             Joints(n, residual, **s)  # checked now
         limits = self.plant.torque_limits()
