@@ -18,7 +18,7 @@ use delta_dyn::sim::Sample;
 use serde_json::{Value, json};
 
 /// The definition of `builtin_interfaces/Time`, appended to every schema.
-const TIME: &str =
+pub(crate) const TIME: &str =
     "================================================================================
 MSG: builtin_interfaces/Time
 int32 sec

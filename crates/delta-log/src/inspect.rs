@@ -156,12 +156,10 @@ pub fn inspect_bytes(name: &str, bytes: &[u8]) -> Result<Inspection, Error> {
         };
         // Only this tool's messages count (another tool's /joint_state is
         // listed, not decoded).
-        let ours = m
-            .channel
-            .schema
-            .as_ref()
-            .is_some_and(|s| s.name.starts_with("slit2fnn/"))
-            || m.channel.message_encoding == "json";
+        // A joints log's sequences (`crate::joints_log`) are listed too.
+        let ours = m.channel.schema.as_ref().is_some_and(|s| {
+            crate::schemas::TOPICS.contains(&(m.channel.topic.as_str(), s.name.as_str()))
+        }) || m.channel.message_encoding == "json";
         if ours && (m.channel.topic == "/joint_state" || m.channel.topic == "/tcp") {
             let joints = m.channel.topic == "/joint_state";
             // Logs before 0.1's CDR channels hold JSON.

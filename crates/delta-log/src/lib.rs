@@ -1,4 +1,5 @@
-//! MCAP logs of `delta-dyn` runs that open in Foxglove, written whole or
+//! MCAP logs of `delta-dyn` runs (and of runs on robots of any joint
+//! count, [`joints_log`]) that open in Foxglove, written whole or
 //! not at all (through `delta-files`), and read back. Used by `delta-cli`
 //! and the Python module, so both write the same logs.
 
@@ -7,6 +8,7 @@ pub mod compression;
 pub(crate) mod encoder;
 pub mod errors;
 pub mod inspect;
+pub mod joints_log;
 pub(crate) mod json_template;
 pub mod log_options;
 pub(crate) mod mcap_tail;

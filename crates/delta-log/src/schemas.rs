@@ -59,7 +59,7 @@ pub fn schema(name: &str) -> Value {
                     "lifetime": time_schema(), "frame_locked": {"type": "boolean"}, "metadata": {"type": "array"},
                     "arrows": {"type": "array"}, "cubes": {"type": "array", "items": {"type": "object", "properties": {"pose": pose_schema(), "size": point_schema(), "color": color}}},
                     "spheres": {"type": "array", "items": {"type": "object", "properties": {"pose": pose_schema(), "size": point_schema(), "color": color}}},
-                    "cylinders": {"type": "array"}, "lines": {"type": "array", "items": {"type": "object", "properties": {
+                    "cylinders": {"type": "array", "items": {"type": "object", "properties": {"pose": pose_schema(), "size": point_schema(), "bottom_scale": {"type": "number"}, "top_scale": {"type": "number"}, "color": color}}}, "lines": {"type": "array", "items": {"type": "object", "properties": {
                         "type": {"type": "integer"}, "pose": pose_schema(), "thickness": {"type": "number"}, "scale_invariant": {"type": "boolean"},
                         "points": {"type": "array", "items": point_schema()}, "color": color, "colors": {"type": "array"}, "indices": {"type": "array"}}}},
                     "triangles": {"type": "array"}, "texts": {"type": "array"}, "models": {"type": "array"}}}}

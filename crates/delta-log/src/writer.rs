@@ -44,31 +44,7 @@ impl McapWriter {
         } = options;
         let file = AtomicFile::create_seekable(path)?;
         let out = SeekBuf::new(file.handle()?).map_err(mcap_err)?;
-        let mut writer = mcap::WriteOptions::new()
-            .compression(match compression {
-                LogCompression::None => None,
-                LogCompression::Lz4 => Some(mcap::Compression::Lz4),
-                LogCompression::Zstd => Some(mcap::Compression::Zstd),
-            })
-            // Level 1 (zstd) on the writer thread, not the crate's default
-            // (level 3 on a pool of compression threads): as fast, a
-            // smaller file, and no extra threads per log for sweeps that
-            // log every run.
-            .compression_level(1)
-            .compression_threads(0)
-            // The CRCs are `SeekBuf`'s: the crate's hash each piece it
-            // writes, seven a message record, where `SeekBuf` hashes large
-            // buffers in one pass. The data section's CRC,
-            // filled in by `finish`, covers every chunk's bytes (`inspect`
-            // checks it: a flipped byte is found); the chunks' own are 0,
-            // the MCAP specification's "not computed". (The crate's data
-            // section CRC is wrong without its chunk CRCs: 0.26 adds the
-            // chunks to it through their hashers.)
-            .calculate_chunk_crcs(false)
-            .calculate_data_section_crc(false)
-            .profile("")
-            .create(out)
-            .map_err(mcap_err)?;
+        let mut writer = mcap_writer(out, compression)?;
         let mut schemas = BTreeMap::new();
         let mut channels = [0u16; TOPICS.len()];
         for (k, (topic, name)) in TOPICS.into_iter().enumerate() {
@@ -182,6 +158,39 @@ impl McapWriter {
         drop(self.writer);
         self.file.discard();
     }
+}
+
+/// The `mcap` writer of a log's file, as every log of the project writes
+/// it: the chunks compressed as asked, the CRCs left to [`SeekBuf`].
+pub(crate) fn mcap_writer(
+    out: SeekBuf<std::fs::File>,
+    compression: LogCompression,
+) -> Result<mcap::Writer<SeekBuf<std::fs::File>>, delta_dyn::Error> {
+    mcap::WriteOptions::new()
+        .compression(match compression {
+            LogCompression::None => None,
+            LogCompression::Lz4 => Some(mcap::Compression::Lz4),
+            LogCompression::Zstd => Some(mcap::Compression::Zstd),
+        })
+        // Level 1 (zstd) on the writer thread, not the crate's default
+        // (level 3 on a pool of compression threads): as fast, a
+        // smaller file, and no extra threads per log for sweeps that
+        // log every run.
+        .compression_level(1)
+        .compression_threads(0)
+        // The CRCs are `SeekBuf`'s: the crate's hash each piece it
+        // writes, seven a message record, where `SeekBuf` hashes large
+        // buffers in one pass. The data section's CRC,
+        // filled in by `finish`, covers every chunk's bytes (`inspect`
+        // checks it: a flipped byte is found); the chunks' own are 0,
+        // the MCAP specification's "not computed". (The crate's data
+        // section CRC is wrong without its chunk CRCs: 0.26 adds the
+        // chunks to it through their hashers.)
+        .calculate_chunk_crcs(false)
+        .calculate_data_section_crc(false)
+        .profile("")
+        .create(out)
+        .map_err(mcap_err)
 }
 
 /// Writes the CRC-32 of the data section into its data end record, from

@@ -9,6 +9,7 @@ not a test::
 
 import os
 import statistics
+import tempfile
 import time
 
 import gymnasium
@@ -72,6 +73,28 @@ def main(rounds=7):
         f"the loop / bare Python loop "
         f"{ratio:.2f}x, / mj_step(nstep) {ratio_c:.2f}x; the whole call / bare loop {whole:.2f}x; "
         f"RMSE {1e3 * r['rmse_mean_rad']:.2f} mrad"
+    )
+    # The MCAP log (mcap=): the whole call logged against the same call
+    # unlogged, in turns, uncompressed and zstd.
+    with tempfile.TemporaryDirectory() as tmp:
+        logs = {c: os.path.join(tmp, f"{c}.mcap") for c in ("none", "zstd")}
+        turns = []
+        for _ in range(rounds):
+            row = [smj.track(m, ref, "slit2fnn", duration=duration)["wall_time_s"]]
+            for c, path in logs.items():
+                t0 = time.perf_counter()
+                smj.track(m, ref, "slit2fnn", duration=duration, mcap=path, log_compression=c)
+                row.append(time.perf_counter() - t0)
+            turns.append(row)
+        sizes = {c: os.path.getsize(p) / 1e6 for c, p in logs.items()}
+    plain = statistics.median(x[0] for x in turns)
+    print(
+        f"track with mcap= ({STEPS} steps, medians of {rounds} rounds in turns): unlogged {plain:.3f} s; "
+        + "; ".join(
+            f"{c} {statistics.median(x[i + 1] for x in turns):.3f} s "
+            f"({statistics.median(x[i + 1] / x[0] for x in turns):.1f}x, {sizes[c]:.1f} MB)"
+            for i, c in enumerate(logs)
+        )
     )
     for n in (1, 3, 7, 16):
         j = slit2fnn.Joints(n)

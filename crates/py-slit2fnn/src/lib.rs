@@ -9,6 +9,7 @@ mod episode;
 mod joint;
 mod joint_loop;
 mod joints;
+mod joints_log;
 mod options;
 mod robot;
 mod sim;
@@ -32,6 +33,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<joint::PyT1fnn>()?;
     m.add_class::<joints::PyJoints>()?;
     m.add_class::<joint_loop::PyJointLoop>()?;
+    m.add_class::<joints_log::PyJointsLog>()?;
     m.add_class::<episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sim::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::run_spec, m)?)?;

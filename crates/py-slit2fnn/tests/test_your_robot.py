@@ -228,7 +228,7 @@ ROOT = Path(__file__).resolve().parents[3]
 def test_the_docs_code_runs_as_written(tmp_path, monkeypatch):
     doc = (ROOT / "docs" / "YOUR_ROBOT.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", doc, re.S)
-    assert len(blocks) == 2
+    assert len(blocks) == 3
     monkeypatch.chdir(tmp_path)
     scope = {}
     for k, code in enumerate(blocks):
@@ -236,6 +236,7 @@ def test_the_docs_code_runs_as_written(tmp_path, monkeypatch):
     assert scope["r"]["q"].shape == (600, 7)
     assert scope["best"]["value"] < scope["best"]["default"]
     assert (tmp_path / "pusher.journal").is_file()
+    assert (tmp_path / "pusher.mcap").is_file()
 
 
 def test_the_docs_results_table_is_what_its_command_prints():
@@ -342,16 +343,18 @@ def test_ctrl_c_stops_a_long_run_promptly_and_restores_mujocos_warning_handler()
 
     code = f"""
 import sys, mujoco, slit2fnn.mujoco as smj
-print("ready", flush=True)
+# "ready" as the loop starts: the run (300,000 periods, about 2 s here)
+# is under way when the signal comes.
+ready = lambda m, d: print("ready", flush=True)
 try:
-    smj.track({PUSHER!r}, smj.Sines({PUSHER!r}), "slit2fnn", duration=3000.0)
+    smj.track({PUSHER!r}, smj.Sines({PUSHER!r}), "slit2fnn", duration=3000.0, initial=ready)
 except KeyboardInterrupt:
     print("interrupted", mujoco.get_mju_user_warning() is None, flush=True)
     sys.exit(3)
 """
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "ready"
-    time.sleep(2.0)
+    time.sleep(0.3)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)

@@ -6,7 +6,7 @@ The keywords of `simulate`, `run_spec` and `sweep_plan` (`RunOptions`,
 (`python -m mypy.stubtest slit2fnn`).
 """
 
-from typing import Any, Dict, List, Literal, Optional, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 from typing_extensions import Self, Unpack, final
 
@@ -17,6 +17,7 @@ __all__ = [
     "Slit2fnn",
     "Joints",
     "JointLoop",
+    "JointsLog",
     "T1fnn",
     "Episode",
     "simulate",
@@ -174,6 +175,27 @@ class JointLoop:
     @property
     def taken(self) -> int: ...
     def finish(self) -> Dict[str, Any]: ...
+
+@final
+class JointsLog:
+    """The MCAP log of a `slit2fnn.mujoco.track` run, opened before it and written from its record (internal)."""
+
+    SCENE_RATE_HZ: float
+    def __new__(
+        cls,
+        path: Path,
+        joints: List[str],
+        metadata: Dict[str, str],
+        compression: Optional[str] = None,
+        inputs: Sequence[Tuple[str, Path]] = ...,
+    ) -> Self: ...
+    def write(
+        self,
+        record: Dict[str, Any],
+        gear: List[float],
+        scene: Optional[Any] = None,
+        events: List[Tuple[float, str, str]] = ...,
+    ) -> Dict[str, int]: ...
 
 def simulate(spec: Optional[Union[Dict[str, Any], Path]] = None, **options: Unpack[RunOptions]) -> Dict[str, Any]:
     """A closed-loop run (units s, rad, m, kg, N·m): the report's fields, `spec`, and arrays over time.

@@ -21,6 +21,7 @@ second.
 from __future__ import annotations
 
 import copy
+import hashlib
 import math
 import os
 import time
@@ -30,7 +31,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from . import _native
+from . import _mujoco_log, _native
 from ._metrics import after_takeover
 from ._native import Joints
 
@@ -199,6 +200,17 @@ def load_model(model: Model) -> "mujoco.MjModel":
         except ValueError as e:
             raise ValueError(f"model {path!r} does not load: {e}") from None
     raise TypeError(f"model must be a path, an MJCF string or a mujoco.MjModel, not {type(model).__name__}")
+
+
+def model_source(model: Model) -> Tuple[str, Optional[str]]:
+    """What ``model`` is, in a line (its path, a digest of its MJCF text,
+    ``<MjModel>``), and its path when it is a file."""
+    if isinstance(model, os.PathLike) or (isinstance(model, str) and not model.lstrip().startswith("<")):
+        path = os.fspath(model)
+        return path, path
+    if isinstance(model, str):
+        return "mjcf sha256 " + hashlib.sha256(model.encode()).hexdigest(), None
+    return "<MjModel>", None
 
 
 def _reference(
@@ -629,6 +641,8 @@ def track(
     model_scale: float = 1.0,
     start_on_reference: bool = True,
     initial: Optional[Callable[["mujoco.MjModel", "mujoco.MjData"], None]] = None,
+    mcap: Optional[Union[str, "os.PathLike[str]"]] = None,
+    log_compression: Optional[str] = None,
     **settings: Any,
 ) -> Dict[str, Any]:
     """The closed loop of ``controller`` on ``model``'s chosen actuators'
@@ -658,6 +672,14 @@ def track(
       per joint): ``kp``, ``kd``, ``ki`` and ``integral_limit_nm`` (pid),
       and every ``Slit2fnn`` keyword; those left out from
       :func:`default_settings`.
+    - ``mcap``: a path for the run's MCAP log for Foxglove (``/joint_state``
+      and ``/torque`` with one entry a joint, the applied torque and the
+      saturation flags, ``/events``, and ``/robot``: a 3-D scene of the
+      model's geoms as they moved and, translucent, at the reference),
+      ``log_compression`` ``"none"``, ``"lz4"`` or ``"zstd"``. Written when
+      the run ends, to a temporary file renamed over the path: a failed
+      run leaves nothing there, an interrupted one the log of the periods
+      it took.
 
     The result: ``rmse_rad`` and ``rmse_after_takeover_rad`` per joint (and
     their means), ``takeover_s``, ``saturated_fraction``, ``guard_counts``,
@@ -666,7 +688,8 @@ def track(
     warnings of the run (``mujoco_warnings``), and the call's and its
     control loop's wall times (``wall_time_s``, ``loop_wall_time_s``).
     Ctrl-C raises
-    ``KeyboardInterrupt`` after the current step.
+    ``KeyboardInterrupt`` after the current step (the log, when asked for,
+    written first).
     """
     call_start = time.perf_counter()
     m = load_model(model)
@@ -685,6 +708,7 @@ def track(
             found.update(_defaults(m, plant, q_ref, qd_ref, qdd_ref, dt, bandwidth))
         return found
 
+    log: Optional[_mujoco_log.TrackLog] = None
     d = mujoco.MjData(m)
     loop = _Loop(m, d, plant, controller, defaults, settings, float(model_scale), (t, q_ref, qd_ref, qdd_ref), dt)
     if start_on_reference:
@@ -694,6 +718,12 @@ def track(
         initial(m, d)
     mujoco.mj_forward(m, d)
     d.ctrl[:] = 0.0
+    if mcap is not None:
+        source, model_path = model_source(model)
+        meta = _mujoco_log.metadata(loop.name, source, plant.names, dt, float(t[-1] + dt), loop.settings)
+        log = _mujoco_log.TrackLog(mcap, m, plant.joint_names, dt, log_compression, model_path, meta)
+    elif log_compression is not None:
+        raise ValueError("log_compression= is for the log: give mcap= too")
     native = _native.JointLoop(
         loop.native,
         loop.settings,
@@ -720,12 +750,17 @@ def track(
     kept: List[str] = []
     previous = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(warnings.append)
+    frame = log.frame if log is not None else None
     try:
         # One native call and one mj_step a period: the controller, the
         # gears and the clipping (reported as saturation at the next
         # period) run in Rust on MuJoCo's own arrays
         # (delta_dyn::sim::JointLoop).
-        while step():
+        while True:
+            if frame is not None:
+                frame(k, d.qpos)
+            if not step():
+                break
             mj_step(m, d, substeps)
             k += 1
             # MuJoCo warns, then resets the state, where it became
@@ -738,15 +773,43 @@ def track(
                     raise FloatingPointError(_unstable(m, d, plant, float(t[k - 1]), rec["tau"][-1]))
                 kept.extend(warnings)
                 warnings.clear()
+    except KeyboardInterrupt:
+        if log is not None:
+            _write_log(log, plant, loop, t, q_ref, qd_ref, native.finish(), kept, stopped=True)
+        raise
     finally:
         mujoco.set_mju_user_warning(previous)
     loop_s = time.perf_counter() - loop_start
     arrays = native.finish()
+    if log is not None:
+        _write_log(log, plant, loop, t, q_ref, qd_ref, arrays, kept, stopped=False)
     arrays["q_ref"], arrays["qd_ref"] = q_ref, qd_ref
     arrays["loop_wall_time_s"] = loop_s
     arrays["wall_time_s"] = time.perf_counter() - call_start
     arrays["mujoco_warnings"] = kept
     return _result(loop, t, arrays)
+
+
+def _write_log(
+    log: _mujoco_log.TrackLog,
+    plant: Plant,
+    loop: _Loop,
+    t: FloatArray,
+    q_ref: FloatArray,
+    qd_ref: FloatArray,
+    arrays: Mapping[str, Any],
+    warnings: Sequence[str],
+    stopped: bool,
+) -> None:
+    """The log of the periods ``arrays`` holds (all, or those before a
+    Ctrl-C)."""
+    steps = len(arrays["q"])
+    record = {k: arrays[k] for k in ("q", "qd", "tau", "tau_pd", "tau_nn", "ctrl", "saturated")}
+    record.update(t=t[:steps], q_ref=q_ref[:steps], qd_ref=qd_ref[:steps])
+    takeover = arrays["takeover_s"] if loop.learns else [None] * len(plant)
+    t_end = float(t[steps - 1]) if steps else 0.0
+    events = _mujoco_log.events(t_end, plant.joint_names, takeover, warnings, stopped)
+    log.write(record, plant.gear, plant.qpos, events)
 
 
 def compare(
@@ -758,6 +821,8 @@ def compare(
     """:func:`track` of each controller with the same ``options``: a row
     each (controller, mean RMSE, mean RMSE after the takeover, takeover,
     saturated fraction), the arrays left out."""
+    if "mcap" in options:
+        raise ValueError("compare runs several controllers into one table: log a run with track(..., mcap=...)")
     rows = []
     for c in controllers:
         r = track(model, reference, c, **options)

@@ -106,6 +106,8 @@ class Mujoco:
     def __init__(self, model: Any, reference: Any, controller: str = "slit2fnn", **options: Any) -> None:
         from . import mujoco as smj
 
+        if "mcap" in options:
+            raise ValueError("a study runs many trials: log one run with slit2fnn.mujoco.track(..., mcap=...)")
         self.model, self.reference, self.controller, self.options = model, reference, controller, dict(options)
         m = smj.load_model(model)
         self.defaults = smj.default_settings(
@@ -117,17 +119,11 @@ class Mujoco:
     def describe(self) -> Dict[str, Any]:
         """What a study of this target is: the model (its path, or a digest
         of its MJCF text), the reference, the controller and the options."""
-        if isinstance(self.model, os.PathLike) or (
-            isinstance(self.model, str) and not self.model.lstrip().startswith("<")
-        ):
-            model = os.fspath(self.model)
-        elif isinstance(self.model, str):
-            model = "mjcf sha256 " + hashlib.sha256(self.model.encode()).hexdigest()
-        else:
-            model = "<MjModel>"
+        from . import mujoco as smj
+
         return {
             "target": "mujoco",
-            "model": model,
+            "model": smj.model_source(self.model)[0],
             "reference": _fingerprint(self.reference),
             "controller": self.controller,
             "options": {k: v for k, v in self.options.items() if k != "initial"},
