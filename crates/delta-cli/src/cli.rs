@@ -95,3 +95,80 @@ pub enum Command {
     #[command(verbatim_doc_comment)]
     Inspect(inspect::InspectArgs),
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every command's help, short and long, depth first.
+    fn helps(cmd: &mut clap::Command, path: &str, out: &mut Vec<(String, String)>) {
+        out.push((path.to_string(), cmd.render_help().to_string()));
+        out.push((path.to_string(), cmd.render_long_help().to_string()));
+        for sub in cmd.get_subcommands_mut() {
+            let p = format!("{path} {}", sub.get_name());
+            helps(sub, &p, out);
+        }
+    }
+
+    /// No `--help` shows rustdoc's link markup (``[`Drive`]``,
+    /// `](crate::...)`): the help texts come from doc comments, whose
+    /// links read as noise in a terminal.
+    #[test]
+    fn no_help_shows_rustdoc_markup() {
+        let mut all = Vec::new();
+        helps(&mut Cli::command(), "delta-cli", &mut all);
+        assert!(all.len() > 16, "every subcommand's help is read");
+        for (path, text) in &all {
+            for (k, _) in text.match_indices("[`") {
+                let rest = &text[k..];
+                let end = rest.find('\n').unwrap_or(rest.len());
+                assert!(
+                    !rest[..end].contains("`]"),
+                    "`{path} --help` shows rustdoc markup: {}",
+                    &rest[..end]
+                );
+            }
+            assert!(
+                !text.contains("](crate::"),
+                "`{path} --help`: a rustdoc link"
+            );
+            assert!(
+                !text.contains("](super::"),
+                "`{path} --help`: a rustdoc link"
+            );
+        }
+    }
+
+    /// `--drive` offers the drive controllers only: not the learning
+    /// controllers, nor `none`, which run beside a drive, not as one.
+    #[test]
+    fn drive_offers_only_drive_controllers() {
+        let cmd = Cli::command();
+        let mut seen = 0;
+        for sub in cmd.get_subcommands() {
+            let Some(arg) = sub.get_arguments().find(|a| a.get_id() == "drive") else {
+                continue;
+            };
+            seen += 1;
+            let values: Vec<String> = arg
+                .get_possible_values()
+                .iter()
+                .map(|v| v.get_name().to_string())
+                .collect();
+            assert!(
+                values.len() >= 2,
+                "{} --drive lists its values",
+                sub.get_name()
+            );
+            for not in ["slit2fnn", "t1fnn", "none"] {
+                assert!(
+                    !values.iter().any(|v| v == not),
+                    "{} --drive offers {not}: {values:?}",
+                    sub.get_name()
+                );
+            }
+        }
+        assert!(seen >= 1, "a subcommand takes --drive");
+    }
+}
