@@ -369,6 +369,38 @@ fn bad_actuator_and_drive_values_name_their_field() {
         (
             with_actuator(
                 Actuator {
+                    velocity_filter_s: Some(1e-3),
+                    ..Actuator::default()
+                },
+                Preset::Sim1,
+            ),
+            "velocity_filter_s` = 0.001 is outside (0, 1] s with encoder_counts set",
+        ),
+        (
+            with_actuator(
+                Actuator {
+                    encoder_counts: Some(1 << 14),
+                    velocity_filter_s: Some(0.0),
+                    ..Actuator::default()
+                },
+                Preset::Sim1,
+            ),
+            "velocity_filter_s",
+        ),
+        (
+            with_actuator(
+                Actuator {
+                    encoder_counts: Some(1 << 14),
+                    velocity_filter_s: Some(f64::INFINITY),
+                    ..Actuator::default()
+                },
+                Preset::Sim1,
+            ),
+            "velocity_filter_s",
+        ),
+        (
+            with_actuator(
+                Actuator {
                     delay_periods: 1001,
                     ..Actuator::default()
                 },
@@ -410,6 +442,53 @@ fn bad_actuator_and_drive_values_name_their_field() {
     for (spec, field) in cases {
         let e = spec.validate().unwrap_err().to_string();
         assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+/// The docs' realistic PID drive (docs/RETROFIT.md: 4 kHz, 14 bits, K_D 5,
+/// a 7 N·m limit, a 2000 N·m/s slew): the raw difference of counts makes
+/// its command chatter to several times the limit; the velocity filter
+/// (1 ms) brings the peak command down and the tracking error with it.
+#[test]
+fn the_velocity_filter_calms_a_realistic_pid_drive() {
+    let spec = |filter: Option<f64>| RunSpec {
+        drive: Some(Drive {
+            controller: ControllerSpec::Pid(delta_dyn::control::PidGains {
+                kp: 80.0,
+                kd: 5.0,
+                ki: 50.0,
+                ..delta_dyn::control::PidGains::default()
+            }),
+            ticks: 4,
+        }),
+        controller: ControllerKind::None.default_spec(),
+        ..with_actuator(
+            Actuator {
+                torque_limit_nm: Some(7.0),
+                slew_nm_per_s: Some(2000.0),
+                encoder_counts: Some(1 << 14),
+                velocity_filter_s: filter,
+                delay_periods: 1,
+                ..Actuator::default()
+            },
+            Preset::Sim3,
+        )
+    };
+    let (raw, _) = run(spec(None));
+    let (filtered, _) = run(spec(Some(1e-3)));
+    let (a, b) = (raw.actuator.unwrap(), filtered.actuator.unwrap());
+    for j in 1..3 {
+        assert!(
+            b.peak_command_nm[j] < 0.7 * a.peak_command_nm[j],
+            "joint {j}: peak {} against {}",
+            b.peak_command_nm[j],
+            a.peak_command_nm[j]
+        );
+        let (f, r) = (
+            filtered.metrics.rmse.joint_rad[j],
+            raw.metrics.rmse.joint_rad[j],
+        );
+        assert!(f < 0.8 * r, "joint {j}: RMSE {f} against {r}");
     }
 }
 

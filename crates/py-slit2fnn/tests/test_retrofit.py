@@ -39,6 +39,19 @@ def test_the_drive_alone_is_pd_and_dicts_are_accepted():
     assert pid["rmse_joint_rad"] != pd["rmse_joint_rad"]
 
 
+def test_the_velocity_filter_keyword_reaches_the_drive():
+    kw = dict(preset="sim3", controller="none", drive="pid", drive_ticks=4, encoder_counts=16384)
+    raw = slit2fnn.simulate(**kw)
+    filtered = slit2fnn.simulate(velocity_filter=1e-3, **kw)
+    assert filtered["spec"]["actuator"]["velocity_filter_s"] == 1e-3
+    assert "velocity_filter_s" not in raw["spec"]["actuator"]
+    # The filtered drive's command is calmer: its peak on joints 2 and 3.
+    peak_raw, peak = raw["actuator"]["peak_command_nm"], filtered["actuator"]["peak_command_nm"]
+    assert peak[1] < peak_raw[1] and peak[2] < peak_raw[2]
+    again = slit2fnn.simulate(spec=filtered["spec"])
+    assert again["rmse_joint_rad"] == filtered["rmse_joint_rad"]
+
+
 @pytest.mark.parametrize(
     "kw, words",
     [
@@ -50,6 +63,9 @@ def test_the_drive_alone_is_pd_and_dicts_are_accepted():
         ({"drive": "pd", "drive_ticks": 0}, "drive ticks"),
         ({"drive": "pd", "drive_kp": -3.0}, "kp"),
         ({"actuator": {"torque_limit": 3.0}}, "torque_limit"),
+        ({"velocity_filter": 1e-3}, r"velocity_filter_s` = 0.001 is outside \(0, 1\] s with encoder_counts set"),
+        ({"velocity_filter": 0.0, "encoder_counts": 16384}, "velocity_filter_s"),
+        ({"velocity_filter": 2.0, "encoder_counts": 16384}, r"\(0, 1\] s"),
     ],
 )
 def test_bad_actuator_and_drive_values_are_value_errors_naming_them(kw, words):

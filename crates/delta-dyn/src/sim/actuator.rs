@@ -1,6 +1,7 @@
 //! The actuator around the plant: what a real servo does to the commanded
 //! torque (saturation, slew-rate limit, computation delay) and to the
-//! measured angle (encoder quantization, velocity by finite differences)
+//! measured angle (encoder quantization, velocity by finite differences,
+//! optionally low-pass filtered)
 //! (`docs/RETROFIT.md`).
 
 use crate::error::{Error, check};
@@ -34,6 +35,17 @@ pub struct Actuator {
     /// before quantization). Default none (exact angles). Range: 2 to
     /// 2³⁰.
     pub encoder_counts: Option<u32>,
+    /// The time constant of the first-order low-pass through which the
+    /// drive filters its encoder's rate, s, at the drive's own rate `h`
+    /// (backward Euler: `qd ← qd + h / (τ + h) · (raw − qd)`, `raw` the
+    /// difference of two counts over `h`). One count's step in the raw
+    /// rate, `2π / counts / h`, then moves the filtered rate by
+    /// `2π / counts / (τ + h)` at most: with 14 bits at 4 kHz and τ = 1 ms,
+    /// 0.31 rad/s against 1.53 (`docs/RETROFIT.md`). Needs
+    /// [`encoder_counts`](Self::encoder_counts). Default none (the raw
+    /// difference). Range: (0, 1] s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_filter_s: Option<f64>,
     /// Computation delay, whole control periods: the controller's command
     /// of step `k` is applied during period `k + delay_periods` (zero
     /// torque from the controller before its first command arrives). With
@@ -52,6 +64,7 @@ impl Default for Actuator {
             torque_limit_nm: None,
             slew_nm_per_s: None,
             encoder_counts: None,
+            velocity_filter_s: None,
             delay_periods: 0,
             report_saturation: true,
         }
@@ -64,6 +77,9 @@ impl Actuator {
     pub const MAX_ENCODER_COUNTS: u32 = 1 << 30;
     /// Largest [`delay_periods`](Self::delay_periods).
     pub const MAX_DELAY_PERIODS: u32 = 1000;
+    /// Largest [`velocity_filter_s`](Self::velocity_filter_s), s: a slower
+    /// filter lags the rate by more than the loops it feeds can bear.
+    pub const MAX_VELOCITY_FILTER_S: f64 = 1.0;
 
     /// Checks every field.
     pub fn validate(&self) -> Result<(), Error> {
@@ -80,6 +96,21 @@ impl Actuator {
                 (2..=Self::MAX_ENCODER_COUNTS).contains(&c),
                 "2 to 1073741824 counts per revolution",
             )?;
+        }
+        if let Some(tau) = self.velocity_filter_s {
+            check(
+                "actuator velocity_filter_s",
+                tau,
+                tau > 0.0 && tau <= Self::MAX_VELOCITY_FILTER_S,
+                "(0, 1] s",
+            )?;
+            if self.encoder_counts.is_none() {
+                return Err(Error::InvalidParam {
+                    field: "actuator velocity_filter_s",
+                    value: tau,
+                    allowed: "(0, 1] s with encoder_counts set (it filters the encoder's rate)",
+                });
+            }
         }
         check(
             "actuator delay_periods",
@@ -121,6 +152,8 @@ pub(crate) struct ActuatorState {
     delay: VecDeque<Vector3<f64>>,
     applied: Vector3<f64>,
     last_q: Option<Vector3<f64>>,
+    /// The filtered rate (with a velocity filter).
+    rate: Vector3<f64>,
     /// Joints limited during the current control period.
     limited_now: [bool; 3],
     /// Joints limited during the previous control period (what the drive
@@ -137,6 +170,7 @@ impl ActuatorState {
             delay: std::iter::repeat_n(Vector3::zeros(), cfg.delay_periods as usize).collect(),
             applied: Vector3::zeros(),
             last_q: None,
+            rate: Vector3::zeros(),
             limited_now: [false; 3],
             limited_prev: [false; 3],
             stats: ActuatorStats::default(),
@@ -157,8 +191,15 @@ impl ActuatorState {
         let qm = q.map(|v| (v / res).round() * res);
         // At the first measurement the robot is at rest: no difference
         // yet, the drive reports 0.
-        let qdm = self.last_q.map_or(Vector3::zeros(), |prev| (qm - prev) / h);
+        let raw = self.last_q.map_or(Vector3::zeros(), |prev| (qm - prev) / h);
         self.last_q = Some(qm);
+        let qdm = match self.cfg.velocity_filter_s {
+            Some(tau) => {
+                self.rate += (raw - self.rate) * (h / (tau + h));
+                self.rate
+            }
+            None => raw,
+        };
         (qm, qdm)
     }
 
@@ -213,6 +254,74 @@ impl ActuatorState {
             self.limited_prev
         } else {
             [false; 3]
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The velocity filter's chatter bound: for an angle that moves by at
+    /// most one count a drive tick, the filtered rate moves by at most
+    /// `2 · res / (τ + h)` a tick (the raw rate by up to `2 · res / h`), so
+    /// `K_D` times it is the drive's torque chatter; and on a ramp the
+    /// filtered rate is the ramp's rate on average.
+    #[test]
+    fn the_velocity_filter_bounds_the_chatter_of_one_count() {
+        let (counts, h) = (1u32 << 14, 1.0 / 4000.0);
+        let res = 2.0 * core::f64::consts::PI / f64::from(counts);
+        for tau in [2.5e-4, 1e-3, 5e-3] {
+            let cfg = Actuator {
+                encoder_counts: Some(counts),
+                velocity_filter_s: Some(tau),
+                ..Actuator::default()
+            };
+            cfg.validate().unwrap();
+            let mut filtered = ActuatorState::new(cfg);
+            let mut raw = ActuatorState::new(Actuator {
+                velocity_filter_s: None,
+                ..cfg
+            });
+            // At rest on a count boundary, dithered by noise of a fraction
+            // of a count: the worst case, counts flipping back and forth.
+            let mut rng = crate::sim::Gaussian::new(0x9e37_79b9_7f4a_7c15);
+            let (mut last_f, mut last_r) = (Vector3::zeros(), Vector3::zeros());
+            let (mut worst_f, mut worst_r) = (0.0f64, 0.0f64);
+            for k in 0..20_000 {
+                let q = Vector3::repeat(0.5 * res + 0.8 * res * (rng.uniform() - 0.5));
+                let (_, qd_f) = filtered.measure(q, Vector3::zeros(), h);
+                let (_, qd_r) = raw.measure(q, Vector3::zeros(), h);
+                if k > 0 {
+                    worst_f = worst_f.max((qd_f - last_f).amax());
+                    worst_r = worst_r.max((qd_r - last_r).amax());
+                }
+                last_f = qd_f;
+                last_r = qd_r;
+            }
+            let bound = 2.0 * res / (tau + h);
+            assert!(
+                worst_f <= bound * (1.0 + 1e-9),
+                "τ {tau}: {worst_f} > {bound}"
+            );
+            // The raw difference reaches its own bound; the filter divides
+            // it by (τ + h) / h.
+            assert!(worst_r > 0.99 * 2.0 * res / h, "raw {worst_r}");
+            assert!(worst_f < worst_r * h / (tau + h) * 1.0001);
+            // A ramp of 0.3 rad/s: the filtered rate's mean over the last
+            // second is the ramp's rate.
+            let mut ramp = ActuatorState::new(cfg);
+            let (mut sum, mut n) = (0.0, 0);
+            for k in 0..8000 {
+                let t = k as f64 * h;
+                let (_, qd) = ramp.measure(Vector3::repeat(0.3 * t), Vector3::zeros(), h);
+                if k >= 4000 {
+                    sum += qd.x;
+                    n += 1;
+                }
+            }
+            let mean = sum / f64::from(n);
+            assert!((mean - 0.3).abs() < 0.003, "τ {tau}: mean rate {mean}");
         }
     }
 }

@@ -44,7 +44,7 @@ fn default_gain(g: Gain) -> Option<String> {
 }
 
 /// Every option of a run, in the order they are applied.
-pub static OPTIONS: [RunOption; 37] = [
+pub static OPTIONS: [RunOption; 38] = [
     // Where the description starts: at most one.
     RunOption {
         name: "preset",
@@ -531,6 +531,23 @@ pub static OPTIONS: [RunOption; 37] = [
         sets: &["actuator encoder_counts"],
         apply: |a, v| {
             a.actuator().encoder_counts = Some(v.count("encoder_counts")?);
+            Ok(())
+        },
+        ..OPTION
+    },
+    RunOption {
+        name: "velocity_filter",
+        flag: Some("--velocity-filter"),
+        keyword: Some("velocity_filter"),
+        field: "actuator.velocity_filter_s",
+        kind: Kind::Time,
+        unit: "s",
+        help: "Time constant of the drive's first-order low-pass on the encoder's rate, e.g. 1ms ((0, 1] s; needs --encoder-counts)",
+        heading: RETROFIT,
+        scenario: true,
+        sets: &["actuator velocity_filter_s"],
+        apply: |a, v| {
+            a.actuator().velocity_filter_s = Some(v.number("velocity_filter")?);
             Ok(())
         },
         ..OPTION

@@ -135,6 +135,8 @@ class RunOptions(TypedDict, total=False):
     slew: Optional[float]
     #: Encoder counts per revolution (2 to 2^30): quantized angles, rates by finite differences [counts/rev]
     encoder_counts: Optional[int]
+    #: Time constant of the drive's first-order low-pass on the encoder's rate, e.g. 1ms ((0, 1] s; needs --encoder-counts) [s]
+    velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
@@ -206,6 +208,8 @@ class PresetOptions(TypedDict, total=False):
     slew: Optional[float]
     #: Encoder counts per revolution (2 to 2^30): quantized angles, rates by finite differences [counts/rev]
     encoder_counts: Optional[int]
+    #: Time constant of the drive's first-order low-pass on the encoder's rate, e.g. 1ms ((0, 1] s; needs --encoder-counts) [s]
+    velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
@@ -269,6 +273,8 @@ class SweepOptions(TypedDict, total=False):
     slew: Optional[float]
     #: Encoder counts per revolution (2 to 2^30): quantized angles, rates by finite differences [counts/rev]
     encoder_counts: Optional[int]
+    #: Time constant of the drive's first-order low-pass on the encoder's rate, e.g. 1ms ((0, 1] s; needs --encoder-counts) [s]
+    velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
