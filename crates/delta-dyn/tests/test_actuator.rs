@@ -162,6 +162,109 @@ fn the_delay_shifts_the_applied_torque_by_exactly_its_periods() {
     assert!(late.metrics.rmse.joint_rad[0] > ideal.metrics.rmse.joint_rad[0]);
 }
 
+/// The measurement latency: the controller sees the plant's state of
+/// exactly that many periods before (the first state until then); the
+/// command latency: the applied torque is the command of that many
+/// periods before (zero until then).
+#[test]
+fn the_latencies_shift_the_measurement_and_the_command_by_their_periods() {
+    for m in [1usize, 3] {
+        let spec = with_actuator(
+            Actuator {
+                measurement_delay_periods: m as u32,
+                ..Actuator::default()
+            },
+            Preset::Sim1,
+        );
+        let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
+        let mut rec = Recorder::new();
+        spec.validate()
+            .unwrap()
+            .run_with(&mut spy, None, &mut rec, &Cancel::new())
+            .unwrap();
+        for (n, (q, qd)) in spy.seen.iter().enumerate() {
+            let s = &rec.samples[n.saturating_sub(m)];
+            assert_eq!((*q, *qd), (s.q, s.qd), "measurement latency {m}, step {n}");
+        }
+        // The applied torque is the command of the step (no command latency).
+        for (n, s) in rec.samples.iter().enumerate() {
+            assert_eq!(s.tau, spy.commands[n]);
+        }
+    }
+    for c in [1usize, 2] {
+        let spec = with_actuator(
+            Actuator {
+                command_delay_periods: c as u32,
+                ..Actuator::default()
+            },
+            Preset::Sim1,
+        );
+        let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
+        let mut rec = Recorder::new();
+        spec.validate()
+            .unwrap()
+            .run_with(&mut spy, None, &mut rec, &Cancel::new())
+            .unwrap();
+        for (n, s) in rec.samples.iter().enumerate() {
+            let want = if n < c {
+                Vector3::zeros()
+            } else {
+                spy.commands[n - c]
+            };
+            assert_eq!(s.tau, want, "command latency {c}, step {n}");
+            // The measurement is the plant's own state.
+            assert_eq!(spy.seen[n], (s.q, s.qd));
+        }
+    }
+}
+
+/// The latencies act on the drive's own loop, not only on the network's
+/// torque (as `delay_periods` does): a drive alone tracks differently with
+/// either; `delay_periods` leaves it as it was.
+#[test]
+fn the_latencies_reach_a_drive_alone() {
+    let alone = |a: Actuator| {
+        run(RunSpec {
+            drive: Some(Drive {
+                ticks: 4,
+                ..Drive::default()
+            }),
+            controller: ControllerKind::None.default_spec(),
+            ..with_actuator(a, Preset::Sim3)
+        })
+        .0
+        .metrics
+        .rmse
+        .joint_rad
+    };
+    let base = alone(Actuator::default());
+    let network_delay = alone(Actuator {
+        delay_periods: 1,
+        ..Actuator::default()
+    });
+    assert_eq!(
+        network_delay, base,
+        "delay_periods delays only the controller beside the drive"
+    );
+    for a in [
+        Actuator {
+            measurement_delay_periods: 1,
+            ..Actuator::default()
+        },
+        Actuator {
+            command_delay_periods: 1,
+            ..Actuator::default()
+        },
+    ] {
+        let late = alone(a);
+        for j in 0..3 {
+            // With the paper's PD gains one period moves the RMSE by under
+            // 0.1 % (docs/RETROFIT.md): a change, not a large one.
+            assert_ne!(late[j], base[j], "{a:?}: joint {j}");
+        }
+    }
+}
+
 #[test]
 fn saturation_and_slew_bound_the_applied_torque() {
     let (limit, slew) = (6.0, 500.0);
@@ -397,6 +500,26 @@ fn bad_actuator_and_drive_values_name_their_field() {
                 Preset::Sim1,
             ),
             "velocity_filter_s",
+        ),
+        (
+            with_actuator(
+                Actuator {
+                    measurement_delay_periods: 1001,
+                    ..Actuator::default()
+                },
+                Preset::Sim1,
+            ),
+            "measurement_delay_periods",
+        ),
+        (
+            with_actuator(
+                Actuator {
+                    command_delay_periods: 5000,
+                    ..Actuator::default()
+                },
+                Preset::Sim1,
+            ),
+            "command_delay_periods",
         ),
         (
             with_actuator(

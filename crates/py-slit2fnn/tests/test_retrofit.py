@@ -52,6 +52,17 @@ def test_the_velocity_filter_keyword_reaches_the_drive():
     assert again["rmse_joint_rad"] == filtered["rmse_joint_rad"]
 
 
+def test_the_latency_keywords_reach_the_drive_and_the_controller():
+    kw = dict(preset="sim1", duration=1.0, controller="none", drive="pd")
+    base = slit2fnn.simulate(**kw)
+    for key, field in (("measurement_delay", "measurement_delay_periods"), ("command_delay", "command_delay_periods")):
+        late = slit2fnn.simulate(**{key: 2}, **kw)
+        assert late["spec"]["actuator"][field] == 2
+        assert late["rmse_joint_rad"] != base["rmse_joint_rad"]
+    # The network's own delay leaves a drive alone as it was.
+    assert slit2fnn.simulate(delay=2, **kw)["rmse_joint_rad"] == base["rmse_joint_rad"]
+
+
 @pytest.mark.parametrize(
     "kw, words",
     [
@@ -63,6 +74,8 @@ def test_the_velocity_filter_keyword_reaches_the_drive():
         ({"drive": "pd", "drive_ticks": 0}, "drive ticks"),
         ({"drive": "pd", "drive_kp": -3.0}, "kp"),
         ({"actuator": {"torque_limit": 3.0}}, "torque_limit"),
+        ({"measurement_delay": 1001}, "measurement_delay_periods"),
+        ({"command_delay": -1}, "command_delay"),
         ({"velocity_filter": 1e-3}, r"velocity_filter_s` = 0.001 is outside \(0, 1\] s with encoder_counts set"),
         ({"velocity_filter": 0.0, "encoder_counts": 16384}, "velocity_filter_s"),
         ({"velocity_filter": 2.0, "encoder_counts": 16384}, r"\(0, 1\] s"),

@@ -52,6 +52,21 @@ pub struct Actuator {
     /// a [`Drive`](crate::sim::Drive), it delays the run controller's torque, not the drive's
     /// own loop. Default 0. Range: 0 to 1000.
     pub delay_periods: u32,
+    /// Measurement latency, whole control periods: what the sensors read
+    /// (noise and encoder included) reaches the drive and the controller
+    /// this many periods later (`periods × ticks` drive ticks); until the
+    /// first reading arrives they see the first one (the robot at rest at
+    /// its start). Default 0. Range: 0 to 1000.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub measurement_delay_periods: u32,
+    /// Command latency, whole control periods: the torque the drive and
+    /// the controller send together reaches the power stage (where the
+    /// torque limit and the slew act) this many periods later (`periods ×
+    /// ticks` drive ticks); zero torque before the first arrives. Unlike
+    /// [`delay_periods`](Self::delay_periods) it delays the drive's own
+    /// loop too. Default 0. Range: 0 to 1000.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub command_delay_periods: u32,
     /// Whether the drive tells the controller that it limited the torque
     /// (a status bit, one period late): SLIT2FNN and T1FNN then freeze
     /// their learning for that step (anti-windup). Default true.
@@ -66,6 +81,8 @@ impl Default for Actuator {
             encoder_counts: None,
             velocity_filter_s: None,
             delay_periods: 0,
+            measurement_delay_periods: 0,
+            command_delay_periods: 0,
             report_saturation: true,
         }
     }
@@ -112,12 +129,22 @@ impl Actuator {
                 });
             }
         }
-        check(
-            "actuator delay_periods",
-            f64::from(self.delay_periods),
-            self.delay_periods <= Self::MAX_DELAY_PERIODS,
-            "0 to 1000 periods",
-        )
+        for (field, v) in [
+            ("actuator delay_periods", self.delay_periods),
+            (
+                "actuator measurement_delay_periods",
+                self.measurement_delay_periods,
+            ),
+            ("actuator command_delay_periods", self.command_delay_periods),
+        ] {
+            check(
+                field,
+                f64::from(v),
+                v <= Self::MAX_DELAY_PERIODS,
+                "0 to 1000 periods",
+            )?;
+        }
+        Ok(())
     }
 
     /// The angle between two encoder counts, rad.
@@ -125,6 +152,11 @@ impl Actuator {
         self.encoder_counts
             .map(|c| 2.0 * core::f64::consts::PI / f64::from(c))
     }
+}
+
+/// Whether a latency is zero (then not written into a description).
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 /// How often the actuator limited each joint's torque during a run, and
@@ -154,6 +186,14 @@ pub(crate) struct ActuatorState {
     last_q: Option<Vector3<f64>>,
     /// The filtered rate (with a velocity filter).
     rate: Vector3<f64>,
+    /// Readings on their way to the drive and the controller (the
+    /// measurement latency's line, one a drive tick).
+    readings: VecDeque<(Vector3<f64>, Vector3<f64>)>,
+    /// Drive ticks of measurement latency.
+    reading_ticks: usize,
+    /// Torques on their way to the power stage (the command latency's
+    /// line, one a drive tick).
+    sent: VecDeque<Vector3<f64>>,
     /// Joints limited during the current control period.
     limited_now: [bool; 3],
     /// Joints limited during the previous control period (what the drive
@@ -163,8 +203,14 @@ pub(crate) struct ActuatorState {
 }
 
 impl ActuatorState {
-    pub(crate) fn new(cfg: Actuator) -> Self {
+    /// The actuator of a plant whose drive runs `ticks` periods a control
+    /// period (1 without a drive).
+    pub(crate) fn new(cfg: Actuator, ticks: u32) -> Self {
+        let line = |periods: u32| periods as usize * ticks.max(1) as usize;
         Self {
+            readings: VecDeque::with_capacity(line(cfg.measurement_delay_periods) + 1),
+            reading_ticks: line(cfg.measurement_delay_periods),
+            sent: std::iter::repeat_n(Vector3::zeros(), line(cfg.command_delay_periods)).collect(),
             cfg,
             resolution: cfg.encoder_resolution_rad(),
             delay: std::iter::repeat_n(Vector3::zeros(), cfg.delay_periods as usize).collect(),
@@ -177,14 +223,43 @@ impl ActuatorState {
         }
     }
 
-    /// What the encoder reports for the (noisy) angle `q` and rate `qd`,
-    /// `h` seconds after the previous measurement.
+    /// What the drive and the controller see, at a drive tick, of the
+    /// (noisy) angle `q` and rate `qd` read now, `h` seconds after the
+    /// previous reading: the encoder's reading, as old as the measurement
+    /// latency.
     pub(crate) fn measure(
         &mut self,
         q: Vector3<f64>,
         qd: Vector3<f64>,
         h: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
+        let now = self.read(q, qd, h);
+        if self.reading_ticks == 0 {
+            return now;
+        }
+        if self.readings.is_empty() {
+            // Before the first reading arrives: the first one (the robot
+            // at rest at its start).
+            self.readings
+                .extend(std::iter::repeat_n(now, self.reading_ticks));
+        }
+        self.readings.push_back(now);
+        self.readings.pop_front().unwrap_or(now)
+    }
+
+    /// The torque `want` sent now, in; the one reaching the power stage
+    /// now, out (as old as the command latency).
+    pub(crate) fn transport(&mut self, want: Vector3<f64>) -> Vector3<f64> {
+        if self.sent.is_empty() {
+            return want;
+        }
+        self.sent.push_back(want);
+        self.sent.pop_front().unwrap_or(want)
+    }
+
+    /// The encoder's reading of `q` and `qd` (quantized, the rate from
+    /// counts, filtered when asked).
+    fn read(&mut self, q: Vector3<f64>, qd: Vector3<f64>, h: f64) -> (Vector3<f64>, Vector3<f64>) {
         let Some(res) = self.resolution else {
             return (q, qd);
         };
@@ -278,11 +353,14 @@ mod tests {
                 ..Actuator::default()
             };
             cfg.validate().unwrap();
-            let mut filtered = ActuatorState::new(cfg);
-            let mut raw = ActuatorState::new(Actuator {
-                velocity_filter_s: None,
-                ..cfg
-            });
+            let mut filtered = ActuatorState::new(cfg, 1);
+            let mut raw = ActuatorState::new(
+                Actuator {
+                    velocity_filter_s: None,
+                    ..cfg
+                },
+                1,
+            );
             // At rest on a count boundary, dithered by noise of a fraction
             // of a count: the worst case, counts flipping back and forth.
             let mut rng = crate::sim::Gaussian::new(0x9e37_79b9_7f4a_7c15);
@@ -310,7 +388,7 @@ mod tests {
             assert!(worst_f < worst_r * h / (tau + h) * 1.0001);
             // A ramp of 0.3 rad/s: the filtered rate's mean over the last
             // second is the ramp's rate.
-            let mut ramp = ActuatorState::new(cfg);
+            let mut ramp = ActuatorState::new(cfg, 1);
             let (mut sum, mut n) = (0.0, 0);
             for k in 0..8000 {
                 let t = k as f64 * h;

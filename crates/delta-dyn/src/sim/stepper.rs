@@ -96,7 +96,9 @@ impl<'a> Stepper<'a> {
             payload: spec.payload_kg,
             reference: run.reference(0, 0.0)?,
             measured: (q0, Vector3::zeros()),
-            actuator: spec.actuator.map(ActuatorState::new),
+            actuator: spec
+                .actuator
+                .map(|a| ActuatorState::new(a, spec.drive.map_or(1, |d| d.ticks))),
             drive: match &spec.drive {
                 Some(d) => Some((d.controller.build(&spec.robot)?, d.ticks)),
                 None => None,
@@ -243,8 +245,9 @@ impl<'a> Stepper<'a> {
     }
 
     /// The torque on the plant during the drive tick at `tj` (of `h` s):
-    /// the drive's command `tau_fb` plus the controller's `command`,
-    /// through the actuator's limits, plus the disturbances.
+    /// the drive's command `tau_fb` plus the controller's `command`, as
+    /// old as the command latency, through the actuator's limits, plus the
+    /// disturbances.
     fn applied_torque(
         &mut self,
         tau_fb: Option<Vector3<f64>>,
@@ -257,7 +260,10 @@ impl<'a> Stepper<'a> {
             None => command,
         };
         let applied = match self.actuator.as_mut() {
-            Some(a) => a.limit(want, tj, h),
+            Some(a) => {
+                let arrived = a.transport(want);
+                a.limit(arrived, tj, h)
+            }
             None => want,
         };
         let tau = applied + self.run.disturbance_at(tj);

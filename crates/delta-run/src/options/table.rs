@@ -44,7 +44,7 @@ fn default_gain(g: Gain) -> Option<String> {
 }
 
 /// Every option of a run, in the order they are applied.
-pub static OPTIONS: [RunOption; 38] = [
+pub static OPTIONS: [RunOption; 40] = [
     // Where the description starts: at most one.
     RunOption {
         name: "preset",
@@ -566,6 +566,42 @@ pub static OPTIONS: [RunOption; 38] = [
         sets: &["actuator delay_periods"],
         apply: |a, v| {
             a.actuator().delay_periods = v.count("delay")?;
+            Ok(())
+        },
+        ..OPTION
+    },
+    RunOption {
+        name: "measurement_delay",
+        flag: Some("--measurement-delay"),
+        keyword: Some("measurement_delay"),
+        field: "actuator.measurement_delay_periods",
+        kind: Kind::Count,
+        unit: "control periods",
+        help: "Measurement latency, whole control periods (0 to 1000): the drive and the controller see the sensors' reading this late",
+        value_name: Some("PERIODS"),
+        heading: RETROFIT,
+        scenario: true,
+        sets: &["actuator measurement_delay_periods"],
+        apply: |a, v| {
+            a.actuator().measurement_delay_periods = v.count("measurement_delay")?;
+            Ok(())
+        },
+        ..OPTION
+    },
+    RunOption {
+        name: "command_delay",
+        flag: Some("--command-delay"),
+        keyword: Some("command_delay"),
+        field: "actuator.command_delay_periods",
+        kind: Kind::Count,
+        unit: "control periods",
+        help: "Command latency, whole control periods (0 to 1000): the drive's and the controller's torque reach the power stage this late",
+        value_name: Some("PERIODS"),
+        heading: RETROFIT,
+        scenario: true,
+        sets: &["actuator command_delay_periods"],
+        apply: |a, v| {
+            a.actuator().command_delay_periods = v.count("command_delay")?;
             Ok(())
         },
         ..OPTION

@@ -139,6 +139,10 @@ class RunOptions(TypedDict, total=False):
     velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
+    #: Measurement latency, whole control periods (0 to 1000): the drive and the controller see the sensors' reading this late [control periods]
+    measurement_delay: Optional[int]
+    #: Command latency, whole control periods (0 to 1000): the drive's and the controller's torque reach the power stage this late [control periods]
+    command_delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
     report_saturation: Optional[bool]
     #: An existing drive's controller beside the run's controller, which then learns from the drive's command; `--controller none` runs the drive alone
@@ -212,6 +216,10 @@ class PresetOptions(TypedDict, total=False):
     velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
+    #: Measurement latency, whole control periods (0 to 1000): the drive and the controller see the sensors' reading this late [control periods]
+    measurement_delay: Optional[int]
+    #: Command latency, whole control periods (0 to 1000): the drive's and the controller's torque reach the power stage this late [control periods]
+    command_delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
     report_saturation: Optional[bool]
     #: An existing drive's controller beside the run's controller, which then learns from the drive's command; `--controller none` runs the drive alone
@@ -277,6 +285,10 @@ class SweepOptions(TypedDict, total=False):
     velocity_filter: Optional[float]
     #: Computation delay of the controller's torque, whole control periods (0 to 1000) [control periods]
     delay: Optional[int]
+    #: Measurement latency, whole control periods (0 to 1000): the drive and the controller see the sensors' reading this late [control periods]
+    measurement_delay: Optional[int]
+    #: Command latency, whole control periods (0 to 1000): the drive's and the controller's torque reach the power stage this late [control periods]
+    command_delay: Optional[int]
     #: Whether the drive tells the controller when it saturates (learning anti-windup; on by default; the flag turns it off)
     report_saturation: Optional[bool]
     #: An existing drive's controller beside the run's controller, which then learns from the drive's command; `--controller none` runs the drive alone
