@@ -53,6 +53,18 @@ fn run(spec: RunSpec) -> (Report, Vec<Sample>) {
     (r, rec.samples)
 }
 
+/// `spec` run by the paper's PD behind a [`Spy`]: what it saw and
+/// commanded, and the run's samples.
+fn run_spied(spec: RunSpec) -> (Spy<Pd>, Recorder) {
+    let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
+    let mut rec = Recorder::new();
+    spec.validate()
+        .unwrap()
+        .run_with(&mut spy, None, &mut rec, &Cancel::new())
+        .unwrap();
+    (spy, rec)
+}
+
 fn with_actuator(a: Actuator, preset: Preset) -> RunSpec {
     RunSpec {
         actuator: Some(a),
@@ -134,12 +146,7 @@ fn the_delay_shifts_the_applied_torque_by_exactly_its_periods() {
             },
             Preset::Sim1,
         );
-        let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
-        let mut rec = Recorder::new();
-        spec.validate()
-            .unwrap()
-            .run_with(&mut spy, None, &mut rec, &Cancel::new())
-            .unwrap();
+        let (spy, rec) = run_spied(spec);
         for (n, s) in rec.samples.iter().enumerate() {
             let want = if n < k {
                 Vector3::zeros()
@@ -176,12 +183,7 @@ fn the_latencies_shift_the_measurement_and_the_command_by_their_periods() {
             },
             Preset::Sim1,
         );
-        let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
-        let mut rec = Recorder::new();
-        spec.validate()
-            .unwrap()
-            .run_with(&mut spy, None, &mut rec, &Cancel::new())
-            .unwrap();
+        let (spy, rec) = run_spied(spec);
         for (n, (q, qd)) in spy.seen.iter().enumerate() {
             let s = &rec.samples[n.saturating_sub(m)];
             assert_eq!((*q, *qd), (s.q, s.qd), "measurement latency {m}, step {n}");
@@ -199,12 +201,7 @@ fn the_latencies_shift_the_measurement_and_the_command_by_their_periods() {
             },
             Preset::Sim1,
         );
-        let mut spy = Spy::new(Pd::new(PdGains::default()).unwrap());
-        let mut rec = Recorder::new();
-        spec.validate()
-            .unwrap()
-            .run_with(&mut spy, None, &mut rec, &Cancel::new())
-            .unwrap();
+        let (spy, rec) = run_spied(spec);
         for (n, s) in rec.samples.iter().enumerate() {
             let want = if n < c {
                 Vector3::zeros()

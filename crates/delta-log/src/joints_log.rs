@@ -42,10 +42,9 @@
 
 use crate::compression::LogCompression;
 use crate::errors::mcap_err;
-use crate::messages::{Stamp, nanos, stamp};
-use crate::schemas::schema;
+use crate::messages::{Color, Event, Point, Pose, Primitive, Quaternion, Stamp, stamp};
 use crate::seek_buf::SeekBuf;
-use crate::writer::{fill_data_section_crc, mcap_writer};
+use crate::writer::{Channels, Mcap, fill_data_section_crc, mcap_writer};
 use delta_files::AtomicFile;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -398,43 +397,23 @@ enum Topic {
 
 /// The file's writer with its channels, message by message.
 struct Messages {
-    writer: mcap::Writer<SeekBuf<std::fs::File>>,
-    channels: [u16; JOINTS_TOPICS.len()],
-    counts: [u64; JOINTS_TOPICS.len()],
-    seq: u32,
+    writer: Mcap,
+    channels: Channels<{ JOINTS_TOPICS.len() }>,
+}
+
+/// The ROS 2 definition of a joints log's numeric `topic`, if it is one.
+fn definition(topic: &str) -> Option<String> {
+    let d = match topic {
+        "/joint_state" => JOINT_STATE_DEFINITION,
+        "/torque" => TORQUE_DEFINITION,
+        _ => return None,
+    };
+    Some(format!("{d}{}", crate::cdr::TIME))
 }
 
 impl Messages {
-    fn new(
-        mut writer: mcap::Writer<SeekBuf<std::fs::File>>,
-        options: &JointsLogOptions,
-    ) -> Result<Self, delta_dyn::Error> {
-        let mut channels = [0u16; JOINTS_TOPICS.len()];
-        for (k, (topic, name)) in JOINTS_TOPICS.into_iter().enumerate() {
-            let definition = match topic {
-                "/joint_state" => Some(JOINT_STATE_DEFINITION),
-                "/torque" => Some(TORQUE_DEFINITION),
-                _ => None,
-            };
-            let (schema_encoding, data, encoding) = match definition {
-                Some(d) => (
-                    "ros2msg",
-                    format!("{d}{}", crate::cdr::TIME).into_bytes(),
-                    "cdr",
-                ),
-                None => (
-                    "jsonschema",
-                    serde_json::to_vec(&schema(name)).map_err(mcap_err)?,
-                    "json",
-                ),
-            };
-            let id = writer
-                .add_schema(name, schema_encoding, &data)
-                .map_err(mcap_err)?;
-            channels[k] = writer
-                .add_channel(id, topic, encoding, &BTreeMap::new())
-                .map_err(mcap_err)?;
-        }
+    fn new(mut writer: Mcap, options: &JointsLogOptions) -> Result<Self, delta_dyn::Error> {
+        let channels = Channels::add(&mut writer, &JOINTS_TOPICS, definition)?;
         let mut metadata = options.metadata.clone();
         metadata.insert("joints".into(), options.joints.join(","));
         metadata.insert("version".into(), env!("CARGO_PKG_VERSION").into());
@@ -444,48 +423,31 @@ impl Messages {
                 metadata,
             })
             .map_err(mcap_err)?;
-        Ok(Self {
-            writer,
-            channels,
-            counts: [0; JOINTS_TOPICS.len()],
-            seq: 0,
-        })
+        Ok(Self { writer, channels })
     }
 
     fn put(&mut self, topic: Topic, t: f64, data: &[u8]) -> Result<(), delta_dyn::Error> {
-        let ns = nanos(t);
-        let header = mcap::records::MessageHeader {
-            channel_id: self.channels[topic as usize],
-            sequence: self.seq,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.seq = self.seq.wrapping_add(1);
-        self.writer
-            .write_to_known_channel(&header, data)
-            .map_err(mcap_err)?;
-        self.counts[topic as usize] += 1;
-        Ok(())
+        self.channels
+            .write(&mut self.writer, topic as usize, t, data)
     }
 
     fn record(&mut self, r: &JointsRecord<'_>, n: usize) -> Result<(), delta_dyn::Error> {
         for (k, &t) in r.t_s.iter().enumerate() {
-            let row = |a: &[f64]| a[k * n..(k + 1) * n].to_vec();
+            let row = |a| chunk(a, k, n);
             let (q, q_ref) = (row(r.q), row(r.q_ref));
             let mut js = Cdr::start(t);
             js.f64s(q.iter().copied())
                 .f64s(q_ref.iter().copied())
-                .f64s(row(r.qd).into_iter())
-                .f64s(row(r.qd_ref).into_iter())
-                .f64s(q_ref.iter().zip(&q).map(|(a, b)| a - b));
+                .f64s(row(r.qd).iter().copied())
+                .f64s(row(r.qd_ref).iter().copied())
+                .f64s(q_ref.iter().zip(q).map(|(a, b)| a - b));
             self.put(Topic::JointState, t, &js.0)?;
-            let ctrl = row(r.ctrl);
             let mut tq = Cdr::start(t);
-            tq.f64s(row(r.tau).into_iter())
-                .f64s(row(r.tau_pd).into_iter())
-                .f64s(row(r.tau_nn).into_iter())
-                .f64s(ctrl.iter().zip(r.gear).map(|(c, g)| c * g))
-                .bools(&r.saturated[k * n..(k + 1) * n]);
+            tq.f64s(row(r.tau).iter().copied())
+                .f64s(row(r.tau_pd).iter().copied())
+                .f64s(row(r.tau_nn).iter().copied())
+                .f64s(row(r.ctrl).iter().zip(r.gear).map(|(c, g)| c * g))
+                .bools(chunk(r.saturated, k, n));
             self.put(Topic::Torque, t, &tq.0)?;
         }
         Ok(())
@@ -494,36 +456,29 @@ impl Messages {
     fn scene(&mut self, s: &SceneFrames<'_>) -> Result<(), delta_dyn::Error> {
         let m = s.shapes.len();
         for (f, &t) in s.t_s.iter().enumerate() {
-            let at = |p: &[f64], o: &[f64]| -> Vec<Placed> {
-                (0..m)
-                    .map(|i| {
-                        let (p, o) = (&p[(f * m + i) * 3..][..3], &o[(f * m + i) * 4..][..4]);
-                        Placed {
-                            position: [p[0], p[1], p[2]],
-                            orientation: [o[0], o[1], o[2], o[3]],
-                        }
-                    })
-                    .collect()
-            };
             let mut entities = Vec::with_capacity(3);
             if let (0, Some(w)) = (f, &s.fixed) {
-                let placed: Vec<Placed> = (0..w.shapes.len())
-                    .map(|i| Placed {
-                        position: core::array::from_fn(|a| w.position_m[i * 3 + a]),
-                        orientation: core::array::from_fn(|a| w.orientation[i * 4 + a]),
-                    })
-                    .collect();
-                entities.push(entity(t, "world", w.shapes, &placed, 1.0));
+                entities.push(entity(
+                    t,
+                    "world",
+                    w.shapes,
+                    (w.position_m, w.orientation),
+                    1.0,
+                ));
             }
-            entities.push(entity(
-                t,
-                "model",
-                s.shapes,
-                &at(s.position_m, s.orientation),
-                1.0,
-            ));
+            let model = (
+                chunk(s.position_m, f, m * 3),
+                chunk(s.orientation, f, m * 4),
+            );
+            entities.push(entity(t, "model", s.shapes, model, 1.0));
             if let Some((p, o)) = s.reference {
-                entities.push(entity(t, "reference", s.shapes, &at(p, o), 0.3));
+                entities.push(entity(
+                    t,
+                    "reference",
+                    s.shapes,
+                    (chunk(p, f, m * 3), chunk(o, f, m * 4)),
+                    0.3,
+                ));
             }
             let update = Update {
                 deletions: [],
@@ -536,17 +491,13 @@ impl Messages {
     }
 
     fn event(&mut self, e: &LogEvent) -> Result<(), delta_dyn::Error> {
-        let data = serde_json::to_vec(&EventMessage {
-            timestamp: stamp(e.t_s),
-            kind: &e.kind,
-            description: &e.description,
-        })
-        .map_err(mcap_err)?;
+        let message = Event::new(e.t_s, &e.kind, e.description.clone());
+        let data = serde_json::to_vec(&message).map_err(mcap_err)?;
         self.put(Topic::Events, e.t_s, &data)
     }
 
     fn counts(&self) -> BTreeMap<&'static str, u64> {
-        JOINTS_TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
+        self.channels.counts(&JOINTS_TOPICS)
     }
 
     /// Writes the summary section and gives the file's buffer back.
@@ -556,46 +507,10 @@ impl Messages {
     }
 }
 
-/// A shape's pose in a frame.
-struct Placed {
-    position: [f64; 3],
-    orientation: [f64; 4],
-}
-
-#[derive(Serialize)]
-struct Xyz {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-#[derive(Serialize)]
-struct Quaternion {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-#[derive(Serialize)]
-struct Pose {
-    position: Xyz,
-    orientation: Quaternion,
-}
-
-#[derive(Serialize)]
-struct Rgba {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
-}
-
-#[derive(Serialize)]
-struct Primitive {
-    pose: Pose,
-    size: Xyz,
-    color: Rgba,
+/// Row `i` of `a`, rows of `len` values (a period's joints, a frame's
+/// poses).
+fn chunk<T>(a: &[T], i: usize, len: usize) -> &[T] {
+    &a[i * len..(i + 1) * len]
 }
 
 /// Foxglove's cylinder: a primitive with the scales of its two ends (1:
@@ -603,12 +518,13 @@ struct Primitive {
 #[derive(Serialize)]
 struct Cylinder {
     pose: Pose,
-    size: Xyz,
+    size: Point,
     bottom_scale: f64,
     top_scale: f64,
-    color: Rgba,
+    color: Color,
 }
 
+/// A scene entity of any number of shapes (the Delta's has one of each).
 #[derive(Serialize)]
 struct Entity {
     timestamp: Stamp,
@@ -633,17 +549,17 @@ struct Update {
     entities: Vec<Entity>,
 }
 
-#[derive(Serialize)]
-struct EventMessage<'a> {
-    timestamp: Stamp,
-    kind: &'a str,
-    description: &'a str,
-}
-
-/// The entity `id` at `t`: each shape at its pose, its alpha times
-/// `alpha`. Its lifetime is 0, "until replaced": `world`, sent once,
-/// stays; `model` and `reference` are replaced frame by frame.
-fn entity(t: f64, id: &'static str, shapes: &[Shape], poses: &[Placed], alpha: f64) -> Entity {
+/// The entity `id` at `t`: each shape at its pose (`positions`: 3 a
+/// shape, `orientations`: 4 a shape, x y z w), its alpha times `alpha`.
+/// Its lifetime is 0, "until replaced": `world`, sent once, stays;
+/// `model` and `reference` are replaced frame by frame.
+fn entity(
+    t: f64,
+    id: &'static str,
+    shapes: &[Shape],
+    (positions, orientations): (&[f64], &[f64]),
+    alpha: f64,
+) -> Entity {
     let mut e = Entity {
         timestamp: stamp(t),
         frame_id: "world",
@@ -660,41 +576,42 @@ fn entity(t: f64, id: &'static str, shapes: &[Shape], poses: &[Placed], alpha: f
         texts: [],
         models: [],
     };
-    for (s, p) in shapes.iter().zip(poses) {
-        let [x, y, z] = p.position;
-        let [qx, qy, qz, qw] = p.orientation;
+    let poses = positions.chunks_exact(3).zip(orientations.chunks_exact(4));
+    for (s, (p, o)) in shapes.iter().zip(poses) {
         let [r, g, b, a] = s.rgba;
-        let primitive = Primitive {
-            pose: Pose {
-                position: Xyz { x, y, z },
-                orientation: Quaternion {
-                    x: qx,
-                    y: qy,
-                    z: qz,
-                    w: qw,
-                },
+        let pose = Pose {
+            position: Point {
+                x: p[0],
+                y: p[1],
+                z: p[2],
             },
-            size: Xyz {
-                x: s.size_m[0],
-                y: s.size_m[1],
-                z: s.size_m[2],
-            },
-            color: Rgba {
-                r,
-                g,
-                b,
-                a: a * alpha,
+            orientation: Quaternion {
+                x: o[0],
+                y: o[1],
+                z: o[2],
+                w: o[3],
             },
         };
+        let size = Point {
+            x: s.size_m[0],
+            y: s.size_m[1],
+            z: s.size_m[2],
+        };
+        let color = Color {
+            r,
+            g,
+            b,
+            a: a * alpha,
+        };
         match s.kind {
-            ShapeKind::Cube => e.cubes.push(primitive),
-            ShapeKind::Sphere => e.spheres.push(primitive),
+            ShapeKind::Cube => e.cubes.push(Primitive { pose, size, color }),
+            ShapeKind::Sphere => e.spheres.push(Primitive { pose, size, color }),
             ShapeKind::Cylinder => e.cylinders.push(Cylinder {
-                pose: primitive.pose,
-                size: primitive.size,
+                pose,
+                size,
                 bottom_scale: 1.0,
                 top_scale: 1.0,
-                color: primitive.color,
+                color,
             }),
         }
     }

@@ -36,17 +36,18 @@ pub fn stamp(t: f64) -> Stamp {
     }
 }
 
-/// `/events`: a payload change or a controller switch.
+/// `/events`: a payload change or a controller switch (a joints log's:
+/// a takeover, a warning, an interruption).
 #[derive(Serialize)]
-pub struct Event {
+pub struct Event<'a> {
     timestamp: Stamp,
-    kind: &'static str,
+    kind: &'a str,
     description: String,
 }
 
-impl Event {
+impl<'a> Event<'a> {
     /// An event at `t`.
-    pub fn new(t: f64, kind: &'static str, description: String) -> Self {
+    pub fn new(t: f64, kind: &'a str, description: String) -> Self {
         Self {
             timestamp: stamp(t),
             kind,
@@ -58,9 +59,9 @@ impl Event {
 /// A point, m.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Point {
-    x: f64,
-    y: f64,
-    z: f64,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) z: f64,
 }
 
 impl From<&Vector3<f64>> for Point {
@@ -74,11 +75,11 @@ impl From<&Vector3<f64>> for Point {
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
-struct Quaternion {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
+pub(crate) struct Quaternion {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) z: f64,
+    pub(crate) w: f64,
 }
 
 const IDENTITY: Quaternion = Quaternion {
@@ -91,8 +92,8 @@ const IDENTITY: Quaternion = Quaternion {
 /// A pose without rotation at `position`.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Pose {
-    position: Point,
-    orientation: Quaternion,
+    pub(crate) position: Point,
+    pub(crate) orientation: Quaternion,
 }
 
 impl Pose {
@@ -129,11 +130,11 @@ impl FrameTransform {
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
-struct Color {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
+pub(crate) struct Color {
+    pub(crate) r: f64,
+    pub(crate) g: f64,
+    pub(crate) b: f64,
+    pub(crate) a: f64,
 }
 
 const fn color(r: f64, g: f64, b: f64) -> Color {
@@ -141,10 +142,10 @@ const fn color(r: f64, g: f64, b: f64) -> Color {
 }
 
 #[derive(Serialize)]
-struct Primitive {
-    pose: Pose,
-    size: Point,
-    color: Color,
+pub(crate) struct Primitive {
+    pub(crate) pose: Pose,
+    pub(crate) size: Point,
+    pub(crate) color: Color,
 }
 
 #[derive(Serialize)]

@@ -17,13 +17,10 @@ use std::io::{Seek, Write};
 /// [`McapSink`]'s writer: the file, its channels and the message counts.
 pub(crate) struct McapWriter {
     /// `None` once the log is finished.
-    pub(crate) writer: Option<mcap::Writer<SeekBuf<std::fs::File>>>,
+    pub(crate) writer: Option<Mcap>,
     pub(crate) file: AtomicFile,
-    /// Channel id per topic, in the order of [`TOPICS`].
-    pub(crate) channels: [u16; TOPICS.len()],
-    pub(crate) seq: u32,
-    /// Messages written per topic, in the order of [`TOPICS`].
-    pub(crate) counts: [u64; TOPICS.len()],
+    /// The channels of [`TOPICS`], in their order.
+    pub(crate) channels: Channels<{ TOPICS.len() }>,
 }
 
 impl McapWriter {
@@ -45,31 +42,7 @@ impl McapWriter {
         let file = AtomicFile::create_seekable(path)?;
         let out = SeekBuf::new(file.handle()?).map_err(mcap_err)?;
         let mut writer = mcap_writer(out, compression)?;
-        let mut schemas = BTreeMap::new();
-        let mut channels = [0u16; TOPICS.len()];
-        for (k, (topic, name)) in TOPICS.into_iter().enumerate() {
-            let (schema_encoding, data, encoding) = match crate::cdr::schema_text(topic) {
-                Some(text) => ("ros2msg", text.into_bytes(), "cdr"),
-                None => (
-                    "jsonschema",
-                    serde_json::to_vec(&schema(name)).map_err(mcap_err)?,
-                    "json",
-                ),
-            };
-            let id = match schemas.get(name) {
-                Some(&id) => id,
-                None => {
-                    let id = writer
-                        .add_schema(name, schema_encoding, &data)
-                        .map_err(mcap_err)?;
-                    schemas.insert(name, id);
-                    id
-                }
-            };
-            channels[k] = writer
-                .add_channel(id, topic, encoding, &BTreeMap::new())
-                .map_err(mcap_err)?;
-        }
+        let channels = Channels::add(&mut writer, &TOPICS, crate::cdr::schema_text)?;
         writer
             .write_metadata(&mcap::records::Metadata {
                 name: "run".into(),
@@ -94,15 +67,13 @@ impl McapWriter {
             writer: Some(writer),
             file,
             channels,
-            seq: 0,
-            counts: [0; TOPICS.len()],
         };
         Ok((writer, encoder))
     }
 
     /// Messages written per topic.
     pub(crate) fn counts(&self) -> BTreeMap<&'static str, u64> {
-        TOPICS.iter().map(|t| t.0).zip(self.counts).collect()
+        self.channels.counts(&TOPICS)
     }
 
     /// Writes the messages of `batch`.
@@ -122,21 +93,8 @@ impl McapWriter {
         t: f64,
         data: &[u8],
     ) -> Result<(), delta_dyn::Error> {
-        let ns = messages::nanos(t);
-        let header = mcap::records::MessageHeader {
-            channel_id: self.channels[topic as usize],
-            sequence: self.seq,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.seq = self.seq.wrapping_add(1);
-        self.writer
-            .as_mut()
-            .ok_or_else(already_finished)?
-            .write_to_known_channel(&header, data)
-            .map_err(mcap_err)?;
-        self.counts[topic as usize] += 1;
-        Ok(())
+        let w = self.writer.as_mut().ok_or_else(already_finished)?;
+        self.channels.write(w, topic as usize, t, data)
     }
 
     /// Writes the summary section, flushes (so that an error of the last
@@ -160,12 +118,98 @@ impl McapWriter {
     }
 }
 
+/// The `mcap` writer of a log's file.
+pub(crate) type Mcap = mcap::Writer<SeekBuf<std::fs::File>>;
+
+/// A log's channels: each topic's channel id, in the order of its topic
+/// list, the next message's sequence number and the messages written per
+/// topic. Shared by the Delta's log and the joints log
+/// ([`crate::joints_log`]).
+pub(crate) struct Channels<const N: usize> {
+    ids: [u16; N],
+    seq: u32,
+    counts: [u64; N],
+}
+
+impl<const N: usize> Channels<N> {
+    /// A schema (once per name) and a channel for each of `topics` (topic,
+    /// schema name): `ros2msg` / `cdr` where `definition(topic)` gives a
+    /// ROS 2 message definition, the JSON schema of its name
+    /// ([`schema`]) and `json` otherwise.
+    pub(crate) fn add(
+        writer: &mut Mcap,
+        topics: &[(&str, &str); N],
+        definition: impl Fn(&str) -> Option<String>,
+    ) -> Result<Self, delta_dyn::Error> {
+        let mut schemas = BTreeMap::new();
+        let mut ids = [0u16; N];
+        for (k, &(topic, name)) in topics.iter().enumerate() {
+            let (schema_encoding, data, encoding) = match definition(topic) {
+                Some(text) => ("ros2msg", text.into_bytes(), "cdr"),
+                None => (
+                    "jsonschema",
+                    serde_json::to_vec(&schema(name)).map_err(mcap_err)?,
+                    "json",
+                ),
+            };
+            let id = match schemas.get(name) {
+                Some(&id) => id,
+                None => {
+                    let id = writer
+                        .add_schema(name, schema_encoding, &data)
+                        .map_err(mcap_err)?;
+                    schemas.insert(name, id);
+                    id
+                }
+            };
+            ids[k] = writer
+                .add_channel(id, topic, encoding, &BTreeMap::new())
+                .map_err(mcap_err)?;
+        }
+        Ok(Self {
+            ids,
+            seq: 0,
+            counts: [0; N],
+        })
+    }
+
+    /// Writes `data` as a message on topic number `topic` at log time `t`
+    /// (s).
+    pub(crate) fn write(
+        &mut self,
+        writer: &mut Mcap,
+        topic: usize,
+        t: f64,
+        data: &[u8],
+    ) -> Result<(), delta_dyn::Error> {
+        let ns = messages::nanos(t);
+        let header = mcap::records::MessageHeader {
+            channel_id: self.ids[topic],
+            sequence: self.seq,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        writer
+            .write_to_known_channel(&header, data)
+            .map_err(mcap_err)?;
+        self.counts[topic] += 1;
+        Ok(())
+    }
+
+    /// Messages written per topic of `topics` (the list they were added
+    /// with).
+    pub(crate) fn counts(&self, topics: &[(&'static str, &str); N]) -> BTreeMap<&'static str, u64> {
+        topics.iter().map(|t| t.0).zip(self.counts).collect()
+    }
+}
+
 /// The `mcap` writer of a log's file, as every log of the project writes
 /// it: the chunks compressed as asked, the CRCs left to [`SeekBuf`].
 pub(crate) fn mcap_writer(
     out: SeekBuf<std::fs::File>,
     compression: LogCompression,
-) -> Result<mcap::Writer<SeekBuf<std::fs::File>>, delta_dyn::Error> {
+) -> Result<Mcap, delta_dyn::Error> {
     mcap::WriteOptions::new()
         .compression(match compression {
             LogCompression::None => None,

@@ -17,14 +17,19 @@ fn flat<T: numpy::Element + Copy>(a: &PyReadonlyArrayDyn<'_, T>) -> Vec<T> {
     a.as_array().iter().copied().collect()
 }
 
-/// An array of the record by name, as float64 values.
-fn record_array(record: &Bound<'_, PyDict>, name: &str) -> PyResult<Vec<f64>> {
+/// An array of the record by name, its values in row-major order
+/// (`dtype` names the element type for the message: float64, bool).
+fn record_array<T: numpy::Element + Copy>(
+    record: &Bound<'_, PyDict>,
+    name: &str,
+    dtype: &str,
+) -> PyResult<Vec<T>> {
     let v = record
         .get_item(name)?
         .ok_or_else(|| value_error(format!("the record has no `{name}`")))?;
-    let a: PyReadonlyArrayDyn<'_, f64> = v
+    let a: PyReadonlyArrayDyn<'_, T> = v
         .extract()
-        .map_err(|_| value_error(format!("the record's `{name}` must be a float64 array")))?;
+        .map_err(|_| value_error(format!("the record's `{name}` must be a {dtype} array")))?;
     Ok(flat(&a))
 }
 
@@ -54,7 +59,6 @@ fn to_shapes(shapes: Vec<(String, [f64; 3], [f64; 4])>) -> PyResult<Vec<Shape>> 
 #[pyclass(name = "JointsLog", module = "slit2fnn._native")]
 pub struct PyJointsLog {
     log: Option<JointsLog>,
-    n: usize,
 }
 
 #[pymethods]
@@ -80,14 +84,13 @@ impl PyJointsLog {
                 .map_err(|e: String| value_error(format!("`log_compression`: {e}")))?,
             None => Default::default(),
         };
-        let n = joints.len();
         let options = JointsLogOptions {
             joints,
             metadata,
             compression,
         };
         let log = JointsLog::create(&path, options).map_err(value_error)?;
-        Ok(Self { log: Some(log), n })
+        Ok(Self { log: Some(log) })
     }
 
     /// Writes the log from `record` (the (steps, n) arrays `q`, `q_ref`,
@@ -122,7 +125,7 @@ impl PyJointsLog {
             .log
             .take()
             .ok_or_else(|| value_error("the log is already written"))?;
-        let get = |name: &str| record_array(record, name);
+        let get = |name: &str| record_array::<f64>(record, name, "float64");
         let (t, q, q_ref, qd, qd_ref) = (
             get("t")?,
             get("q")?,
@@ -132,15 +135,7 @@ impl PyJointsLog {
         );
         let (tau, tau_pd, tau_nn, ctrl) =
             (get("tau")?, get("tau_pd")?, get("tau_nn")?, get("ctrl")?);
-        let saturated: Vec<bool> = {
-            let v = record
-                .get_item("saturated")?
-                .ok_or_else(|| value_error("the record has no `saturated`"))?;
-            let a: PyReadonlyArrayDyn<'_, bool> = v
-                .extract()
-                .map_err(|_| value_error("the record's `saturated` must be a bool array"))?;
-            flat(&a)
-        };
+        let saturated: Vec<bool> = record_array(record, "saturated", "bool")?;
         let scene = match scene {
             Some((fixed, shapes, ts, pos, ori, reference)) => {
                 let fixed = match fixed {
@@ -167,14 +162,6 @@ impl PyJointsLog {
                 description,
             })
             .collect();
-        if t.len() * self.n != q.len() {
-            return Err(value_error(format!(
-                "the record's `q` has {} values for {} periods of {} joints",
-                q.len(),
-                t.len(),
-                self.n
-            )));
-        }
         py.detach(|| {
             let record = JointsRecord {
                 t_s: &t,

@@ -174,26 +174,60 @@ pub struct ActuatorStats {
     pub first_limited_s: [Option<f64>; 3],
 }
 
-/// The actuator in operation: the delay line of commands, the last applied
+/// A delay line of `len` values: each value passed in comes out `len`
+/// passes later; until then the line gives its `fill` (`None`: the first
+/// value passed).
+#[derive(Debug, Clone)]
+struct Line<T> {
+    len: usize,
+    fill: Option<T>,
+    queue: VecDeque<T>,
+}
+
+impl<T: Copy> Line<T> {
+    fn new(len: usize, fill: Option<T>) -> Self {
+        Self {
+            len,
+            fill,
+            queue: VecDeque::with_capacity(len + 1),
+        }
+    }
+
+    /// `x` in, the value of `len` passes ago out (`x` itself when `len` is
+    /// 0).
+    fn pass(&mut self, x: T) -> T {
+        if self.len == 0 {
+            return x;
+        }
+        if self.queue.is_empty() {
+            let fill = self.fill.unwrap_or(x);
+            self.queue.extend(std::iter::repeat_n(fill, self.len));
+        }
+        self.queue.push_back(x);
+        self.queue.pop_front().unwrap_or(x)
+    }
+}
+
+/// The actuator in operation: the delay lines, the last applied
 /// torque (for the slew limit), the last measured angle (for the rate)
 /// and what it limited.
 #[derive(Debug, Clone)]
 pub(crate) struct ActuatorState {
     cfg: Actuator,
     resolution: Option<f64>,
-    delay: VecDeque<Vector3<f64>>,
+    /// The controller's commands on their way (`delay_periods`, one a
+    /// control period).
+    delay: Line<Vector3<f64>>,
     applied: Vector3<f64>,
     last_q: Option<Vector3<f64>>,
     /// The filtered rate (with a velocity filter).
     rate: Vector3<f64>,
     /// Readings on their way to the drive and the controller (the
-    /// measurement latency's line, one a drive tick).
-    readings: VecDeque<(Vector3<f64>, Vector3<f64>)>,
-    /// Drive ticks of measurement latency.
-    reading_ticks: usize,
-    /// Torques on their way to the power stage (the command latency's
-    /// line, one a drive tick).
-    sent: VecDeque<Vector3<f64>>,
+    /// measurement latency, one a drive tick).
+    readings: Line<(Vector3<f64>, Vector3<f64>)>,
+    /// Torques on their way to the power stage (the command latency, one
+    /// a drive tick).
+    sent: Line<Vector3<f64>>,
     /// Joints limited during the current control period.
     limited_now: [bool; 3],
     /// Joints limited during the previous control period (what the drive
@@ -208,12 +242,13 @@ impl ActuatorState {
     pub(crate) fn new(cfg: Actuator, ticks: u32) -> Self {
         let line = |periods: u32| periods as usize * ticks.max(1) as usize;
         Self {
-            readings: VecDeque::with_capacity(line(cfg.measurement_delay_periods) + 1),
-            reading_ticks: line(cfg.measurement_delay_periods),
-            sent: std::iter::repeat_n(Vector3::zeros(), line(cfg.command_delay_periods)).collect(),
+            // Before the first reading arrives: the first one (the robot at
+            // rest at its start); before the first torque: none.
+            readings: Line::new(line(cfg.measurement_delay_periods), None),
+            sent: Line::new(line(cfg.command_delay_periods), Some(Vector3::zeros())),
             cfg,
             resolution: cfg.encoder_resolution_rad(),
-            delay: std::iter::repeat_n(Vector3::zeros(), cfg.delay_periods as usize).collect(),
+            delay: Line::new(cfg.delay_periods as usize, Some(Vector3::zeros())),
             applied: Vector3::zeros(),
             last_q: None,
             rate: Vector3::zeros(),
@@ -234,27 +269,13 @@ impl ActuatorState {
         h: f64,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let now = self.read(q, qd, h);
-        if self.reading_ticks == 0 {
-            return now;
-        }
-        if self.readings.is_empty() {
-            // Before the first reading arrives: the first one (the robot
-            // at rest at its start).
-            self.readings
-                .extend(std::iter::repeat_n(now, self.reading_ticks));
-        }
-        self.readings.push_back(now);
-        self.readings.pop_front().unwrap_or(now)
+        self.readings.pass(now)
     }
 
     /// The torque `want` sent now, in; the one reaching the power stage
     /// now, out (as old as the command latency).
     pub(crate) fn transport(&mut self, want: Vector3<f64>) -> Vector3<f64> {
-        if self.sent.is_empty() {
-            return want;
-        }
-        self.sent.push_back(want);
-        self.sent.pop_front().unwrap_or(want)
+        self.sent.pass(want)
     }
 
     /// The encoder's reading of `q` and `qd` (quantized, the rate from
@@ -281,11 +302,7 @@ impl ActuatorState {
     /// The controller's command of this period in, the one due now out
     /// (`delay_periods` periods old).
     pub(crate) fn delay(&mut self, command: Vector3<f64>) -> Vector3<f64> {
-        if self.cfg.delay_periods == 0 {
-            return command;
-        }
-        self.delay.push_back(command);
-        self.delay.pop_front().unwrap_or(command)
+        self.delay.pass(command)
     }
 
     /// The torque applied for `want` over one drive period of `h` s from
