@@ -1,7 +1,7 @@
 //! The command line: its subcommands, each with the arguments of its own
 //! file in `cmd/`.
 
-use crate::cmd::{compare, defaults, export, inspect, reproduce, retrofit, run, sweep};
+use crate::cmd::{compare, defaults, export, inspect, pil, reproduce, retrofit, run, sweep};
 use clap::{Parser, Subcommand};
 
 /// Simulate SLIT2FNN (and other) trajectory control of a Delta parallel
@@ -70,6 +70,19 @@ pub enum Command {
     ///   delta-cli retrofit --json > retrofit.json
     #[command(verbatim_doc_comment)]
     Retrofit(retrofit::RetrofitArgs),
+    /// Processor-in-the-loop: the joint controllers on an emulated
+    /// Cortex-M4F (QEMU), in its 1 kHz interrupt, the robot here, one
+    /// checksummed frame each way a period over its UART; each run is
+    /// checked bit for bit against the same controller code on the host
+    /// (docs/FIRMWARE.md). Build the firmware first: `cargo build --release
+    /// --bin pil` in examples/firmware-qemu (./scripts/pil does both).
+    ///
+    /// Examples:
+    ///   delta-cli pil
+    ///   delta-cli pil sim1 sim2 sim3 --json
+    ///   delta-cli pil sim1 --corrupt-frame 500
+    #[command(verbatim_doc_comment)]
+    Pil(pil::PilArgs),
     /// Print the default robot and controller settings and a run description
     /// as TOML, or write them to files.
     ///

@@ -17,6 +17,7 @@ pub mod outcome;
 pub mod outputs;
 pub mod overrides;
 pub mod paper;
+pub mod pil;
 pub mod plots;
 pub mod prelude;
 pub mod reproduce;

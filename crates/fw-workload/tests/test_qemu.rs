@@ -5,6 +5,7 @@
 //! Needs `qemu-system-arm` and the `thumbv7em-none-eabihf` target, which
 //! `./scripts/test` installs.
 use fw_workload::{JOINTS, Joint, RETROFIT_STEPS, run, run_retrofit};
+use pil_link::timing;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -236,9 +237,6 @@ fn firmware_record_equals_the_host_record_bit_for_bit() {
     let elf = Elf {
         bytes: std::fs::read(&elf_path).expect("the ELF is readable"),
     };
-    for s in [".vector_table", ".text", ".rodata", ".data", ".bss"] {
-        eprintln!("{s}: {} bytes", elf.section(s).map_or(0, |x| x.1));
-    }
     let syms = elf.symbols();
     let controller: usize = syms
         .iter()
@@ -256,6 +254,37 @@ fn firmware_record_equals_the_host_record_bit_for_bit() {
         allocator.is_empty(),
         "no allocator may be linked: {allocator:?}"
     );
+}
+
+#[test]
+fn every_firmware_image_has_its_sizes_printed_and_no_allocator() {
+    // Flash is what the board stores (vector table, code, constants and
+    // the initial values of .data); RAM what it reserves (.data, .bss,
+    // the stack above them).
+    for image in ["firmware-qemu", "retrofit", "pil"] {
+        let elf = Elf {
+            bytes: std::fs::read(firmware().join(image)).expect("the ELF is readable"),
+        };
+        let size = |s: &str| elf.section(s).map_or(0, |x| x.1);
+        let (text, rodata, data, bss) = (
+            size(".vector_table") + size(".text"),
+            size(".rodata"),
+            size(".data"),
+            size(".bss"),
+        );
+        assert!(text > 0, "{image}: no code");
+        eprintln!(
+            "{image}: flash {} bytes (code {text}, constants {rodata}, data {data}); RAM {} bytes (data {data}, bss {bss}) + stack",
+            text + rodata + data,
+            data + bss
+        );
+        let allocator = elf
+            .symbols()
+            .into_iter()
+            .filter(|(n, _)| n.contains("__rust_alloc") || n.contains("__rg_alloc"))
+            .count();
+        assert_eq!(allocator, 0, "{image}: no allocator may be linked");
+    }
 }
 
 #[test]
@@ -290,18 +319,22 @@ fn retrofit_interrupt_firmware_equals_the_host_bit_for_bit() {
         "interrupt stack high-water mark (exception frame with FPU context + handler): {} bytes",
         field(&out, "isr_stack_bytes ", 0)
     );
-    // A 168 MHz Cortex-M4F has 168,000 cycles per 1 ms period. Most
-    // instructions of this code take 1 cycle (FPU arithmetic, ALU), loads
-    // and stores 1-2, VDIV/VSQRT 14, taken branches 2-4: 1-2 cycles per
-    // instruction bounds it, with zero-wait-state code memory (an STM32F4
-    // runs from flash through its ART cache), plus 12 cycles of exception
-    // entry and up to 17 more for lazy FPU stacking.
-    for cpi in [1.0, 2.0] {
-        let cycles = isr_max * cpi + 29.0;
-        eprintln!(
-            "at 168 MHz with {cpi} cycles per instruction: {cycles:.0} cycles, {:.1} % of the 1 kHz period (margin {:.1} %)",
-            100.0 * cycles / 168_000.0,
-            100.0 - 100.0 * cycles / 168_000.0
-        );
-    }
+    // The margin on a real board (pil_link::timing states the clock, the
+    // cycles-per-instruction bound and the budget).
+    let share = timing::check_margin(isr_max, f64::from(fw_workload::DT)).unwrap_or_else(|s| {
+        panic!(
+            "the retrofit interrupt's {isr_max:.0} instructions take {:.1} % of the period at worst, over the {:.0} % budget",
+            100.0 * s,
+            100.0 * timing::BUDGET
+        )
+    });
+    eprintln!(
+        "at {:.0} MHz with at most {} cycles per instruction and {} of entry: {:.0} cycles, {:.2} % of the 1 kHz period (budget {:.0} %)",
+        timing::TARGET_CPU_HZ / 1e6,
+        timing::CPI_BOUND,
+        timing::ENTRY_CYCLES,
+        timing::worst_cycles(isr_max),
+        100.0 * share,
+        100.0 * timing::BUDGET
+    );
 }

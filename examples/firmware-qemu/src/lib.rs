@@ -1,6 +1,9 @@
-//! What both firmware programs share: SysTick timing calibrated in
-//! instructions, stack painting, and the error that stops a program.
+//! What the firmware programs share: SysTick timing calibrated in
+//! instructions, stack painting, the board's UART, and the error that
+//! stops a program.
 #![no_std]
+
+pub mod uart;
 
 use core::arch::asm;
 
@@ -10,6 +13,19 @@ pub const RELOAD: u32 = 0x00ff_ffff;
 /// SysTick ticks from `t0` to `t1` (it counts down, modulo 2²⁴).
 pub fn ticks_between(t0: u32, t1: u32) -> u32 {
     t0.wrapping_sub(t1) & RELOAD
+}
+
+/// SysTick ticks from `t0` to `t1` while it counts down from `period − 1`
+/// to 0 and reloads (at most one reload between them).
+pub fn period_ticks_between(t0: u32, t1: u32, period: u32) -> u32 {
+    if t1 <= t0 { t0 - t1 } else { t0 + period - t1 }
+}
+
+/// Ticks since the periodic deadline, read at `t` in its interrupt:
+/// SysTick reads 0 at the deadline itself (it reloads on the next tick),
+/// then counts down from `period − 1`.
+pub fn ticks_since_deadline(t: u32, period: u32) -> u32 {
+    (period - t) % period
 }
 
 /// Runs `n` iterations of a two-instruction loop (`subs`, `bne`): the
@@ -85,8 +101,8 @@ pub fn exit_with(result: Result<(), Error>) -> ! {
 /// Starts SysTick free-running from the core clock at its largest reload
 /// and prints the calibration line (`calib_ticks T calib_instructions N`):
 /// the ticks of a loop of known length, from which the host turns ticks
-/// into instructions.
-pub fn calibrate(syst: &mut cortex_m::peripheral::SYST) {
+/// into instructions. Returns the two numbers.
+pub fn calibrate(syst: &mut cortex_m::peripheral::SYST) -> (u32, u32) {
     use cortex_m::peripheral::{SYST, syst::SystClkSource};
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(RELOAD);
@@ -97,11 +113,9 @@ pub fn calibrate(syst: &mut cortex_m::peripheral::SYST) {
     let t0 = SYST::get_current();
     known_loop(n);
     let t1 = SYST::get_current();
-    cortex_m_semihosting::hprintln!(
-        "calib_ticks {} calib_instructions {}",
-        ticks_between(t0, t1),
-        2 * n
-    );
+    let ticks = ticks_between(t0, t1);
+    cortex_m_semihosting::hprintln!("calib_ticks {} calib_instructions {}", ticks, 2 * n);
+    (ticks, 2 * n)
 }
 
 /// What can stop the firmware.
@@ -111,6 +125,8 @@ pub enum Error {
     Controller(it2fnn::Error),
     /// The core peripherals were already taken.
     Peripherals,
+    /// The link to the host refused a frame (the fault was sent to it).
+    Link(pil_link::LinkError),
 }
 
 impl From<it2fnn::Error> for Error {
@@ -124,6 +140,7 @@ impl core::fmt::Display for Error {
         match self {
             Error::Controller(e) => write!(f, "{e}"),
             Error::Peripherals => write!(f, "core peripherals already taken"),
+            Error::Link(e) => write!(f, "link: {e}"),
         }
     }
 }

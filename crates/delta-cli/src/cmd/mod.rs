@@ -6,6 +6,7 @@ pub mod compare;
 pub mod defaults;
 pub mod export;
 pub mod inspect;
+pub mod pil;
 pub mod reproduce;
 pub mod retrofit;
 pub mod run;
@@ -25,6 +26,7 @@ pub fn dispatch(cmd: Command, cancel: &Cancel) -> Result<i32, Fail> {
         Command::Sweep(a) => sweep::sweep(a, cancel),
         Command::Reproduce(a) => reproduce::reproduce(a, cancel),
         Command::Retrofit(a) => retrofit::retrofit(a, cancel),
+        Command::Pil(a) => pil::pil(a, cancel),
         Command::Defaults(a) => defaults::defaults(a),
         Command::Export(a) => export::export(a),
         Command::Inspect(a) => inspect::inspect(a),

@@ -90,6 +90,32 @@ fn range(it: impl Iterator<Item = f64>) -> [f64; 2] {
     })
 }
 
+impl JointLearning {
+    /// The learning state of a joint whose network has the parameters `p`
+    /// and whose guards counted `guards`.
+    pub fn of<const I: usize, const J: usize>(
+        p: &it2fnn::Params<f64, I, J>,
+        guards: it2fnn::GuardStats,
+    ) -> Self {
+        let cs = |mfs: &[it2fnn::TrapezoidIt2<f64>]| {
+            range(mfs.iter().flat_map(|m| [m.c_lower, m.c_upper]))
+        };
+        JointLearning {
+            q: p.q,
+            c_e: cs(&p.mf_e),
+            c_de: cs(&p.mf_de),
+            alpha_ratio: range(
+                p.mf_e
+                    .iter()
+                    .chain(&p.mf_de)
+                    .flat_map(|m| [m.alpha_lower / m.c_lower, m.alpha_upper / m.c_upper]),
+            ),
+            f: range(p.f.iter().flatten().copied()),
+            guards,
+        }
+    }
+}
+
 impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
     fn name(&self) -> &str {
         self.name
@@ -153,24 +179,7 @@ impl<const I: usize, const J: usize> Controller for LearningJoints<I, J> {
         // Each joint's parameters and counters, not a copy of the three
         // controllers: a run that records its samples asks every step.
         let joint = |k: usize| match (self.joints.params(k), self.joints.stats(k)) {
-            (Some(p), Some(guards)) => {
-                let cs = |mfs: &[it2fnn::TrapezoidIt2<f64>]| {
-                    range(mfs.iter().flat_map(|m| [m.c_lower, m.c_upper]))
-                };
-                JointLearning {
-                    q: p.q,
-                    c_e: cs(&p.mf_e),
-                    c_de: cs(&p.mf_de),
-                    alpha_ratio: range(
-                        p.mf_e
-                            .iter()
-                            .chain(&p.mf_de)
-                            .flat_map(|m| [m.alpha_lower / m.c_lower, m.alpha_upper / m.c_upper]),
-                    ),
-                    f: range(p.f.iter().flatten().copied()),
-                    guards: *guards,
-                }
-            }
+            (Some(p), Some(guards)) => JointLearning::of(&p, *guards),
             _ => JointLearning::default(),
         };
         Some([joint(0), joint(1), joint(2)])

@@ -14,7 +14,9 @@ use cortex_m::interrupt::{self, Mutex};
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::hprintln;
-use firmware_qemu::{Error, calibrate, exit_with, paint, ticks_between};
+use firmware_qemu::{
+    Error, calibrate, exit_with, paint, period_ticks_between, ticks_between, ticks_since_deadline,
+};
 use fw_workload::{RETROFIT_STEPS, RetrofitLine, RetrofitLoop, RetrofitRecord, SAMPLE_EVERY};
 use panic_halt as _;
 
@@ -22,16 +24,6 @@ use panic_halt as _;
 const CORE_HZ: u32 = 25_000_000;
 /// SysTick ticks per control period (1 kHz).
 const PERIOD_TICKS: u32 = CORE_HZ / 1000;
-
-/// SysTick ticks from `t0` to `t1` while it counts down from
-/// `PERIOD_TICKS − 1` (at most one reload between them).
-fn period_ticks_between(t0: u32, t1: u32) -> u32 {
-    if t1 <= t0 {
-        t0 - t1
-    } else {
-        t0 + PERIOD_TICKS - t1
-    }
-}
 
 /// What the interrupt and the main thread share.
 struct Shared {
@@ -70,10 +62,10 @@ fn SysTick() {
             Err(e) => s.error = Some(e),
         }
         let t1 = SYST::get_current();
-        let ticks = period_ticks_between(t0, t1);
+        let ticks = period_ticks_between(t0, t1, PERIOD_TICKS);
         s.ticks_sum += u64::from(ticks);
         s.ticks_max = s.ticks_max.max(ticks);
-        s.latency_max = s.latency_max.max((PERIOD_TICKS - t0) % PERIOD_TICKS);
+        s.latency_max = s.latency_max.max(ticks_since_deadline(t0, PERIOD_TICKS));
     });
 }
 
