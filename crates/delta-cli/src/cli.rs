@@ -59,14 +59,17 @@ pub enum Command {
     ///   delta-cli reproduce --robot docs/reproduction/robot-paper-orientation.toml
     #[command(verbatim_doc_comment)]
     Reproduce(reproduce::ReproduceArgs),
-    /// The retrofit study: sims 1-3 and pick-and-place with an existing PD
-    /// drive, alone and with SLIT2FNN beside it, on an ideal actuator, a
-    /// 2^14-count encoder, one period of delay, a torque limit that binds,
-    /// all three, and a 4x faster drive loop (docs/RETROFIT.md).
+    /// The retrofit study: sims 1-3 and pick-and-place with an existing
+    /// drive (PD, PID, PID with anti-windup), alone and with SLIT2FNN beside
+    /// it, on an ideal actuator, a 2^14-count encoder, one period of delay,
+    /// a slew limit, torque limits that bind (reported or not, and a lower
+    /// one held long), all together, and a 4x faster drive loop
+    /// (docs/RETROFIT.md).
     ///
     /// Examples:
     ///   delta-cli retrofit
     ///   delta-cli retrofit --encoder-counts 4096 --delay 2 --limit-fraction 0.8
+    ///   delta-cli retrofit --out retrofit/     (every run's MCAP log and the table)
     ///   delta-cli retrofit --json > retrofit.json
     #[command(verbatim_doc_comment)]
     Retrofit(retrofit::RetrofitArgs),

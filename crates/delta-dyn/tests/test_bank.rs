@@ -117,6 +117,7 @@ fn a_feedback_bank_is_a_pid_per_joint_with_a_clamped_integral() {
             ki: 100.0 * k as f64,
             kd: 1.0,
             integral_limit_nm: 0.5,
+            conditional_integration: false,
         })
         .collect();
     let mut bank = FeedbackBank::new(gains.clone()).unwrap();

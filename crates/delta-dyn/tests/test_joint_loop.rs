@@ -20,7 +20,8 @@ fn pd(n: usize, kp: f64, kd: f64) -> FeedbackBank {
             kp,
             kd,
             ki: 0.0,
-            integral_limit_nm: 0.0
+            integral_limit_nm: 0.0,
+            conditional_integration: false,
         };
         n
     ])

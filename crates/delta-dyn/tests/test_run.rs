@@ -334,6 +334,7 @@ fn a_bounded_recorder_thins_evenly_and_stays_bounded() {
             payload_kg: 0.0,
             controller: 0,
             learning: None,
+            actuator: Default::default(),
         };
         rec.record(&s).unwrap();
     }

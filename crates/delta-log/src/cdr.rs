@@ -26,7 +26,7 @@ uint32 nanosec
 ";
 
 /// Schema name, topic and ROS 2 definition of each numeric channel.
-pub const SCHEMAS: [(&str, &str, &str); 4] = [
+pub const SCHEMAS: [(&str, &str, &str); 6] = [
     (
         "/joint_state",
         "slit2fnn/msg/JointState",
@@ -42,7 +42,10 @@ float64[3] error
     (
         "/torque",
         "slit2fnn/msg/Torque",
-        "# The applied torque and its PD and learned parts, N m (tau = tau_pd - tau_nn).
+        "# tau: the torque on the plant at the step's start, N m (the actuator's output plus any
+# disturbance). tau_pd and tau_nn: the controller's feedback part (beside a drive, the
+# drive's command) and learned part as computed this step, N m; tau = tau_pd - tau_nn
+# only on the ideal actuator without delay, limits or disturbances (see /actuator).
 builtin_interfaces/Time timestamp
 float64[3] tau
 float64[3] tau_pd
@@ -87,6 +90,32 @@ uint64 f_bounded
 uint64 saturation_frozen
 ",
     ),
+    (
+        "/measured",
+        "slit2fnn/msg/Measured",
+        "# What the controllers saw this step: the joint angles (rad) and rates (rad/s) after
+# the sensor noise, the encoder (its counts, the rate from them, its filter) and the
+# measurement latency; error = q_ref - q on /joint_state is the true one.
+builtin_interfaces/Time timestamp
+float64[3] q
+float64[3] qd
+",
+    ),
+    (
+        "/actuator",
+        "slit2fnn/msg/Actuator",
+        "# The actuator's output over this control step's drive ticks, N m (its torque limit and
+# slew applied, disturbances not added): the smallest, the largest and the mean; the
+# disturbance torque at the step's start, N m; and per joint whether the actuator limited
+# the torque in some tick of the step.
+builtin_interfaces/Time timestamp
+float64[3] tau_min
+float64[3] tau_max
+float64[3] tau_mean
+float64[3] disturbance
+bool[3] saturated
+",
+    ),
 ];
 
 /// The full `ros2msg` schema text of `topic`'s channel, if it is numeric.
@@ -108,6 +137,10 @@ pub const TORQUE_BYTES: usize = BODY + 9 * 8;
 pub const TCP_BYTES: usize = BODY + 10 * 8;
 /// See [`JOINT_STATE_BYTES`]: per joint 9 `float64` and 8 `uint64`.
 pub const LEARNING_BYTES: usize = BODY + 3 * 17 * 8;
+/// See [`JOINT_STATE_BYTES`].
+pub const MEASURED_BYTES: usize = BODY + 6 * 8;
+/// See [`JOINT_STATE_BYTES`]: 12 `float64` and 3 `bool`.
+pub const ACTUATOR_BYTES: usize = BODY + 12 * 8 + 3;
 
 /// A CDR message of `N` bytes, written field by field at known offsets
 /// (the messages have a fixed size): the compiler stores each field
@@ -187,6 +220,28 @@ pub fn torque_bytes(s: &Sample) -> [u8; TORQUE_BYTES] {
         .v3(&s.tau)
         .v3(&s.tau_pd)
         .v3(&s.tau_nn)
+        .done()
+}
+
+/// `/measured` of `s`.
+#[inline]
+pub fn measured_bytes(s: &Sample) -> [u8; MEASURED_BYTES] {
+    Cdr::start(s.t)
+        .v3(&s.actuator.q_measured)
+        .v3(&s.actuator.qd_measured)
+        .done()
+}
+
+/// `/actuator` of `s`.
+#[inline]
+pub fn actuator_bytes(s: &Sample) -> [u8; ACTUATOR_BYTES] {
+    let a = &s.actuator;
+    Cdr::start(s.t)
+        .v3(&a.tau_min)
+        .v3(&a.tau_max)
+        .v3(&a.tau_mean)
+        .v3(&a.disturbance)
+        .put(&a.saturated.map(u8::from))
         .done()
 }
 

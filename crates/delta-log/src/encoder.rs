@@ -29,6 +29,8 @@ pub(crate) struct Encoder {
     pub(crate) robot: Delta,
     pub(crate) templates: Templates,
     pub(crate) every: usize,
+    /// Whether `/measured` and `/actuator` are written.
+    pub(crate) drive: bool,
     pub(crate) scene_every: usize,
     pub(crate) path_every: usize,
     pub(crate) seen: usize,
@@ -89,6 +91,8 @@ pub(crate) enum Topic {
     Tf,
     PathReference,
     PathActual,
+    Measured,
+    Actuator,
 }
 
 impl Encoder {
@@ -168,6 +172,10 @@ impl Encoder {
             out.push(Topic::Tcp, s.t, &cdr::tcp_bytes(s));
             if let Some(l) = &s.learning {
                 out.push(Topic::Learning, s.t, &cdr::learning_bytes(s.t, l));
+            }
+            if self.drive {
+                out.push(Topic::Measured, s.t, &cdr::measured_bytes(s));
+                out.push(Topic::Actuator, s.t, &cdr::actuator_bytes(s));
             }
         }
         if k % self.scene_every == 0 {

@@ -413,7 +413,7 @@ fn definition(topic: &str) -> Option<String> {
 
 impl Messages {
     fn new(mut writer: Mcap, options: &JointsLogOptions) -> Result<Self, delta_dyn::Error> {
-        let channels = Channels::add(&mut writer, &JOINTS_TOPICS, definition)?;
+        let channels = Channels::add(&mut writer, &JOINTS_TOPICS, definition, |_| true)?;
         let mut metadata = options.metadata.clone();
         metadata.insert("joints".into(), options.joints.join(","));
         metadata.insert("version".into(), env!("CARGO_PKG_VERSION").into());

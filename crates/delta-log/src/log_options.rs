@@ -37,6 +37,12 @@ pub struct LogOptions {
     pub metadata: BTreeMap<String, String>,
     /// How the chunks are compressed. Default none.
     pub compression: LogCompression,
+    /// Whether the log carries `/measured` (what the controllers saw) and
+    /// `/actuator` (its output per step, the disturbance, the saturation):
+    /// [`for_run`](Self::for_run) sets it for a run with sensor noise, an
+    /// actuator, a drive or a disturbance between the plant and the
+    /// controllers.
+    pub drive: bool,
 }
 
 impl LogOptions {
@@ -48,6 +54,15 @@ impl LogOptions {
             log_rate_hz: None,
             metadata: BTreeMap::new(),
             compression: LogCompression::default(),
+            drive: {
+                let s = run.spec();
+                s.noise.is_some()
+                    || s.actuator.is_some()
+                    || s.drive.is_some()
+                    || s.events
+                        .iter()
+                        .any(|e| matches!(e, delta_dyn::sim::Event::Disturbance { .. }))
+            },
         }
     }
 }

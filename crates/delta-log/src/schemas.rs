@@ -4,7 +4,7 @@ use serde_json::{Value, json};
 
 /// Topics and the schema each uses: the numeric ones `ros2msg` / `cdr`
 /// ([`crate::cdr::SCHEMAS`]), the others `jsonschema` / `json`.
-pub const TOPICS: [(&str, &str); 9] = [
+pub const TOPICS: [(&str, &str); 11] = [
     ("/joint_state", "slit2fnn/msg/JointState"),
     ("/torque", "slit2fnn/msg/Torque"),
     ("/tcp", "slit2fnn/msg/ToolCentrePoint"),
@@ -14,7 +14,13 @@ pub const TOPICS: [(&str, &str); 9] = [
     ("/tf", "foxglove.FrameTransform"),
     ("/path/reference", "foxglove.PosesInFrame"),
     ("/path/actual", "foxglove.PosesInFrame"),
+    ("/measured", "slit2fnn/msg/Measured"),
+    ("/actuator", "slit2fnn/msg/Actuator"),
 ];
+
+/// The topics only a run with sensors or an actuator between the plant
+/// and the controllers has ([`LogOptions::drive`](crate::LogOptions::drive)).
+pub const DRIVE_TOPICS: [&str; 2] = ["/measured", "/actuator"];
 
 pub(crate) fn time_schema() -> Value {
     json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}})

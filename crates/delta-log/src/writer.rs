@@ -7,7 +7,7 @@ use crate::errors::{already_finished, mcap_err};
 use crate::log_options::LogOptions;
 use crate::messages::{self};
 use crate::scene::Templates;
-use crate::schemas::{TOPICS, schema};
+use crate::schemas::{DRIVE_TOPICS, TOPICS, schema};
 use crate::seek_buf::SeekBuf;
 use delta_files::AtomicFile;
 use std::collections::{BTreeMap, VecDeque};
@@ -38,11 +38,13 @@ impl McapWriter {
             log_rate_hz,
             metadata,
             compression,
+            drive,
         } = options;
         let file = AtomicFile::create_seekable(path)?;
         let out = SeekBuf::new(file.handle()?).map_err(mcap_err)?;
         let mut writer = mcap_writer(out, compression)?;
-        let channels = Channels::add(&mut writer, &TOPICS, crate::cdr::schema_text)?;
+        let wanted = |topic: &str| drive || !DRIVE_TOPICS.contains(&topic);
+        let channels = Channels::add(&mut writer, &TOPICS, crate::cdr::schema_text, wanted)?;
         writer
             .write_metadata(&mcap::records::Metadata {
                 name: "run".into(),
@@ -55,6 +57,7 @@ impl McapWriter {
             templates: Templates::new(&robot)?,
             robot,
             every,
+            drive,
             scene_every: every.max(steps_per(50.0)),
             path_every: steps_per(5.0).max(every),
             seen: 0,
@@ -126,24 +129,29 @@ pub(crate) type Mcap = mcap::Writer<SeekBuf<std::fs::File>>;
 /// topic. Shared by the Delta's log and the joints log
 /// ([`crate::joints_log`]).
 pub(crate) struct Channels<const N: usize> {
-    ids: [u16; N],
+    /// `None` for a topic not registered.
+    ids: [Option<u16>; N],
     seq: u32,
     counts: [u64; N],
 }
 
 impl<const N: usize> Channels<N> {
     /// A schema (once per name) and a channel for each of `topics` (topic,
-    /// schema name): `ros2msg` / `cdr` where `definition(topic)` gives a
-    /// ROS 2 message definition, the JSON schema of its name
-    /// ([`schema`]) and `json` otherwise.
+    /// schema name) that is `wanted`: `ros2msg` / `cdr` where
+    /// `definition(topic)` gives a ROS 2 message definition, the JSON
+    /// schema of its name ([`schema`]) and `json` otherwise.
     pub(crate) fn add(
         writer: &mut Mcap,
         topics: &[(&str, &str); N],
         definition: impl Fn(&str) -> Option<String>,
+        wanted: impl Fn(&str) -> bool,
     ) -> Result<Self, delta_dyn::Error> {
         let mut schemas = BTreeMap::new();
-        let mut ids = [0u16; N];
+        let mut ids = [None; N];
         for (k, &(topic, name)) in topics.iter().enumerate() {
+            if !wanted(topic) {
+                continue;
+            }
             let (schema_encoding, data, encoding) = match definition(topic) {
                 Some(text) => ("ros2msg", text.into_bytes(), "cdr"),
                 None => (
@@ -162,9 +170,11 @@ impl<const N: usize> Channels<N> {
                     id
                 }
             };
-            ids[k] = writer
-                .add_channel(id, topic, encoding, &BTreeMap::new())
-                .map_err(mcap_err)?;
+            ids[k] = Some(
+                writer
+                    .add_channel(id, topic, encoding, &BTreeMap::new())
+                    .map_err(mcap_err)?,
+            );
         }
         Ok(Self {
             ids,
@@ -174,7 +184,7 @@ impl<const N: usize> Channels<N> {
     }
 
     /// Writes `data` as a message on topic number `topic` at log time `t`
-    /// (s).
+    /// (s); a topic not registered is an error.
     pub(crate) fn write(
         &mut self,
         writer: &mut Mcap,
@@ -183,8 +193,11 @@ impl<const N: usize> Channels<N> {
         data: &[u8],
     ) -> Result<(), delta_dyn::Error> {
         let ns = messages::nanos(t);
+        let channel_id = self.ids[topic].ok_or_else(|| {
+            delta_dyn::Error::Sink(format!("the log has no channel number {topic}"))
+        })?;
         let header = mcap::records::MessageHeader {
-            channel_id: self.ids[topic],
+            channel_id,
             sequence: self.seq,
             log_time: ns,
             publish_time: ns,
@@ -200,7 +213,12 @@ impl<const N: usize> Channels<N> {
     /// Messages written per topic of `topics` (the list they were added
     /// with).
     pub(crate) fn counts(&self, topics: &[(&'static str, &str); N]) -> BTreeMap<&'static str, u64> {
-        topics.iter().map(|t| t.0).zip(self.counts).collect()
+        topics
+            .iter()
+            .zip(self.ids.iter().zip(self.counts))
+            .filter(|(_, (id, _))| id.is_some())
+            .map(|(t, (_, n))| (t.0, n))
+            .collect()
     }
 }
 

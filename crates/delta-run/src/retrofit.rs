@@ -1,15 +1,19 @@
-//! The retrofit study: the paper's scenarios with an existing PD drive,
-//! alone and with SLIT2FNN added beside it, on the ideal actuator and on
-//! real ones (an encoder, a computation delay, a torque limit that binds,
-//! a faster drive loop). `delta-cli retrofit` prints it; `docs/RETROFIT.md`
-//! shows it.
+//! The retrofit study: the paper's scenarios with an existing drive (PD,
+//! or PID with and without its own anti-windup), alone and with SLIT2FNN
+//! added beside it, on the ideal actuator and on real ones (an encoder, a
+//! computation delay, a slew limit, torque limits that bind, a faster
+//! drive loop). `delta-cli retrofit` prints it (and with `--out` writes
+//! every run's MCAP log and the table); `docs/RETROFIT.md` shows it.
 
 use crate::outputs::{Outcome, Outputs, run};
 use delta_dyn::Error;
-use delta_dyn::control::{ControllerKind, ControllerSpec};
+use delta_dyn::control::{ControllerKind, ControllerSpec, PdGains, PidGains};
 use delta_dyn::reference::{PickPlace, TrajectorySpec};
 use delta_dyn::sim::{Actuator, Cancel, Drive, Preset, Report, RunSpec};
+use delta_files::AtomicFile;
 use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// The scenarios of the study: the paper's three and pick-and-place with
 /// sim 3's payload step (2 kg at 4 s).
@@ -28,6 +32,50 @@ pub fn retrofit_scenario(name: &str) -> Result<RunSpec, Error> {
     })
 }
 
+/// The existing drive of the study's rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RetrofitDrive {
+    /// PD with the paper's gains (K_P 80, K_D 5).
+    Pd,
+    /// PID with the default gains ([`PidGains::default`]: K_I 400, the
+    /// integral bounded at 20 N·m), nothing more against windup.
+    Pid,
+    /// The same PID with conditional integration
+    /// ([`PidGains::conditional_integration`]): its own anti-windup.
+    PidAntiWindup,
+}
+
+impl RetrofitDrive {
+    /// Every drive, in the order the table lists them.
+    pub const ALL: [RetrofitDrive; 3] = [
+        RetrofitDrive::Pd,
+        RetrofitDrive::Pid,
+        RetrofitDrive::PidAntiWindup,
+    ];
+
+    /// The name in tables and file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            RetrofitDrive::Pd => "pd",
+            RetrofitDrive::Pid => "pid",
+            RetrofitDrive::PidAntiWindup => "pid-aw",
+        }
+    }
+
+    /// The drive's controller.
+    pub fn controller(self) -> ControllerSpec {
+        match self {
+            RetrofitDrive::Pd => ControllerSpec::Pd(PdGains::default()),
+            RetrofitDrive::Pid => ControllerSpec::Pid(PidGains::default()),
+            RetrofitDrive::PidAntiWindup => ControllerSpec::Pid(PidGains {
+                conditional_integration: true,
+                ..PidGains::default()
+            }),
+        }
+    }
+}
+
 /// What the actuator and the drive are in one case of the study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -38,8 +86,13 @@ pub enum RetrofitCase {
     Encoder,
     /// One control period of computation delay on the network's torque.
     Delay,
+    /// A slew limit on the torque.
+    Slew,
     /// A torque limit below the drive's peak (it binds).
     TorqueLimit,
+    /// A lower torque limit, held for long stretches (where a drive's
+    /// integrator winds up).
+    LongSaturation,
     /// The torque limit with a drive that does not report its saturation:
     /// no learning anti-windup.
     TorqueLimitUnreported,
@@ -52,12 +105,14 @@ pub enum RetrofitCase {
 
 impl RetrofitCase {
     /// Every case, in the order the table lists them.
-    pub const ALL: [RetrofitCase; 7] = [
+    pub const ALL: [RetrofitCase; 9] = [
         RetrofitCase::Ideal,
         RetrofitCase::Encoder,
         RetrofitCase::Delay,
+        RetrofitCase::Slew,
         RetrofitCase::TorqueLimit,
         RetrofitCase::TorqueLimitUnreported,
+        RetrofitCase::LongSaturation,
         RetrofitCase::All,
         RetrofitCase::Drive4x,
     ];
@@ -68,10 +123,20 @@ impl RetrofitCase {
             RetrofitCase::Ideal => "ideal",
             RetrofitCase::Encoder => "encoder",
             RetrofitCase::Delay => "delay",
+            RetrofitCase::Slew => "slew",
             RetrofitCase::TorqueLimit => "torque-limit",
+            RetrofitCase::LongSaturation => "long-saturation",
             RetrofitCase::TorqueLimitUnreported => "torque-limit, unreported",
             RetrofitCase::All => "all",
             RetrofitCase::Drive4x => "drive-4x",
+        }
+    }
+
+    /// The name in file names.
+    pub fn slug(self) -> &'static str {
+        match self {
+            RetrofitCase::TorqueLimitUnreported => "torque-limit-unreported",
+            other => other.name(),
         }
     }
 }
@@ -90,6 +155,13 @@ pub struct RetrofitStudy {
     /// payload, at the payload step), and high enough that the drive
     /// alone still holds the robot.
     pub limit_fraction: f64,
+    /// The `long-saturation` case's limit, the same way. Default 0.75:
+    /// after sim 3's payload step it holds joint 1 at the limit most of
+    /// the time, and joints 2 and 3 for hundreds of periods.
+    pub long_limit_fraction: f64,
+    /// The `slew` case's slew limit, N·m/s. Default 2000
+    /// (`docs/RETROFIT.md`'s realistic drive).
+    pub slew_nm_per_s: f64,
 }
 
 impl Default for RetrofitStudy {
@@ -98,6 +170,8 @@ impl Default for RetrofitStudy {
             encoder_counts: 1 << 14,
             delay_periods: 1,
             limit_fraction: 0.85,
+            long_limit_fraction: 0.75,
+            slew_nm_per_s: 2000.0,
         }
     }
 }
@@ -107,6 +181,8 @@ impl Default for RetrofitStudy {
 pub struct RetrofitRow {
     /// The scenario (one of [`RETROFIT_SCENARIOS`]).
     pub scenario: String,
+    /// The drive.
+    pub drive: RetrofitDrive,
     /// The case.
     pub case: RetrofitCase,
     /// The torque limit of the case, N·m.
@@ -133,34 +209,42 @@ fn mean(v: [f64; 3]) -> f64 {
 }
 
 impl RetrofitStudy {
-    /// Checks the settings (the encoder and delay as an [`Actuator`] does).
+    /// Checks the settings (the encoder, delay and slew as an
+    /// [`Actuator`] does).
     pub fn validate(&self) -> Result<(), Error> {
         Actuator {
             encoder_counts: Some(self.encoder_counts),
             delay_periods: self.delay_periods,
+            slew_nm_per_s: Some(self.slew_nm_per_s),
             ..Actuator::default()
         }
         .validate()?;
-        let f = self.limit_fraction;
-        if f.is_finite() && f > 0.0 && f <= 1.0 {
-            Ok(())
-        } else {
-            Err(Error::InvalidParam {
-                field: "limit_fraction",
-                value: f,
-                allowed: "(0, 1]",
-            })
+        for (field, f) in [
+            ("limit_fraction", self.limit_fraction),
+            ("long_limit_fraction", self.long_limit_fraction),
+        ] {
+            if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+                return Err(Error::InvalidParam {
+                    field,
+                    value: f,
+                    allowed: "(0, 1]",
+                });
+            }
         }
+        Ok(())
     }
 
-    /// The two descriptions of `scenario` in `case` (drive alone, drive
-    /// with SLIT2FNN); `limit_nm` is the case's torque limit.
+    /// The two descriptions of `scenario` with `drive` in `case` (drive
+    /// alone, drive with SLIT2FNN); `peak_nm` is the largest torque the PD
+    /// drive alone asks on the ideal actuator, which sets the torque limits.
     pub fn specs(
         &self,
         scenario: &str,
+        drive: RetrofitDrive,
         case: RetrofitCase,
-        limit_nm: Option<f64>,
+        peak_nm: Option<f64>,
     ) -> Result<[RunSpec; 2], Error> {
+        let limit_nm = self.limit_of(case, peak_nm);
         let base = retrofit_scenario(scenario)?;
         let encoder = Some(self.encoder_counts);
         let actuator = match case {
@@ -175,7 +259,11 @@ impl RetrofitStudy {
                 delay_periods: self.delay_periods,
                 ..Actuator::default()
             }),
-            RetrofitCase::TorqueLimit => Some(Actuator {
+            RetrofitCase::Slew => Some(Actuator {
+                slew_nm_per_s: Some(self.slew_nm_per_s),
+                ..Actuator::default()
+            }),
+            RetrofitCase::TorqueLimit | RetrofitCase::LongSaturation => Some(Actuator {
                 torque_limit_nm: limit_nm,
                 ..Actuator::default()
             }),
@@ -192,8 +280,8 @@ impl RetrofitStudy {
             }),
         };
         let drive = Drive {
+            controller: drive.controller(),
             ticks: if case == RetrofitCase::Drive4x { 4 } else { 1 },
-            ..Drive::default()
         };
         let with = |controller| RunSpec {
             controller,
@@ -207,81 +295,192 @@ impl RetrofitStudy {
         ])
     }
 
-    /// Runs every scenario in every case; `None` when cancelled.
-    pub fn run(&self, cancel: &Cancel) -> Result<Option<Vec<RetrofitRow>>, Error> {
+    /// The torque limit of `case`, from the PD drive's ideal peak.
+    fn limit_of(&self, case: RetrofitCase, peak_nm: Option<f64>) -> Option<f64> {
+        match case {
+            RetrofitCase::TorqueLimit | RetrofitCase::TorqueLimitUnreported | RetrofitCase::All => {
+                peak_nm.map(|p| self.limit_fraction * p)
+            }
+            RetrofitCase::LongSaturation => peak_nm.map(|p| self.long_limit_fraction * p),
+            _ => None,
+        }
+    }
+
+    /// The runs' logs in `out`: `{scenario}-{drive}-{case}-{alone|slit2fnn}.mcap`.
+    fn outputs(
+        out: Option<&Path>,
+        scenario: &str,
+        drive: RetrofitDrive,
+        case: RetrofitCase,
+        source: &str,
+    ) -> [Outputs; 2] {
+        ["alone", "slit2fnn"].map(|who| Outputs {
+            mcap: out.map(|d| {
+                d.join(format!(
+                    "{scenario}-{}-{}-{who}.mcap",
+                    drive.name(),
+                    case.slug()
+                ))
+            }),
+            log_compression: delta_log::LogCompression::Zstd,
+            source: source.to_string(),
+            ..Outputs::default()
+        })
+    }
+
+    /// Makes the folder `out` and checks every output in it before the
+    /// first run: the logs and the table's two files.
+    pub fn check_outputs(out: &Path) -> Result<(), Error> {
+        delta_files::create_output_folder(out)?;
+        for scenario in RETROFIT_SCENARIOS {
+            for drive in RetrofitDrive::ALL {
+                for case in RetrofitCase::ALL {
+                    for o in Self::outputs(Some(out), scenario, drive, case, "") {
+                        o.check()?;
+                    }
+                }
+            }
+        }
+        for f in TABLE_FILES {
+            delta_files::check_file_output(&out.join(f))?;
+        }
+        Ok(())
+    }
+
+    /// Runs every scenario with every drive in every case; `None` when
+    /// cancelled. With `out`, every run's MCAP log (zstd) goes into that
+    /// folder (made if missing) and, once all have run, the table
+    /// (`retrofit.md`, `retrofit.json`); `source` names the program in
+    /// the logs' metadata.
+    pub fn run(
+        &self,
+        out: Option<&Path>,
+        source: &str,
+        cancel: &Cancel,
+    ) -> Result<Option<Vec<RetrofitRow>>, Error> {
         self.validate()?;
-        let one = |spec: RunSpec| -> Result<Option<Report>, Error> {
-            Ok(match run(spec, &Outputs::default(), cancel)? {
+        if let Some(d) = out {
+            Self::check_outputs(d)?;
+        }
+        let one = |spec: RunSpec, outputs: &Outputs| -> Result<Option<Report>, Error> {
+            Ok(match run(spec, outputs, cancel)? {
                 Outcome::Completed { report, .. } => Some(*report),
                 Outcome::Interrupted { .. } => None,
             })
         };
         let mut rows = Vec::new();
         for scenario in RETROFIT_SCENARIOS {
-            let mut limit = None;
-            for case in RetrofitCase::ALL {
-                let [alone, with] = self.specs(scenario, case, limit)?;
-                let (Some(a), Some(w)) = (one(alone)?, one(with)?) else {
-                    return Ok(None);
-                };
-                if case == RetrofitCase::Ideal {
-                    // The limit of the later cases, from the drive alone.
-                    let peak = a.actuator.unwrap_or_default().peak_command_nm;
-                    limit = Some(self.limit_fraction * peak.iter().copied().fold(0.0, f64::max));
+            let mut peak = None;
+            for drive in RetrofitDrive::ALL {
+                for case in RetrofitCase::ALL {
+                    let [alone, with] = self.specs(scenario, drive, case, peak)?;
+                    let [oa, ow] = Self::outputs(out, scenario, drive, case, source);
+                    let (Some(a), Some(w)) = (one(alone, &oa)?, one(with, &ow)?) else {
+                        return Ok(None);
+                    };
+                    if (drive, case) == (RetrofitDrive::Pd, RetrofitCase::Ideal) {
+                        // The limits of the later cases, from the PD drive
+                        // alone: the same actuator for every drive.
+                        let p = a.actuator.unwrap_or_default().peak_command_nm;
+                        peak = Some(p.iter().copied().fold(0.0, f64::max));
+                    }
+                    rows.push(self.row(scenario, drive, case, peak, &a, &w));
                 }
-                let stats = w.actuator.unwrap_or_default();
-                rows.push(RetrofitRow {
-                    scenario: scenario.to_string(),
-                    case,
-                    torque_limit_nm: match case {
-                        RetrofitCase::TorqueLimit
-                        | RetrofitCase::TorqueLimitUnreported
-                        | RetrofitCase::All => limit,
-                        _ => None,
-                    },
-                    drive_rmse_rad: a.window.rmse.joint_rad,
-                    retrofit_rmse_rad: w.window.rmse.joint_rad,
-                    improvement: 1.0
-                        - mean(w.window.rmse.joint_rad) / mean(a.window.rmse.joint_rad),
-                    takeover_s: w.takeover_time_s,
-                    limited_periods: stats.limited_periods.iter().copied().max().unwrap_or(0),
-                    first_limited_s: stats
-                        .first_limited_s
-                        .iter()
-                        .flatten()
-                        .copied()
-                        .reduce(f64::min),
-                    saturation_frozen: w.guard_counts.map_or(0, |g| g.saturation_frozen),
-                });
             }
+        }
+        if let Some(d) = out {
+            write_table(d, &rows)?;
         }
         Ok(Some(rows))
     }
+
+    /// The row of one scenario, drive and case from its two reports.
+    fn row(
+        &self,
+        scenario: &str,
+        drive: RetrofitDrive,
+        case: RetrofitCase,
+        peak: Option<f64>,
+        a: &Report,
+        w: &Report,
+    ) -> RetrofitRow {
+        let stats = w.actuator.unwrap_or_default();
+        RetrofitRow {
+            scenario: scenario.to_string(),
+            drive,
+            case,
+            torque_limit_nm: self.limit_of(case, peak),
+            drive_rmse_rad: a.window.rmse.joint_rad,
+            retrofit_rmse_rad: w.window.rmse.joint_rad,
+            improvement: 1.0 - mean(w.window.rmse.joint_rad) / mean(a.window.rmse.joint_rad),
+            takeover_s: w.takeover_time_s,
+            limited_periods: stats.limited_periods.iter().copied().max().unwrap_or(0),
+            first_limited_s: stats
+                .first_limited_s
+                .iter()
+                .flatten()
+                .copied()
+                .reduce(f64::min),
+            saturation_frozen: w.guard_counts.map_or(0, |g| g.saturation_frozen),
+        }
+    }
 }
 
-/// The study as a Markdown table: per scenario and case, the mean joint
-/// RMSE of the drive alone and with SLIT2FNN, the improvement, the share
-/// of the ideal case's improvement that survives, the takeover, and what
-/// the actuator limited.
+/// The table's files in an `--out` folder.
+pub const TABLE_FILES: [&str; 2] = ["retrofit.md", "retrofit.json"];
+
+/// Writes the table into `out`, each file whole or not at all.
+fn write_table(out: &Path, rows: &[RetrofitRow]) -> Result<(), Error> {
+    let json = serde_json::to_vec_pretty(rows).map_err(|e| Error::Sink(e.to_string()))?;
+    for (name, bytes) in [
+        (TABLE_FILES[0], retrofit_markdown(rows).into_bytes()),
+        (TABLE_FILES[1], json),
+    ] {
+        let path: PathBuf = out.join(name);
+        let io = |source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        let mut f = AtomicFile::create(&path)?;
+        f.handle()?.write_all(&bytes).map_err(io)?;
+        f.commit()?;
+    }
+    Ok(())
+}
+
+/// The study as a Markdown table: per scenario, drive and case, the mean
+/// joint RMSE of the drive alone and with SLIT2FNN, the improvement, the
+/// share of the same drive's ideal case's improvement that survives (where
+/// that improvement is 10 % or more), the takeover, and what the actuator
+/// limited.
 pub fn retrofit_markdown(rows: &[RetrofitRow]) -> String {
     let mut s = String::from(
-        "| scenario | case | drive alone, mean joint RMSE (mrad) | drive + SLIT2FNN (mrad) | improvement | share of ideal's | takeover (s) | torque limit (N·m) | limited periods (first at, s) | learning frozen (steps) |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| scenario | drive | case | drive alone, mean joint RMSE (mrad) | drive + SLIT2FNN (mrad) | improvement | share of ideal's | takeover (s) | torque limit (N·m) | limited periods (first at, s) | learning frozen (steps) |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let ideal = rows
             .iter()
-            .find(|x| x.scenario == r.scenario && x.case == RetrofitCase::Ideal)
+            .find(|x| {
+                x.scenario == r.scenario && x.drive == r.drive && x.case == RetrofitCase::Ideal
+            })
             .map_or(f64::NAN, |x| x.improvement);
+        // A share of an improvement under 10 % says nothing.
+        let share = if ideal >= 0.1 {
+            format!("{:.0} %", 100.0 * r.improvement / ideal)
+        } else {
+            "–".to_string()
+        };
         let opt = |v: Option<f64>, p: usize| v.map_or("–".to_string(), |v| format!("{v:.p$}"));
         s.push_str(&format!(
-            "| {} | {} | {:.2} | {:.2} | {:.0} % | {:.0} % | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {:.2} | {:.2} | {:.0} % | {} | {} | {} | {} | {} |\n",
             r.scenario,
+            r.drive.name(),
             r.case.name(),
             1e3 * mean(r.drive_rmse_rad),
             1e3 * mean(r.retrofit_rmse_rad),
             100.0 * r.improvement,
-            100.0 * r.improvement / ideal,
+            share,
             opt(r.takeover_s, 2),
             opt(r.torque_limit_nm, 2),
             match r.first_limited_s {

@@ -153,7 +153,7 @@ fn every_option_applies_what_it_declares() {
     let plain = over().apply().unwrap();
     for o in &OPTIONS {
         let v = match (o.name, o.kind) {
-            ("drive_ki", _) => None,
+            ("drive_ki" | "drive_anti_windup", _) => None,
             (_, Kind::Mass | Kind::Time | Kind::Torque | Kind::TorqueRate | Kind::Number) => {
                 Some(Value::Number(if o.name == "noise" { 1e-4 } else { 1.5 }))
             }
@@ -200,6 +200,22 @@ fn every_option_applies_what_it_declares() {
         .spec()
         .unwrap();
     assert!(matches!(ki.drive.unwrap().controller, ControllerSpec::Pid(p) if p.ki == 9.0));
+    // So does drive_anti_windup; with another drive it is refused by name.
+    let aw = over()
+        .with("drive", ControllerKind::Pid)
+        .and_then(|o| o.with("drive_anti_windup", true))
+        .unwrap()
+        .spec()
+        .unwrap();
+    assert!(
+        matches!(aw.drive.unwrap().controller, ControllerSpec::Pid(p) if p.conditional_integration)
+    );
+    let e = over()
+        .with("drive", ControllerKind::Pd)
+        .and_then(|o| o.with("drive_anti_windup", true))
+        .and_then(|o| o.spec())
+        .unwrap_err();
+    assert!(e.to_string().contains("pid"), "{e}");
 }
 
 /// Every option a front end can give has a flag or a keyword, the

@@ -199,6 +199,7 @@ mod tests {
             payload_kg: -(i as f64),
             controller: 0,
             learning: None,
+            actuator: Default::default(),
         }
     }
 

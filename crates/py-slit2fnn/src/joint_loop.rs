@@ -181,6 +181,7 @@ impl PyJointLoop {
                             kd: kd[k],
                             ki: ki[k],
                             integral_limit_nm: lim[k],
+                            conditional_integration: false,
                         })
                         .collect();
                     Ctl::Feedback(FeedbackBank::new(gains).map_err(value_error)?)

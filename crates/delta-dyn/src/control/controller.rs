@@ -28,6 +28,12 @@ pub struct ControlInput<'a> {
     /// previous period (an [`Actuator`](crate::sim::actuator::Actuator) that reports
     /// saturation): SLIT2FNN and T1FNN freeze learning for the joint.
     pub saturated: [bool; 3],
+    /// Per joint, +1 / −1 where the actuator's torque limit (not its slew
+    /// limit) cut the last torque applied from above / below, 0 where it
+    /// did not or there is no actuator: what a drive's own integrator
+    /// knows of its output stage (a drive's controller always sees it; the
+    /// controller beside a drive, where the drive reports saturation).
+    pub at_torque_limit: [i8; 3],
 }
 
 impl ControlInput<'_> {

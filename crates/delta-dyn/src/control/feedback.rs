@@ -97,6 +97,14 @@ pub struct PidGains {
     /// Bound on `|K_I ∫e|`, N·m. Default 20 (our choice: about twice the
     /// largest holding torque with a 5 kg payload). Range: ≥ 0.
     pub integral_limit_nm: f64,
+    /// Conditional integration (anti-windup): the integral holds while
+    /// the actuator's torque limit cut the last torque in the direction
+    /// the error would move it
+    /// ([`ControlInput::at_torque_limit`](crate::control::controller::ControlInput::at_torque_limit));
+    /// the slew limit does not count. Default off, the integral bounded
+    /// only (the earlier results' PID; `docs/RETROFIT.md` measures both).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub conditional_integration: bool,
 }
 
 impl Default for PidGains {
@@ -107,6 +115,7 @@ impl Default for PidGains {
             ki: 400.0,
             kd: pd.kd,
             integral_limit_nm: 20.0,
+            conditional_integration: false,
         }
     }
 }
@@ -165,7 +174,15 @@ impl Controller for Pid {
         let g = &self.gains;
         let e = i.e();
         let lim = g.integral_limit_nm;
-        self.integral = (self.integral + e * (g.ki * i.dt)).map(|v| v.clamp(-lim, lim));
+        let step = e * (g.ki * i.dt);
+        for k in 0..3 {
+            // Integrating toward the side the limit holds would only wind
+            // the integral up.
+            let winds_up = f64::from(i.at_torque_limit[k]) * step[k] > 0.0;
+            if !(g.conditional_integration && winds_up) {
+                self.integral[k] = (self.integral[k] + step[k]).clamp(-lim, lim);
+            }
+        }
         let tau = e * g.kp + self.integral + i.de() * g.kd;
         Ok(ControlOutput {
             tau,

@@ -233,6 +233,9 @@ pub(crate) struct ActuatorState {
     /// Joints limited during the previous control period (what the drive
     /// reports).
     limited_prev: [bool; 3],
+    /// Per joint, where the torque limit (not the slew) cut the last
+    /// torque: +1 above, −1 below, 0 not.
+    at_limit: [i8; 3],
     pub(crate) stats: ActuatorStats,
 }
 
@@ -254,6 +257,7 @@ impl ActuatorState {
             rate: Vector3::zeros(),
             limited_now: [false; 3],
             limited_prev: [false; 3],
+            at_limit: [0; 3],
             stats: ActuatorStats::default(),
         }
     }
@@ -313,6 +317,7 @@ impl ActuatorState {
             self.stats.peak_command_nm[k] = self.stats.peak_command_nm[k].max(want[k].abs());
             if let Some(l) = self.cfg.torque_limit_nm {
                 tau[k] = tau[k].clamp(-l, l);
+                self.at_limit[k] = i8::from(want[k] > l) - i8::from(want[k] < -l);
             }
             if let Some(s) = self.cfg.slew_nm_per_s {
                 let step = s * h;
@@ -339,6 +344,18 @@ impl ActuatorState {
         self.limited_now = [false; 3];
     }
 
+    /// Per joint, +1 / −1 where the torque limit cut the last torque from
+    /// above / below, 0 where it did not (the slew limit is not counted):
+    /// what a drive's own integrator knows of its output stage.
+    pub(crate) fn at_torque_limit(&self) -> [i8; 3] {
+        self.at_limit
+    }
+
+    /// The joints limited so far in this period.
+    pub(crate) fn limited_now(&self) -> [bool; 3] {
+        self.limited_now
+    }
+
     /// The status the drive reports to the controller: the joints limited
     /// in the previous period, if it reports them.
     pub(crate) fn saturated(&self) -> [bool; 3] {
@@ -346,6 +363,16 @@ impl ActuatorState {
             self.limited_prev
         } else {
             [false; 3]
+        }
+    }
+
+    /// [`at_torque_limit`](Self::at_torque_limit) as the drive reports it
+    /// to the controller: only if it reports saturation.
+    pub(crate) fn reported_at_torque_limit(&self) -> [i8; 3] {
+        if self.cfg.report_saturation {
+            self.at_limit
+        } else {
+            [0; 3]
         }
     }
 }

@@ -30,7 +30,7 @@ pub use metrics::{
 };
 pub use noise::Gaussian;
 pub use report::Report;
-pub use sink::{NullSink, Recorder, Sample, Sink, Tee};
+pub use sink::{ActuatorSample, NullSink, Recorder, Sample, Sink, Tee};
 pub use spec::{Event, Noise, Preset, RunSpec};
 pub use stepper::Stepper;
 pub use valid::{MAX_KEPT_REFERENCES, ValidRun};

@@ -6,7 +6,7 @@ use crate::error::Error;
 use nalgebra::Vector3;
 
 /// One control step of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
     /// Time, s.
     pub t: f64,
@@ -22,7 +22,8 @@ pub struct Sample {
     pub x: Vector3<f64>,
     /// Its reference, m.
     pub x_ref: Vector3<f64>,
-    /// Applied torque (controller output plus any disturbance), N·m.
+    /// The torque on the plant at the step's start (its first drive tick):
+    /// the actuator's output plus any disturbance, N·m.
     pub tau: Vector3<f64>,
     /// The controller's PD part, N·m.
     pub tau_pd: Vector3<f64>,
@@ -34,6 +35,31 @@ pub struct Sample {
     pub controller: usize,
     /// Learning state per joint, if the active controller learns.
     pub learning: Option<[JointLearning; 3]>,
+    /// What the sensors gave and the actuator did during the step.
+    pub actuator: ActuatorSample,
+}
+
+/// What the sensors gave the controllers and what the actuator did during
+/// one control step, drive tick by drive tick.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorSample {
+    /// The joint angles the controllers saw at the step's start (with the
+    /// sensor noise, the encoder and the measurement latency), rad.
+    pub q_measured: Vector3<f64>,
+    /// The joint rates they saw, rad/s.
+    pub qd_measured: Vector3<f64>,
+    /// The actuator's output over the step's drive ticks (limits and slew
+    /// applied, disturbances not added): the smallest, N·m.
+    pub tau_min: Vector3<f64>,
+    /// The largest, N·m.
+    pub tau_max: Vector3<f64>,
+    /// The mean, N·m.
+    pub tau_mean: Vector3<f64>,
+    /// The disturbance torque at the step's start, N·m.
+    pub disturbance: Vector3<f64>,
+    /// Per joint, whether the actuator limited the torque in some drive
+    /// tick of the step.
+    pub saturated: [bool; 3],
 }
 
 /// Receives every sample of a run.

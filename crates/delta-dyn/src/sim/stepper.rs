@@ -11,7 +11,7 @@ use crate::sim::actuator::ActuatorState;
 use crate::sim::metrics::{MetricsAccumulator, Takeover};
 use crate::sim::noise::Gaussian;
 use crate::sim::report::Report;
-use crate::sim::sink::{Sample, Sink};
+use crate::sim::sink::{ActuatorSample, Sample, Sink};
 use crate::sim::valid::ValidRun;
 use it2fnn::GuardStats;
 use nalgebra::Vector3;
@@ -155,6 +155,10 @@ impl<'a> Stepper<'a> {
             reference: &self.reference,
             tau_fb: self.tau_fb,
             saturated: self.saturated(),
+            at_torque_limit: self
+                .actuator
+                .as_ref()
+                .map_or([0; 3], ActuatorState::reported_at_torque_limit),
         }
     }
 
@@ -163,6 +167,17 @@ impl<'a> Stepper<'a> {
         self.actuator
             .as_ref()
             .map_or([false; 3], ActuatorState::saturated)
+    }
+
+    /// What a drive's own controller knows of its actuator: the reported
+    /// saturation status and, always, where the torque limit cut.
+    fn drive_status(&self) -> ([bool; 3], [i8; 3]) {
+        (
+            self.saturated(),
+            self.actuator
+                .as_ref()
+                .map_or([0; 3], ActuatorState::at_torque_limit),
+        )
     }
 
     /// The drive's period, s.
@@ -180,10 +195,10 @@ impl<'a> Stepper<'a> {
         self.max_payload = self.max_payload.max(self.payload);
         self.reference = self.run.reference(self.k, t)?;
         self.measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
-        let saturated = self.saturated();
+        let status = self.drive_status();
         if let Some((drive, _)) = self.drive.as_mut() {
             let (q, qd) = self.measured;
-            let tau = drive_command(drive.as_mut(), t, h, (q, qd), &self.reference, saturated)?;
+            let tau = drive_command(drive.as_mut(), t, h, (q, qd), &self.reference, status)?;
             self.tau_fb = Some(tau);
         }
         Ok(())
@@ -216,6 +231,13 @@ impl<'a> Stepper<'a> {
             Some(a) => a.delay(out.tau),
             None => out.tau,
         };
+        let measured = self.measured;
+        let mut taken: Option<Sample> = None;
+        let (mut lo, mut hi, mut sum) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+            Vector3::zeros(),
+        );
         for j in 0..ticks {
             let tj = t + f64::from(j) * h_tick;
             let tau_fb = if j == 0 {
@@ -223,7 +245,10 @@ impl<'a> Stepper<'a> {
             } else {
                 self.drive_tick(tj, h_tick)?
             };
-            let tau = self.applied_torque(tau_fb, command, tj, h_tick)?;
+            let (applied, disturbance) = self.applied_torque(tau_fb, command, tj, h_tick)?;
+            lo = lo.inf(&applied);
+            hi = hi.sup(&applied);
+            sum += applied;
             // The step's sample is taken on its first drive tick.
             let sample = (j == 0).then(|| Sampled {
                 // Beside a drive, the feedback part is the drive's.
@@ -231,8 +256,25 @@ impl<'a> Stepper<'a> {
                 tau_nn: out.tau_nn,
                 controller,
                 learning,
+                measured,
+                disturbance,
             });
-            self.advance(tj, h_tick, &tau, sample, sink)?;
+            let s = self.advance(tj, h_tick, &(applied + disturbance), sample)?;
+            taken = taken.or(s);
+        }
+        // The sample is recorded once the period's ticks are known.
+        if let Some(mut s) = taken {
+            s.actuator.tau_min = lo;
+            s.actuator.tau_max = hi;
+            s.actuator.tau_mean = sum / f64::from(ticks);
+            s.actuator.saturated = self
+                .actuator
+                .as_ref()
+                .map_or([false; 3], ActuatorState::limited_now);
+            sink.record(&s)?;
+            self.all.add(&s);
+            self.window.add(&s);
+            self.takeover.add(&s);
         }
         if let Some(a) = self.actuator.as_mut() {
             a.end_period();
@@ -246,15 +288,15 @@ impl<'a> Stepper<'a> {
 
     /// The torque on the plant during the drive tick at `tj` (of `h` s):
     /// the drive's command `tau_fb` plus the controller's `command`, as
-    /// old as the command latency, through the actuator's limits, plus the
-    /// disturbances.
+    /// old as the command latency, through the actuator's limits; and the
+    /// disturbance added to it.
     fn applied_torque(
         &mut self,
         tau_fb: Option<Vector3<f64>>,
         command: Vector3<f64>,
         tj: f64,
         h: f64,
-    ) -> Result<Vector3<f64>, Error> {
+    ) -> Result<(Vector3<f64>, Vector3<f64>), Error> {
         let want = match tau_fb {
             Some(fb) => fb + command,
             None => command,
@@ -266,28 +308,27 @@ impl<'a> Stepper<'a> {
             }
             None => want,
         };
-        let tau = applied + self.run.disturbance_at(tj);
-        if !tau.iter().all(|v| v.is_finite()) {
+        let disturbance = self.run.disturbance_at(tj);
+        if !(applied + disturbance).iter().all(|v| v.is_finite()) {
             return Err(Error::Diverged {
                 time: tj,
                 what: "torque",
             });
         }
-        Ok(tau)
+        Ok((applied, disturbance))
     }
 
     /// Integrates the plant over one drive tick at `tj` (of `h_tick` s)
-    /// under `tau`, in the description's substeps; with `sample`, the
-    /// step's sample is recorded (to `sink` and the metrics) from the
-    /// state at `tj`.
+    /// under `tau`, in the description's substeps; with `sample`, returns
+    /// the step's sample from the state at `tj` (its actuator's statistics
+    /// over the period still to fill).
     fn advance(
         &mut self,
         tj: f64,
         h_tick: f64,
         tau: &Vector3<f64>,
         sample: Option<Sampled>,
-        sink: &mut dyn Sink,
-    ) -> Result<(), Error> {
+    ) -> Result<Option<Sample>, Error> {
         let run = &*self.run;
         let substeps = run.spec().substeps;
         let h = h_tick / f64::from(substeps);
@@ -299,6 +340,7 @@ impl<'a> Stepper<'a> {
         };
         let integrator = run.spec().integrator;
         let mut done = 0;
+        let mut taken = None;
         if let Some(parts) = sample {
             // The first stage's forward kinematics is the sample's tool
             // position (the same bits): not computed twice.
@@ -319,11 +361,14 @@ impl<'a> Stepper<'a> {
                 payload_kg: payload,
                 controller: parts.controller,
                 learning: parts.learning,
+                actuator: ActuatorSample {
+                    q_measured: parts.measured.0,
+                    qd_measured: parts.measured.1,
+                    disturbance: parts.disturbance,
+                    ..ActuatorSample::default()
+                },
             };
-            sink.record(&sample)?;
-            self.all.add(&sample);
-            self.window.add(&sample);
-            self.takeover.add(&sample);
+            taken = Some(sample);
             self.state = next;
             done = 1;
         }
@@ -339,20 +384,20 @@ impl<'a> Stepper<'a> {
                 what: "joint state",
             });
         }
-        Ok(())
+        Ok(taken)
     }
 
     /// One drive period inside the control period, at `t` (not the
     /// first): the drive measures and computes its command.
     fn drive_tick(&mut self, t: f64, h: f64) -> Result<Option<Vector3<f64>>, Error> {
-        let saturated = self.saturated();
+        let status = self.drive_status();
         let run = &*self.run;
         let Some((drive, _)) = self.drive.as_mut() else {
             return Ok(None);
         };
         let reference = joint_reference(run.robot(), run.trajectory(), t)?;
         let measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
-        drive_command(drive.as_mut(), t, h, measured, &reference, saturated).map(Some)
+        drive_command(drive.as_mut(), t, h, measured, &reference, status).map(Some)
     }
 
     /// The report of the steps applied, for a controller named `controller`
@@ -402,6 +447,9 @@ struct Sampled {
     tau_nn: Vector3<f64>,
     controller: usize,
     learning: Option<[JointLearning; 3]>,
+    /// What the controllers saw: `q`, `q̇`.
+    measured: (Vector3<f64>, Vector3<f64>),
+    disturbance: Vector3<f64>,
 }
 
 /// The drive's command at `t` from what it measures, its period `h` s.
@@ -411,7 +459,7 @@ fn drive_command(
     h: f64,
     (q, qd): (Vector3<f64>, Vector3<f64>),
     reference: &JointRef,
-    saturated: [bool; 3],
+    (saturated, at_torque_limit): ([bool; 3], [i8; 3]),
 ) -> Result<Vector3<f64>, Error> {
     let input = ControlInput {
         t,
@@ -421,6 +469,7 @@ fn drive_command(
         reference,
         tau_fb: None,
         saturated,
+        at_torque_limit,
     };
     Ok(drive.control(&input)?.tau)
 }

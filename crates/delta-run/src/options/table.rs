@@ -44,7 +44,7 @@ fn default_gain(g: Gain) -> Option<String> {
 }
 
 /// Every option of a run, in the order they are applied.
-pub static OPTIONS: [RunOption; 40] = [
+pub static OPTIONS: [RunOption; 41] = [
     // Where the description starts: at most one.
     RunOption {
         name: "preset",
@@ -698,6 +698,31 @@ pub static OPTIONS: [RunOption; 40] = [
         scenario: true,
         sets: &["ki"],
         apply: |a, v| a.drive_gain(Gain::Ki, v.number("drive_ki")?),
+        ..OPTION
+    },
+    RunOption {
+        name: "drive_anti_windup",
+        flag: Some("--drive-anti-windup"),
+        keyword: Some("drive_anti_windup"),
+        field: "drive.controller's conditional_integration",
+        kind: Kind::Switch { flag_sets: true },
+        help: "Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)",
+        heading: RETROFIT,
+        scenario: true,
+        apply: |a, v| {
+            let on = v.switch("drive_anti_windup")?;
+            match &mut a.drive().controller {
+                ControllerSpec::Pid(g) => {
+                    g.conditional_integration = on;
+                    Ok(())
+                }
+                other => Err(delta_dyn::Error::UnknownName {
+                    what: "drive for the anti-windup setting",
+                    name: other.kind().name().to_string(),
+                    allowed: "pid",
+                }),
+            }
+        },
         ..OPTION
     },
     // What the run writes.

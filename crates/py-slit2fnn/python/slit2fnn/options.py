@@ -155,6 +155,8 @@ class RunOptions(TypedDict, total=False):
     drive_kd: Optional[float]
     #: K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`) [N·m/(rad·s)]
     drive_ki: Optional[float]
+    #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
+    drive_anti_windup: Optional[bool]
     #: Write an MCAP log (opens in Foxglove; stores the run description)
     mcap: Optional[Path]
     #: Logging rate of the MCAP channels (Hz); the simulation still runs at full rate [Hz]
@@ -232,6 +234,8 @@ class PresetOptions(TypedDict, total=False):
     drive_kd: Optional[float]
     #: K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`) [N·m/(rad·s)]
     drive_ki: Optional[float]
+    #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
+    drive_anti_windup: Optional[bool]
     #: Write an MCAP log (opens in Foxglove; stores the run description)
     mcap: Optional[Path]
     #: Logging rate of the MCAP channels (Hz); the simulation still runs at full rate [Hz]
@@ -301,6 +305,8 @@ class SweepOptions(TypedDict, total=False):
     drive_kd: Optional[float]
     #: K_I (N·m/(rad·s)) of the drive's PID (`--drive pid`) [N·m/(rad·s)]
     drive_ki: Optional[float]
+    #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
+    drive_anti_windup: Optional[bool]
     #: sweep axis: Payload values (kg) (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
     payloads: Optional[AxisValues]
     #: sweep axis: Friction scale of the plant (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
