@@ -13,13 +13,12 @@ use std::time::{Duration, Instant};
 
 const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 
-fn firmware_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/firmware-qemu")
-}
-
-/// Builds both firmware programs; returns the folder of their ELFs.
-fn build_firmware() -> PathBuf {
-    let dir = firmware_dir();
+/// Builds the firmware workspace `examples/{name}` in release; returns the
+/// folder of its ELFs.
+fn build_firmware(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name);
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(cargo)
         .args(["build", "--release", "--locked"])
@@ -33,7 +32,7 @@ fn build_firmware() -> PathBuf {
         .expect("cargo runs");
     assert!(
         status.success(),
-        "the firmware build failed (is the thumbv7em-none-eabihf target installed? `rustup target add thumbv7em-none-eabihf`)"
+        "the build of examples/{name} failed (is the thumbv7em-none-eabihf target installed? `rustup target add thumbv7em-none-eabihf`)"
     );
     dir.join("target/thumbv7em-none-eabihf/release")
 }
@@ -110,10 +109,10 @@ fn is_retrofit_record(line: &str) -> bool {
     .any(|p| line.starts_with(p))
 }
 
-/// The firmware programs are built once for both tests.
+/// The QEMU firmware programs are built once for all tests.
 fn firmware() -> &'static Path {
     static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
-    DIR.get_or_init(build_firmware)
+    DIR.get_or_init(|| build_firmware("firmware-qemu"))
 }
 
 fn field(out: &str, key: &str, n: usize) -> u64 {
@@ -260,10 +259,13 @@ fn firmware_record_equals_the_host_record_bit_for_bit() {
 fn every_firmware_image_has_its_sizes_printed_and_no_allocator() {
     // Flash is what the board stores (vector table, code, constants and
     // the initial values of .data); RAM what it reserves (.data, .bss,
-    // the stack above them).
-    for image in ["firmware-qemu", "retrofit", "pil"] {
+    // the stack above them). The STM32F407 build is compile-only: no
+    // board is attached here.
+    let stm32 = build_firmware("firmware-stm32f4").join("firmware-stm32f4");
+    let images = ["firmware-qemu", "retrofit", "pil"].map(|i| (i, firmware().join(i)));
+    for (image, path) in images.into_iter().chain([("firmware-stm32f4", stm32)]) {
         let elf = Elf {
-            bytes: std::fs::read(firmware().join(image)).expect("the ELF is readable"),
+            bytes: std::fs::read(&path).expect("the ELF is readable"),
         };
         let size = |s: &str| elf.section(s).map_or(0, |x| x.1);
         let (text, rodata, data, bss) = (

@@ -1,0 +1,7 @@
+/* STM32F407VG / ZG: 1 MiB of flash, 128 KiB of SRAM1+2 (the 64 KiB CCM
+   is not used). */
+MEMORY
+{
+  FLASH : ORIGIN = 0x08000000, LENGTH = 1M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 128K
+}
