@@ -8,13 +8,15 @@
 //! compared line by line by `tests/test_qemu.rs`.
 //!
 //! [`RetrofitLoop`] is the second workload: the same plants under an existing
-//! drive's PD with SLIT2FNN beside it, as a 1 kHz timer interrupt runs it.
+//! drive's PD with SLIT2FNN beside it, through an encoder, a measurement
+//! latency, a torque and a slew limit, as a 1 kHz timer interrupt runs it.
 #![no_std]
 
 mod retrofit;
 pub use retrofit::{
-    DRIVE_KD, DRIVE_KP, DRIVE_LIMIT, DriveOut, RETROFIT_STEPS, RetrofitLine, RetrofitLoop,
-    RetrofitRecord, run_retrofit,
+    DRIVE_KD, DRIVE_KP, DRIVE_LIMIT, DriveOut, ENCODER_COUNTS, MEASUREMENT_DELAY, RETROFIT_STEPS,
+    RetrofitLine, RetrofitLoop, RetrofitRecord, SLEW_NM_PER_S, VELOCITY_FILTER_S, encoder,
+    run_retrofit,
 };
 
 use it2fnn::{Config, Output, Slit2fnn};

@@ -315,7 +315,7 @@ fn retrofit_interrupt_firmware_equals_the_host_bit_for_bit() {
     let isr_max = field(&out, "isr_ticks_sum ", 2) as f64 * per_tick;
     let thread = field(&out, "thread_ticks_sum ", 0) as f64 * per_tick / n;
     eprintln!(
-        "retrofit interrupt (3 joints: drive PD + SLIT2FNN f32 + limit): {isr:.0} instructions on average, {isr_max:.0} at most (resolution {per_tick:.0}); the same step from thread mode {thread:.0}"
+        "retrofit interrupt (3 joints: encoders, rate filter, drive PD, SLIT2FNN f32, limits): {isr:.0} instructions on average, {isr_max:.0} at most (resolution {per_tick:.0}); the same step from thread mode {thread:.0}"
     );
     eprintln!(
         "interrupt stack high-water mark (exception frame with FPU context + handler): {} bytes",

@@ -1,6 +1,8 @@
 //! The retrofit workload on the host: the network beside the drive
-//! reduces the drive's tracking error, the drive's limit binds, and the
-//! network's output is `τ_fb − applied` wherever the limit does not bind.
+//! reduces the drive's tracking error (both through the same encoders and
+//! actuator), the limits bind and hold, the network's output is
+//! `τ_fb − applied` wherever they do not bind, and the interrupt sees the
+//! encoder exactly one period late.
 use fw_workload::*;
 
 /// Joint RMSE over the last 2 s, with the network (`true`) or the drive
@@ -15,11 +17,12 @@ fn rmse(network: bool) -> [f32; JOINTS] {
         if network {
             l.interrupt().unwrap();
         } else {
+            // The same drive on the same measurement and actuator.
+            let m = l.measure();
             for j in 0..JOINTS {
                 let (qd, wd) = reference(j, t);
-                let (e, de) = (qd - l.plants[j].theta, wd - l.plants[j].omega);
-                let tau = (DRIVE_KP * e + DRIVE_KD * de).clamp(-DRIVE_LIMIT, DRIVE_LIMIT);
-                l.out[j].applied = tau;
+                let (e, de) = (qd - m[j].0, wd - m[j].1);
+                l.out[j].applied = l.actuate(j, DRIVE_KP * e + DRIVE_KD * de).0;
             }
             l.k += 1;
         }
@@ -52,6 +55,7 @@ fn the_network_beside_the_drive_reduces_its_error() {
 #[test]
 fn the_drive_limit_binds_and_the_torques_add_up() {
     let mut l = RetrofitLoop::new().unwrap();
+    let mut prev = [0f32; JOINTS];
     while l.k < RETROFIT_STEPS {
         l.interrupt().unwrap();
         for o in &l.out {
@@ -60,6 +64,11 @@ fn the_drive_limit_binds_and_the_torques_add_up() {
                 assert_eq!(o.applied, o.tau_fb - o.tau_nn);
             }
         }
+        // The slew limit holds between periods.
+        for (o, p) in l.out.iter().zip(&prev) {
+            assert!((o.applied - p).abs() <= SLEW_NM_PER_S * DT * (1.0 + 1e-6));
+        }
+        prev = l.out.map(|o| o.applied);
         l.advance();
     }
     eprintln!("saturated joint periods: {}", l.saturated_periods);
@@ -85,4 +94,24 @@ fn the_host_record_is_the_loop_run_in_the_firmwares_order() {
         .count();
     assert_eq!(samples as u32, RETROFIT_STEPS / SAMPLE_EVERY);
     assert!(lines.contains(&RetrofitLine::Saturated(end.saturated_periods)));
+}
+
+#[test]
+fn the_interrupt_sees_the_encoder_one_period_late() {
+    let mut l = RetrofitLoop::new().unwrap();
+    let mut seen = Vec::new();
+    let mut truth = Vec::new();
+    while l.k < 500 {
+        truth.push(encoder(&l.plants));
+        // What the interrupt will measure now: the reading of
+        // MEASUREMENT_DELAY periods before.
+        seen.push(l.readings[0]);
+        l.interrupt().unwrap();
+        l.advance();
+    }
+    for k in MEASUREMENT_DELAY..seen.len() {
+        assert_eq!(seen[k], truth[k - MEASUREMENT_DELAY], "period {k}");
+    }
+    // And it moves: a lag of any other length would not match.
+    assert!((1..seen.len()).filter(|&k| seen[k] != seen[k - 1]).count() > 250);
 }
