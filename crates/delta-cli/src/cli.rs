@@ -60,7 +60,8 @@ pub enum Command {
     #[command(verbatim_doc_comment)]
     Reproduce(reproduce::ReproduceArgs),
     /// The retrofit study: sims 1-3 and pick-and-place with an existing
-    /// drive (PD, PID, PID with anti-windup), alone and with SLIT2FNN beside
+    /// drive (PD, PID, PID with anti-windup, and that PID with the network
+    /// learning from its P and D parts), alone and with SLIT2FNN beside
     /// it, on an ideal actuator, a 2^14-count encoder, one period of delay,
     /// a slew limit, torque limits that bind (reported or not, and a lower
     /// one held long), all together, and a 4x faster drive loop

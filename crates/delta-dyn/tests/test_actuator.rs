@@ -542,7 +542,7 @@ fn bad_actuator_and_drive_values_name_their_field() {
             RunSpec {
                 drive: Some(Drive {
                     controller: ControllerKind::Slit2fnn.default_spec(),
-                    ticks: 1,
+                    ..Drive::default()
                 }),
                 ..base.clone()
             },
@@ -552,7 +552,7 @@ fn bad_actuator_and_drive_values_name_their_field() {
             RunSpec {
                 drive: Some(Drive {
                     controller: ControllerSpec::Pd(PdGains { kp: -1.0, kd: 5.0 }),
-                    ticks: 1,
+                    ..Drive::default()
                 }),
                 ..base.clone()
             },
@@ -580,6 +580,7 @@ fn the_velocity_filter_calms_a_realistic_pid_drive() {
                 ..delta_dyn::control::PidGains::default()
             }),
             ticks: 4,
+            ..Drive::default()
         }),
         controller: ControllerKind::None.default_spec(),
         ..with_actuator(
@@ -635,4 +636,56 @@ fn actuator_and_drive_sections_round_trip_and_old_descriptions_read() {
     // A description without the sections is the ideal actuator, no drive.
     let old = RunSpec::from_toml_str("duration_s = 1.0\n").unwrap();
     assert_eq!((old.actuator, old.drive), (None, None));
+}
+
+/// Beside a PID drive with `learn_from_pd`, the controller learns from the
+/// drive's proportional and derivative parts alone: what it is given is
+/// `K_P e + K_D ė` of the drive's own gains on what it measured, not the
+/// command with the integral; the plant still gets the whole command. A
+/// PD drive (no integral) is unchanged by it, bit for bit.
+#[test]
+fn learning_from_the_drives_pd_part_leaves_out_its_integral() {
+    /// Records the drive's command the controller is given.
+    struct Given(Vec<(Vector3<f64>, Vector3<f64>, Vector3<f64>)>);
+    impl Controller for Given {
+        fn name(&self) -> &str {
+            "given"
+        }
+        fn control(&mut self, i: &ControlInput<'_>) -> Result<ControlOutput, Error> {
+            self.0.push((i.e(), i.de(), i.tau_fb.unwrap()));
+            Ok(ControlOutput::default())
+        }
+        fn reset(&mut self) {}
+    }
+    let gains = delta_dyn::control::PidGains::default();
+    let spec = |learn_from_pd, controller| RunSpec {
+        duration_s: 2.0,
+        drive: Some(Drive {
+            controller,
+            learn_from_pd,
+            ..Drive::default()
+        }),
+        ..RunSpec::preset(Preset::Sim3)
+    };
+    let given = |s: RunSpec| {
+        let mut g = Given(Vec::new());
+        let v = s.validate().unwrap();
+        v.run_with(&mut g, None, &mut Recorder::new(), &Cancel::new())
+            .unwrap();
+        g.0
+    };
+    let pid = ControllerSpec::Pid(gains);
+    let (pd_part, whole) = (given(spec(true, pid)), given(spec(false, pid)));
+    let mut integral_seen = 0;
+    for (k, ((e, de, fb), (_, _, all))) in pd_part.iter().zip(&whole).enumerate() {
+        let want = e * gains.kp + de * gains.kd;
+        assert!((fb - want).amax() < 1e-9, "step {k}: {fb} against {want}");
+        integral_seen += usize::from((all - fb).amax() > 1e-6);
+    }
+    assert!(
+        integral_seen > 1000,
+        "the PID's integral is in the whole command"
+    );
+    let pd = ControllerSpec::Pd(delta_dyn::control::PdGains::default());
+    assert_eq!(given(spec(true, pd)), given(spec(false, pd)));
 }

@@ -44,14 +44,18 @@ pub enum RetrofitDrive {
     /// The same PID with conditional integration
     /// ([`PidGains::conditional_integration`]): its own anti-windup.
     PidAntiWindup,
+    /// That PID, the network learning from its proportional and
+    /// derivative parts alone ([`Drive::learn_from_pd`]).
+    PidAntiWindupLearnPd,
 }
 
 impl RetrofitDrive {
     /// Every drive, in the order the table lists them.
-    pub const ALL: [RetrofitDrive; 3] = [
+    pub const ALL: [RetrofitDrive; 4] = [
         RetrofitDrive::Pd,
         RetrofitDrive::Pid,
         RetrofitDrive::PidAntiWindup,
+        RetrofitDrive::PidAntiWindupLearnPd,
     ];
 
     /// The name in tables and file names.
@@ -60,6 +64,7 @@ impl RetrofitDrive {
             RetrofitDrive::Pd => "pd",
             RetrofitDrive::Pid => "pid",
             RetrofitDrive::PidAntiWindup => "pid-aw",
+            RetrofitDrive::PidAntiWindupLearnPd => "pid-aw-pd",
         }
     }
 
@@ -68,11 +73,18 @@ impl RetrofitDrive {
         match self {
             RetrofitDrive::Pd => ControllerSpec::Pd(PdGains::default()),
             RetrofitDrive::Pid => ControllerSpec::Pid(PidGains::default()),
-            RetrofitDrive::PidAntiWindup => ControllerSpec::Pid(PidGains {
-                conditional_integration: true,
-                ..PidGains::default()
-            }),
+            RetrofitDrive::PidAntiWindup | RetrofitDrive::PidAntiWindupLearnPd => {
+                ControllerSpec::Pid(PidGains {
+                    conditional_integration: true,
+                    ..PidGains::default()
+                })
+            }
         }
+    }
+
+    /// Whether the network learns from the drive's P and D parts alone.
+    pub fn learn_from_pd(self) -> bool {
+        self == RetrofitDrive::PidAntiWindupLearnPd
     }
 }
 
@@ -282,6 +294,7 @@ impl RetrofitStudy {
         let drive = Drive {
             controller: drive.controller(),
             ticks: if case == RetrofitCase::Drive4x { 4 } else { 1 },
+            learn_from_pd: drive.learn_from_pd(),
         };
         let with = |controller| RunSpec {
             controller,

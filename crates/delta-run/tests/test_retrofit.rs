@@ -86,6 +86,26 @@ fn the_study_is_what_its_doc_shows_and_the_network_helps_the_drive() {
         aw.limited_periods < plain.limited_periods,
         "{aw:?} against {plain:?}"
     );
+    // Learning from the PID drive's P and D parts alone lets the network
+    // take a share beside it (measured: sim 3 ideal 21 %, pick-and-place
+    // with encoder, delay and limit 33 %), where learning from its whole
+    // command gives 5 % and -0 %.
+    let share = |scenario, drive, case| find(scenario, drive, case).improvement;
+    assert!(
+        share(
+            "sim3",
+            RetrofitDrive::PidAntiWindupLearnPd,
+            RetrofitCase::Ideal
+        ) > 0.15
+    );
+    assert!(share("sim3", RetrofitDrive::PidAntiWindup, RetrofitCase::Ideal) < 0.1);
+    assert!(
+        share(
+            "pick-place",
+            RetrofitDrive::PidAntiWindupLearnPd,
+            RetrofitCase::All
+        ) > 0.2
+    );
     // With a payload the limit first binds at or after the payload step.
     for r in rows.iter().filter(|r| r.case == RetrofitCase::TorqueLimit) {
         if r.scenario == "sim3" || r.scenario == "pick-place" {

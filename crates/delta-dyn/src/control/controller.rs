@@ -22,7 +22,10 @@ pub struct ControlInput<'a> {
     /// The command of the existing drive this controller works beside, at
     /// this step, N·m: present when the run has a [`Drive`](crate::sim::drive::Drive),
     /// whose torque the plant adds to this controller's. SLIT2FNN and
-    /// T1FNN then learn from it in place of their own PD.
+    /// T1FNN then learn from it in place of their own PD. With the drive's
+    /// [`learn_from_pd`](crate::sim::drive::Drive::learn_from_pd), only its
+    /// proportional and derivative parts (the command without a PID's
+    /// integral).
     pub tau_fb: Option<Vector3<f64>>,
     /// Per joint, whether the actuator limited the torque during the
     /// previous period (an [`Actuator`](crate::sim::actuator::Actuator) that reports
@@ -100,6 +103,12 @@ pub trait Controller: Send {
     /// Each joint's whole network (its MFs, consequents and `q`), for
     /// controllers that learn: what was learned, for plots.
     fn networks(&self) -> Option<[NetworkView; 3]> {
+        None
+    }
+    /// The integral term in the last torque, N·m, for controllers with one
+    /// (PID): what a drive's command is without its proportional and
+    /// derivative parts.
+    fn integral_term(&self) -> Option<Vector3<f64>> {
         None
     }
 }

@@ -193,4 +193,7 @@ impl Controller for Pid {
     fn reset(&mut self) {
         self.integral = Vector3::zeros();
     }
+    fn integral_term(&self) -> Option<Vector3<f64>> {
+        Some(self.integral)
+    }
 }

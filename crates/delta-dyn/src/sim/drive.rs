@@ -33,6 +33,14 @@ pub struct Drive {
     pub controller: ControllerSpec,
     /// Drive periods per control period. Default 1. Range: 1 to 100.
     pub ticks: u32,
+    /// What the controller beside the drive learns from: the drive's
+    /// whole command (`false`, the default: feedback-error learning), or
+    /// its proportional and derivative parts alone (`true`: a PID drive's
+    /// integral left out, so the network learns what the integral would
+    /// otherwise carry; `docs/RETROFIT.md` measures it). Either way the
+    /// plant gets the drive's whole command.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub learn_from_pd: bool,
 }
 
 impl Default for Drive {
@@ -40,6 +48,7 @@ impl Default for Drive {
         Self {
             controller: ControllerSpec::Pd(PdGains::default()),
             ticks: 1,
+            learn_from_pd: false,
         }
     }
 }

@@ -56,6 +56,11 @@ pub struct Stepper<'a> {
     drive: Option<(Box<dyn Controller>, u32)>,
     /// The drive's command at the start of this period.
     tau_fb: Option<Vector3<f64>>,
+    /// What the controller beside the drive learns from this period: the
+    /// command, or its P and D parts ([`Drive::learn_from_pd`]).
+    ///
+    /// [`Drive::learn_from_pd`]: crate::sim::drive::Drive::learn_from_pd
+    learn_fb: Option<Vector3<f64>>,
     start: Instant,
 }
 
@@ -104,6 +109,7 @@ impl<'a> Stepper<'a> {
                 None => None,
             },
             tau_fb: None,
+            learn_fb: None,
             start: Instant::now(),
             run,
         };
@@ -153,7 +159,7 @@ impl<'a> Stepper<'a> {
             q: self.measured.0,
             qd: self.measured.1,
             reference: &self.reference,
-            tau_fb: self.tau_fb,
+            tau_fb: self.learn_fb,
             saturated: self.saturated(),
             at_torque_limit: self
                 .actuator
@@ -196,10 +202,15 @@ impl<'a> Stepper<'a> {
         self.reference = self.run.reference(self.k, t)?;
         self.measured = measure(&self.state, &mut self.noise, &mut self.actuator, h);
         let status = self.drive_status();
+        let learn_from_pd = self.run.spec().drive.is_some_and(|d| d.learn_from_pd);
         if let Some((drive, _)) = self.drive.as_mut() {
             let (q, qd) = self.measured;
             let tau = drive_command(drive.as_mut(), t, h, (q, qd), &self.reference, status)?;
             self.tau_fb = Some(tau);
+            self.learn_fb = Some(match drive.integral_term() {
+                Some(i) if learn_from_pd => tau - i,
+                _ => tau,
+            });
         }
         Ok(())
     }

@@ -44,7 +44,7 @@ fn default_gain(g: Gain) -> Option<String> {
 }
 
 /// Every option of a run, in the order they are applied.
-pub static OPTIONS: [RunOption; 41] = [
+pub static OPTIONS: [RunOption; 42] = [
     // Where the description starts: at most one.
     RunOption {
         name: "preset",
@@ -722,6 +722,21 @@ pub static OPTIONS: [RunOption; 41] = [
                     allowed: "pid",
                 }),
             }
+        },
+        ..OPTION
+    },
+    RunOption {
+        name: "learn_from_pd",
+        flag: Some("--learn-from-pd"),
+        keyword: Some("learn_from_pd"),
+        field: "drive.learn_from_pd",
+        kind: Kind::Switch { flag_sets: true },
+        help: "The controller beside the drive learns from the drive's P and D parts alone, a PID drive's integral left out (off by default: from its whole command)",
+        heading: RETROFIT,
+        scenario: true,
+        apply: |a, v| {
+            a.drive().learn_from_pd = v.switch("learn_from_pd")?;
+            Ok(())
         },
         ..OPTION
     },

@@ -157,6 +157,8 @@ class RunOptions(TypedDict, total=False):
     drive_ki: Optional[float]
     #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
     drive_anti_windup: Optional[bool]
+    #: The controller beside the drive learns from the drive's P and D parts alone, a PID drive's integral left out (off by default: from its whole command)
+    learn_from_pd: Optional[bool]
     #: Write an MCAP log (opens in Foxglove; stores the run description)
     mcap: Optional[Path]
     #: Logging rate of the MCAP channels (Hz); the simulation still runs at full rate [Hz]
@@ -236,6 +238,8 @@ class PresetOptions(TypedDict, total=False):
     drive_ki: Optional[float]
     #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
     drive_anti_windup: Optional[bool]
+    #: The controller beside the drive learns from the drive's P and D parts alone, a PID drive's integral left out (off by default: from its whole command)
+    learn_from_pd: Optional[bool]
     #: Write an MCAP log (opens in Foxglove; stores the run description)
     mcap: Optional[Path]
     #: Logging rate of the MCAP channels (Hz); the simulation still runs at full rate [Hz]
@@ -307,6 +311,8 @@ class SweepOptions(TypedDict, total=False):
     drive_ki: Optional[float]
     #: Conditional integration in the drive's PID (`--drive pid`): its integral holds while the torque limit cuts its torque in the direction the error would move it (off by default)
     drive_anti_windup: Optional[bool]
+    #: The controller beside the drive learns from the drive's P and D parts alone, a PID drive's integral left out (off by default: from its whole command)
+    learn_from_pd: Optional[bool]
     #: sweep axis: Payload values (kg) (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
     payloads: Optional[AxisValues]
     #: sweep axis: Friction scale of the plant (a list of values, `uniform(LO, HI)`, or "0,2,5" / "LO..HI")
