@@ -919,6 +919,10 @@ fn retrofit_names_the_flag_of_a_bad_value() {
     );
     user_error(&["retrofit", "--delay", "5000"], "(set by --delay)");
     user_error(
+        &["retrofit", "--out", "never-made", "--log-rate", "5000"],
+        "(set by --log-rate)",
+    );
+    user_error(
         &["retrofit", "--limit-fraction", "2"],
         "(set by --limit-fraction)",
     );

@@ -174,6 +174,10 @@ pub struct RetrofitStudy {
     /// The `slew` case's slew limit, N·m/s. Default 2000
     /// (`docs/RETROFIT.md`'s realistic drive).
     pub slew_nm_per_s: f64,
+    /// The logs' rate with an output folder, Hz; `None` (the default):
+    /// every control step. Range: [0.125, 1000] (one message per shortest
+    /// run to every step).
+    pub log_rate_hz: Option<f64>,
 }
 
 impl Default for RetrofitStudy {
@@ -184,6 +188,7 @@ impl Default for RetrofitStudy {
             limit_fraction: 0.85,
             long_limit_fraction: 0.75,
             slew_nm_per_s: 2000.0,
+            log_rate_hz: None,
         }
     }
 }
@@ -243,7 +248,16 @@ impl RetrofitStudy {
                 });
             }
         }
-        Ok(())
+        match self.log_rate_hz {
+            Some(r) if !(r.is_finite() && (0.125..=1000.0).contains(&r)) => {
+                Err(Error::InvalidParam {
+                    field: "log_rate_hz",
+                    value: r,
+                    allowed: "[0.125, 1000] Hz: from one message per run to every control step",
+                })
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The two descriptions of `scenario` with `drive` in `case` (drive
@@ -321,6 +335,7 @@ impl RetrofitStudy {
 
     /// The runs' logs in `out`: `{scenario}-{drive}-{case}-{alone|slit2fnn}.mcap`.
     fn outputs(
+        &self,
         out: Option<&Path>,
         scenario: &str,
         drive: RetrofitDrive,
@@ -328,6 +343,7 @@ impl RetrofitStudy {
         source: &str,
     ) -> [Outputs; 2] {
         ["alone", "slit2fnn"].map(|who| Outputs {
+            log_rate_hz: self.log_rate_hz,
             mcap: out.map(|d| {
                 d.join(format!(
                     "{scenario}-{}-{}-{who}.mcap",
@@ -343,12 +359,12 @@ impl RetrofitStudy {
 
     /// Makes the folder `out` and checks every output in it before the
     /// first run: the logs and the table's two files.
-    pub fn check_outputs(out: &Path) -> Result<(), Error> {
+    pub fn check_outputs(&self, out: &Path) -> Result<(), Error> {
         delta_files::create_output_folder(out)?;
         for scenario in RETROFIT_SCENARIOS {
             for drive in RetrofitDrive::ALL {
                 for case in RetrofitCase::ALL {
-                    for o in Self::outputs(Some(out), scenario, drive, case, "") {
+                    for o in self.outputs(Some(out), scenario, drive, case, "") {
                         o.check()?;
                     }
                 }
@@ -373,7 +389,7 @@ impl RetrofitStudy {
     ) -> Result<Option<Vec<RetrofitRow>>, Error> {
         self.validate()?;
         if let Some(d) = out {
-            Self::check_outputs(d)?;
+            self.check_outputs(d)?;
         }
         let one = |spec: RunSpec, outputs: &Outputs| -> Result<Option<Report>, Error> {
             Ok(match run(spec, outputs, cancel)? {
@@ -387,7 +403,7 @@ impl RetrofitStudy {
             for drive in RetrofitDrive::ALL {
                 for case in RetrofitCase::ALL {
                     let [alone, with] = self.specs(scenario, drive, case, peak)?;
-                    let [oa, ow] = Self::outputs(out, scenario, drive, case, source);
+                    let [oa, ow] = self.outputs(out, scenario, drive, case, source);
                     let (Some(a), Some(w)) = (one(alone, &oa)?, one(with, &ow)?) else {
                         return Ok(None);
                     };

@@ -189,6 +189,13 @@ fn bad_study_settings_are_refused_before_any_run() {
             },
             "slew_nm_per_s",
         ),
+        (
+            RetrofitStudy {
+                log_rate_hz: Some(5000.0),
+                ..RetrofitStudy::default()
+            },
+            "log_rate_hz",
+        ),
     ] {
         let e = s.run(None, "test", &Cancel::new()).unwrap_err().to_string();
         assert!(e.contains(field), "{e}");

@@ -29,6 +29,9 @@ pub struct RetrofitArgs {
     /// Write every run's MCAP log (zstd) and the table (retrofit.md, retrofit.json) into this folder (created if missing)
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// The logs' rate with --out, Hz [default: every control step]
+    #[arg(long, value_name = "HZ", requires = "out", value_parser = delta_run::units::number)]
+    log_rate: Option<f64>,
     /// Print the rows as JSON instead
     #[arg(long)]
     json: bool,
@@ -40,12 +43,13 @@ fn with_default(help: &str, default: impl std::fmt::Display) -> String {
 }
 
 /// Which flag sets which of the study's checked fields.
-const FLAGS: [(&str, &str); 5] = [
+const FLAGS: [(&str, &str); 6] = [
     ("actuator encoder_counts", "--encoder-counts"),
     ("actuator delay_periods", "--delay"),
     ("actuator slew_nm_per_s", "--slew"),
     ("limit_fraction", "--limit-fraction"),
     ("long_limit_fraction", "--long-limit-fraction"),
+    ("log_rate_hz", "--log-rate"),
 ];
 
 pub fn retrofit(a: RetrofitArgs, cancel: &Cancel) -> Result<i32, Fail> {
@@ -56,6 +60,7 @@ pub fn retrofit(a: RetrofitArgs, cancel: &Cancel) -> Result<i32, Fail> {
         limit_fraction: a.limit_fraction.unwrap_or(d.limit_fraction),
         long_limit_fraction: a.long_limit_fraction.unwrap_or(d.long_limit_fraction),
         slew_nm_per_s: a.slew.unwrap_or(d.slew_nm_per_s),
+        log_rate_hz: a.log_rate,
     };
     let given = Given {
         options: None,
@@ -66,7 +71,7 @@ pub fn retrofit(a: RetrofitArgs, cancel: &Cancel) -> Result<i32, Fail> {
     // A folder that cannot be made, or a log that cannot be written, is
     // bad input, found before any run.
     if let Some(d) = out {
-        RetrofitStudy::check_outputs(d).map_err(Fail::bad)?;
+        study.check_outputs(d).map_err(Fail::bad)?;
     }
     let Some(rows) = study
         .run(out, &super::source(), cancel)
