@@ -21,7 +21,7 @@ use pil_link::device::Controllers;
 use pil_link::message::{
     Fault, Hello, JOINTS, JointState, KIND_END, KIND_FAULT, KIND_HELLO, KIND_JOINT, KIND_MEASURE,
     KIND_READY, KIND_STATS, KIND_TORQUE, MFS, Measure, Ready, Stats, Torque, config_of,
-    config_values, kind_name,
+    config_values,
 };
 use pil_link::wire::{Decoder, MAX_FRAME, encode};
 use std::io::{Read, Write};
@@ -443,15 +443,10 @@ impl Board {
         Ok((seq, p))
     }
 
-    /// The error for a frame of the board's that this side refuses.
+    /// The error for a frame of the board's that this side refuses (the
+    /// error names the message's kind).
     fn refused(&self, seq: u32, e: LinkError) -> Error {
-        pil_error(format!(
-            "the board's frame {seq} (a {}): {e}",
-            kind_name(match e {
-                LinkError::Unexpected { kind } => kind,
-                _ => 0,
-            })
-        ))
+        pil_error(format!("the board's frame {seq}: {e}"))
     }
 
     /// The error for a board that stopped answering, with what QEMU said.
