@@ -264,8 +264,9 @@ struct Board {
     stream: UnixStream,
     _dir: PrivateDir,
     rx: Decoder,
-    /// Bytes read from the socket and not yet decoded.
+    /// Bytes read from the socket: the first `len`, decoded up to `at`.
     buf: Vec<u8>,
+    len: usize,
     at: usize,
     /// The next sequence number to send.
     seq: u32,
@@ -343,7 +344,8 @@ impl Board {
             stream,
             _dir: dir,
             rx: Decoder::new(),
-            buf: Vec::with_capacity(4096),
+            buf: vec![0; 4096],
+            len: 0,
             at: 0,
             seq: 0,
             fault: options.fault,
@@ -387,7 +389,7 @@ impl Board {
     /// The next frame from the board: its kind, number and payload.
     fn recv(&mut self) -> Result<(u8, u32, Vec<u8>), Error> {
         loop {
-            while self.at < self.buf.len() {
+            while self.at < self.len {
                 let b = self.buf[self.at];
                 self.at += 1;
                 self.received += 1;
@@ -401,8 +403,7 @@ impl Board {
                     };
                 }
             }
-            let mut chunk = [0u8; 4096];
-            let n = match self.stream.read(&mut chunk) {
+            let n = match self.stream.read(&mut self.buf) {
                 Ok(0) => return Err(self.lost("the board closed its UART".into())),
                 Ok(n) => n,
                 Err(e)
@@ -419,8 +420,7 @@ impl Board {
                 }
                 Err(e) => return Err(self.lost(format!("reading the board's UART: {e}"))),
             };
-            self.buf.clear();
-            self.buf.extend_from_slice(&chunk[..n]);
+            self.len = n;
             self.at = 0;
         }
     }

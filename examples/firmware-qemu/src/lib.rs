@@ -28,6 +28,31 @@ pub fn ticks_since_deadline(t: u32, period: u32) -> u32 {
     (period - t) % period
 }
 
+/// What the control interrupts' SysTick readings add up to: the ticks from
+/// each handler's entry to the end of its step, summed and the largest,
+/// and the largest start latency.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct IsrTiming {
+    /// Ticks of the steps, summed.
+    pub ticks_sum: u64,
+    /// The longest step, ticks.
+    pub ticks_max: u32,
+    /// The longest time from the deadline to the handler's first read,
+    /// ticks.
+    pub latency_max: u32,
+}
+
+impl IsrTiming {
+    /// Adds one interrupt that read SysTick at `t0` on entry and at `t1`
+    /// after its step, SysTick reloading every `period` ticks.
+    pub fn record(&mut self, t0: u32, t1: u32, period: u32) {
+        let ticks = period_ticks_between(t0, t1, period);
+        self.ticks_sum += u64::from(ticks);
+        self.ticks_max = self.ticks_max.max(ticks);
+        self.latency_max = self.latency_max.max(ticks_since_deadline(t0, period));
+    }
+}
+
 /// Runs `n` iterations of a two-instruction loop (`subs`, `bne`): the
 /// calibration of ticks against instructions.
 #[inline(never)]

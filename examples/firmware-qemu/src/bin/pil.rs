@@ -21,9 +21,7 @@ use cortex_m::interrupt::{self, Mutex};
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use firmware_qemu::uart::Uart;
-use firmware_qemu::{
-    Error, calibrate, exit_with, paint, period_ticks_between, ticks_since_deadline,
-};
+use firmware_qemu::{Error, IsrTiming, calibrate, exit_with, paint};
 use panic_halt as _;
 use pil_link::LinkError;
 use pil_link::device::{Action, Controllers, Session};
@@ -46,9 +44,7 @@ struct Shared {
     /// What the last interrupt computed, for the main thread to send.
     result: Option<Result<Torque, it2fnn::Error>>,
     interrupts: u32,
-    ticks_sum: u64,
-    ticks_max: u32,
-    latency_max: u32,
+    timing: IsrTiming,
 }
 
 static SHARED: Mutex<RefCell<Option<Shared>>> = Mutex::new(RefCell::new(None));
@@ -61,12 +57,8 @@ fn SysTick() {
         let Some(s) = s.as_mut() else { return };
         let Some(m) = s.pending.take() else { return };
         s.result = Some(s.ctl.step(&m));
-        let t1 = SYST::get_current();
-        let ticks = period_ticks_between(t0, t1, PERIOD_TICKS);
         s.interrupts += 1;
-        s.ticks_sum += u64::from(ticks);
-        s.ticks_max = s.ticks_max.max(ticks);
-        s.latency_max = s.latency_max.max(ticks_since_deadline(t0, PERIOD_TICKS));
+        s.timing.record(t0, SYST::get_current(), PERIOD_TICKS);
     });
 }
 
@@ -127,9 +119,7 @@ fn body() -> Result<(), Error> {
                         pending: None,
                         result: None,
                         interrupts: 0,
-                        ticks_sum: 0,
-                        ticks_max: 0,
-                        latency_max: 0,
+                        timing: IsrTiming::default(),
                     }))
                 });
                 // The 1 kHz interrupt, its counter held until a
@@ -194,9 +184,9 @@ fn body() -> Result<(), Error> {
     }
     let stats = Stats {
         interrupts: s.interrupts,
-        isr_ticks_sum: s.ticks_sum,
-        isr_ticks_max: s.ticks_max,
-        latency_ticks_max: s.latency_max,
+        isr_ticks_sum: s.timing.ticks_sum,
+        isr_ticks_max: s.timing.ticks_max,
+        latency_ticks_max: s.timing.latency_max,
         calib_ticks,
         calib_instructions,
         stack_bytes: isr_stack as u32,

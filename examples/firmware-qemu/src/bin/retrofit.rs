@@ -14,9 +14,7 @@ use cortex_m::interrupt::{self, Mutex};
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::hprintln;
-use firmware_qemu::{
-    Error, calibrate, exit_with, paint, period_ticks_between, ticks_between, ticks_since_deadline,
-};
+use firmware_qemu::{Error, IsrTiming, calibrate, exit_with, paint, ticks_between};
 use fw_workload::{RETROFIT_STEPS, RetrofitLine, RetrofitLoop, RetrofitRecord, SAMPLE_EVERY};
 use panic_halt as _;
 
@@ -33,12 +31,8 @@ struct Shared {
     /// Interrupts that found the last step not yet consumed (the main
     /// thread late by a whole period).
     overruns: u32,
-    /// Ticks from the handler's entry to the end of its step, summed and
-    /// the largest.
-    ticks_sum: u64,
-    ticks_max: u32,
-    /// Ticks from the timer reaching zero to the handler's first read.
-    latency_max: u32,
+    /// The interrupts' steps and start latencies, in ticks.
+    timing: IsrTiming,
     error: Option<it2fnn::Error>,
 }
 
@@ -61,11 +55,7 @@ fn SysTick() {
             Ok(()) => s.pending = true,
             Err(e) => s.error = Some(e),
         }
-        let t1 = SYST::get_current();
-        let ticks = period_ticks_between(t0, t1, PERIOD_TICKS);
-        s.ticks_sum += u64::from(ticks);
-        s.ticks_max = s.ticks_max.max(ticks);
-        s.latency_max = s.latency_max.max(ticks_since_deadline(t0, PERIOD_TICKS));
+        s.timing.record(t0, SYST::get_current(), PERIOD_TICKS);
     });
 }
 
@@ -106,9 +96,7 @@ fn body() -> Result<(), Error> {
             l: RetrofitLoop::new()?,
             pending: false,
             overruns: 0,
-            ticks_sum: 0,
-            ticks_max: 0,
-            latency_max: 0,
+            timing: IsrTiming::default(),
             error: None,
         }));
         Ok::<(), Error>(())
@@ -180,10 +168,10 @@ fn body() -> Result<(), Error> {
     }
     hprintln!(
         "isr_ticks_sum {} isr_ticks_max {} interrupts {} latency_ticks_max {} overruns {}",
-        s.ticks_sum,
-        s.ticks_max,
+        s.timing.ticks_sum,
+        s.timing.ticks_max,
         s.l.k,
-        s.latency_max,
+        s.timing.latency_max,
         s.overruns
     );
     hprintln!("isr_stack_bytes {}", isr_stack);
